@@ -1,0 +1,164 @@
+"""Small reusable attrs validators and converters.
+
+Every check raises ``ValueError`` naming the parameter, the value it got and
+the valid range, so that bad input never travels on into NumPy as a NaN.
+Values may be Python floats or NumPy arrays (for batches); a check holds only
+if it holds for every element.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "as_float",
+    "finite",
+    "positive",
+    "non_negative",
+    "in_open_interval",
+    "in_half_open_interval",
+    "positive_or_inf",
+    "check_value",
+    "one_of",
+]
+
+
+def as_float(value: Any) -> float | np.ndarray:
+    """Convert to ``float`` (scalars) or a read-only float ndarray (arrays).
+
+    Booleans and strings are rejected by the validators that follow, not here:
+    a string that does not parse as a number raises ``ValueError`` with the
+    string in the message.
+    """
+    if isinstance(value, (bool, np.bool_)):
+        # True/False as a physical quantity is almost certainly a mistake.
+        raise ValueError(f"expected a number, got the boolean {value!r}")
+    if isinstance(value, str):
+        try:
+            return float(value)
+        except ValueError:
+            raise ValueError(f"expected a number, got {value!r}") from None
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        return float(arr)
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
+
+
+def _show(value: Any) -> str:
+    arr = np.asarray(value)
+    if arr.ndim == 0:
+        return repr(float(arr)) if np.issubdtype(arr.dtype, np.number) else repr(value)
+    return f"array with values in [{np.nanmin(arr):g}, {np.nanmax(arr):g}]" + (
+        " containing non-finite values" if not np.all(np.isfinite(arr)) else ""
+    )
+
+
+def check_value(name: str, value: Any, ok: bool, allowed: str) -> None:
+    """Raise ``ValueError(f"{name} must be {allowed}, got {value}")`` unless ``ok``."""
+    if not ok:
+        raise ValueError(f"{name} must be {allowed}, got {_show(value)}")
+
+
+def _all(cond: Any) -> bool:
+    return bool(np.all(cond))
+
+
+def finite(instance: Any, attribute: Any, value: Any) -> None:
+    """attrs validator: finite number(s)."""
+    check_value(attribute.name, value, _all(np.isfinite(value)), "a finite number")
+
+
+def positive(instance: Any, attribute: Any, value: Any) -> None:
+    """attrs validator: finite and > 0."""
+    check_value(
+        attribute.name,
+        value,
+        _all(np.isfinite(value)) and _all(np.asarray(value) > 0),
+        "finite and > 0",
+    )
+
+
+def non_negative(instance: Any, attribute: Any, value: Any) -> None:
+    """attrs validator: finite and >= 0."""
+    check_value(
+        attribute.name,
+        value,
+        _all(np.isfinite(value)) and _all(np.asarray(value) >= 0),
+        "finite and >= 0",
+    )
+
+
+def positive_or_inf(instance: Any, attribute: Any, value: Any) -> None:
+    """attrs validator: > 0, where +inf is allowed (a wall's radius or mass)."""
+    v = np.asarray(value)
+    check_value(
+        attribute.name,
+        value,
+        _all(~np.isnan(v)) and _all(v > 0),
+        "> 0 (inf allowed)",
+    )
+
+
+def in_open_interval(lo: float, hi: float):
+    """attrs validator factory: lo < value < hi."""
+
+    def _check(instance: Any, attribute: Any, value: Any) -> None:
+        v = np.asarray(value)
+        check_value(
+            attribute.name,
+            value,
+            _all(np.isfinite(v)) and _all((v > lo) & (v < hi)),
+            f"in the open interval ({lo:g}, {hi:g})",
+        )
+
+    return _check
+
+
+def in_half_open_interval(lo: float, hi: float):
+    """attrs validator factory: lo < value <= hi."""
+
+    def _check(instance: Any, attribute: Any, value: Any) -> None:
+        v = np.asarray(value)
+        check_value(
+            attribute.name,
+            value,
+            _all(np.isfinite(v)) and _all((v > lo) & (v <= hi)),
+            f"in ({lo:g}, {hi:g}]",
+        )
+
+    return _check
+
+
+def one_of(*choices: str):
+    """attrs validator factory: value is one of the given strings."""
+
+    def _check(instance: Any, attribute: Any, value: Any) -> None:
+        if value not in choices:
+            raise ValueError(
+                f"{attribute.name} must be one of {', '.join(map(repr, choices))}, got {value!r}"
+            )
+
+    return _check
+
+
+def require_positive(name: str, value: Any) -> Any:
+    """Function form of :func:`positive` for plain function arguments."""
+    v = as_float(value)
+    check_value(name, v, _all(np.isfinite(v)) and _all(np.asarray(v) > 0), "finite and > 0")
+    return v
+
+
+def require_finite(name: str, value: Any) -> Any:
+    """Function form of :func:`finite` for plain function arguments."""
+    v = as_float(value)
+    check_value(name, v, _all(np.isfinite(v)), "a finite number")
+    return v
+
+
+def isinf(value: Any) -> bool:
+    return bool(np.all(np.isinf(value))) if np.ndim(value) else math.isinf(value)

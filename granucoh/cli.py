@@ -1,0 +1,150 @@
+"""The ``granucoh`` command line: a thin layer over :mod:`granucoh.api`.
+
+Bad input exits with status 2 and one line ``granucoh: error: ...`` naming
+the parameter and what is allowed; no traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from typing import Any, Sequence
+
+from . import api
+from .materials import Material
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line, status 2
+        self.exit(2, f"granucoh: error: {message}\n")
+
+
+def _number(name: str, *, positive: bool = False, non_negative: bool = False):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+        if positive and value <= 0:
+            raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+        if non_negative and value < 0:
+            raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+        return value
+
+    parse.__name__ = name  # argparse shows this name in its messages
+    return parse
+
+
+def _add_pair_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--law", required=True, metavar="NAME",
+                   help="cohesion law (see `granucoh laws`), e.g. sjkr, jkr, vdw")
+    p.add_argument("--bond", required=True, type=_number("--bond", positive=True), metavar="BO",
+                   help="Bond number: adhesion force / API weight (Eq. 14)")
+    p.add_argument("--api-radius", type=_number("--api-radius", positive=True), default=5e-6,
+                   metavar="M", help="API radius in m (default 5e-6, Table 1)")
+    p.add_argument("--carrier-radius", type=_number("--carrier-radius", positive=True),
+                   default=100e-6, metavar="M", help="carrier radius in m (default 1e-4)")
+    p.add_argument("--density", type=_number("--density", positive=True), default=1500.0,
+                   metavar="KG_M3", help="particle density in kg/m^3 (default 1500)")
+    p.add_argument("--youngs-modulus", type=_number("--youngs-modulus", positive=True),
+                   default=5e6, metavar="PA", help="Young's modulus in Pa (default 5e6)")
+    p.add_argument("--poisson-ratio", type=_number("--poisson-ratio"), default=0.2,
+                   metavar="NU", help="Poisson ratio, in (-1, 0.5) (default 0.2)")
+    p.add_argument("--jkr-break", choices=("max_separation", "pull_off_force"),
+                   help="jkr only: break at point C (paper, default) or at the force minimum (LAMMPS)")
+    p.add_argument("--z-in", type=_number("--z-in", positive=True), metavar="M",
+                   help="vdw only: inner cut-off in m (default 4e-10)")
+    p.add_argument("--z-out", type=_number("--z-out", positive=True), metavar="M",
+                   help="vdw only: outer cut-off in m (default 6e-9)")
+    p.add_argument("--hamaker", type=_number("--hamaker", positive=True), metavar="J",
+                   help="vdw only: fix the Hamaker constant (J); z_in then follows from it")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
+    given = {"break_at": ns.jkr_break, "inner_cutoff": ns.z_in,
+             "outer_cutoff": ns.z_out, "hamaker_constant": ns.hamaker}
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def _material(ns: argparse.Namespace) -> Material:
+    return Material(density=ns.density, youngs_modulus=ns.youngs_modulus,
+                    poisson_ratio=ns.poisson_ratio)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="granucoh", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"granucoh {api.version()}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("laws", help="list every registered law")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+    p = sub.add_parser("params", help="cohesion parameters from a Bond number (Tables 2, 4)")
+    _add_pair_options(p)
+
+    p = sub.add_parser("analytic", help="analytical escape velocity (Eq. 24)")
+    _add_pair_options(p)
+    p.add_argument("--theta", action="append", type=_number("--theta"), metavar="DEG",
+                   help="angle in degrees, 0 = equator, 90 = south pole; repeatable (default 0 and 90)")
+    p.add_argument("--path", choices=("paper", "to_break"), default="paper",
+                   help="centrifugal-work path of Eq. 19: to zero overlap (paper) or to the break point")
+    return parser
+
+
+def _print_laws(result: dict) -> None:
+    for law in result["laws"]:
+        params = ", ".join(f"{p['name']} [{p['unit']}]" for p in law["parameters"]) or "-"
+        print(f"{law['kind']:9s} {law['name']:15s} {law['distribution']:20s} {params}")
+        print(f"{'':9s} {law['summary']}")
+    for err in result["errors"]:
+        print(f"error: plugin {err['plugin']!r} from {err['distribution']!r}: {err['reason']}")
+
+
+def _print_params(result: dict) -> None:
+    units = result["units"]
+    print(f"law {result['law']}, Bo = {result['bond']:g}")
+    skip = {"granucoh_version", "law", "bond", "parameters", "units", "inputs"}
+    for key, value in result.items():
+        if key not in skip:
+            print(f"  {key:20s} {value:.6g} {units.get(key, '')}")
+
+
+def _print_analytic(result: dict) -> None:
+    print(f"law {result['law']}, Bo = {result['bond']:g}: escape velocity (Eq. 24)")
+    for t, v in zip(result["theta_deg"], result["escape_velocity"]):
+        print(f"  theta = {t:6.2f} deg   v_e = {v:.6g} m/s")
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    ns = parser.parse_args(argv)
+    try:
+        if ns.command == "laws":
+            result, show = api.law_catalogue(), _print_laws
+        elif ns.command == "params":
+            result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
+                                             _material(ns), **_law_options(ns))
+            show = _print_params
+        else:
+            result = api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
+                                         ns.carrier_radius, _material(ns), path=ns.path,
+                                         **_law_options(ns))
+            show = _print_analytic
+    except ValueError as exc:
+        print(f"granucoh: error: {exc}", file=sys.stderr)
+        return 2
+    if ns.json:
+        json.dump(result, sys.stdout, indent=2)
+        print()
+    else:
+        show(result)
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,84 @@
+"""Converters from other DEM codes' cohesion parameters to granucoh's.
+
+The same symbol means different forces in different codes. granucoh keeps one
+meaning per parameter (the paper's) and converts:
+
+========================  =====================================  ===========================
+code and keyword          their force                            granucoh
+========================  =====================================  ===========================
+LIGGGHTS ``sjkr``         k_L * (sphere–sphere lens area)        k = 2 k_L  (lens ~ 2 pi R* delta)
+LIGGGHTS ``sjkr2``        k_L * 2 pi delta (2 R*)                k = 4 k_L
+EDEM JKR "surface         pull-off 3/2 pi gamma_E R*: gamma_E    gamma = gamma_E / 2
+energy"                   is a work of adhesion w = 2 gamma
+LAMMPS ``jkr``            pull-off 3 pi gamma R*, breaks at      gamma = gamma_L,
+                          the force minimum                      break_at="pull_off_force"
+MFIX ``HAMAKER_CONSTANT``,  A EQ_R / (12 z^2), EQ_R = 2 R*;       Vdw(A, z_in, z_out),
+``VDW_INNER_CUTOFF``,     2 pi gamma EQ_R inside z_in with       gamma = A / (24 pi z_in^2)
+``VDW_OUTER_CUTOFF``,     gamma = A / (24 pi z_in^2)
+``ASPERITIES``
+========================  =====================================  ===========================
+
+The LIGGGHTS ``sjkr`` lens area is exactly proportional to the overlap only
+for delta << R*, so that converter is exact to O(delta/R*). Each converter is
+tested against the other code's own formula written out in
+``tests/test_converters.py``.
+"""
+
+from __future__ import annotations
+
+from . import _validate as v
+from .laws.jkr import Jkr
+from .laws.sjkr import Sjkr
+from .laws.vdw import Vdw
+
+__all__ = ["sjkr_from_liggghts", "jkr_from_edem", "jkr_from_lammps", "vdw_from_mfix"]
+
+_LIGGGHTS_AREA_FACTOR = {"sjkr": 2.0, "sjkr2": 4.0}
+
+
+def sjkr_from_liggghts(cohesion_energy_density, model: str = "sjkr") -> Sjkr:
+    """SJKR from LIGGGHTS ``cohesionEnergyDensity`` (J/m^3) of ``cohesion sjkr``/``sjkr2``.
+
+    LIGGGHTS multiplies k by the sphere–sphere lens area, about 2 pi R* delta
+    (``sjkr``), or by 2 pi delta (2 R*) = 4 pi R* delta (``sjkr2``); the paper's
+    Eq. 10 uses pi R* delta. The same force therefore needs k = 2 k_L or 4 k_L.
+    """
+    if model not in _LIGGGHTS_AREA_FACTOR:
+        raise ValueError(f"model must be 'sjkr' or 'sjkr2', got {model!r}")
+    theirs = Sjkr(cohesion_energy_density)  # validates the value as given
+    return Sjkr(_LIGGGHTS_AREA_FACTOR[model] * theirs.cohesion_energy_density)
+
+
+def jkr_from_edem(surface_energy, break_at: str = "max_separation") -> Jkr:
+    """JKR from an EDEM JKR "surface energy" (J/m^2), which is a work of adhesion.
+
+    EDEM's pull-off force is 3/2 pi gamma_E R*, the paper's 3 pi gamma R*, so
+    gamma = gamma_E / 2.
+    """
+    return Jkr(v.require_positive("surface_energy", surface_energy) / 2.0, break_at=break_at)
+
+
+def jkr_from_lammps(surface_energy) -> Jkr:
+    """JKR from LAMMPS ``pair granular`` ``jkr`` cohesion gamma (J/m^2).
+
+    LAMMPS's gamma already has the paper's meaning (pull-off 3 pi gamma R*),
+    but a LAMMPS JKR contact breaks at the force minimum, not at point C.
+    """
+    return Jkr(v.require_positive("surface_energy", surface_energy), break_at="pull_off_force")
+
+
+def vdw_from_mfix(hamaker_constant, vdw_inner_cutoff, vdw_outer_cutoff, asperities=0.0) -> Vdw:
+    """VDW from MFIX's ``HAMAKER_CONSTANT`` (J), ``VDW_INNER_CUTOFF``, ``VDW_OUTER_CUTOFF`` (m).
+
+    MFIX derives SURFACE_ENERGY = A / (24 pi z_in^2) and uses EQ_RADIUS = 2 R*
+    (so A EQ_R / (12 z^2) = A R* / (6 z^2)), which is granucoh's ``Vdw``.
+    MFIX's ``ASPERITIES`` (m) multiplies the force by
+    a/(a + EQ_R) + 1/(1 + a/z)^2; granucoh's VDW has no asperity term, so
+    only ``asperities = 0`` converts exactly.
+    """
+    asp = v.as_float(asperities)
+    if asp != 0.0:
+        raise ValueError(
+            f"asperities must be 0 (granucoh's vdw law has no asperity correction), got {asp!r}"
+        )
+    return Vdw(hamaker_constant, inner_cutoff=vdw_inner_cutoff, outer_cutoff=vdw_outer_cutoff)

@@ -1,0 +1,34 @@
+"""Contact, cohesion and rolling-resistance laws."""
+
+from .base import (
+    AdditiveCohesionLaw,
+    CohesionLaw,
+    ContactLaw,
+    Law,
+    Parameter,
+    RollingResistance,
+    hertz_force,
+    hertz_potential,
+)
+from .hertz_mindlin import HertzMindlin
+from .jkr import Jkr
+from .rolling import ConstantDirectionalTorque, NoRollingResistance
+from .sjkr import Sjkr
+from .vdw import Vdw
+
+__all__ = [
+    "AdditiveCohesionLaw",
+    "CohesionLaw",
+    "ConstantDirectionalTorque",
+    "ContactLaw",
+    "HertzMindlin",
+    "Jkr",
+    "Law",
+    "NoRollingResistance",
+    "Parameter",
+    "RollingResistance",
+    "Sjkr",
+    "Vdw",
+    "hertz_force",
+    "hertz_potential",
+]

@@ -1,0 +1,20 @@
+"""The built-in laws, registered through the ``granucoh`` entry-point group.
+
+This module is exactly what a third-party plugin ships: a module with a
+``granucoh_register_laws`` hook implementation, named in its distribution's
+``[project.entry-points.granucoh]`` table.
+"""
+
+from __future__ import annotations
+
+from ..plugins import hookimpl
+from .hertz_mindlin import HertzMindlin
+from .jkr import Jkr
+from .rolling import ConstantDirectionalTorque, NoRollingResistance
+from .sjkr import Sjkr
+from .vdw import Vdw
+
+
+@hookimpl
+def granucoh_register_laws():
+    return [HertzMindlin, Sjkr, Jkr, Vdw, ConstantDirectionalTorque, NoRollingResistance]

@@ -1,0 +1,223 @@
+"""Materials, particles, walls and contact pairs: frozen, validated value objects.
+
+Defaults are the paper's Table 1 (lactose-like API and carrier, identical
+materials for API, carrier and wall). SI units throughout.
+
+Equivalent properties of a contact (DESIGN.md; Di Renzo & Di Maio 2004)::
+
+    1/R* = 1/R1 + 1/R2
+    1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2
+    1/G* = 2(2 - nu1)(1 + nu1)/E1 + 2(2 - nu2)(1 + nu2)/E2
+    1/m* = 1/m1 + 1/m2
+
+A wall has R = inf and m = inf, so a particle-wall contact has R* = R and
+m* = m of the particle.
+"""
+
+from __future__ import annotations
+
+import math
+
+import attrs
+import numpy as np
+
+from . import _validate as v
+
+__all__ = ["Material", "Particle", "Wall", "Pair", "STANDARD_GRAVITY"]
+
+#: Gravitational acceleration used by the Bond number, Eq. 14 / A38 (m/s^2).
+STANDARD_GRAVITY = 9.81
+
+
+@attrs.frozen
+class Material:
+    """Bulk and surface properties of a solid.
+
+    Parameters
+    ----------
+    density : float
+        Mass density (kg/m^3), > 0. Paper Table 1: 1500.
+    youngs_modulus : float
+        Young's modulus E (Pa), > 0. Paper Table 1: 5 MPa.
+    poisson_ratio : float
+        Poisson ratio nu (-), in (-1, 0.5). Paper Table 1: 0.20.
+    restitution : float
+        Normal coefficient of restitution e (-), in (0, 1]. Paper Table 1: 1.
+    static_friction : float
+        Coulomb sliding friction coefficient mu_s (-), >= 0. Paper: 0.45.
+    rolling_friction : float
+        Rolling friction coefficient mu_r of the CDT model, Eq. 6 (-), >= 0.
+        Paper: 0.30.
+    """
+
+    density: float = attrs.field(default=1500.0, converter=v.as_float, validator=v.positive)
+    youngs_modulus: float = attrs.field(default=5.0e6, converter=v.as_float, validator=v.positive)
+    poisson_ratio: float = attrs.field(
+        default=0.20, converter=v.as_float, validator=v.in_open_interval(-1.0, 0.5)
+    )
+    restitution: float = attrs.field(
+        default=1.0, converter=v.as_float, validator=v.in_half_open_interval(0.0, 1.0)
+    )
+    static_friction: float = attrs.field(
+        default=0.45, converter=v.as_float, validator=v.non_negative
+    )
+    rolling_friction: float = attrs.field(
+        default=0.30, converter=v.as_float, validator=v.non_negative
+    )
+
+    @property
+    def shear_modulus(self) -> float:
+        """G = E / (2 (1 + nu)) (Pa)."""
+        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))
+
+
+@attrs.frozen
+class Particle:
+    """A solid sphere.
+
+    Parameters
+    ----------
+    radius : float
+        Radius R (m), finite and > 0.
+    material : Material
+        Its material (default: paper Table 1).
+    """
+
+    radius: float = attrs.field(converter=v.as_float, validator=v.positive)
+    material: Material = attrs.field(
+        factory=Material, validator=attrs.validators.instance_of(Material)
+    )
+
+    @property
+    def mass(self) -> float:
+        """m = 4/3 pi R^3 rho (kg)."""
+        return 4.0 / 3.0 * math.pi * self.radius**3 * self.material.density
+
+    @property
+    def moment_of_inertia(self) -> float:
+        """I = 2/5 m R^2 of a solid sphere (kg m^2)."""
+        return 0.4 * self.mass * self.radius**2
+
+    @property
+    def weight(self) -> float:
+        """m g with g = 9.81 m/s^2 (N)."""
+        return self.mass * STANDARD_GRAVITY
+
+    @classmethod
+    def api(cls, radius: float = 5.0e-6, material: Material | None = None) -> Particle:
+        """The paper's API particle (Table 1: R = 5 um)."""
+        return cls(radius, material or Material())
+
+    @classmethod
+    def carrier(cls, radius: float = 100.0e-6, material: Material | None = None) -> Particle:
+        """The paper's carrier particle (Table 1: R = 100 um)."""
+        return cls(radius, material or Material())
+
+
+@attrs.frozen
+class Wall:
+    """A flat, immovable wall: infinite radius and mass."""
+
+    material: Material = attrs.field(
+        factory=Material, validator=attrs.validators.instance_of(Material)
+    )
+
+    radius = math.inf
+    mass = math.inf
+
+
+def _coefficient(name: str, given, first: Material, second: Material):
+    """The pair's value of a surface coefficient: given, or common to both materials."""
+    if given is not None:
+        return given
+    a, b = getattr(first, name), getattr(second, name)
+    if np.shape(a) == np.shape(b) and bool(np.all(np.asarray(a) == np.asarray(b))):
+        return a
+    raise ValueError(
+        f"{name} of the pair is ambiguous: the two materials have {a!r} and {b!r}; "
+        f"pass Pair(..., {name}=VALUE) with a value in the parameter's valid range"
+    )
+
+
+@attrs.frozen
+class Pair:
+    """Two bodies in (possible) contact, with the contact's equivalent properties.
+
+    Parameters
+    ----------
+    first : Particle
+        The first body; by convention the API particle.
+    second : Particle or Wall
+        The second body (carrier or wall).
+    restitution, static_friction, rolling_friction : float, optional
+        The contact's coefficients. When omitted they are taken from the two
+        materials, which must then agree (there is no universal mixing rule for
+        them, so granucoh asks rather than guesses).
+    """
+
+    first: Particle = attrs.field(validator=attrs.validators.instance_of(Particle))
+    second: Particle | Wall = attrs.field(
+        validator=attrs.validators.instance_of((Particle, Wall))
+    )
+    restitution: float | None = attrs.field(default=None, kw_only=True)
+    static_friction: float | None = attrs.field(default=None, kw_only=True)
+    rolling_friction: float | None = attrs.field(default=None, kw_only=True)
+
+    def __attrs_post_init__(self) -> None:
+        # Validate through Material's own validators, then store resolved values.
+        m1, m2 = self.first.material, self.second.material
+        resolved = {
+            name: _coefficient(name, getattr(self, name), m1, m2)
+            for name in ("restitution", "static_friction", "rolling_friction")
+        }
+        attrs.evolve(Material(), **resolved)  # raises ValueError naming the parameter
+        for name, value in resolved.items():
+            object.__setattr__(self, name, v.as_float(value))
+
+    # --- equivalent properties (DESIGN.md) -------------------------------
+    @property
+    def is_wall(self) -> bool:
+        return isinstance(self.second, Wall)
+
+    @property
+    def effective_radius(self) -> float:
+        """R* with 1/R* = 1/R1 + 1/R2 (m); R* = R1 against a wall."""
+        return 1.0 / (1.0 / self.first.radius + 1.0 / self.second.radius)
+
+    @property
+    def effective_modulus(self) -> float:
+        """E* with 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2 (Pa)."""
+        m1, m2 = self.first.material, self.second.material
+        return 1.0 / (
+            (1.0 - m1.poisson_ratio**2) / m1.youngs_modulus
+            + (1.0 - m2.poisson_ratio**2) / m2.youngs_modulus
+        )
+
+    @property
+    def effective_shear_modulus(self) -> float:
+        """G* with 1/G* = 2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2 (Pa)."""
+        m1, m2 = self.first.material, self.second.material
+        return 1.0 / (
+            2.0 * (2.0 - m1.poisson_ratio) * (1.0 + m1.poisson_ratio) / m1.youngs_modulus
+            + 2.0 * (2.0 - m2.poisson_ratio) * (1.0 + m2.poisson_ratio) / m2.youngs_modulus
+        )
+
+    @property
+    def effective_mass(self) -> float:
+        """m* with 1/m* = 1/m1 + 1/m2 (kg); m* = m1 against a wall."""
+        return 1.0 / (1.0 / self.first.mass + 1.0 / self.second.mass)
+
+    @property
+    def lightest_mass(self) -> float:
+        """Mass of the lighter body (kg): the one whose weight defines the Bond number."""
+        return np.minimum(self.first.mass, self.second.mass)
+
+    @property
+    def contact_distance(self) -> float:
+        """R1 + R2, the centre distance at zero overlap (m); inf against a wall."""
+        return self.first.radius + self.second.radius
+
+    @classmethod
+    def paper(cls, api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6) -> Pair:
+        """The paper's API-carrier pair (Table 1)."""
+        return cls(Particle.api(api_radius), Particle.carrier(carrier_radius))

@@ -1,0 +1,252 @@
+"""Law discovery through pluggy hooks and the ``granucoh`` entry-point group.
+
+Every law, built-in or third-party, reaches granucoh the same way: a
+distribution names a module in its ``[project.entry-points.granucoh]`` table;
+that module implements the hook :func:`granucoh_register_laws`, returning a
+list of law classes. granucoh's own laws are registered by its own entry
+point ``builtin = "granucoh.laws._builtin"``.
+
+A plugin that fails to import, breaks the hook's signature or returns
+something that is not a law is *reported* (name, distribution, reason) in
+:attr:`Registry.errors`; the other laws keep working. Two laws of the same
+kind and name are an error, never a silent override: the name becomes
+unusable and :func:`get_law` says which distributions clash.
+
+Set ``GRANUCOH_DISABLE_PLUGINS=1`` to load only granucoh's own laws (useful
+in tests, so stray installed plugins cannot change results).
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import inspect
+import os
+from typing import Any, Iterable
+
+import attrs
+import pluggy
+
+from .laws.base import KINDS, Law
+
+__all__ = [
+    "hookimpl",
+    "hookspec",
+    "LawEntry",
+    "PluginError",
+    "Registry",
+    "load_registry",
+    "registry",
+    "reset_registry",
+    "get_law",
+    "available_laws",
+    "ENTRY_POINT_GROUP",
+]
+
+PROJECT = "granucoh"
+ENTRY_POINT_GROUP = "granucoh"
+
+hookspec = pluggy.HookspecMarker(PROJECT)
+hookimpl = pluggy.HookimplMarker(PROJECT)
+
+
+class LawSpecs:
+    """Hook specifications a granucoh plugin may implement."""
+
+    @hookspec
+    def granucoh_register_laws(self) -> list[type[Law]]:
+        """Return the law classes this plugin provides.
+
+        Each must subclass :class:`~granucoh.laws.ContactLaw`,
+        :class:`~granucoh.laws.CohesionLaw` or
+        :class:`~granucoh.laws.RollingResistance`, be concrete and set a
+        ``name`` unique within its kind.
+        """
+
+
+@attrs.frozen
+class LawEntry:
+    """A registered law: its class and who provides it."""
+
+    kind: str
+    name: str
+    cls: type
+    plugin: str
+    distribution: str
+
+    def describe(self) -> dict[str, Any]:
+        d = self.cls.describe()
+        d.update(plugin=self.plugin, distribution=self.distribution)
+        return d
+
+
+@attrs.frozen
+class PluginError:
+    """A plugin (or one of its laws) that could not be used, and why."""
+
+    plugin: str
+    distribution: str
+    reason: str
+
+    def __str__(self) -> str:
+        return f"plugin {self.plugin!r} from distribution {self.distribution!r}: {self.reason}"
+
+
+@attrs.define
+class Registry:
+    """The laws found, keyed by (kind, name), and the plugin errors met on the way."""
+
+    laws: dict[tuple[str, str], LawEntry] = attrs.field(factory=dict)
+    errors: list[PluginError] = attrs.field(factory=list)
+    clashes: dict[tuple[str, str], list[LawEntry]] = attrs.field(factory=dict)
+
+    def add(self, entry: LawEntry) -> None:
+        key = (entry.kind, entry.name)
+        if key in self.clashes:
+            self.clashes[key].append(entry)
+        elif key in self.laws:
+            first = self.laws.pop(key)
+            self.clashes[key] = [first, entry]
+        else:
+            self.laws[key] = entry
+            return
+        self.errors.append(PluginError(
+            entry.plugin, entry.distribution,
+            f"{entry.kind} law name {entry.name!r} is also registered by "
+            + ", ".join(repr(e.distribution) for e in self.clashes[key] if e is not entry)
+            + "; the name is unusable until one is uninstalled",
+        ))
+
+    def get(self, kind: str, name: str) -> type:
+        if kind not in KINDS:
+            raise ValueError(f"kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        key = (kind, name)
+        if key in self.clashes:
+            dists = ", ".join(repr(e.distribution) for e in self.clashes[key])
+            raise ValueError(f"{kind} law {name!r} is registered more than once (by {dists})")
+        if key not in self.laws:
+            names = ", ".join(sorted(n for k, n in self.laws if k == kind)) or "none"
+            raise ValueError(f"unknown {kind} law {name!r}; registered {kind} laws: {names}")
+        return self.laws[key].cls
+
+    def names(self, kind: str) -> list[str]:
+        return sorted(n for k, n in self.laws if k == kind)
+
+
+def _validate_law(obj: Any) -> str | None:
+    """Why ``obj`` is not a usable law class, or None if it is."""
+    if not (inspect.isclass(obj) and issubclass(obj, Law)):
+        return f"returned {obj!r}, which is not a granucoh law class"
+    if inspect.isabstract(obj):
+        missing = ", ".join(sorted(getattr(obj, "__abstractmethods__", ())))
+        return f"law class {obj.__qualname__} is abstract (missing: {missing})"
+    kind, name = getattr(obj, "kind", None), getattr(obj, "name", None)
+    if kind not in KINDS:
+        return f"law class {obj.__qualname__} has kind {kind!r}; expected one of {KINDS}"
+    if not isinstance(name, str) or not name.isidentifier():
+        return f"law class {obj.__qualname__} has name {name!r}; expected an identifier"
+    return None
+
+
+def _entry_points(only_own: bool) -> Iterable[importlib.metadata.EntryPoint]:
+    eps = importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)
+    for ep in sorted(eps, key=lambda e: (e.dist.name if e.dist else "", e.name)):
+        if only_own and (ep.dist is None or ep.dist.name != PROJECT):
+            continue
+        yield ep
+
+
+def load_registry(entry_points: Iterable[Any] | None = None,
+                  plugins: Iterable[tuple[str, str, Any]] = ()) -> Registry:
+    """Discover laws.
+
+    Parameters
+    ----------
+    entry_points : iterable of importlib.metadata.EntryPoint, optional
+        Defaults to the installed ``granucoh`` group (only granucoh's own if
+        ``GRANUCOH_DISABLE_PLUGINS`` is set).
+    plugins : iterable of (name, distribution, module-or-object)
+        Extra plugin objects registered directly, as if found by entry point.
+    """
+    if entry_points is None:
+        entry_points = _entry_points(bool(os.environ.get("GRANUCOH_DISABLE_PLUGINS")))
+    pm = pluggy.PluginManager(PROJECT)
+    pm.add_hookspecs(LawSpecs)
+    reg = Registry()
+    sources: dict[str, str] = {}
+
+    candidates: list[tuple[str, str, Any]] = []
+    for ep in entry_points:
+        dist = ep.dist.name if getattr(ep, "dist", None) is not None else "<unknown>"
+        try:
+            candidates.append((ep.name, dist, ep.load()))
+        except Exception as exc:  # a broken plugin must not take the others down
+            reg.errors.append(PluginError(ep.name, dist, f"failed to import: {type(exc).__name__}: {exc}"))
+    if not any(dist == PROJECT for _, dist, _ in candidates) and not any(
+            isinstance(e, PluginError) and e.distribution == PROJECT for e in reg.errors):
+        # Running from a source tree that was never installed: there is no
+        # entry-point metadata, so register the built-ins the way the entry
+        # point would, under a distribution name that says so.
+        from .laws import _builtin
+        candidates.append(("builtin", PROJECT + " (not installed)", _builtin))
+    candidates.extend(plugins)
+
+    for name, dist, obj in candidates:
+        try:
+            pm.register(obj, name=f"{dist}:{name}")
+            sources[f"{dist}:{name}"] = dist
+        except Exception as exc:
+            reg.errors.append(PluginError(name, dist, f"does not fit the hook interface: {exc}"))
+    try:
+        pm.check_pending()
+    except pluggy.PluginValidationError as exc:
+        reg.errors.append(PluginError(str(exc.plugin), "<unknown>", f"unknown hook: {exc}"))
+
+    for impl in pm.hook.granucoh_register_laws.get_hookimpls():
+        plugin_name = impl.plugin_name.split(":", 1)[-1]
+        dist = sources.get(impl.plugin_name, "<unknown>")
+        try:
+            result = impl.function()
+        except Exception as exc:
+            reg.errors.append(PluginError(plugin_name, dist,
+                                          f"granucoh_register_laws raised {type(exc).__name__}: {exc}"))
+            continue
+        if not isinstance(result, (list, tuple)):
+            reg.errors.append(PluginError(plugin_name, dist,
+                                          f"granucoh_register_laws must return a list, got {result!r}"))
+            continue
+        for obj in result:
+            why = _validate_law(obj)
+            if why:
+                reg.errors.append(PluginError(plugin_name, dist, why))
+                continue
+            reg.add(LawEntry(obj.kind, obj.name, obj, plugin_name, dist))
+    return reg
+
+
+_REGISTRY: Registry | None = None
+
+
+def registry() -> Registry:
+    """The process-wide registry, loaded on first use."""
+    global _REGISTRY
+    if _REGISTRY is None:
+        _REGISTRY = load_registry()
+    return _REGISTRY
+
+
+def reset_registry() -> None:
+    """Forget the cached registry (after installing or removing a plugin)."""
+    global _REGISTRY
+    _REGISTRY = None
+
+
+def get_law(kind: str, name: str) -> type:
+    """The law class registered as ``name`` for ``kind`` ("contact", "cohesion", "rolling")."""
+    return registry().get(kind, name)
+
+
+def available_laws(kind: str | None = None) -> list[LawEntry]:
+    """Registered laws, optionally of one kind, sorted by kind then name."""
+    entries = registry().laws.values()
+    return sorted((e for e in entries if kind is None or e.kind == kind),
+                  key=lambda e: (KINDS.index(e.kind), e.name))
