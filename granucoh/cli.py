@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from typing import Any, Sequence
 
@@ -138,11 +139,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as exc:
         print(f"granucoh: error: {exc}", file=sys.stderr)
         return 2
-    if ns.json:
-        json.dump(result, sys.stdout, indent=2)
-        print()
-    else:
-        show(result)
+    try:
+        if ns.json:
+            json.dump(result, sys.stdout, indent=2)
+            print()
+        else:
+            show(result)
+        sys.stdout.flush()
+    except BrokenPipeError:  # e.g. `granucoh laws | head`: the reader left, not an error
+        sys.stdout = open(os.devnull, "w")
     return 0
 
 

@@ -221,6 +221,10 @@ class CohesionLaw(Law):
         """Overlaps (m) at which :meth:`normal_force` jumps on the bonded branch."""
         return ()
 
+    def kinks(self, pair: Pair) -> tuple:
+        """Overlaps (m) where :meth:`normal_force` is continuous but not smooth."""
+        return (0.0,)
+
     def options(self) -> dict[str, Any]:
         """Non-coefficient settings of the law (e.g. JKR's break point)."""
         return {}

@@ -74,8 +74,9 @@ def contact_radius_ratio(reduced_overlap_value):
     d = np.asarray(reduced_overlap_value, dtype=float)
     p = d / 3.0
     disc = 1.0 / 1296.0 + p**3 / 27.0  # (Q/2)^2 + (P/3)^3 with Q = -1/18
-    ok = disc >= 0.0
-    root = np.sqrt(np.where(ok, disc, 0.0))
+    # disc ~ 1e-3 in magnitude; a few ulps below zero is point C itself, rounded.
+    ok = disc >= -1e-16
+    root = np.sqrt(np.maximum(disc, 0.0))
     u = np.cbrt(1.0 / 36.0 + root)
     w_ = -p / (3.0 * u)
     # t = u + w_ when P < 0 (both terms > 0); t = -Q / (u^2 - u w_ + w_^2) when P >= 0

@@ -105,6 +105,9 @@ class Vdw(AdditiveCohesionLaw):
     def discontinuities(self, pair: Pair) -> tuple:
         return (self.break_overlap(pair),)
 
+    def kinks(self, pair: Pair) -> tuple:
+        return (-self.inner_cutoff, 0.0)
+
     def reference_force(self, pair: Pair):
         return self.contact_force(pair)
 

@@ -1,0 +1,135 @@
+"""Checks and Hypothesis strategies for cohesion-law authors (and granucoh's own tests).
+
+A plugin author calls these from their own tests::
+
+    from hypothesis import given
+    from granucoh import testing
+
+    @given(testing.pairs(), testing.bond_numbers())
+    def test_my_law(pair, bond):
+        testing.check_cohesion_law(MyLaw.from_bond(bond, pair), pair)
+
+Each ``check_*`` raises ``AssertionError`` with a message that says what is
+wrong and by how much. Requires ``hypothesis`` and ``scipy``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from hypothesis import strategies as st
+from scipy import integrate
+
+from .laws.base import CohesionLaw
+from .materials import Material, Pair, Particle
+
+__all__ = [
+    "materials",
+    "pairs",
+    "bond_numbers",
+    "cohesion_energy_by_quadrature",
+    "check_energy_against_quadrature",
+    "check_equilibrium",
+    "check_potential",
+    "check_cohesion_law",
+]
+
+# --- strategies: wide physical ranges with explicit float bounds --------------
+
+
+def bond_numbers(min_value: float = 1.0, max_value: float = 1.0e6):
+    """Bond numbers, log-uniform in [min_value, max_value]."""
+    return st.floats(math.log10(min_value), math.log10(max_value)).map(lambda x: 10.0**x)
+
+
+def _log_floats(lo: float, hi: float):
+    return st.floats(math.log10(lo), math.log10(hi)).map(lambda x: 10.0**x)
+
+
+def materials():
+    """Materials with E in [1 MPa, 10 GPa] and the whole valid Poisson range."""
+    return st.builds(
+        Material,
+        density=_log_floats(500.0, 5000.0),
+        youngs_modulus=_log_floats(1.0e6, 1.0e10),
+        poisson_ratio=st.floats(-0.999, 0.499),
+    )
+
+
+def pairs(api_radius=(0.5e-6, 20e-6), carrier_radius=(20e-6, 500e-6)):
+    """API–carrier pairs: API radius 0.5–20 um, carrier 20–500 um, one material each."""
+    return st.builds(
+        lambda ra, rc, m1, m2: Pair(Particle(ra, m1), Particle(rc, m2),
+                                    restitution=1.0, static_friction=0.45, rolling_friction=0.3),
+        _log_floats(*api_radius), _log_floats(*carrier_radius), materials(), materials(),
+    )
+
+
+# --- checks --------------------------------------------------------------------
+
+
+def cohesion_energy_by_quadrature(law: CohesionLaw, pair: Pair, rtol: float = 1e-12) -> float:
+    """Integral of -normal_force from break_overlap to equilibrium_overlap (J), by QUADPACK.
+
+    Integrated in the reduced overlap x = delta / delta_E and force scaled by
+    the law's reference force, with the law's discontinuities as break points.
+    """
+    d_e = float(law.equilibrium_overlap(pair))
+    lo = float(law.break_overlap(pair)) / d_e
+    scale = float(law.reference_force(pair))
+    marks = [*law.kinks(pair), *law.discontinuities(pair)]
+    points = sorted({float(p) / d_e for p in marks if lo < float(p) / d_e < 1.0})
+
+    def integrand(x: float) -> float:
+        return -float(law.normal_force(x * d_e, pair)) / scale
+
+    value, _err = integrate.quad(integrand, lo, 1.0, points=points or None, epsabs=0.0,
+                                 epsrel=rtol, limit=500)
+    return value * scale * d_e
+
+
+def check_energy_against_quadrature(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None:
+    """The closed-form cohesion energy equals quadrature of the law's own force."""
+    closed = float(law.cohesion_energy(pair))
+    numeric = cohesion_energy_by_quadrature(law, pair)
+    assert math.isfinite(closed), f"{law.name}: cohesion_energy is not finite ({closed})"
+    assert abs(closed - numeric) <= rtol * abs(numeric), (
+        f"{law.name}: closed-form cohesion energy {closed:.12g} J differs from the quadrature "
+        f"of its normal force {numeric:.12g} J by {abs(closed - numeric) / abs(numeric):.3g} "
+        f"(relative; allowed {rtol:g})"
+    )
+
+
+def check_equilibrium(law: CohesionLaw, pair: Pair, rtol: float = 1e-9) -> None:
+    """The net normal force vanishes at the equilibrium overlap (relative to F_E)."""
+    d_e = law.equilibrium_overlap(pair)
+    force = float(law.normal_force(d_e, pair))
+    scale = float(law.reference_force(pair))
+    assert abs(force) <= rtol * scale, (
+        f"{law.name}: net normal force at the equilibrium overlap {float(d_e):.6g} m is "
+        f"{force:.6g} N, not zero (reference force {scale:.6g} N, allowed {rtol:g} of it)"
+    )
+
+
+def check_potential(law: CohesionLaw, pair: Pair, rtol: float = 1e-9) -> None:
+    """potential_energy is zero at break, and -V(delta_E) is the cohesion energy."""
+    e = float(law.cohesion_energy(pair))
+    v_e = float(law.potential_energy(law.equilibrium_overlap(pair), pair))
+    v_b = float(law.potential_energy(law.break_overlap(pair), pair))
+    assert abs(v_e + e) <= rtol * abs(e), (
+        f"{law.name}: -potential_energy(equilibrium) = {-v_e:.12g} J but cohesion_energy = {e:.12g} J"
+    )
+    assert abs(v_b) <= rtol * abs(e), f"{law.name}: potential_energy at break is {v_b:g} J, not 0"
+
+
+def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None:
+    """All numerical contract checks of a cohesion law at one parameter set."""
+    check_equilibrium(law, pair)
+    check_energy_against_quadrature(law, pair, rtol)
+    check_potential(law, pair)
+    x = np.linspace(float(law.break_overlap(pair)), 2.0 * float(law.equilibrium_overlap(pair)), 7)
+    vec = np.asarray(law.normal_force(x, pair))
+    loop = np.array([float(law.normal_force(xi, pair)) for xi in x])
+    assert vec.shape == x.shape, f"{law.name}: normal_force returned shape {vec.shape} for {x.shape}"
+    assert np.allclose(vec, loop, rtol=1e-13, atol=0.0), f"{law.name}: array and loop results differ"

@@ -1,0 +1,31 @@
+"""Shared test set-up: loud floating-point errors, deterministic law registry."""
+
+import os
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings
+
+# Only granucoh's own laws unless a test builds its own registry: stray
+# installed plugins must not change results.
+os.environ.setdefault("GRANUCOH_DISABLE_PLUGINS", "1")
+
+settings.register_profile(
+    "granucoh", deadline=None, max_examples=150, derandomize=True,
+    suppress_health_check=[HealthCheck.too_slow],
+)
+settings.load_profile("granucoh")
+
+
+@pytest.fixture(autouse=True)
+def _raise_on_float_errors():
+    old = np.seterr(all="raise", under="ignore")  # gradual underflow is harmless
+    yield
+    np.seterr(**old)
+
+
+@pytest.fixture
+def pair():
+    import granucoh
+
+    return granucoh.paper_pair()

@@ -1,0 +1,115 @@
+"""The CLI: JSON shapes, agreement with the Python API, one-line errors with status 2."""
+
+import json
+import shutil
+import subprocess
+import sysconfig
+
+import pytest
+
+import granucoh
+from granucoh.cli import main
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def run_json(capsys, *args):
+    code, out, err = run(capsys, *args, "--json")
+    assert code == 0, err
+    return json.loads(out)
+
+
+def test_laws_json(capsys):
+    r = run_json(capsys, "laws")
+    got = {(law["kind"], law["name"]): law for law in r["laws"]}
+    assert {("cohesion", "sjkr"), ("cohesion", "jkr"), ("cohesion", "vdw"),
+            ("contact", "hertz_mindlin"), ("rolling", "cdt"), ("rolling", "none")} <= set(got)
+    assert got[("cohesion", "sjkr")]["parameters"] == [{
+        "name": "cohesion_energy_density", "unit": "J/m^3",
+        "description": "k of Eq. 9: attraction per unit Hertzian contact area pi R* delta"}]
+    assert got[("cohesion", "vdw")]["distribution"] == "granucoh"
+    assert r["granucoh_version"] == granucoh.version()
+
+
+@pytest.mark.parametrize("law,keys", [
+    ("sjkr", {"k"}), ("jkr", {"surface_energy"}),
+    ("vdw", {"surface_energy", "hamaker", "z_in", "z_out"}),
+])
+def test_params_json(capsys, law, keys):
+    r = run_json(capsys, "params", "--law", law, "--bond", "500")
+    assert {"law", "bond", "force", "equilibrium_overlap", "cohesion_energy", "inputs",
+            "granucoh_version"} | keys <= set(r)
+    assert r == granucoh.cohesion_parameters(law, 500.0)  # one call of the Python API
+    assert r["inputs"]["material"]["youngs_modulus"] == 5e6
+
+
+def test_params_radii_and_options(capsys):
+    r = run_json(capsys, "params", "--law", "jkr", "--bond", "1000", "--api-radius", "2e-6",
+                 "--carrier-radius", "5e-5", "--jkr-break", "pull_off_force")
+    assert r["inputs"]["api_radius"] == 2e-6 and r["inputs"]["law_options"] == {
+        "break_at": "pull_off_force"}
+    assert r == granucoh.cohesion_parameters("jkr", 1000.0, 2e-6, 5e-5, break_at="pull_off_force")
+
+
+def test_analytic_json(capsys):
+    r = run_json(capsys, "analytic", "--law", "sjkr", "--bond", "500", "--theta", "0",
+                 "--theta", "45", "--theta", "90")
+    assert r["theta_deg"] == [0.0, 45.0, 90.0] and len(r["escape_velocity"]) == 3
+    law = granucoh.Sjkr.from_bond(500, granucoh.paper_pair())
+    assert r["escape_velocity"][2] == pytest.approx(
+        granucoh.south_pole_escape_velocity(law, granucoh.paper_pair()), rel=1e-14)
+
+
+def test_text_output(capsys):
+    code, out, _ = run(capsys, "params", "--law", "sjkr", "--bond", "500")
+    assert code == 0 and "k " in out and "J/m^3" in out
+    code, out, _ = run(capsys, "analytic", "--law", "sjkr", "--bond", "500", "--theta", "90")
+    assert code == 0 and "theta =  90.00 deg" in out
+
+
+BAD = [
+    (["params", "--law", "sjkr", "--bond", "-5"], "--bond: must be > 0, got '-5'"),
+    (["params", "--law", "sjkr", "--bond", "abc"], "--bond: must be a number, got 'abc'"),
+    (["params", "--law", "sjkr", "--bond", "inf"], "--bond: must be finite"),
+    (["params", "--law", "sjkr"], "the following arguments are required: --bond"),
+    (["params", "--law", "dmt", "--bond", "5"], "unknown cohesion law 'dmt'"),
+    (["params", "--law", "sjkr", "--bond", "5", "--api-radius", "0"], "--api-radius: must be > 0"),
+    (["params", "--law", "sjkr", "--bond", "5", "--poisson-ratio", "0.5"],
+     "poisson_ratio must be in the open interval (-1, 0.5), got 0.5"),
+    (["params", "--law", "sjkr", "--bond", "5", "--jkr-break", "pull_off_force"],
+     "cohesion law 'sjkr' takes no options"),
+    (["params", "--law", "jkr", "--bond", "5", "--jkr-break", "C"], "invalid choice: 'C'"),
+    (["params", "--law", "vdw", "--bond", "5", "--z-in", "1e-8"],
+     "outer_cutoff must be > inner_cutoff"),
+    (["params", "--law", "vdw", "--bond", "5", "--z-in", "1e-10", "--hamaker", "1e-21"],
+     "at most one of inner_cutoff and hamaker_constant"),
+    (["analytic", "--law", "sjkr", "--bond", "5", "--theta", "91"],
+     "theta must be in [0, 90] degrees, got [91.0]"),
+    (["analytic", "--law", "sjkr", "--bond", "5", "--path", "x"], "invalid choice: 'x'"),
+    (["frobnicate"], "invalid choice: 'frobnicate'"),
+]
+
+
+@pytest.mark.parametrize("args,message", BAD)
+def test_bad_input_exits_2_with_one_line(capsys, args, message):
+    with pytest.raises(SystemExit) as info:
+        code = main(args)
+        raise SystemExit(code)
+    assert info.value.code == 2
+    out, err = capsys.readouterr()
+    assert out == ""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("granucoh: error: ") and message in lines[0]
+    assert "Traceback" not in err
+
+
+def test_console_script_runs():
+    script = shutil.which("granucoh", path=sysconfig.get_path("scripts")) or shutil.which("granucoh")
+    assert script, "the granucoh console script is not installed (pip install the project)"
+    p = subprocess.run([script, "params", "--law", "sjkr", "--bond", "500", "--json"],
+                       capture_output=True, text=True, check=True)
+    assert round(json.loads(p.stdout)["k"], -1) == 40_420
