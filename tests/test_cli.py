@@ -91,6 +91,23 @@ BAD = [
      "theta must be in [0, 90] degrees, got [91.0]"),
     (["analytic", "--law", "sjkr", "--bond", "5", "--path", "x"], "invalid choice: 'x'"),
     (["frobnicate"], "invalid choice: 'frobnicate'"),
+    (["params", "--law", "sjkr", "--bond", "5", "--carrier-radius", "-1e-4"],
+     "--carrier-radius: must be > 0"),
+    (["params", "--law", "sjkr", "--bond", "5", "--density", "0"], "--density: must be > 0"),
+    (["params", "--law", "sjkr", "--bond", "5", "--youngs-modulus", "nan"],
+     "--youngs-modulus: must be finite"),
+    (["params", "--law", "sjkr", "--bond", "5", "--poisson-ratio", "x"],
+     "--poisson-ratio: must be a number"),
+    (["params", "--law", "vdw", "--bond", "5", "--z-out", "0"], "--z-out: must be > 0"),
+    (["params", "--law", "vdw", "--bond", "5", "--hamaker", "-1"], "--hamaker: must be > 0"),
+    (["params", "--law", "vdw", "--bond", "5", "--z-in", "-1"], "--z-in: must be > 0"),
+    (["analytic", "--law", "sjkr", "--bond", "5", "--theta", "abc"],
+     "--theta: must be a number"),
+    (["analytic", "--law", "sjkr", "--bond", "5", "--theta", "-1"],
+     "theta must be in [0, 90] degrees"),
+    (["analytic", "--law", "jkr", "--bond", "5", "--z-in", "1e-9"],
+     "cohesion law 'jkr' takes only the option break_at"),
+    (["laws", "--bond", "5"], "unrecognized arguments: --bond 5"),
 ]
 
 

@@ -101,3 +101,14 @@ def test_array_valued_radius_broadcasts():
     assert p.effective_radius.shape == (3,)
     with pytest.raises(ValueError, match=r"radius must be finite and > 0, got array"):
         Particle(np.array([1e-6, -1.0]))
+
+
+def test_bad_types_and_options():
+    with pytest.raises(TypeError, match="material"):
+        Particle(5e-6, material="lactose")
+    with pytest.raises(TypeError, match="second"):
+        Pair(Particle.api(), 1.0)
+    with pytest.raises(TypeError, match="material"):
+        Wall(material=3)
+    with pytest.raises(ValueError, match="cap_force must be one of 'contact', 'net', 'pulloff_shifted'"):
+        HertzMindlin(cap_force="total")
