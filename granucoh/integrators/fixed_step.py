@@ -1,0 +1,180 @@
+"""Vectorised fixed-step integrator: velocity Verlet over a whole batch of scenes.
+
+Each step (LAMMPS/LIGGGHTS order): half kick v += a dt/2; drift x += v dt;
+forces at the new positions with the half-step velocities, the tangential
+spring advanced by v_t dt and rescaled to the Coulomb limit on slip; half kick
+v += a dt/2. JKR's "bonded" flag is updated after the forces. The paper's
+time step, 6e-7 s, is the default.
+"""
+
+from __future__ import annotations
+
+import attrs
+import numpy as np
+
+from .. import _validate as v
+from ..forces import evaluate
+from ..ledger import ENERGY_KEYS, dissipation_rates, mechanical_energy
+from ..scene import Model
+from .result import NumericalError, RunResult, Trajectory
+
+__all__ = ["FixedStep", "PAPER_TIME_STEP"]
+
+PAPER_TIME_STEP = 6.0e-7  # s, Sec. 3.1
+
+
+def _record_every(instance, attribute, value):
+    if value is not None and (not isinstance(value, int) or value < 1):
+        raise ValueError(f"record_every must be a whole number >= 1 or None, got {value!r}")
+
+
+@attrs.frozen
+class FixedStep:
+    """Velocity Verlet with a fixed time step ``dt`` (s), batched.
+
+    ``record_every`` (steps) keeps a trajectory; ``max_steps`` bounds a run.
+    """
+
+    dt: float = attrs.field(default=PAPER_TIME_STEP, converter=v.as_float, validator=v.positive)
+    record_every: int | None = attrs.field(default=None, validator=_record_every)
+    max_steps: int = attrs.field(default=5_000_000)
+
+    name = "verlet"
+
+    def settings(self) -> dict:
+        return {"integrator": self.name, "dt": self.dt}
+
+    def run(self, model: Model, record: bool | None = None) -> RunResult:
+        dt = self.dt
+        record = self.record_every is not None if record is None else record
+        every = self.record_every or 1
+        shape = model.batch_shape
+        st = {k: a.copy() for k, a in model.initial_state().items()}
+        contacts = model.contacts
+        springs = [np.zeros(shape) for _ in contacts]
+        bonded = [np.full(shape, c.detachment) for c in contacts]
+        new_springs = list(springs)
+        spring_dt = [0.0]
+
+        def tangential(n, c, k, nf):
+            trial = np.where(nf.touching, springs[n] + k.sliding_velocity * spring_dt[0], 0.0)
+            ft, new, _ = c.contact.tangential_force(
+                k.overlap, trial, k.sliding_velocity, c.pair, c.pair.restitution,
+                c.pair.static_friction, nf.cap)
+            new_springs[n] = np.where(nf.touching, new, 0.0)
+            return np.where(nf.touching, ft, 0.0)
+
+        acc, info = evaluate(model, st, tangential, bonded)
+        spring_dt[0] = dt
+        tau = np.broadcast_to(model.characteristic_time(), shape).astype(float)
+        wall = model.scene.kind == "wall"
+        t_stop = np.full(shape, np.inf) if wall else model.watch * tau
+        t_cap = 50.0 * tau if wall else t_stop
+        detached = np.zeros(shape, bool)
+        done = np.zeros(shape, bool)
+        t_det = np.full(shape, np.nan)
+        leave = np.full(shape, np.nan)
+        end = np.full(shape, np.nan)
+        reason = np.full(shape, "", dtype=object)
+        c0 = contacts[0]
+        d_break = c0.break_overlap()
+        prev0 = info[0][0].overlap
+        prev_cw = info[1][0].overlap if wall else None
+
+        rec: dict[str, list] = {k: [] for k in ("t", "x", "z", "vx", "vz", "omega")}
+        rec_overlap = {c.label: [] for c in contacts}
+        rec_energy = {k: [] for k in ENERGY_KEYS}
+        work = {"damping": np.zeros(shape), "tangential": np.zeros(shape),
+                "rolling": np.zeros(shape)}
+        ledger = record
+
+        def store(t):
+            rec["t"].append(t)
+            for key in ("x", "z", "vx", "vz", "omega"):
+                rec[key].append(st[key].copy())
+            for c, (k, *_r) in zip(contacts, info):
+                rec_overlap[c.label].append(np.broadcast_to(k.overlap, shape).copy())
+            e = mechanical_energy(model, st, info, bonded)
+            e.update({k: w.copy() for k, w in work.items()})
+            e["total"] = sum(e[k] for k in ENERGY_KEYS[:-1])
+            for key in ENERGY_KEYS:
+                rec_energy[key].append(np.broadcast_to(e[key], shape).copy())
+
+        t = 0.0
+        steps = 0
+        if record:
+            store(t)
+        while not done.all():
+            if steps >= self.max_steps:
+                raise NumericalError(
+                    f"fixed-step run exceeded max_steps={self.max_steps} at t = {t:.6g} s "
+                    f"(dt = {dt:g} s); raise max_steps or check the stop rule")
+            for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
+                st[key] += 0.5 * dt * acc[a]
+            st["x"] += dt * st["vx"]
+            st["z"] += dt * st["vz"]
+            t += dt
+            steps += 1
+            acc, info = evaluate(model, st, tangential, bonded)
+            springs[:] = new_springs
+            for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
+                st[key] += 0.5 * dt * acc[a]
+            if ledger:
+                for key, p in dissipation_rates(model, info).items():
+                    work[key] += p * dt
+            for n, c in enumerate(contacts):
+                if c.hysteresis:
+                    d = info[n][0].overlap
+                    bonded[n] = np.where(bonded[n], d >= c.break_overlap(), d >= 0.0)
+            if not np.all(np.isfinite(st["z"])) or not np.all(np.isfinite(st["vz"])):
+                bad = np.argwhere(~np.isfinite(st["z"]) | ~np.isfinite(st["vz"]))
+                raise NumericalError(
+                    f"non-finite state at t = {t:.6g} s (step {steps}, dt = {dt:g} s) in batch "
+                    f"element(s) {bad[:5, :-1].tolist()}: the integration diverged")
+            # detachment: the API–carrier contact breaks
+            d0 = info[0][0].overlap
+            broken = ~bonded[0] if c0.hysteresis else d0 < d_break
+            new = broken & ~detached & ~done
+            if new.any():
+                frac = np.clip((prev0 - d_break) / np.where(prev0 != d0, prev0 - d0, 1.0), 0, 1)
+                t_det = np.where(new, t - dt + frac * dt, t_det)
+                detached |= new
+                reason = np.where(new, "detached", reason)
+                end = np.where(new, t, end)
+                done |= new
+            prev0 = d0
+            if wall:
+                d_cw = info[1][0].overlap
+                left = (d_cw <= 0.0) & (prev_cw > 0.0) & np.isnan(leave)
+                if left.any():
+                    frac = prev_cw / np.where(prev_cw != d_cw, prev_cw - d_cw, 1.0)
+                    leave = np.where(left, t - dt + frac * dt, leave)
+                    t_stop = np.where(left, leave + model.watch * tau, t_stop)
+                prev_cw = d_cw
+            for cond, why in ((t >= t_stop, "watch"), (t >= t_cap, "timeout")):
+                new = cond & ~done
+                if new.any():
+                    reason = np.where(new, why, reason)
+                    end = np.where(new, t, end)
+                    done |= new
+            if record and steps % every == 0:
+                store(t)
+        if record and rec["t"][-1] != t:
+            store(t)
+        trajectory = None
+        if record:
+            x = np.asarray(rec["x"])
+            z = np.asarray(rec["z"])
+            vx, vz = np.asarray(rec["vx"]), np.asarray(rec["vz"])
+            if wall:
+                rel = np.hypot(vx[..., 0] - vx[..., 1], vz[..., 0] - vz[..., 1])
+            else:
+                rel = np.hypot(vx[..., 0], vz[..., 0])
+            trajectory = Trajectory(
+                np.asarray(rec["t"]), model.body_names, x, z, vx, vz, np.asarray(rec["omega"]),
+                {k: np.asarray(a) for k, a in rec_overlap.items()}, rel,
+                {k: np.asarray(a) for k, a in rec_energy.items()})
+        return RunResult(detached, t_det, end, leave, reason.astype(str), tau,
+                         self.settings(), steps, trajectory)
+
+

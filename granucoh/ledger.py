@@ -1,0 +1,56 @@
+"""The energy ledger: mechanical energy and dissipated work, shared by both integrators.
+
+total = kinetic (translational + rotational) + elastic + cohesive
+        + damping + tangential + rolling
+
+``elastic`` is the Hertz energy 8/15 E* sqrt(R*) delta^2.5 of every contact
+(for JKR its Hertz part), ``cohesive`` the rest of the cohesion law's
+potential (:meth:`CohesionLaw.potential_energy`, zero at the break point).
+The last three are work *taken out* of the bodies by the normal dashpot,
+the tangential force (sliding friction plus what the tangential spring holds
+at that moment) and the rolling resistance. For an exact integration the total
+is constant; its drift measures the integrator's error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .laws.base import hertz_potential
+from .scene import Model
+
+__all__ = ["mechanical_energy", "dissipation_rates", "ENERGY_KEYS"]
+
+ENERGY_KEYS = ("kinetic_translational", "kinetic_rotational", "elastic", "cohesive",
+               "damping", "tangential", "rolling", "total")
+
+
+def mechanical_energy(model: Model, st: dict, info: list, bonded: list) -> dict:
+    m, inertia = model.mass_array, model.inertia_array
+    kin_t = 0.5 * np.sum(m * (st["vx"] ** 2 + st["vz"] ** 2), axis=-1)
+    kin_r = 0.5 * np.sum(inertia * st["omega"] ** 2, axis=-1)
+    elastic = 0.0
+    cohesive = 0.0
+    for n, (c, (k, _nf, _ft, _tr)) in enumerate(zip(model.contacts, info)):
+        e_el = hertz_potential(k.overlap, c.pair.effective_radius, c.pair.effective_modulus)
+        elastic = elastic + e_el
+        coh = c.cohesion
+        if coh is None:
+            continue
+        if coh.replaces_elastic:
+            on = np.asarray(bonded[n]) | (k.overlap >= 0)
+            cohesive = cohesive + np.where(on, coh.potential_energy(k.overlap, c.pair) - e_el, 0.0)
+        else:
+            cohesive = cohesive + coh.cohesive_potential(k.overlap, c.pair)
+    return {"kinetic_translational": kin_t, "kinetic_rotational": kin_r,
+            "elastic": elastic + 0.0 * kin_t, "cohesive": cohesive + 0.0 * kin_t}
+
+
+def dissipation_rates(model: Model, info: list) -> dict:
+    """Power taken out of the bodies by damping, tangential forces and rolling resistance (W)."""
+    damping = tangential = rolling = 0.0
+    for c, (k, nf, ft, tr) in zip(model.contacts, info):
+        damping = damping + nf.damping * k.rate
+        tangential = tangential - ft * k.sliding_velocity
+        rolling = rolling - tr * k.relative_omega
+    return {"damping": damping, "tangential": tangential, "rolling": rolling}
