@@ -113,7 +113,13 @@ def normal_forces(c: ContactSpec, k: ContactKinematics, bonded=True) -> NormalFo
 Tangential = Callable[[int, ContactSpec, ContactKinematics, NormalForces], Any]
 
 
-def evaluate(model: Model, st: dict, tangential: Tangential, bonded: list) -> tuple[dict, list]:
+def law_rolling_torque(n: int, c: ContactSpec, k: ContactKinematics, nf: NormalForces):
+    """The rolling law's own torque (CDT: -mu_r R* |F_cap| sign(omega_rel))."""
+    return c.rolling.torque(k.relative_omega, nf.cap, c.pair, c.pair.rolling_friction)
+
+
+def evaluate(model: Model, st: dict, tangential: Tangential, bonded: list,
+             rolling: Tangential = law_rolling_torque) -> tuple[dict, list]:
     """Accelerations of every free body and per-contact (kinematics, normal forces, F_t, T_r).
 
     Returns
@@ -130,8 +136,7 @@ def evaluate(model: Model, st: dict, tangential: Tangential, bonded: list) -> tu
         fn = nf.elastic + nf.damping
         ft = tangential(n, c, k, nf) if c.friction else 0.0
         if c.rolling is not None:
-            tr = np.where(nf.touching, c.rolling.torque(k.relative_omega, nf.cap, c.pair,
-                                                        c.pair.rolling_friction), 0.0)
+            tr = np.where(nf.touching, rolling(n, c, k, nf), 0.0)
         else:
             tr = 0.0
         # force on the first body: fn along n, ft along t = (-nz, nx)

@@ -181,6 +181,28 @@ class Scene:
     def model(self) -> Model:
         return Model.from_scene(self)
 
+    def element(self, index: tuple) -> Scene:
+        """The single scene at ``index`` of this batch (every array field indexed)."""
+        shape = self.batch_shape()
+
+        def pick(x):
+            if x is None or np.ndim(x) == 0:
+                return x
+            return float(np.broadcast_to(x, shape)[index])
+
+        def pick_particle(p: Particle) -> Particle:
+            m = p.material
+            mat = attrs.evolve(m, **{f.name: pick(getattr(m, f.name)) for f in attrs.fields(Material)})
+            return Particle(pick(p.radius), mat)
+
+        law = attrs.evolve(self.cohesion, **{k: pick(val) for k, val in
+                                             self.cohesion.parameter_values().items()})
+        return attrs.evolve(
+            self, cohesion=law, v0=pick(self.v0), theta=pick(self.theta),
+            api=pick_particle(self.api), carrier=pick_particle(self.carrier),
+            restitution=pick(self.restitution), static_friction=pick(self.static_friction),
+            rolling_friction=pick(self.rolling_friction))
+
     def batch_shape(self) -> tuple[int, ...]:
         """Broadcast shape of every array-valued field."""
         pair = self.api_carrier_pair()

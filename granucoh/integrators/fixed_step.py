@@ -5,6 +5,14 @@ forces at the new positions with the half-step velocities, the tangential
 spring advanced by v_t dt and rescaled to the Coulomb limit on slip; half kick
 v += a dt/2. JKR's "bonded" flag is updated after the forces. The paper's
 time step, 6e-7 s, is the default.
+
+CDT's sign discontinuity (Eq. 6): an explicit step with the bare sign
+function overshoots zero relative rotation every step and chatters, pumping
+spurious "dissipation" into the ledger. granucoh limits the torque so that
+it can at most stop the relative rotation within one step,
+|T_r| <= I_eff |omega_rel| / dt with 1/I_eff = 1/I_1 + 1/I_2 — equivalently,
+CDT regularised by a viscous law below omega_0 = T_max dt / I_eff. Set
+``cdt_limiter=False`` for the bare law.
 """
 
 from __future__ import annotations
@@ -13,7 +21,7 @@ import attrs
 import numpy as np
 
 from .. import _validate as v
-from ..forces import evaluate
+from ..forces import evaluate, law_rolling_torque
 from ..ledger import ENERGY_KEYS, dissipation_rates, mechanical_energy
 from ..scene import Model
 from .result import NumericalError, RunResult, Trajectory
@@ -38,11 +46,12 @@ class FixedStep:
     dt: float = attrs.field(default=PAPER_TIME_STEP, converter=v.as_float, validator=v.positive)
     record_every: int | None = attrs.field(default=None, validator=_record_every)
     max_steps: int = attrs.field(default=5_000_000)
+    cdt_limiter: bool = attrs.field(default=True, validator=attrs.validators.instance_of(bool))
 
     name = "verlet"
 
     def settings(self) -> dict:
-        return {"integrator": self.name, "dt": self.dt}
+        return {"integrator": self.name, "dt": self.dt, "cdt_limiter": self.cdt_limiter}
 
     def run(self, model: Model, record: bool | None = None) -> RunResult:
         dt = self.dt
@@ -64,7 +73,17 @@ class FixedStep:
             new_springs[n] = np.where(nf.touching, new, 0.0)
             return np.where(nf.touching, ft, 0.0)
 
-        acc, info = evaluate(model, st, tangential, bonded)
+        inv_inertia = 1.0 / model.inertia_array
+
+        def rolling(n, c, k, nf):
+            if not (self.cdt_limiter and getattr(c.rolling, "sign_discontinuous", False)):
+                return law_rolling_torque(n, c, k, nf)
+            inv = inv_inertia[..., c.first] + (inv_inertia[..., c.second] if c.second >= 0 else 0.0)
+            limit = np.abs(k.relative_omega) / (inv * dt)  # stops omega_rel in one step
+            t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
+            return -np.sign(k.relative_omega) * np.minimum(t_max, limit)
+
+        acc, info = evaluate(model, st, tangential, bonded, rolling)
         spring_dt[0] = dt
         tau = np.broadcast_to(model.characteristic_time(), shape).astype(float)
         wall = model.scene.kind == "wall"
@@ -115,7 +134,7 @@ class FixedStep:
             st["z"] += dt * st["vz"]
             t += dt
             steps += 1
-            acc, info = evaluate(model, st, tangential, bonded)
+            acc, info = evaluate(model, st, tangential, bonded, rolling)
             springs[:] = new_springs
             for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
                 st[key] += 0.5 * dt * acc[a]

@@ -124,6 +124,10 @@ class ContactLaw(Law):
         """Tangential spring stiffness S_t (N/m)."""
 
     @abc.abstractmethod
+    def tangential_damping_coefficient(self, overlap, pair: Pair, restitution):
+        """Viscous coefficient c_t (kg/s) of the tangential dashpot."""
+
+    @abc.abstractmethod
     def tangential_force(self, overlap, spring, sliding_velocity, pair: Pair,
                          restitution, friction, cap_force):
         """Tangential force and the (possibly rescaled) spring displacement.

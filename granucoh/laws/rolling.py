@@ -25,6 +25,10 @@ class ConstantDirectionalTorque(RollingResistance):
 
     name: ClassVar[str] = "cdt"
     parameters: ClassVar[tuple[Parameter, ...]] = ()
+    #: The torque jumps at zero relative rotation: integrators treat it deliberately
+    #: (fixed step: a limiter that stops omega_rel without reversing it; event-driven:
+    #: roll/lock events). See granucoh.integrators.
+    sign_discontinuous: ClassVar[bool] = True
 
     def torque_magnitude(self, normal_force, pair: Pair, rolling_friction):
         """mu_r R* |F_n| (N m), Eq. 6."""
