@@ -21,6 +21,10 @@ from .plugins import available_laws, get_law, registry
 
 __all__ = [
     "version",
+    "make_scene",
+    "make_integrator",
+    "escape",
+    "simulate",
     "paper_pair",
     "cohesion_law",
     "law_catalogue",
@@ -163,3 +167,105 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
         "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path),
     })
 
+
+
+def make_scene(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: float = 1.0,
+               theta_deg: float = 0.0, rolling: str = "cdt", restitution: float | None = None,
+               friction: float | None = None, rolling_friction: float | None = None,
+               api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
+               material: Material | None = None, gravity: bool = False,
+               **law_options: Any):
+    """A :class:`~granucoh.scene.Scene` from the CLI's vocabulary (angles in degrees)."""
+    from .scene import Scene
+
+    theta = np.asarray(theta_deg, dtype=float)
+    if not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
+        raise ValueError(f"theta must be in [0, 90] degrees, got {_plain(theta)}")
+    mat = material or Material()
+    return Scene.paper(scene, law, bond, v0=v0, theta=np.radians(theta), rolling=rolling,
+                       api=Particle(api_radius, mat), carrier=Particle(carrier_radius, mat),
+                       restitution=restitution, static_friction=friction,
+                       rolling_friction=rolling_friction, gravity=gravity,
+                       law_options=law_options)
+
+
+def make_integrator(integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
+                    rtol: float = 1e-8, atol: float | None = None):
+    """``"verlet"`` (fixed step, default dt = 6e-7 s) or ``"ivp"`` (solve_ivp, events)."""
+    from .integrators import EventDriven, FixedStep
+
+    if integrator == "verlet":
+        return FixedStep() if dt is None else FixedStep(dt=dt)
+    if integrator == "ivp":
+        return EventDriven(method=method, rtol=rtol, atol=atol)
+    raise ValueError(f"integrator must be 'verlet' or 'ivp', got {integrator!r}")
+
+
+def escape(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, theta_deg: float = 0.0,
+           rolling: str = "cdt", restitution: float | None = None, friction: float | None = None,
+           rolling_friction: float | None = None, integrator: str = "verlet",
+           dt: float | None = None, method: str = "DOP853", rtol: float = 1e-8,
+           tol: float = 0.01, search: str = "multisection", points: int = 8,
+           api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
+           material: Material | None = None, gravity: bool = False,
+           **law_options: Any) -> dict[str, Any]:
+    """Escape velocity by DEM (Sec. 3.2): ``escape_velocity``, ``bracket``, ``simulations``, ...
+
+    The defaults are the paper's Table 3 set-up (wall scene, SJKR, CDT rolling
+    friction, Table 1 properties, dt = 6e-7 s, accuracy 0.01 m/s).
+    """
+    from .escape import find_escape_velocity
+
+    sc = make_scene(scene, law, bond, 1.0, theta_deg, rolling, restitution, friction,
+                    rolling_friction, api_radius, carrier_radius, material, gravity, **law_options)
+    integ = make_integrator(integrator, dt, method, rtol)
+    res = find_escape_velocity(sc, integ, tol=tol, method=search, points=points)
+    out = {"granucoh_version": version(), "scene": scene, "law": law, "bond": bond,
+           "theta_deg": theta_deg, "rolling": rolling, **res.as_dict()}
+    out["units"] = {"escape_velocity": "m/s", "bracket": "m/s", "dt": "s"}
+    out["inputs"] = _inputs(law, bond, sc.api_carrier_pair(), {**sc.cohesion.options(),
+                            **law_options}, scene=scene, theta_deg=theta_deg, rolling=rolling,
+                            restitution=sc.api_carrier_pair().restitution,
+                            static_friction=sc.api_carrier_pair().static_friction,
+                            rolling_friction=sc.api_carrier_pair().rolling_friction,
+                            gravity=gravity, tol=tol, search=search, points=points,
+                            **integ.settings())
+    return _plain(out)
+
+
+def simulate(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: float = 1.0,
+             theta_deg: float = 0.0, rolling: str = "cdt", restitution: float | None = None,
+             friction: float | None = None, rolling_friction: float | None = None,
+             integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
+             rtol: float = 1e-8, out: str | None = None, plot: str | None = None,
+             api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
+             material: Material | None = None, gravity: bool = False,
+             **law_options: Any) -> dict[str, Any]:
+    """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``)."""
+    from .integrators import FixedStep
+
+    sc = make_scene(scene, law, bond, v0, theta_deg, rolling, restitution, friction,
+                    rolling_friction, api_radius, carrier_radius, material, gravity, **law_options)
+    integ = make_integrator(integrator, dt, method, rtol)
+    if isinstance(integ, FixedStep):
+        integ = attrs.evolve(integ, record_every=1)
+    model = sc.model()
+    res = integ.run(model, record=True)
+    if out is not None:
+        res.trajectory.to_csv(out)
+    if plot is not None:
+        from .figures import plot_histories
+
+        plot_histories(res, model, plot)
+    e = res.trajectory.energy["total"]
+    return _plain({
+        "granucoh_version": version(), "scene": scene, "law": law, "bond": bond, "v0": v0,
+        "theta_deg": theta_deg, "detached": bool(res.detached), "detach_time": res.detach_time,
+        "end_time": res.end_time, "leave_time": res.leave_time, "stop_reason": str(res.reason),
+        "characteristic_time": res.characteristic_time,
+        "energy_drift": float(np.max(np.abs(e - e[0])) / abs(e[0])),
+        "model": model.describe(), "csv": out, "plot": plot, **res.integrator,
+        "inputs": _inputs(law, bond, sc.api_carrier_pair(), {**sc.cohesion.options(), **law_options},
+                          scene=scene, v0=v0, theta_deg=theta_deg, rolling=rolling, gravity=gravity,
+                          **integ.settings()),
+    })

@@ -73,6 +73,52 @@ def _add_pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _count(name: str):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+        if value < 1:
+            raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+        return value
+
+    parse.__name__ = name
+    return parse
+
+
+def _add_dem_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scene", choices=("wall", "impulsive"), default="wall",
+                   help="wall impact (Table 3) or impulsive API velocity, carrier fixed (Fig. 8)")
+    p.add_argument("--theta", type=_number("--theta"), default=0.0, metavar="DEG",
+                   help="API angle in degrees: 0 = equator (default), 90 = south pole")
+    p.add_argument("--rolling", default="cdt", metavar="NAME",
+                   help="rolling resistance law: cdt (default) or none, or a plugin's")
+    p.add_argument("--restitution", type=_number("--restitution"), metavar="E",
+                   help="coefficient of restitution of every contact, in (0, 1] (default 1)")
+    p.add_argument("--friction", type=_number("--friction"), metavar="MU",
+                   help="static friction coefficient of every contact, >= 0 (default 0.45)")
+    p.add_argument("--rolling-friction", type=_number("--rolling-friction"), metavar="MU_R",
+                   help="rolling friction coefficient of every contact, >= 0 (default 0.30)")
+    p.add_argument("--gravity", action="store_true", help="gravity on (off in the paper)")
+    p.add_argument("--integrator", choices=("verlet", "ivp"), default="verlet",
+                   help="fixed-step velocity Verlet (default) or adaptive solve_ivp with events")
+    p.add_argument("--dt", type=_number("--dt", positive=True), metavar="S",
+                   help="verlet time step in s (default 6e-7, the paper's)")
+    p.add_argument("--method", choices=("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF"),
+                   default="DOP853", help="ivp method (default DOP853)")
+    p.add_argument("--rtol", type=_number("--rtol", positive=True), default=1e-8, metavar="R",
+                   help="ivp relative tolerance (default 1e-8)")
+
+
+def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
+    return dict(scene=ns.scene, law=ns.law, bond=ns.bond, theta_deg=ns.theta,
+                rolling=ns.rolling, restitution=ns.restitution, friction=ns.friction,
+                rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
+                method=ns.method, rtol=ns.rtol, api_radius=ns.api_radius,
+                carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity)
+
+
 def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
     given = {"break_at": ns.jkr_break, "inner_cutoff": ns.z_in,
              "outer_cutoff": ns.z_out, "hamaker_constant": ns.hamaker}
@@ -94,6 +140,26 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("params", help="cohesion parameters from a Bond number (Tables 2, 4)")
     _add_pair_options(p)
+
+    for name, help_ in (("escape", "escape velocity by DEM and bisection (Table 3)"),
+                        ("simulate", "one DEM run, its histories to CSV and a plot (Figs. 4-5)")):
+        p = sub.add_parser(name, help=help_)
+        _add_pair_options(p)
+        _add_dem_options(p)
+        if name == "escape":
+            p.add_argument("--tol", type=_number("--tol", positive=True), default=0.01,
+                           metavar="MPS", help="final bracket width in m/s (default 0.01)")
+            p.add_argument("--search", choices=("multisection", "bisection"),
+                           default="multisection",
+                           help="bisection (the paper's) or batched multisection (default)")
+            p.add_argument("--points", type=_count("--points"), default=8, metavar="K",
+                           help="multisection: speeds per bracket per round (default 8)")
+        else:
+            p.add_argument("--v0", required=True, type=_number("--v0", positive=True),
+                           metavar="MPS", help="impact speed in m/s")
+            p.add_argument("--out", required=True, metavar="FILE.csv",
+                           help="write the time histories here (CSV, SI units)")
+            p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
 
     p = sub.add_parser("analytic", help="analytical escape velocity (Eq. 24)")
     _add_pair_options(p)
@@ -128,6 +194,29 @@ def _print_analytic(result: dict) -> None:
         print(f"  theta = {t:6.2f} deg   v_e = {v:.6g} m/s")
 
 
+def _print_escape(result: dict) -> None:
+    lo, hi = result["bracket"]
+    setting = f"dt = {result['dt']:g} s" if "dt" in result else \
+        f"{result['method']}, rtol = {result['rtol']:g}"
+    print(f"{result['scene']} scene, {result['law']}, Bo = {result['bond']:g}, "
+          f"theta = {result['theta_deg']:g} deg, rolling {result['rolling']}: "
+          f"escape velocity {result['escape_velocity']:.3f} m/s")
+    print(f"  bracket [{lo:.4f}, {hi:.4f}] m/s, {result['simulations']} simulations, "
+          f"{result['integrator']} ({setting})")
+    if not result["monotonic"]:
+        print(f"  warning: detachment is not monotonic in v0; a higher speed stayed at "
+              f"{', '.join(f'{v:.4f}' for _, v in result['flips'])} m/s")
+
+
+def _print_simulate(result: dict) -> None:
+    state = (f"detached at t = {result['detach_time']:.4g} s" if result["detached"]
+             else "stayed attached")
+    print(f"{result['scene']} scene, v0 = {result['v0']:g} m/s: API {state}; run ended at "
+          f"t = {result['end_time']:.4g} s ({result['stop_reason']}); energy drift "
+          f"{result['energy_drift']:.2g}")
+    print(f"  histories: {result['csv']}" + (f", plot: {result['plot']}" if result["plot"] else ""))
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     ns = parser.parse_args(argv)
@@ -138,6 +227,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
                                              _material(ns), **_law_options(ns))
             show = _print_params
+        elif ns.command == "escape":
+            result = api.escape(**_dem_args(ns), tol=ns.tol, search=ns.search,
+                                points=ns.points, **_law_options(ns))
+            show = _print_escape
+        elif ns.command == "simulate":
+            result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot,
+                                  **_law_options(ns))
+            show = _print_simulate
         else:
             result = api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                          ns.carrier_radius, _material(ns), path=ns.path,

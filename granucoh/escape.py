@@ -61,7 +61,7 @@ class EscapeResult:
             "rounds": self.rounds,
             "monotonic": _plain(self.monotonic),
             "flips": self.flips,
-            "method": self.method,
+            "search": self.method,
             "points": self.points,
             "tolerance": self.tolerance,
             **self.integrator,

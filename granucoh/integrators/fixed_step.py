@@ -8,11 +8,21 @@ time step, 6e-7 s, is the default.
 
 CDT's sign discontinuity (Eq. 6): an explicit step with the bare sign
 function overshoots zero relative rotation every step and chatters, pumping
-spurious "dissipation" into the ledger. granucoh limits the torque so that
-it can at most stop the relative rotation within one step,
-|T_r| <= I_eff |omega_rel| / dt with 1/I_eff = 1/I_1 + 1/I_2 — equivalently,
-CDT regularised by a viscous law below omega_0 = T_max dt / I_eff. Set
-``cdt_limiter=False`` for the bare law.
+spurious "dissipation" into the ledger. ``cdt`` chooses the treatment:
+
+``"stick"`` (default)
+    stick detection: each step the rolling torque is the one that brings the
+    relative angular velocity to zero at the next evaluation, given every
+    other torque, clamped to CDT's limit mu_r R* |F_cap|. A contact whose
+    driving torque is below the limit therefore stays locked exactly, and one
+    above it rolls with the full CDT torque — the same law as the
+    event-driven integrator's roll/lock modes.
+``"limiter"``
+    |T_r| <= I_eff |omega_rel| / dt (1/I_eff = 1/I_1 + 1/I_2): the torque can
+    at most stop the relative rotation within a step; a viscous
+    regularisation of width omega_0 = T_max dt / I_eff (first order in dt).
+``"bare"``
+    the law as written (chatters; for comparison).
 """
 
 from __future__ import annotations
@@ -46,12 +56,12 @@ class FixedStep:
     dt: float = attrs.field(default=PAPER_TIME_STEP, converter=v.as_float, validator=v.positive)
     record_every: int | None = attrs.field(default=None, validator=_record_every)
     max_steps: int = attrs.field(default=5_000_000)
-    cdt_limiter: bool = attrs.field(default=True, validator=attrs.validators.instance_of(bool))
+    cdt: str = attrs.field(default="stick", validator=v.one_of("stick", "limiter", "bare"))
 
     name = "verlet"
 
     def settings(self) -> dict:
-        return {"integrator": self.name, "dt": self.dt, "cdt_limiter": self.cdt_limiter}
+        return {"integrator": self.name, "dt": self.dt, "cdt": self.cdt}
 
     def run(self, model: Model, record: bool | None = None) -> RunResult:
         dt = self.dt
@@ -74,16 +84,42 @@ class FixedStep:
             return np.where(nf.touching, ft, 0.0)
 
         inv_inertia = 1.0 / model.inertia_array
+        treated = [n for n, c in enumerate(contacts) if c.rolling is not None and self.cdt != "bare"
+                   and getattr(c.rolling, "sign_discontinuous", False)]
+
+        def inverse_inertia(c):
+            return inv_inertia[..., c.first] + (inv_inertia[..., c.second] if c.second >= 0 else 0.0)
 
         def rolling(n, c, k, nf):
-            if not (self.cdt_limiter and getattr(c.rolling, "sign_discontinuous", False)):
+            if n not in treated:
                 return law_rolling_torque(n, c, k, nf)
-            inv = inv_inertia[..., c.first] + (inv_inertia[..., c.second] if c.second >= 0 else 0.0)
-            limit = np.abs(k.relative_omega) / (inv * dt)  # stops omega_rel in one step
+            if self.cdt == "stick":
+                return 0.0  # added after the other torques are known, in forces()
+            limit = np.abs(k.relative_omega) / (inverse_inertia(c) * dt)
             t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
             return -np.sign(k.relative_omega) * np.minimum(t_max, limit)
 
-        acc, info = evaluate(model, st, tangential, bonded, rolling)
+        def forces():
+            acc, info = evaluate(model, st, tangential, bonded, rolling)
+            if self.cdt != "stick" or not treated:
+                return acc, info
+            alpha = acc["alpha"].copy()
+            for n in treated:
+                c = contacts[n]
+                k, nf, ft, _ = info[n]
+                drive = acc["alpha"][..., c.first] - (acc["alpha"][..., c.second]
+                                                      if c.second >= 0 else 0.0)
+                need = -(k.relative_omega / dt + drive) / inverse_inertia(c)
+                t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
+                tr = np.where(nf.touching, np.clip(need, -t_max, t_max), 0.0)
+                alpha[..., c.first] += tr * inv_inertia[..., c.first]
+                if c.second >= 0:
+                    alpha[..., c.second] -= tr * inv_inertia[..., c.second]
+                info[n] = (k, nf, ft, tr)
+            acc["alpha"] = alpha
+            return acc, info
+
+        acc, info = forces()
         spring_dt[0] = dt
         tau = np.broadcast_to(model.characteristic_time(), shape).astype(float)
         wall = model.scene.kind == "wall"
@@ -134,7 +170,7 @@ class FixedStep:
             st["z"] += dt * st["vz"]
             t += dt
             steps += 1
-            acc, info = evaluate(model, st, tangential, bonded, rolling)
+            acc, info = forces()
             springs[:] = new_springs
             for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
                 st[key] += 0.5 * dt * acc[a]
