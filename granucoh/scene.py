@@ -12,6 +12,11 @@ at the cohesion law's equilibrium overlap.
 ``impulsive``
     The carrier is held fixed; the API at theta is given v0 towards where the
     wall would be, -z (Figs. 6 and 8).
+``slide``
+    Appendix A: one sphere (the ``api`` particle) resting on the wall under
+    gravity, at its Hertz equilibrium overlap, launched sliding along +x at
+    v0 with no spin. Needs ``gravity=True``; the cohesion law is not used
+    unless ``wall_cohesion=True``.
 
 Which laws act where:
 
@@ -56,7 +61,7 @@ from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
 
 __all__ = ["Scene", "Model", "ContactSpec", "SCENES", "WALL", "FIXED_CARRIER"]
 
-SCENES = ("wall", "impulsive")
+SCENES = ("wall", "impulsive", "slide")
 WALL = -1  # index of the wall as the second body of a contact
 FIXED_CARRIER = -2  # index of a fixed carrier as the second body of a contact
 
@@ -99,8 +104,10 @@ class Scene:
         Stop rule, in units of the scene's characteristic time tau: a run stops
         at detachment or ``watch * tau`` after the carrier leaves the wall
         (wall scene; tau = Hertz duration of the carrier–wall impact) or after
-        the start (impulsive; tau = period of the API's normal oscillation at
-        the equilibrium overlap). Defaults: 1.0 (wall), 3.0 (impulsive).
+        the start (impulsive: tau = period of the API's normal oscillation at
+        the equilibrium overlap; slide: tau = t_PR = 2 v0 / (7 mu_s g), Eq. A7,
+        the time to pure rolling). Defaults: 1.0 (wall), 3.0 (impulsive),
+        2.0 (slide).
     """
 
     kind: str = attrs.field(validator=v.one_of(*SCENES))
@@ -135,6 +142,13 @@ class Scene:
         attrs.evolve(Material(), **overrides)
         if self.kind == "wall":
             self._check_api_clears_wall()
+        if self.kind == "slide":
+            if not self.gravity:
+                raise ValueError("gravity must be True in the slide scene (Appendix A: the "
+                                 "sphere is pressed on the wall by its weight), got False")
+            mu = self.api_wall_pair().static_friction
+            v.check_value("static_friction", mu, bool(np.all(np.asarray(mu) > 0)),
+                          "> 0 in the slide scene (friction turns sliding into rolling)")
 
     def _check_api_clears_wall(self) -> None:
         """At t = 0 only the carrier may touch the wall."""
@@ -295,9 +309,12 @@ class Model:
             contacts.append(spec("carrier-wall", 1, WALL, scene.carrier_wall_pair(), wall_coh,
                                  False))
             contacts.append(spec("api-wall", 0, WALL, scene.api_wall_pair(), wall_coh, False))
-        else:
+        elif scene.kind == "impulsive":
             contacts.append(spec("api-carrier", 0, FIXED_CARRIER, scene.api_carrier_pair(),
                                  cohesion, True))
+        else:
+            wall_coh = cohesion if scene.wall_cohesion else None
+            contacts.append(spec("api-wall", 0, WALL, scene.api_wall_pair(), wall_coh, False))
         return cls(scene, tuple(names), tuple(b.mass for b in bodies),
                    tuple(b.moment_of_inertia for b in bodies), tuple(b.radius for b in bodies),
                    tuple(contacts), scene.batch_shape(),
@@ -328,11 +345,25 @@ class Model:
             "planar": True,
             "free_bodies": list(self.body_names),
             "fixed_bodies": ["carrier"] if self.scene.kind == "impulsive" else ["wall"],
+            "detachment_contact": (self.contacts[self.detachment_index].label
+                                   if self.detachment_index is not None else None),
             "state_size": self.state_size,
             "contacts": {c.label: c.terms() for c in self.contacts},
             "gravity": self.gravity != 0.0,
             "batch_shape": list(self.batch_shape),
         }
+
+    @property
+    def detachment_index(self) -> int | None:
+        """Index of the contact whose break is the API's detachment (None: slide scene)."""
+        return next((n for n, c in enumerate(self.contacts) if c.detachment), None)
+
+    def gravity_overlap(self):
+        """Hertz overlap of the sphere resting on the wall under its weight (m)."""
+        pair = self.scene.api_wall_pair()
+        force = self.scene.api.mass * STANDARD_GRAVITY
+        return (3.0 * force / (4.0 * pair.effective_modulus * np.sqrt(pair.effective_radius))
+                ) ** (2.0 / 3.0)
 
     # --- initial state ----------------------------------------------------------
     def initial_state(self) -> dict[str, np.ndarray]:
@@ -341,6 +372,10 @@ class Model:
         shape = self.batch_shape + (self.n_bodies,)
         x, z = np.zeros(shape), np.zeros(shape)
         vx, vz, w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+        if s.kind == "slide":
+            z[..., 0] = s.api.radius - self.gravity_overlap()
+            vx[..., 0] = np.broadcast_to(s.v0, self.batch_shape)
+            return {"x": x, "z": z, "vx": vx, "vz": vz, "omega": w}
         pair = s.api_carrier_pair()
         dist = s.carrier.radius + s.api.radius - s.cohesion.equilibrium_overlap(pair)
         theta = np.broadcast_to(s.theta, self.batch_shape)
@@ -361,21 +396,33 @@ class Model:
             # Hertz impact duration, 2.868 (m*^2 / (R* E*^2 v0))^(1/5) (Johnson 1985, Sec. 11.4)
             return 2.868 * (pair.effective_mass**2 / (pair.effective_radius
                                                        * pair.effective_modulus**2 * s.v0)) ** 0.2
+        if s.kind == "slide":
+            # Eq. A7: t_PR = 2 v0 / (7 mu_s g)
+            return 2.0 * s.v0 / (7.0 * self.contacts[0].pair.static_friction * STANDARD_GRAVITY)
         return self.api_normal_period()
 
+    def equilibrium_overlap(self):
+        """The API's resting overlap (m): cohesive equilibrium, or gravity (slide)."""
+        if self.scene.kind == "slide":
+            return self.gravity_overlap()
+        return self.scene.cohesion.equilibrium_overlap(self.scene.api_carrier_pair())
+
     def api_normal_period(self):
-        """Period 2 pi sqrt(m* / k) of the API's normal oscillation at delta_E (s)."""
+        """Period 2 pi sqrt(m* / k) of the API's normal oscillation at rest (s)."""
         c = self.contacts[0]
-        law = self.scene.cohesion
-        d_e = law.equilibrium_overlap(c.pair)
-        h = 1e-6 * d_e
-        k = (law.normal_force(d_e + h, c.pair) - law.normal_force(d_e - h, c.pair)) / (2 * h)
-        m = self.scene.api.mass if c.second == FIXED_CARRIER else c.pair.effective_mass
+        d_e = self.equilibrium_overlap()
+        if self.scene.kind == "slide":
+            k = c.contact.normal_stiffness(d_e, c.pair)
+        else:
+            law = self.scene.cohesion
+            h = 1e-6 * d_e
+            k = (law.normal_force(d_e + h, c.pair) - law.normal_force(d_e - h, c.pair)) / (2 * h)
+        m = c.pair.effective_mass if c.second >= 0 else self.scene.api.mass
         return 2.0 * math.pi * np.sqrt(m / k)
 
     @property
     def watch(self) -> float:
         if self.scene.watch is not None:
             return self.scene.watch
-        return 1.0 if self.scene.kind == "wall" else 3.0
+        return {"wall": 1.0, "impulsive": 3.0, "slide": 2.0}[self.scene.kind]
 

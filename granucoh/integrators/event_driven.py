@@ -43,7 +43,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from .. import _validate as v
-from ..forces import evaluate
+from ..forces import evaluate, kinematics
 from ..ledger import ENERGY_KEYS, dissipation_rates, mechanical_energy
 from ..scene import Model
 from .result import NumericalError, RunResult, Trajectory
@@ -52,7 +52,7 @@ __all__ = ["EventDriven", "METHODS"]
 
 METHODS = ("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF")
 _KEYS = ("x", "z", "vx", "vz", "omega")
-STICK, LOCKED = 0, 0  # mode value for sticking friction / locked rolling
+LOCKED = 0  # roll mode of a locked rolling contact (+-1: rolling that way)
 
 
 @attrs.frozen
@@ -123,8 +123,7 @@ class _Run:
         init = model.initial_state()
         self.x0 = {k: np.asarray(init[k], float) for k in ("x", "z")}
         s = model.scene
-        pair = self.contacts[0].pair
-        self.length = float(s.cohesion.equilibrium_overlap(pair))
+        self.length = float(model.equilibrium_overlap())
         self.tau = float(model.characteristic_time())
         self.period = float(model.api_normal_period())
         ke0 = 0.5 * float(np.sum(model.mass_array * s.v0**2))
@@ -255,8 +254,10 @@ class _Run:
     def make_events(self, y0, fired=None):
         events = []
         _, info, _, _ = self.forces(y0)
+        v0 = float(self.model.scene.v0)
+        w0 = v0 / self.model.scene.api.radius
         for n, c in enumerate(self.contacts):
-            k = info[n][0]
+            k, nf = info[n][0], info[n][1]
             for value, kind in self.boundaries(n):
                 g0 = float(k.overlap) - value
                 if fired is not None and fired[:2] == ("boundary", n) and fired[3] == value:
@@ -270,39 +271,45 @@ class _Run:
             if not self.touching[n]:
                 continue
             if c.friction:
+                force = float(c.pair.static_friction * nf.cap) or 1.0
                 if self.slip[n]:
                     events.append(self._event(lambda y, n=n: self.slip[n] * self.sliding(y, n),
-                                              -1.0, ("slip_end", n)))
+                                              -1.0, ("slip_end", n), y0, v0))
                 else:
                     events.append(self._event(lambda y, n=n: self.friction_margin(y, n), 1.0,
-                                              ("slip_start", n)))
+                                              ("slip_start", n), y0, force))
             if c.rolling is not None:
                 if self.roll[n] == LOCKED:
+                    limit = float(c.rolling.torque_magnitude(nf.cap, c.pair,
+                                                              c.pair.rolling_friction)) or 1.0
                     events.append(self._event(lambda y, n=n: self.lock_margin(y, n), 1.0,
-                                              ("unlock", n)))
+                                              ("unlock", n), y0, limit))
                 else:
                     events.append(self._event(lambda y, n=n: self.roll[n] * self.rel_omega(y, n),
-                                              -1.0, ("lock", n)))
+                                              -1.0, ("lock", n), y0, w0))
         return events
 
     @staticmethod
-    def _event(fun, direction, tag):
+    def _event(fun, direction, tag, y0=None, scale=None):
+        """A terminal scipy event. A mode event that starts at zero (it was just set up
+        there: a spring set to the Coulomb limit, a rolling contact just released) is
+        moved by 1e-9 of its scale to the side it starts on, so that the root finder
+        neither fires at the start nor meets two equal signs (scipy issue #14480)."""
+        offset = 0.0
+        if y0 is not None and abs(fun(y0)) <= 1e-9 * scale:
+            offset = -direction * 1e-9 * scale
+
         def event(t, y):
-            return fun(y)
+            return fun(y) + offset
         event.terminal = True
         event.direction = float(direction)
         event.tag = tag
         return event
 
-    def _info(self, y):
-        return self.forces(y)
-
     def overlap(self, y, n):
-        from ..forces import kinematics
         return float(kinematics(self.model, self.contacts[n], self.unpack(y)).overlap)
 
     def sliding(self, y, n):
-        from ..forces import kinematics
         return float(kinematics(self.model, self.contacts[n], self.unpack(y)).sliding_velocity)
 
     def rel_omega(self, y, n):
@@ -372,10 +379,8 @@ class _Run:
                 if c.hysteresis:
                     self.bonded[n] = True
             return None
-        if kind == "slip_start":
-            s_t = c.contact.tangential_stiffness(self.overlap(y, n), c.pair)
+        if kind == "slip_start":  # slides in the direction the spring is stretched
             self.slip[n] = int(np.sign(y[self.spring_index[n]])) or 1
-            del s_t
         elif kind == "slip_end":
             _, info, _, _ = self.forces(y)
             k, nf, _, _ = info[n]
@@ -384,12 +389,34 @@ class _Run:
             self.slip[n] = 0
         elif kind == "lock":
             self.set_rolling_mode(n, y)
-            if self.roll[n] != LOCKED and np.sign(self.rel_omega(y, n)) == 0:
-                pass
         elif kind == "unlock":
             t_req = self.forces(y)[3][n]
             self.roll[n] = -int(np.sign(t_req)) or 1
         return None
+
+    def segment(self, t, t_end, y, events):
+        """One solve_ivp call; retried with smaller steps if scipy's event bracketing fails.
+
+        scipy locates an event with brentq on the step's interpolant; when the
+        interpolant at the step start disagrees with the state there (LSODA's
+        dense output, scipy issue #14480, or an event value within rounding of
+        zero) brentq sees no sign change and raises. Halving max_step (up to
+        six times) resolves it; otherwise the failure is reported.
+        """
+        max_step = self.max_step
+        for attempt in range(7):
+            try:
+                return solve_ivp(self.rhs, (t, t_end), y, method=self.cfg.method,
+                                 rtol=self.cfg.rtol, atol=self.atol, max_step=max_step,
+                                 events=events, dense_output=self.record)
+            except ValueError as exc:
+                if "different signs" not in str(exc):
+                    raise
+                max_step *= 0.5
+        raise NumericalError(
+            f"{self.cfg.method}: scipy could not bracket an event after t = {t:.6g} s even "
+            f"with max_step = {max_step:.3g} s (its interpolant disagrees with the step's "
+            "state; for LSODA see scipy issue #14480); use another method")
 
     # --- driver ----------------------------------------------------------------------
     def run(self):
@@ -417,9 +444,7 @@ class _Run:
                     f"switch without end (touching={self.touching}, slip={self.slip}, "
                     f"roll={self.roll})")
             events = self.make_events(y, last)
-            sol = solve_ivp(self.rhs, (t, t_end), y, method=cfg.method, rtol=cfg.rtol,
-                            atol=self.atol, max_step=self.max_step, events=events,
-                            dense_output=self.record)
+            sol = self.segment(t, t_end, y, events)
             if sol.status < 0:
                 raise NumericalError(f"solve_ivp failed at t = {sol.t[-1]:.6g} s "
                                      f"({cfg.method}, rtol = {cfg.rtol:g}): {sol.message}")
@@ -445,11 +470,11 @@ class _Run:
                 leave = t
                 t_end = min(t_end, leave + model.watch * self.tau)
                 reason = "watch"
-        trajectory = self.trajectory(samples, t) if self.record else None
+        trajectory = self.trajectory(samples) if self.record else None
         return {"detached": detached, "detach_time": t_det, "end_time": t, "leave_time": leave,
                 "reason": reason, "tau": self.tau, "nfev": self.nfev, "trajectory": trajectory}
 
-    def trajectory(self, samples, t_last):
+    def trajectory(self, samples):
         model = self.model
         times, rows, bonded_at = [], [], []
         dt = self.tau / self.cfg.samples
@@ -467,7 +492,7 @@ class _Run:
         for y, bonded in zip(rows, bonded_at):
             self.bonded = bonded
             st = self.unpack(y)
-            _, info, _, _ = self.forces(y)
+            info = [(kinematics(model, c, st), None, None, None) for c in model.contacts]
             for k in _KEYS:
                 rec[k].append(np.asarray(st[k], float))
             for c, (kin, *_r) in zip(model.contacts, info):
@@ -479,12 +504,4 @@ class _Run:
             for k in ENERGY_KEYS:
                 energy[k].append(float(np.asarray(e[k])))
         self.bonded = saved
-        arr = {k: np.asarray(a) for k, a in rec.items()}
-        if model.scene.kind == "wall":
-            rel = np.hypot(arr["vx"][:, 0] - arr["vx"][:, 1], arr["vz"][:, 0] - arr["vz"][:, 1])
-        else:
-            rel = np.hypot(arr["vx"][:, 0], arr["vz"][:, 0])
-        del t_last
-        return Trajectory(np.asarray(times), model.body_names, arr["x"], arr["z"], arr["vx"],
-                          arr["vz"], arr["omega"], {k: np.asarray(a) for k, a in overlap.items()},
-                          rel, {k: np.asarray(a) for k, a in energy.items()})
+        return Trajectory.build(model, times, rec, overlap, energy)

@@ -131,9 +131,10 @@ class FixedStep:
         leave = np.full(shape, np.nan)
         end = np.full(shape, np.nan)
         reason = np.full(shape, "", dtype=object)
-        c0 = contacts[0]
-        d_break = c0.break_overlap()
-        prev0 = info[0][0].overlap
+        i_det = model.detachment_index
+        c0 = contacts[i_det] if i_det is not None else None
+        d_break = c0.break_overlap() if c0 is not None else 0.0
+        prev0 = info[i_det][0].overlap if c0 is not None else None
         prev_cw = info[1][0].overlap if wall else None
 
         rec: dict[str, list] = {k: [] for k in ("t", "x", "z", "vx", "vz", "omega")}
@@ -187,17 +188,19 @@ class FixedStep:
                     f"non-finite state at t = {t:.6g} s (step {steps}, dt = {dt:g} s) in batch "
                     f"element(s) {bad[:5, :-1].tolist()}: the integration diverged")
             # detachment: the API–carrier contact breaks
-            d0 = info[0][0].overlap
-            broken = ~bonded[0] if c0.hysteresis else d0 < d_break
-            new = broken & ~detached & ~done
-            if new.any():
-                frac = np.clip((prev0 - d_break) / np.where(prev0 != d0, prev0 - d0, 1.0), 0, 1)
-                t_det = np.where(new, t - dt + frac * dt, t_det)
-                detached |= new
-                reason = np.where(new, "detached", reason)
-                end = np.where(new, t, end)
-                done |= new
-            prev0 = d0
+            if c0 is not None:
+                d0 = info[i_det][0].overlap
+                broken = ~bonded[i_det] if c0.hysteresis else d0 < d_break
+                new = broken & ~detached & ~done
+                if new.any():
+                    frac = np.clip((prev0 - d_break) / np.where(prev0 != d0, prev0 - d0, 1.0),
+                                   0, 1)
+                    t_det = np.where(new, t - dt + frac * dt, t_det)
+                    detached |= new
+                    reason = np.where(new, "detached", reason)
+                    end = np.where(new, t, end)
+                    done |= new
+                prev0 = d0
             if wall:
                 d_cw = info[1][0].overlap
                 left = (d_cw <= 0.0) & (prev_cw > 0.0) & np.isnan(leave)
@@ -218,17 +221,7 @@ class FixedStep:
             store(t)
         trajectory = None
         if record:
-            x = np.asarray(rec["x"])
-            z = np.asarray(rec["z"])
-            vx, vz = np.asarray(rec["vx"]), np.asarray(rec["vz"])
-            if wall:
-                rel = np.hypot(vx[..., 0] - vx[..., 1], vz[..., 0] - vz[..., 1])
-            else:
-                rel = np.hypot(vx[..., 0], vz[..., 0])
-            trajectory = Trajectory(
-                np.asarray(rec["t"]), model.body_names, x, z, vx, vz, np.asarray(rec["omega"]),
-                {k: np.asarray(a) for k, a in rec_overlap.items()}, rel,
-                {k: np.asarray(a) for k, a in rec_energy.items()})
+            trajectory = Trajectory.build(model, rec.pop("t"), rec, rec_overlap, rec_energy)
         return RunResult(detached, t_det, end, leave, reason.astype(str), tau,
                          self.settings(), steps, trajectory)
 

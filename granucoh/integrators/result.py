@@ -42,6 +42,20 @@ class Trajectory:
     relative_speed: np.ndarray
     energy: dict[str, np.ndarray]
 
+    @classmethod
+    def build(cls, model, times, rec: dict, overlap: dict, energy: dict) -> Trajectory:
+        """From lists of samples: ``rec`` per-body arrays by state key, ``overlap`` and
+        ``energy`` by name."""
+        arr = {k: np.asarray(a, dtype=float) for k, a in rec.items()}
+        vx, vz = arr["vx"], arr["vz"]
+        if model.scene.kind == "wall":  # API relative to the carrier
+            rel = np.hypot(vx[..., 0] - vx[..., 1], vz[..., 0] - vz[..., 1])
+        else:  # the carrier is fixed (or absent)
+            rel = np.hypot(vx[..., 0], vz[..., 0])
+        return cls(np.asarray(times, dtype=float), model.body_names, arr["x"], arr["z"], vx, vz,
+                   arr["omega"], {k: np.asarray(a) for k, a in overlap.items()}, rel,
+                   {k: np.asarray(a) for k, a in energy.items()})
+
     def columns(self, index: tuple = ()) -> dict[str, np.ndarray]:
         """Flat named columns for one batch element (``index`` into the batch shape)."""
         cols: dict[str, np.ndarray] = {"t": self.time}
