@@ -108,6 +108,33 @@ BAD = [
     (["analytic", "--law", "jkr", "--bond", "5", "--z-in", "1e-9"],
      "cohesion law 'jkr' takes only the option break_at"),
     (["laws", "--bond", "5"], "unrecognized arguments: --bond 5"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--dt", "-1e-7"], "--dt: must be > 0"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--tol", "0"], "--tol: must be > 0"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--points", "0"], "--points: must be >= 1"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--points", "2.5"],
+     "--points: must be a whole number"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--restitution", "1.5"],
+     "restitution must be in (0, 1], got 1.5"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--friction", "-0.1"],
+     "static_friction must be finite and >= 0"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--rolling-friction", "-1"],
+     "rolling_friction must be finite and >= 0"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--theta", "80"],
+     "theta must be <= 64."),
+    (["escape", "--law", "sjkr", "--bond", "500", "--theta", "95"],
+     "theta must be in [0, 90] degrees"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--rolling", "epsd"],
+     "unknown rolling law 'epsd'; registered rolling laws: cdt, none"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--integrator", "euler"],
+     "invalid choice: 'euler'"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--integrator", "ivp", "--rtol", "0.5"],
+     "rtol must be in (0, 0.1], got 0.5"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--method", "Euler"], "invalid choice: 'Euler'"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--scene", "orbit"], "invalid choice: 'orbit'"),
+    (["simulate", "--law", "sjkr", "--bond", "500", "--out", "x.csv"],
+     "the following arguments are required: --v0"),
+    (["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0", "--out", "x.csv"],
+     "--v0: must be > 0"),
 ]
 
 
@@ -130,3 +157,38 @@ def test_console_script_runs():
     p = subprocess.run([script, "params", "--law", "sjkr", "--bond", "500", "--json"],
                        capture_output=True, text=True, check=True)
     assert round(json.loads(p.stdout)["k"], -1) == 40_420
+
+
+def test_escape_json_reproduces_table_3_first_row(capsys):
+    r = run_json(capsys, "escape", "--scene", "wall", "--law", "sjkr", "--bond", "500")
+    assert round(r["escape_velocity"], 2) == 0.15  # Table 3, Bo = 500
+    lo, hi = r["bracket"]
+    assert lo < r["escape_velocity"] < hi and hi - lo <= 0.01
+    assert r["integrator"] == "verlet" and r["dt"] == 6e-7 and r["simulations"] > 0
+    assert r["inputs"]["rolling_friction"] == 0.3 and r["granucoh_version"] == granucoh.version()
+    again = run_json(capsys, "escape", "--scene", "wall", "--law", "sjkr", "--bond", "500")
+    assert again == r  # deterministic
+
+
+def test_escape_ivp_and_bisection(capsys):
+    r = run_json(capsys, "escape", "--scene", "impulsive", "--law", "sjkr", "--bond", "500",
+                 "--theta", "90", "--integrator", "ivp", "--method", "RK45", "--rtol", "1e-7",
+                 "--tol", "1e-4", "--search", "bisection")
+    assert r["integrator"] == "ivp" and r["rtol"] == 1e-7 and r["method"] == "RK45"
+    assert r["search"] == "bisection" and r["points"] == 1
+    law = granucoh.Sjkr.from_bond(500, granucoh.paper_pair())
+    v_sp = granucoh.south_pole_escape_velocity(law, granucoh.paper_pair())
+    assert r["escape_velocity"] == pytest.approx(v_sp, rel=0.01)  # Eq. 17
+
+
+def test_simulate_writes_histories(capsys, tmp_path):
+    csv, png = tmp_path / "h.csv", tmp_path / "h.png"
+    r = run_json(capsys, "simulate", "--law", "sjkr", "--bond", "500", "--v0", "0.3",
+                 "--out", str(csv), "--plot", str(png))
+    assert r["detached"] is True and r["stop_reason"] == "detached"
+    assert r["model"]["state_size"] == 13
+    rows = csv.read_text().splitlines()
+    assert rows[0].startswith("t,api_x,carrier_x") and len(rows) > 10
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    code, out, _ = run(capsys, "escape", "--law", "sjkr", "--bond", "500")
+    assert code == 0 and "escape velocity 0.15" in out
