@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-__all__ = ["plot_histories"]
+__all__ = ["plot_histories", "plot_fig4", "plot_fig5", "plot_fig8", "plot_fig9"]
 
 
 def _contact_spans(t, overlap):
@@ -66,6 +66,95 @@ def plot_histories(result, model, path, index: tuple = ()):
     outcome = "detached" if bool(np.asarray(result.detached)[index]) else "stays attached"
     fig.suptitle(f"{s.kind} scene, {s.cohesion.name}, rolling {s.rolling.name}, "
                  f"v0 = {v0:g} m/s: API {outcome}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_fig8(data: dict, path):
+    """Fig. 8: DEM escape velocity (impulsive scene) against Eq. 24, log scale."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    ax.semilogy(data["curve_theta_deg"], data["curve_eq24"], "-", color="C0",
+                label="analytical, Eq. 24")
+    ax.semilogy(data["theta_deg"], data["dem"], "o", color="C3", mfc="none", ms=8,
+                label="DEM, impulsive scene")
+    ax.set_xlabel("API angle theta (deg): 0 equator, 90 south pole")
+    ax.set_ylabel("escape velocity (m/s)")
+    ax.set_title(f"Fig. 8: SJKR, Bo = {data['bond']:g}, rolling {data['rolling']}")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_fig9(data: dict, path):
+    """Fig. 9: escape velocity against Bond number: Eq. 20, our DEM, the paper's DEM."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    bo = np.asarray(data["bond"])
+    ax.plot(bo, data["eq20"], "-", color="0.3", label="analytical, Eq. 20 (equator)")
+    ax.plot(bo, data["cdt"], "o-", color="C3", ms=4, label="DEM wall scene, RF (ours)")
+    ax.plot(bo, data["none"], "s-", color="C0", ms=4, label="DEM wall scene, no RF (ours)")
+    pb = np.asarray(data["paper_bond"])
+    for key, marker, color, name in (("cdt", "^", "C3", "paper, RF"),
+                                     ("none", "v", "C0", "paper, no RF")):
+        vals = np.array([np.nan if x is None else x for x in data["paper"][key]], float)
+        ax.plot(pb, vals, marker, color=color, mfc="none", ms=9, ls="none", label=name)
+    ax.set_xlabel("Bond number Bo")
+    ax.set_ylabel("escape velocity (m/s)")
+    ax.set_title("Fig. 9: SJKR, API at the equator")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_fig4(runs: dict, path):
+    """Fig. 4: dimensionless vertical velocities of carrier and API against t / tau_c."""
+    fig, axes = plt.subplots(1, len(runs), figsize=(4.0 * len(runs), 3.8), sharey=True)
+    for ax, (label, (res, model)) in zip(np.atleast_1d(axes), runs.items()):
+        tr, tau = res.trajectory, float(res.characteristic_time)
+        v0 = float(model.scene.v0)
+        t = tr.time / tau
+        for a, b in _contact_spans(t, tr.overlap["carrier-wall"]):
+            ax.axvspan(a, b, color="0.9", zorder=0)
+        ax.plot(t, tr.vz[:, 1] / v0, color="0.3", label="carrier")
+        ax.plot(t, tr.vz[:, 0] / v0, color="C3", label="API")
+        ax.set_title(label, fontsize=9)
+        ax.set_xlabel("t / tau_c")
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].set_ylabel("vertical velocity / v0")
+    np.atleast_1d(axes)[0].legend(fontsize=8)
+    fig.suptitle("Fig. 4: SJKR, Bo = 33,520 (shaded: carrier–wall contact)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_fig5(runs: dict, path):
+    """Fig. 5: overlap, API angular velocity and relative speed, with and without RF."""
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+    for label, (res, model) in runs.items():
+        tr, tau = res.trajectory, float(res.characteristic_time)
+        t = tr.time / tau
+        v0 = float(model.scene.v0)
+        axes[0].plot(t, tr.overlap["api-carrier"] * 1e9, label=label)
+        axes[1].plot(t, tr.omega[:, 0], label=label)
+        axes[2].plot(t, tr.relative_speed / v0, label=label)
+    axes[0].set_ylabel("API–carrier overlap (nm)")
+    axes[1].set_ylabel("API angular velocity (rad/s)")
+    axes[2].set_ylabel("API speed relative to carrier / v0")
+    axes[2].axhline(10 / 7, color="0.5", ls=":", label="10/7 (Appendix A)")
+    for ax in axes:
+        ax.set_xlabel("t / tau_c")
+        ax.grid(alpha=0.3)
+    axes[2].legend(fontsize=8)
+    fig.suptitle("Fig. 5: SJKR, Bo = 33,520, API stays attached")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
