@@ -1,0 +1,44 @@
+"""The reproduction scripts run and say what the README says they say."""
+
+import runpy
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granucoh.integrators import FixedStep
+from granucoh.reproduce import fig8
+
+EXAMPLES = Path(__file__).parent.parent / "examples"
+
+
+def run_example(name, tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", [name, str(tmp_path)])
+    runpy.run_path(str(EXAMPLES / name), run_name="__main__")
+    return capsys.readouterr().out
+
+
+def test_fig8_dem_matches_eq24_off_the_equator():
+    data = fig8(integrator=FixedStep(dt=1e-7))
+    ratio = np.array(data["dem"]) / np.array(data["eq24"])
+    assert np.all(np.abs(ratio[1:] - 1) < 1e-3)  # 11.25 ... 90 deg
+    assert 1.03 < ratio[0] < 1.10  # the equator: rolling takes a share (README, Fig. 8)
+
+
+@pytest.mark.parametrize("name,pngs", [("02_fig8.py", ["fig8.png"]), ("03_fig9.py", ["fig9.png"]),
+                                       ("04_figs4_5.py", ["fig4.png", "fig5.png"])])
+def test_example_scripts_write_their_figures(name, pngs, tmp_path, monkeypatch, capsys):
+    out = run_example(name, tmp_path, monkeypatch, capsys)
+    for png in pngs:
+        data = (tmp_path / png).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    if name == "04_figs4_5.py":
+        assert "b: v0 = 1.0 m/s, no RF (stays, orbits): stays" in out
+        assert "a: v0 = 2.0 m/s, RF (detaches): detached" in out
+
+
+@pytest.mark.slow
+def test_table3_study(tmp_path, monkeypatch, capsys):
+    out = run_example("01_table3.py", tmp_path, monkeypatch, capsys)
+    assert "| ivp DOP853 rtol = 1e-08, tol 0.002 | RF | 0.154 | 0.587 | 1.940 | 2.516 |" in out
