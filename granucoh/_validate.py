@@ -104,34 +104,25 @@ def positive_or_inf(instance: Any, attribute: Any, value: Any) -> None:
     )
 
 
-def in_open_interval(lo: float, hi: float):
-    """attrs validator factory: lo < value < hi."""
+def _interval(lo: float, hi: float, include_hi: bool):
+    text = f"in ({lo:g}, {hi:g}]" if include_hi else f"in the open interval ({lo:g}, {hi:g})"
 
     def _check(instance: Any, attribute: Any, value: Any) -> None:
         v = np.asarray(value)
-        check_value(
-            attribute.name,
-            value,
-            _all(np.isfinite(v)) and _all((v > lo) & (v < hi)),
-            f"in the open interval ({lo:g}, {hi:g})",
-        )
+        inside = (v > lo) & ((v <= hi) if include_hi else (v < hi))
+        check_value(attribute.name, value, _all(np.isfinite(v)) and _all(inside), text)
 
     return _check
+
+
+def in_open_interval(lo: float, hi: float):
+    """attrs validator factory: lo < value < hi."""
+    return _interval(lo, hi, include_hi=False)
 
 
 def in_half_open_interval(lo: float, hi: float):
     """attrs validator factory: lo < value <= hi."""
-
-    def _check(instance: Any, attribute: Any, value: Any) -> None:
-        v = np.asarray(value)
-        check_value(
-            attribute.name,
-            value,
-            _all(np.isfinite(v)) and _all((v > lo) & (v <= hi)),
-            f"in ({lo:g}, {hi:g}]",
-        )
-
-    return _check
+    return _interval(lo, hi, include_hi=True)
 
 
 def one_of(*choices: str):

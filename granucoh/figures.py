@@ -15,6 +15,19 @@ import numpy as np  # noqa: E402
 __all__ = ["plot_histories", "plot_fig4", "plot_fig5", "plot_fig8", "plot_fig9"]
 
 
+def _save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _finish_single(fig, ax, path, which="major", fontsize=None):
+    ax.grid(alpha=0.3, which=which)
+    ax.legend(fontsize=fontsize)
+    return _save(fig, path)
+
+
 def _contact_spans(t, overlap):
     """(start, end) time intervals where overlap > 0."""
     on = overlap > 0
@@ -66,10 +79,7 @@ def plot_histories(result, model, path, index: tuple = ()):
     outcome = "detached" if bool(np.asarray(result.detached)[index]) else "stays attached"
     fig.suptitle(f"{s.kind} scene, {s.cohesion.name}, rolling {s.rolling.name}, "
                  f"v0 = {v0:g} m/s: API {outcome}")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_fig8(data: dict, path):
@@ -82,12 +92,7 @@ def plot_fig8(data: dict, path):
     ax.set_xlabel("API angle theta (deg): 0 equator, 90 south pole")
     ax.set_ylabel("escape velocity (m/s)")
     ax.set_title(f"Fig. 8: SJKR, Bo = {data['bond']:g}, rolling {data['rolling']}")
-    ax.grid(alpha=0.3, which="both")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish_single(fig, ax, path, which="both")
 
 
 def plot_fig9(data: dict, path):
@@ -105,12 +110,7 @@ def plot_fig9(data: dict, path):
     ax.set_xlabel("Bond number Bo")
     ax.set_ylabel("escape velocity (m/s)")
     ax.set_title("Fig. 9: SJKR, API at the equator")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish_single(fig, ax, path, fontsize=8)
 
 
 def plot_fig4(runs: dict, path):
@@ -130,10 +130,7 @@ def plot_fig4(runs: dict, path):
     np.atleast_1d(axes)[0].set_ylabel("vertical velocity / v0")
     np.atleast_1d(axes)[0].legend(fontsize=8)
     fig.suptitle("Fig. 4: SJKR, Bo = 33,520 (shaded: carrier–wall contact)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_fig5(runs: dict, path):
@@ -155,7 +152,4 @@ def plot_fig5(runs: dict, path):
         ax.grid(alpha=0.3)
     axes[2].legend(fontsize=8)
     fig.suptitle("Fig. 5: SJKR, Bo = 33,520, API stays attached")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
