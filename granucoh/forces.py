@@ -56,31 +56,42 @@ class NormalForces:
     touching: Any  # bool: delta > 0 (tangential and rolling terms act)
 
 
-def kinematics(model: Model, c: ContactSpec, st: dict) -> ContactKinematics:
+def kinematics(model: Model, c: ContactSpec, st: dict, reach=None) -> ContactKinematics:
+    """Geometry and relative velocities of contact ``c``.
+
+    With ``reach`` given, a contact that no batch member can feel (every overlap
+    below ``reach``) gets only its overlap; its velocities are reported as zero.
+    """
     i = c.first
-    xi, zi, vxi, vzi, wi = (st[k][..., i] for k in ("x", "z", "vx", "vz", "omega"))
     ri = model.radius[i]
     if c.second == WALL:
+        zi = st["z"][i]
         delta = ri - zi
+        if reach is not None and not np.any(delta >= reach):
+            return ContactKinematics(0.0, 1.0, delta, 0.0, 0.0, 0.0, 0.0, 0.0)
         nx, nz = 0.0, 1.0
-        lever_i, lever_j = ri - delta, 0.0
-        rvx, rvz, wj = vxi, vzi, 0.0
+        lever_i, lever_j = zi, 0.0  # = ri - delta
+        rvx, rvz, wj = st["vx"][i], st["vz"][i], 0.0
     else:
         if c.second == FIXED_CARRIER:
             xj = zj = vxj = vzj = wj = 0.0
             rj = model.scene.carrier.radius
         else:
             j = c.second
-            xj, zj, vxj, vzj, wj = (st[k][..., j] for k in ("x", "z", "vx", "vz", "omega"))
-            rj = model.radius[j]
-        dx, dz = xi - xj, zi - zj
-        dist = np.hypot(dx, dz)
-        nx, nz = dx / dist, dz / dist
+            xj, zj, rj = st["x"][j], st["z"][j], model.radius[j]
+        dx, dz = st["x"][i] - xj, st["z"][i] - zj
+        dist = np.sqrt(dx * dx + dz * dz)
         delta = ri + rj - dist
+        if reach is not None and not np.any(delta >= reach):
+            return ContactKinematics(0.0, 1.0, delta, 0.0, 0.0, 0.0, 0.0, 0.0)
+        nx, nz = dx / dist, dz / dist
         lever_i, lever_j = ri - 0.5 * delta, rj - 0.5 * delta
-        rvx, rvz = vxi - vxj, vzi - vzj
+        if c.second >= 0:
+            vxj, vzj, wj = st["vx"][c.second], st["vz"][c.second], st["omega"][c.second]
+        rvx, rvz = st["vx"][i] - vxj, st["vz"][i] - vzj
+    wi = st["omega"][i]
     vn = rvx * nx + rvz * nz
-    vt = -rvx * nz + rvz * nx + wi * lever_i + wj * lever_j
+    vt = rvz * nx - rvx * nz + wi * lever_i + wj * lever_j
     return ContactKinematics(nx, nz, delta, -vn, vt, lever_i, lever_j, wi - wj)
 
 
@@ -109,6 +120,9 @@ def normal_forces(c: ContactSpec, k: ContactKinematics, bonded=True) -> NormalFo
     return NormalForces(elastic, damping, cap, delta > 0.0)
 
 
+#: Normal forces of a contact the broad phase skipped: no member of the batch touches.
+NO_CONTACT = NormalForces(0.0, 0.0, 0.0, False)
+
 #: A tangential strategy: (contact index, spec, kinematics, normal forces) -> force (N)
 Tangential = Callable[[int, ContactSpec, ContactKinematics, NormalForces], Any]
 
@@ -124,14 +138,17 @@ def evaluate(model: Model, st: dict, tangential: Tangential, bonded: list,
 
     Returns
     -------
-    acc : dict with ``ax``, ``az``, ``alpha`` of shape (*batch, n_bodies)
+    acc : dict with ``ax``, ``az``, ``alpha`` of shape (n_bodies, *batch)
     info : list, one (ContactKinematics, NormalForces, F_t, T_r) per contact
     """
     shape = st["x"].shape
     fx, fz, torque = np.zeros(shape), np.zeros(shape), np.zeros(shape)
     info = []
     for n, c in enumerate(model.contacts):
-        k = kinematics(model, c, st)
+        k = kinematics(model, c, st, c.reach)
+        if not np.any(k.overlap >= c.reach):  # broad phase: nobody in the batch touches
+            info.append((k, NO_CONTACT, 0.0, 0.0))
+            continue
         nf = normal_forces(c, k, bonded[n])
         fn = nf.elastic + nf.damping
         ft = tangential(n, c, k, nf) if c.friction else 0.0
@@ -142,14 +159,14 @@ def evaluate(model: Model, st: dict, tangential: Tangential, bonded: list,
         # force on the first body: fn along n, ft along t = (-nz, nx)
         f_x, f_z = fn * k.nx - ft * k.nz, fn * k.nz + ft * k.nx
         i = c.first
-        fx[..., i] += f_x
-        fz[..., i] += f_z
-        torque[..., i] += k.lever_first * ft + tr
+        fx[i] += f_x
+        fz[i] += f_z
+        torque[i] += k.lever_first * ft + tr
         if c.second >= 0:
             j = c.second
-            fx[..., j] -= f_x
-            fz[..., j] -= f_z
-            torque[..., j] += k.lever_second * ft - tr
+            fx[j] -= f_x
+            fz[j] -= f_z
+            torque[j] += k.lever_second * ft - tr
         info.append((k, nf, ft, tr))
     acc = {"ax": fx / model.mass_array, "az": fz / model.mass_array - model.gravity,
            "alpha": torque / model.inertia_array}

@@ -27,8 +27,8 @@ ENERGY_KEYS = ("kinetic_translational", "kinetic_rotational", "elastic", "cohesi
 
 def mechanical_energy(model: Model, st: dict, info: list, bonded: list) -> dict:
     m, inertia = model.mass_array, model.inertia_array
-    kin_t = 0.5 * np.sum(m * (st["vx"] ** 2 + st["vz"] ** 2), axis=-1)
-    kin_r = 0.5 * np.sum(inertia * st["omega"] ** 2, axis=-1)
+    kin_t = 0.5 * np.sum(m * (st["vx"] ** 2 + st["vz"] ** 2), axis=0)
+    kin_r = 0.5 * np.sum(inertia * st["omega"] ** 2, axis=0)
     elastic = 0.0
     cohesive = 0.0
     for n, (c, (k, _nf, _ft, _tr)) in enumerate(zip(model.contacts, info)):

@@ -16,6 +16,7 @@ m* = m of the particle.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import attrs
@@ -179,12 +180,12 @@ class Pair:
     def is_wall(self) -> bool:
         return isinstance(self.second, Wall)
 
-    @property
+    @functools.cached_property
     def effective_radius(self) -> float:
         """R* with 1/R* = 1/R1 + 1/R2 (m); R* = R1 against a wall."""
         return 1.0 / (1.0 / self.first.radius + 1.0 / self.second.radius)
 
-    @property
+    @functools.cached_property
     def effective_modulus(self) -> float:
         """E* with 1/E* = (1-nu1^2)/E1 + (1-nu2^2)/E2 (Pa)."""
         m1, m2 = self.first.material, self.second.material
@@ -193,7 +194,7 @@ class Pair:
             + (1.0 - m2.poisson_ratio**2) / m2.youngs_modulus
         )
 
-    @property
+    @functools.cached_property
     def effective_shear_modulus(self) -> float:
         """G* with 1/G* = 2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2 (Pa)."""
         m1, m2 = self.first.material, self.second.material
@@ -202,17 +203,17 @@ class Pair:
             + 2.0 * (2.0 - m2.poisson_ratio) * (1.0 + m2.poisson_ratio) / m2.youngs_modulus
         )
 
-    @property
+    @functools.cached_property
     def effective_mass(self) -> float:
         """m* with 1/m* = 1/m1 + 1/m2 (kg); m* = m1 against a wall."""
         return 1.0 / (1.0 / self.first.mass + 1.0 / self.second.mass)
 
-    @property
+    @functools.cached_property
     def lightest_mass(self) -> float:
         """Mass of the lighter body (kg): the one whose weight defines the Bond number."""
         return np.minimum(self.first.mass, self.second.mass)
 
-    @property
+    @functools.cached_property
     def contact_distance(self) -> float:
         """R1 + R2, the centre distance at zero overlap (m); inf against a wall."""
         return self.first.radius + self.second.radius

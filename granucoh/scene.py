@@ -266,6 +266,11 @@ class ContactSpec:
     def break_overlap(self):
         return self.cohesion.break_overlap(self.pair) if self.cohesion is not None else 0.0
 
+    @functools.cached_property
+    def reach(self) -> float:
+        """Least overlap (m) at which this contact can exert a force (broad phase)."""
+        return float(np.min(self.break_overlap()))
+
 
 def _any_nonzero(x) -> bool:
     return bool(np.any(np.asarray(x) != 0))
@@ -320,15 +325,19 @@ class Model:
                    tuple(contacts), scene.batch_shape(),
                    STANDARD_GRAVITY if scene.gravity else 0.0)
 
+    def _per_body(self, values) -> np.ndarray:
+        a = np.stack(np.broadcast_arrays(*values))
+        return a.reshape(a.shape + (1,) * (1 + len(self.batch_shape) - a.ndim))
+
     @functools.cached_property
     def mass_array(self) -> np.ndarray:
-        """Masses as an array of shape (*batch or 1, n_bodies) (kg)."""
-        return np.stack(np.broadcast_arrays(*self.mass), axis=-1)
+        """Masses, shape (n_bodies, *batch) or broadcastable to it (kg)."""
+        return self._per_body(self.mass)
 
     @functools.cached_property
     def inertia_array(self) -> np.ndarray:
-        """Moments of inertia, shape (*batch or 1, n_bodies) (kg m^2)."""
-        return np.stack(np.broadcast_arrays(*self.inertia), axis=-1)
+        """Moments of inertia, shape (n_bodies, *batch) or broadcastable to it (kg m^2)."""
+        return self._per_body(self.inertia)
 
     @property
     def n_bodies(self) -> int:
@@ -367,25 +376,28 @@ class Model:
 
     # --- initial state ----------------------------------------------------------
     def initial_state(self) -> dict[str, np.ndarray]:
-        """Arrays of shape (*batch, n_bodies) for x, z, vx, vz, omega."""
+        """Arrays of shape (n_bodies, *batch) for x, z, vx, vz, omega.
+
+        Bodies first, so that each body's batch is contiguous in memory.
+        """
         s = self.scene
-        shape = self.batch_shape + (self.n_bodies,)
+        shape = (self.n_bodies,) + self.batch_shape
         x, z = np.zeros(shape), np.zeros(shape)
         vx, vz, w = np.zeros(shape), np.zeros(shape), np.zeros(shape)
         if s.kind == "slide":
-            z[..., 0] = s.api.radius - self.gravity_overlap()
-            vx[..., 0] = np.broadcast_to(s.v0, self.batch_shape)
+            z[0] = s.api.radius - self.gravity_overlap()
+            vx[0] = np.broadcast_to(s.v0, self.batch_shape)
             return {"x": x, "z": z, "vx": vx, "vz": vz, "omega": w}
         pair = s.api_carrier_pair()
         dist = s.carrier.radius + s.api.radius - s.cohesion.equilibrium_overlap(pair)
         theta = np.broadcast_to(s.theta, self.batch_shape)
         carrier_z = s.carrier.radius if s.kind == "wall" else 0.0
-        x[..., 0] = dist * np.cos(theta)
-        z[..., 0] = carrier_z - dist * np.sin(theta)
-        vz[..., 0] = -np.broadcast_to(s.v0, self.batch_shape)
+        x[0] = dist * np.cos(theta)
+        z[0] = carrier_z - dist * np.sin(theta)
+        vz[0] = -np.broadcast_to(s.v0, self.batch_shape)
         if s.kind == "wall":
-            z[..., 1] = s.carrier.radius
-            vz[..., 1] = vz[..., 0]
+            z[1] = s.carrier.radius
+            vz[1] = vz[0]
         return {"x": x, "z": z, "vx": vx, "vz": vz, "omega": w}
 
     def characteristic_time(self):

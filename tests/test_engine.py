@@ -214,7 +214,7 @@ def test_divergence_is_reported(monkeypatch):
         acc, info = real(model, st, *args, **kw)
         if calls["n"] == 5:
             acc["az"] = acc["az"].copy()
-            acc["az"][..., 1, 0] = np.inf  # batch element 1 blows up at step 4
+            acc["az"][0, 1] = np.inf  # body 0 of batch element 1 blows up at step 4
         return acc, info
 
     monkeypatch.setattr(fixed_step, "evaluate", poisoned)

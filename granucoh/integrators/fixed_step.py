@@ -31,7 +31,7 @@ import attrs
 import numpy as np
 
 from .. import _validate as v
-from ..forces import evaluate, law_rolling_torque
+from ..forces import NO_CONTACT, evaluate, law_rolling_torque
 from ..ledger import ENERGY_KEYS, dissipation_rates, mechanical_energy
 from ..scene import Model
 from .result import NumericalError, RunResult, Trajectory
@@ -76,10 +76,16 @@ class FixedStep:
         spring_dt = [0.0]
 
         def tangential(n, c, k, nf):
-            trial = np.where(nf.touching, springs[n] + k.sliding_velocity * spring_dt[0], 0.0)
+            trial = springs[n] + k.sliding_velocity * spring_dt[0]
+            everyone = bool(np.all(nf.touching))
+            if not everyone:
+                trial = np.where(nf.touching, trial, 0.0)
             ft, new, _ = c.contact.tangential_force(
                 k.overlap, trial, k.sliding_velocity, c.pair, c.pair.restitution,
-                c.pair.static_friction, nf.cap)
+                c.pair.static_friction, nf.cap, damped=c.damping)
+            if everyone:
+                new_springs[n] = new
+                return ft
             new_springs[n] = np.where(nf.touching, new, 0.0)
             return np.where(nf.touching, ft, 0.0)
 
@@ -88,7 +94,7 @@ class FixedStep:
                    and getattr(c.rolling, "sign_discontinuous", False)]
 
         def inverse_inertia(c):
-            return inv_inertia[..., c.first] + (inv_inertia[..., c.second] if c.second >= 0 else 0.0)
+            return inv_inertia[c.first] + (inv_inertia[c.second] if c.second >= 0 else 0.0)
 
         def rolling(n, c, k, nf):
             if n not in treated:
@@ -107,14 +113,14 @@ class FixedStep:
             for n in treated:
                 c = contacts[n]
                 k, nf, ft, _ = info[n]
-                drive = acc["alpha"][..., c.first] - (acc["alpha"][..., c.second]
-                                                      if c.second >= 0 else 0.0)
+                drive = acc["alpha"][c.first] - (acc["alpha"][c.second]
+                                                 if c.second >= 0 else 0.0)
                 need = -(k.relative_omega / dt + drive) / inverse_inertia(c)
                 t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
                 tr = np.where(nf.touching, np.clip(need, -t_max, t_max), 0.0)
-                alpha[..., c.first] += tr * inv_inertia[..., c.first]
+                alpha[c.first] += tr * inv_inertia[c.first]
                 if c.second >= 0:
-                    alpha[..., c.second] -= tr * inv_inertia[..., c.second]
+                    alpha[c.second] -= tr * inv_inertia[c.second]
                 info[n] = (k, nf, ft, tr)
             acc["alpha"] = alpha
             return acc, info
@@ -146,8 +152,8 @@ class FixedStep:
 
         def store(t):
             rec["t"].append(t)
-            for key in ("x", "z", "vx", "vz", "omega"):
-                rec[key].append(st[key].copy())
+            for key in ("x", "z", "vx", "vz", "omega"):  # stored (*batch, n_bodies)
+                rec[key].append(np.moveaxis(st[key], 0, -1).copy())
             for c, (k, *_r) in zip(contacts, info):
                 rec_overlap[c.label].append(np.broadcast_to(k.overlap, shape).copy())
             e = mechanical_energy(model, st, info, bonded)
@@ -172,7 +178,8 @@ class FixedStep:
             t += dt
             steps += 1
             acc, info = forces()
-            springs[:] = new_springs
+            springs[:] = [0.0 * springs[n] if info[n][1] is NO_CONTACT else new_springs[n]
+                          for n in range(len(contacts))]
             for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
                 st[key] += 0.5 * dt * acc[a]
             if ledger:
@@ -186,7 +193,7 @@ class FixedStep:
                 bad = np.argwhere(~np.isfinite(st["z"]) | ~np.isfinite(st["vz"]))
                 raise NumericalError(
                     f"non-finite state at t = {t:.6g} s (step {steps}, dt = {dt:g} s) in batch "
-                    f"element(s) {bad[:5, :-1].tolist()}: the integration diverged")
+                    f"element(s) {bad[:5, 1:].tolist()}: the integration diverged")
             # detachment: the API–carrier contact breaks
             if c0 is not None:
                 d0 = info[i_det][0].overlap

@@ -89,7 +89,7 @@ class Law(abc.ABC):
 def hertz_force(overlap, effective_radius, effective_modulus):
     """Hertz repulsion 4/3 E* sqrt(R*) delta^1.5 for delta > 0, else 0 (N). Eq. 4."""
     d = np.maximum(overlap, 0.0)
-    return 4.0 / 3.0 * effective_modulus * np.sqrt(effective_radius) * d**1.5
+    return 4.0 / 3.0 * effective_modulus * np.sqrt(effective_radius * d) * d
 
 
 def hertz_potential(overlap, effective_radius, effective_modulus):

@@ -91,11 +91,15 @@ class HertzMindlin(ContactLaw):
         return 2.0 * SQRT_5_6 * damping_ratio(restitution) * np.sqrt(s_t * pair.effective_mass)
 
     def tangential_force(self, overlap, spring, sliding_velocity, pair: Pair,
-                         restitution, friction, cap_force, vector: bool = False):
+                         restitution, friction, cap_force, vector: bool = False,
+                         damped: bool = True):
         spring = np.asarray(spring, dtype=float)
         vt = np.asarray(sliding_velocity, dtype=float)
         s_t = self.tangential_stiffness(overlap, pair)
-        c_t = self.tangential_damping_coefficient(overlap, pair, restitution)
+        if damped:  # c_t = 2 sqrt(5/6) beta sqrt(S_t m*); zero at e = 1
+            c_t = 2.0 * SQRT_5_6 * damping_ratio(restitution) * np.sqrt(s_t * pair.effective_mass)
+        else:
+            c_t = 0.0
         limit = np.asarray(friction * np.abs(cap_force), dtype=float)
         if vector:
             s_t, c_t, limit = (np.asarray(a)[..., None] for a in (s_t, c_t, limit))
@@ -103,9 +107,11 @@ class HertzMindlin(ContactLaw):
         magnitude = np.linalg.norm(elastic, axis=-1, keepdims=True) if vector else np.abs(elastic)
         sliding = magnitude > limit
         # On slip: rescale the spring to the Coulomb limit, no dashpot (LIGGGHTS).
-        ratio = np.where(sliding, limit / np.where(magnitude > 0, magnitude, 1.0), 1.0)
+        ratio = np.minimum(1.0, limit / np.maximum(magnitude, 1e-300))
         new_spring = spring * ratio
-        force = np.where(sliding, -s_t * new_spring, elastic - c_t * vt)
+        force = -s_t * new_spring  # = elastic where sticking
+        if damped:
+            force = force - np.where(sliding, 0.0, c_t * vt)
         if vector:
             sliding = sliding[..., 0]
         return force, new_spring, sliding
