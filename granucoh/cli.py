@@ -12,6 +12,7 @@ import math
 import os
 import re
 import sys
+import warnings
 from typing import Any, Sequence
 
 from . import api
@@ -217,7 +218,12 @@ def _print_simulate(result: dict) -> None:
     print(f"  histories: {result['csv']}" + (f", plot: {result['plot']}" if result["plot"] else ""))
 
 
+def _one_line_warning(message, category, filename, lineno, file=None, line=None):
+    print(f"granucoh: warning: {message}", file=sys.stderr)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    warnings.showwarning = _one_line_warning
     parser = build_parser()
     ns = parser.parse_args(argv)
     try:

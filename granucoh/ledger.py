@@ -19,7 +19,8 @@ import numpy as np
 from .laws.base import hertz_potential
 from .scene import Model
 
-__all__ = ["mechanical_energy", "dissipation_rates", "ENERGY_KEYS"]
+__all__ = ["mechanical_energy", "dissipation_rates", "dissipation_pairs", "trapezoid_work",
+           "ENERGY_KEYS"]
 
 ENERGY_KEYS = ("kinetic_translational", "kinetic_rotational", "elastic", "cohesive",
                "damping", "tangential", "rolling", "total")
@@ -44,6 +45,26 @@ def mechanical_energy(model: Model, st: dict, info: list, bonded: list) -> dict:
             cohesive = cohesive + coh.cohesive_potential(k.overlap, c.pair)
     return {"kinetic_translational": kin_t, "kinetic_rotational": kin_r,
             "elastic": elastic + 0.0 * kin_t, "cohesive": cohesive + 0.0 * kin_t}
+
+
+def dissipation_pairs(info: list) -> dict:
+    """Per contact, the (generalised force, velocity) pairs whose product is a dissipation rate."""
+    return {"damping": [(nf.damping, k.rate) for k, nf, ft, tr in info],
+            "tangential": [(-ft, k.sliding_velocity) for k, nf, ft, tr in info],
+            "rolling": [(-tr, k.relative_omega) for k, nf, ft, tr in info]}
+
+
+def trapezoid_work(before: list, after: list, dt: float) -> dict:
+    """Work over one fixed step: average of the forces at both ends times the step's motion.
+
+    For a spring this telescopes exactly (1/2 k (x1 + x0)(x1 - x0) = 1/2 k (x1^2 - x0^2)),
+    where the one-sided F(t + dt) * dx would book a spurious 1/2 k dx^2 every step.
+    """
+    out = {}
+    for key in after:
+        out[key] = sum(0.5 * (f0 + f1) * v1 * dt
+                       for (f0, _), (f1, v1) in zip(before[key], after[key]))
+    return out
 
 
 def dissipation_rates(model: Model, info: list) -> dict:

@@ -129,7 +129,7 @@ def test_appendix_a_pure_rolling_at_five_sevenths(mu):
 
 def test_fig5_equatorial_api_orbits_at_ten_sevenths():
     s = paper("wall", bond=33_520, v0=1.0, rolling="none")
-    r = FixedStep(record_every=10).run(s.model())
+    r = FixedStep(dt=3e-7, record_every=10).run(s.model())  # inside the stability limit
     assert not r.detached and r.reason == "watch"
     assert r.trajectory.relative_speed[-1] == pytest.approx(10 / 7, rel=0.02)  # App. A, Fig. 5c
     assert r.trajectory.omega[-1, 0] == pytest.approx(286_000, rel=0.02)  # Sec. 3.4

@@ -39,6 +39,7 @@ def test_example_scripts_write_their_figures(name, pngs, tmp_path, monkeypatch, 
 
 
 @pytest.mark.slow
+@pytest.mark.filterwarnings("ignore::granucoh.stability.StabilityWarning")  # the paper's dt
 def test_table3_study(tmp_path, monkeypatch, capsys):
     out = run_example("01_table3.py", tmp_path, monkeypatch, capsys)
     assert "| ivp DOP853 rtol = 1e-08, tol 0.002 | RF | 0.154 | 0.587 | 1.940 | 2.516 |" in out

@@ -27,13 +27,16 @@ spurious "dissipation" into the ledger. ``cdt`` chooses the treatment:
 
 from __future__ import annotations
 
+import warnings
+
 import attrs
 import numpy as np
 
 from .. import _validate as v
 from ..forces import NO_CONTACT, evaluate, law_rolling_torque
-from ..ledger import ENERGY_KEYS, dissipation_rates, mechanical_energy
+from ..ledger import ENERGY_KEYS, dissipation_pairs, mechanical_energy, trapezoid_work
 from ..scene import Model
+from ..stability import StabilityWarning, stability
 from .result import NumericalError, RunResult, Trajectory
 
 __all__ = ["FixedStep", "PAPER_TIME_STEP"]
@@ -51,20 +54,39 @@ class FixedStep:
     """Velocity Verlet with a fixed time step ``dt`` (s), batched.
 
     ``record_every`` (steps) keeps a trajectory; ``max_steps`` bounds a run.
+    A ``dt`` above the scene's stability limit (:func:`granucoh.stability.stability`)
+    gives a :class:`~granucoh.stability.StabilityWarning` (``on_unstable="warn"``,
+    default), a ``ValueError`` (``"raise"``) or nothing (``"ignore"``): above the
+    limit the Coulomb cap keeps the unstable tangential mode bounded, so results
+    can be wrong without any sign of divergence.
     """
 
     dt: float = attrs.field(default=PAPER_TIME_STEP, converter=v.as_float, validator=v.positive)
     record_every: int | None = attrs.field(default=None, validator=_record_every)
     max_steps: int = attrs.field(default=5_000_000)
     cdt: str = attrs.field(default="stick", validator=v.one_of("stick", "limiter", "bare"))
+    on_unstable: str = attrs.field(default="warn", validator=v.one_of("warn", "raise", "ignore"))
 
     name = "verlet"
 
     def settings(self) -> dict:
         return {"integrator": self.name, "dt": self.dt, "cdt": self.cdt}
 
+    def check_stability(self, model: Model) -> float:
+        """The scene's critical time step (s); warns or raises if ``dt`` exceeds it."""
+        report = stability(model)
+        limit = report.critical_time_step
+        if self.dt > limit and self.on_unstable != "ignore":
+            message = (report.describe(self.dt) + f"; use dt <= {limit:.3g} s (results above "
+                       "the limit can be wrong without diverging)")
+            if self.on_unstable == "raise":
+                raise ValueError(message)
+            warnings.warn(message, StabilityWarning, stacklevel=3)
+        return limit
+
     def run(self, model: Model, record: bool | None = None) -> RunResult:
         dt = self.dt
+        limit = self.check_stability(model)
         record = self.record_every is not None if record is None else record
         every = self.record_every or 1
         shape = model.batch_shape
@@ -164,6 +186,7 @@ class FixedStep:
 
         t = 0.0
         steps = 0
+        last_pairs = dissipation_pairs(info)
         if record:
             store(t)
         while not done.all():
@@ -183,8 +206,10 @@ class FixedStep:
             for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
                 st[key] += 0.5 * dt * acc[a]
             if ledger:
-                for key, p in dissipation_rates(model, info).items():
-                    work[key] += p * dt
+                pairs = dissipation_pairs(info)
+                for key, w in trapezoid_work(last_pairs, pairs, dt).items():
+                    work[key] += w
+                last_pairs = pairs
             for n, c in enumerate(contacts):
                 if c.hysteresis:
                     d = info[n][0].overlap
@@ -230,6 +255,6 @@ class FixedStep:
         if record:
             trajectory = Trajectory.build(model, rec.pop("t"), rec, rec_overlap, rec_energy)
         return RunResult(detached, t_det, end, leave, reason.astype(str), tau,
-                         self.settings(), steps, trajectory)
+                         {**self.settings(), "critical_time_step": limit}, steps, trajectory)
 
 

@@ -1,0 +1,65 @@
+"""The fixed-step stability limit: formula, the measured break, enforcement."""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+import granucoh
+from granucoh.integrators import FixedStep
+from granucoh.scene import Scene
+from granucoh.stability import StabilityWarning, stability
+
+
+def test_limit_of_the_api_tangential_mode_written_out():
+    scene = Scene.paper("wall", "sjkr", 50_000.0, v0=1.0)
+    report = stability(scene.model())
+    mode = report.limiting_mode
+    assert (mode.contact, mode.kind) == ("api-carrier", "tangential")
+    pair = granucoh.paper_pair()
+    d_e = scene.cohesion.equilibrium_overlap(pair)
+    s_t = 8 * pair.effective_shear_modulus * math.sqrt(pair.effective_radius * d_e)  # Eq. 5
+    api, carrier = pair.first, pair.second
+    # contact-point mass: 1/m_t = 1/m1 + R1^2/I1 + 1/m2 + R2^2/I2 (2m/7 for one free sphere)
+    m_t = 1 / (1 / api.mass + api.radius**2 / api.moment_of_inertia
+               + 1 / carrier.mass + carrier.radius**2 / carrier.moment_of_inertia)
+    assert m_t == pytest.approx(2 * api.mass / 7, rel=1e-3)
+    assert report.critical_time_step == pytest.approx(2 / math.sqrt(s_t / m_t), rel=1e-12)
+
+
+def test_paper_time_step_against_the_limit_at_each_table3_bond_number():
+    inside = {}
+    for bond in (500.0, 5000.0, 33_520.0, 50_000.0):
+        limit = stability(Scene.paper("wall", "sjkr", bond, v0=1.0).model()).critical_time_step
+        inside[bond] = 6e-7 <= limit
+    assert inside == {500.0: True, 5000.0: True, 33_520.0: False, 50_000.0: False}
+
+
+def _energy_error(factor):
+    scene = Scene.paper("impulsive", "sjkr", 50_000.0, v0=0.05, theta=math.radians(30),
+                        rolling="none", static_friction=10.0, watch=20.0)  # e = 1, always sticks
+    model = scene.model()
+    dt = factor * stability(model).critical_time_step
+    energy = FixedStep(dt=dt, record_every=1, on_unstable="ignore").run(model).trajectory.energy
+    scale = energy["kinetic_translational"][0] + abs(energy["cohesive"][0])
+    return np.max(np.abs(energy["total"] - energy["total"][0])) / scale
+
+
+def test_verlet_breaks_where_the_limit_says():
+    below, above = _energy_error(0.9), _energy_error(1.1)
+    assert below < 0.1 and above > 10.0 and above > 100 * below
+
+
+def test_time_step_above_the_limit_is_reported():
+    unstable = Scene.paper("wall", "sjkr", 50_000.0, v0=1.0).model()
+    with pytest.warns(StabilityWarning, match=r"dt = 6e-07 s is 1.2\d x the stability limit "
+                                              r"4.9e-07 s set by the api-carrier tangential mode"):
+        FixedStep().run(unstable)
+    with pytest.raises(ValueError, match="use dt <= 4.9e-07 s"):
+        FixedStep(on_unstable="raise").run(unstable)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        FixedStep().run(Scene.paper("wall", "sjkr", 500.0, v0=0.1).model())  # inside: silent
+    result = FixedStep(dt=3e-7).run(unstable)
+    assert result.integrator["critical_time_step"] == pytest.approx(4.9e-7, rel=0.01)
