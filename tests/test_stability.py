@@ -63,3 +63,17 @@ def test_time_step_above_the_limit_is_reported():
         FixedStep().run(Scene.paper("wall", "sjkr", 500.0, v0=0.1).model())  # inside: silent
     result = FixedStep(dt=3e-7).run(unstable)
     assert result.integrator["critical_time_step"] == pytest.approx(4.9e-7, rel=0.01)
+
+
+def test_energy_growth_of_an_undamped_frictionless_run_is_reported():
+    from granucoh.integrators import NumericalError
+
+    scene = Scene.paper("impulsive", "sjkr", 50_000.0, v0=0.05, theta=math.radians(30),
+                        rolling="none", static_friction=0.0, watch=20.0)
+    model = scene.model()
+    limit = stability(model).critical_time_step
+    FixedStep(dt=0.9 * limit).run(model)  # inside: runs
+    with pytest.raises(NumericalError, match=r"energy of an undamped, frictionless run changed "
+                                             r"by more than half its scale by t = .* unstable; "
+                                             r"dt = 2.59e-06 s is 3.00 x the stability limit"):
+        FixedStep(dt=3.0 * limit, on_unstable="ignore").run(model)

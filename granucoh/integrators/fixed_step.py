@@ -44,6 +44,14 @@ __all__ = ["FixedStep", "PAPER_TIME_STEP"]
 PAPER_TIME_STEP = 6.0e-7  # s, Sec. 3.1
 
 
+def _elements(indices) -> str:
+    """' in batch element(s) [...]' for a batch, '' for a single scene."""
+    rows = np.asarray(indices)
+    if rows.ndim < 2 or rows.shape[1] == 0:
+        return ""
+    return f" in batch element(s) {rows[:5].tolist()}"
+
+
 def _record_every(instance, attribute, value):
     if value is not None and (not isinstance(value, int) or value < 1):
         raise ValueError(f"record_every must be a whole number >= 1 or None, got {value!r}")
@@ -187,6 +195,14 @@ class FixedStep:
         t = 0.0
         steps = 0
         last_pairs = dissipation_pairs(info)
+        # Without damping, friction or rolling resistance the mechanical energy is
+        # conserved: growth beyond half its scale means the integration is unstable.
+        conservative = not any(c.damping or c.friction or c.rolling is not None
+                               for c in contacts)
+        if conservative:
+            e0 = mechanical_energy(model, st, info, bonded)
+            e0_total = sum(e0.values())
+            e_scale = sum(np.abs(a) for a in e0.values())
         if record:
             store(t)
         while not done.all():
@@ -215,10 +231,11 @@ class FixedStep:
                     d = info[n][0].overlap
                     bonded[n] = np.where(bonded[n], d >= c.break_overlap(), d >= 0.0)
             if not np.all(np.isfinite(st["z"])) or not np.all(np.isfinite(st["vz"])):
-                bad = np.argwhere(~np.isfinite(st["z"]) | ~np.isfinite(st["vz"]))
+                bad = np.argwhere(~np.isfinite(st["z"]) | ~np.isfinite(st["vz"]))[:, 1:]
                 raise NumericalError(
-                    f"non-finite state at t = {t:.6g} s (step {steps}, dt = {dt:g} s) in batch "
-                    f"element(s) {bad[:5, 1:].tolist()}: the integration diverged")
+                    f"non-finite state at t = {t:.6g} s (step {steps}, dt = {dt:g} s)"
+                    f"{_elements(bad)}: the integration diverged")
+            was_done = done.copy()
             # detachment: the API–carrier contact breaks
             if c0 is not None:
                 d0 = info[i_det][0].overlap
@@ -241,6 +258,15 @@ class FixedStep:
                     leave = np.where(left, t - dt + frac * dt, leave)
                     t_stop = np.where(left, leave + model.watch * tau, t_stop)
                 prev_cw = d_cw
+            if conservative and (steps % 64 == 0 or (done & ~was_done).any()):
+                e_now = sum(mechanical_energy(model, st, info, bonded).values())
+                grown = np.abs(e_now - e0_total) > 0.5 * e_scale
+                if np.any(grown & ~was_done):
+                    where = _elements(np.argwhere(np.broadcast_to(grown & ~was_done, shape)))
+                    raise NumericalError(
+                        f"energy of an undamped, frictionless run changed by more than half its "
+                        f"scale by t = {t:.6g} s (step {steps}){where}: the integration is "
+                        "unstable; " + stability(model).describe(dt))
             for cond, why in ((t >= t_stop, "watch"), (t >= t_cap, "timeout")):
                 new = cond & ~done
                 if new.any():
