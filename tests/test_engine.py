@@ -157,6 +157,21 @@ def test_integrators_agree_on_table_3():
         assert fixed.monotonic.all() and ivp.monotonic.all()
 
 
+@pytest.mark.parametrize("theta_deg", [33.75, 56.25])
+def test_integrators_agree_where_the_normal_force_drops_during_slip(theta_deg):
+    """Regression: the event-driven slip mode once froze the spring, so a shrinking Coulomb
+    limit let the friction force push along the motion (the API then left at 0.4 % below
+    Eq. 24). Both integrators must match Eq. 24 here, and friction must dissipate."""
+    s = paper("impulsive", v0=1.0, theta=math.radians(theta_deg))
+    eq24 = float(analytic.escape_velocity(s.cohesion, s.api_carrier_pair(), math.radians(theta_deg)))
+    for integ in (FixedStep(dt=1e-7), EventDriven(rtol=1e-8)):
+        r = find_escape_velocity(s, integ, tol=2e-4 * eq24, bracket=(0.9 * eq24, 1.1 * eq24),
+                                 points=4)
+        assert r.escape_velocity == pytest.approx(eq24, rel=1e-3)
+        run = integ.run(attrs.evolve(s, v0=0.99 * eq24).model(), record=True)
+        assert run.trajectory.energy["tangential"][-1] >= 0.0
+
+
 def test_paper_table_3_at_bond_500():
     # the paper's Table 3 first row, both with and without rolling friction: 0.15 m/s
     for rolling in ("cdt", "none"):

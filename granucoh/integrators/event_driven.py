@@ -14,9 +14,12 @@ smooth. The events:
   and ends the run; the carrier–wall contact ending starts the stop-rule
   clock;
 * Coulomb friction: stick -> slip where the spring force reaches
-  mu_s |F_cap|; slip -> stick where the sliding velocity reverses (on
-  sticking, the spring is set so the force is continuous). While sliding,
-  F_t = -mu_s |F_cap| sign(v_t) and the spring is not integrated;
+  mu_s |F_cap|, sliding in the direction the spring is stretched (s); while
+  sliding, F_t = -s mu_s |F_cap| and the spring rides on the limit,
+  xi = s mu_s |F_cap| / S_t (as LIGGGHTS rescales it each step); slip -> stick
+  where the slip velocity v_t - d(xi)/dt reverses. (Ending the slip when v_t
+  alone reverses is wrong when the normal force drops faster than the spring
+  unloads: the force would then push along the motion.)
 * CDT rolling resistance (Eq. 6): rolling -> locked where the relative
   angular velocity reaches zero, if the torque needed to keep it there is
   below mu_r R* |F_cap|; locked -> rolling where that torque reaches the limit.
@@ -167,7 +170,8 @@ class _Run:
                 rates[n] = 0.0
                 return 0.0
             if self.slip[n]:
-                rates[n] = 0.0
+                # the spring rides on the Coulomb limit: xi = s mu F_cap / S_t
+                rates[n] = self.slip[n] * c.pair.static_friction * self.cap_ratio_rate(c, k, nf)
                 return -self.slip[n] * c.pair.static_friction * nf.cap
             xi = y[self.spring_index[n]]
             rates[n] = k.sliding_velocity
@@ -196,6 +200,29 @@ class _Run:
                     alpha[c.second] -= t_r / inertia[c.second]
             acc["alpha"] = alpha
         return acc, info, rates, torques
+
+    def cap_ratio_rate(self, c, k, nf):
+        """d/dt (F_cap / S_t) along the motion (1/s * m), by a central difference in overlap.
+
+        While a contact slides, its spring is held at the Coulomb limit,
+        xi = s mu F_cap / S_t; this is the rate at which that limit moves. The
+        damping part of F_cap is taken at the current overlap rate.
+        """
+        from ..forces import ContactKinematics, normal_forces
+
+        d, h = float(k.overlap), 1e-6 * float(k.overlap)
+
+        def ratio(delta):
+            kk = ContactKinematics(k.nx, k.nz, delta, k.rate, 0.0, 0.0, 0.0, 0.0)
+            cap = normal_forces(c, kk, True).cap
+            return cap / c.contact.tangential_stiffness(delta, c.pair)
+
+        return (ratio(d + h) - ratio(d - h)) / (2.0 * h) * float(k.rate)
+
+    def slip_velocity(self, y, n):
+        """v_t - d(xi)/dt: the contact's sliding relative to its spring (m/s)."""
+        _, info, rates, _ = self.forces(y)
+        return float(info[n][0].sliding_velocity) - float(rates.get(n, 0.0))
 
     def locking_torques(self, alpha, locked):
         """Torques that keep omega_first - omega_second constant on every locked contact."""
@@ -273,8 +300,9 @@ class _Run:
             if c.friction:
                 force = float(c.pair.static_friction * nf.cap) or 1.0
                 if self.slip[n]:
-                    events.append(self._event(lambda y, n=n: self.slip[n] * self.sliding(y, n),
-                                              -1.0, ("slip_end", n), y0, v0))
+                    events.append(self._event(
+                        lambda y, n=n: self.slip[n] * self.slip_velocity(y, n), -1.0,
+                        ("slip_end", n), y0, v0))
                 else:
                     events.append(self._event(lambda y, n=n: self.friction_margin(y, n), 1.0,
                                               ("slip_start", n), y0, force))
@@ -308,9 +336,6 @@ class _Run:
 
     def overlap(self, y, n):
         return float(kinematics(self.model, self.contacts[n], self.unpack(y)).overlap)
-
-    def sliding(self, y, n):
-        return float(kinematics(self.model, self.contacts[n], self.unpack(y)).sliding_velocity)
 
     def rel_omega(self, y, n):
         st = self.unpack(y)
