@@ -210,7 +210,10 @@ class _Run:
         """
         from ..forces import ContactKinematics, normal_forces
 
-        d, h = float(k.overlap), 1e-6 * float(k.overlap)
+        d = float(k.overlap)
+        if d <= 0.0:  # at or past the end of the contact: the limit is zero
+            return 0.0
+        h = 1e-6 * d
 
         def ratio(delta):
             kk = ContactKinematics(k.nx, k.nz, delta, k.rate, 0.0, 0.0, 0.0, 0.0)
