@@ -74,6 +74,15 @@ def _add_pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _time_step(text: str):
+    if text == "auto":
+        return text
+    return _number("--dt", positive=True)(text)
+
+
+_time_step.__name__ = "--dt"
+
+
 def _count(name: str):
     def parse(text: str) -> int:
         try:
@@ -104,8 +113,9 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--gravity", action="store_true", help="gravity on (off in the paper)")
     p.add_argument("--integrator", choices=("verlet", "ivp"), default="verlet",
                    help="fixed-step velocity Verlet (default) or adaptive solve_ivp with events")
-    p.add_argument("--dt", type=_number("--dt", positive=True), metavar="S",
-                   help="verlet time step in s (default 6e-7, the paper's)")
+    p.add_argument("--dt", type=_time_step, metavar="S",
+                   help="verlet time step in s (default 6e-7, the paper's), or 'auto': "
+                        "min(6e-7, 0.6 x the stability limit)")
     p.add_argument("--method", choices=("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF"),
                    default="DOP853", help="ivp method (default DOP853)")
     p.add_argument("--rtol", type=_number("--rtol", positive=True), default=1e-8, metavar="R",
@@ -197,7 +207,7 @@ def _print_analytic(result: dict) -> None:
 
 def _print_escape(result: dict) -> None:
     lo, hi = result["bracket"]
-    setting = f"dt = {result['dt']:g} s" if "dt" in result else \
+    setting = f"dt = {result['dt']:.3g} s" if "dt" in result else \
         f"{result['method']}, rtol = {result['rtol']:g}"
     print(f"{result['scene']} scene, {result['law']}, Bo = {result['bond']:g}, "
           f"theta = {result['theta_deg']:g} deg, rolling {result['rolling']}: "

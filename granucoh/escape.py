@@ -73,9 +73,10 @@ def _plain(a):
     return a.item() if a.ndim == 0 else a.tolist()
 
 
-def _outcomes(scene: Scene, speeds: np.ndarray, integrator) -> np.ndarray:
-    """Detached? for speeds of shape (K, *S), as one batch."""
+def _outcomes(scene: Scene, speeds: np.ndarray, integrator, used: dict) -> np.ndarray:
+    """Detached? for speeds of shape (K, *S), as one batch; ``used`` gets the run's settings."""
     result = integrator.run(attrs.evolve(scene, v0=speeds).model())
+    used.update(getattr(result, "integrator", None) or integrator.settings())
     return np.asarray(result.detached)
 
 
@@ -120,9 +121,10 @@ def find_escape_velocity(scene: Scene, integrator=None, tol: float = 0.01,
     if np.any(lo >= hi):
         raise ValueError(f"bracket must have low < high, got [{_plain(lo)}, {_plain(hi)}]")
     sims = 0
+    used: dict = {}  # the integrator's settings as run (dt chosen by "auto", its limit)
     # --- check (and if need be widen) the bracket: both ends in one batch ----
     for attempt in range(max_expand + 1):
-        out = _outcomes(scene, np.stack([lo, hi]), integrator)
+        out = _outcomes(scene, np.stack([lo, hi]), integrator, used)
         sims += 2 * math.prod(shape)
         lo_bad, hi_bad = out[0], ~out[1]
         if not (lo_bad.any() or hi_bad.any()):
@@ -141,7 +143,7 @@ def find_escape_velocity(scene: Scene, integrator=None, tol: float = 0.01,
     while np.any(hi - lo > tol):
         frac = np.arange(1, points + 1).reshape((points,) + (1,) * len(shape)) / (points + 1)
         speeds = lo + (hi - lo) * frac
-        out = _outcomes(scene, speeds, integrator)  # (K, *S)
+        out = _outcomes(scene, speeds, integrator, used)  # (K, *S)
         sims += points * math.prod(shape)
         rounds += 1
         # lowest detaching speed in each bracket (index K if none)
@@ -160,4 +162,4 @@ def find_escape_velocity(scene: Scene, integrator=None, tol: float = 0.01,
         converged = hi - lo <= tol
         lo, hi = np.where(converged, lo, new_lo), np.where(converged, hi, new_hi)
     return EscapeResult(0.5 * (lo + hi), lo, hi, sims, rounds, monotonic, flips, method,
-                        points, tol, integrator.settings())
+                        points, tol, used)

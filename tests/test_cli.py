@@ -110,6 +110,7 @@ BAD = [
     (["laws", "--bond", "5"], "unrecognized arguments: --bond 5"),
     (["escape", "--law", "sjkr", "--bond", "500", "--dt", "-1e-7"], "--dt: must be > 0"),
     (["escape", "--law", "sjkr", "--bond", "500", "--tol", "0"], "--tol: must be > 0"),
+    (["escape", "--law", "sjkr", "--bond", "500", "--dt", "fast"], "--dt: must be a number"),
     (["escape", "--law", "sjkr", "--bond", "500", "--points", "0"], "--points: must be >= 1"),
     (["escape", "--law", "sjkr", "--bond", "500", "--points", "2.5"],
      "--points: must be a whole number"),

@@ -77,3 +77,14 @@ def test_energy_growth_of_an_undamped_frictionless_run_is_reported():
                                              r"by more than half its scale by t = .* unstable; "
                                              r"dt = 2.59e-06 s is 3.00 x the stability limit"):
         FixedStep(dt=3.0 * limit, on_unstable="ignore").run(model)
+
+
+def test_auto_time_step():
+    low = Scene.paper("wall", "sjkr", 500.0, v0=0.1).model()
+    high = Scene.paper("wall", "sjkr", 50_000.0, v0=1.0).model()
+    assert FixedStep(dt="auto").run(low).integrator["dt"] == 6e-7  # the paper's, inside
+    r = FixedStep(dt="auto").run(high)  # no StabilityWarning (warnings are errors in tests)
+    assert r.integrator["dt"] == pytest.approx(0.6 * stability(high).critical_time_step)
+    assert r.integrator["dt_setting"] == "auto"
+    with pytest.raises(ValueError, match="dt must be a time in s .* or 'auto', got 'fast'"):
+        FixedStep(dt="fast")

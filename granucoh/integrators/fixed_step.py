@@ -44,6 +44,22 @@ __all__ = ["FixedStep", "PAPER_TIME_STEP"]
 PAPER_TIME_STEP = 6.0e-7  # s, Sec. 3.1
 
 
+#: dt = "auto": the paper's step where it is converged, else this share of the limit.
+AUTO_FRACTION = 0.6
+
+
+def _time_step(value):
+    return value if isinstance(value, str) else v.as_float(value)
+
+
+def _time_step_ok(instance, attribute, value):
+    if isinstance(value, str):
+        if value != "auto":
+            raise ValueError(f"dt must be a time in s (> 0) or 'auto', got {value!r}")
+        return
+    v.positive(instance, attribute, value)
+
+
 def _elements(indices) -> str:
     """' in batch element(s) [...]' for a batch, '' for a single scene."""
     rows = np.asarray(indices)
@@ -62,6 +78,9 @@ class FixedStep:
     """Velocity Verlet with a fixed time step ``dt`` (s), batched.
 
     ``record_every`` (steps) keeps a trajectory; ``max_steps`` bounds a run.
+    ``dt="auto"`` takes min(6e-7 s, 0.6 x the scene's stability limit): the
+    work-precision study (benchmarks/) shows the paper's step converged wherever
+    it is inside the limit, and 0.6 of the limit converged where it is not.
     A ``dt`` above the scene's stability limit (:func:`granucoh.stability.stability`)
     gives a :class:`~granucoh.stability.StabilityWarning` (``on_unstable="warn"``,
     default), a ``ValueError`` (``"raise"``) or nothing (``"ignore"``): above the
@@ -69,7 +88,8 @@ class FixedStep:
     can be wrong without any sign of divergence.
     """
 
-    dt: float = attrs.field(default=PAPER_TIME_STEP, converter=v.as_float, validator=v.positive)
+    dt: float | str = attrs.field(default=PAPER_TIME_STEP, converter=_time_step,
+                                  validator=_time_step_ok)
     record_every: int | None = attrs.field(default=None, validator=_record_every)
     max_steps: int = attrs.field(default=5_000_000)
     cdt: str = attrs.field(default="stick", validator=v.one_of("stick", "limiter", "bare"))
@@ -80,21 +100,21 @@ class FixedStep:
     def settings(self) -> dict:
         return {"integrator": self.name, "dt": self.dt, "cdt": self.cdt}
 
-    def check_stability(self, model: Model) -> float:
-        """The scene's critical time step (s); warns or raises if ``dt`` exceeds it."""
+    def time_step(self, model: Model) -> tuple[float, float]:
+        """(dt, critical time step) for ``model``; warns or raises if dt exceeds the limit."""
         report = stability(model)
         limit = report.critical_time_step
-        if self.dt > limit and self.on_unstable != "ignore":
-            message = (report.describe(self.dt) + f"; use dt <= {limit:.3g} s (results above "
-                       "the limit can be wrong without diverging)")
+        dt = min(PAPER_TIME_STEP, AUTO_FRACTION * limit) if self.dt == "auto" else self.dt
+        if dt > limit and self.on_unstable != "ignore":
+            message = (report.describe(dt) + f"; use dt <= {limit:.3g} s or dt='auto' "
+                       "(results above the limit can be wrong without diverging)")
             if self.on_unstable == "raise":
                 raise ValueError(message)
             warnings.warn(message, StabilityWarning, stacklevel=3)
-        return limit
+        return dt, limit
 
     def run(self, model: Model, record: bool | None = None) -> RunResult:
-        dt = self.dt
-        limit = self.check_stability(model)
+        dt, limit = self.time_step(model)
         record = self.record_every is not None if record is None else record
         every = self.record_every or 1
         shape = model.batch_shape
@@ -281,6 +301,7 @@ class FixedStep:
         if record:
             trajectory = Trajectory.build(model, rec.pop("t"), rec, rec_overlap, rec_energy)
         return RunResult(detached, t_det, end, leave, reason.astype(str), tau,
-                         {**self.settings(), "critical_time_step": limit}, steps, trajectory)
+                         {**self.settings(), "dt": dt, "dt_setting": self.dt,
+                          "critical_time_step": limit}, steps, trajectory)
 
 

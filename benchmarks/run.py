@@ -1,0 +1,156 @@
+"""granucoh benchmarks: speed at a stated accuracy. Not a test; prints figures.
+
+    python benchmarks/run.py          # a table
+    python benchmarks/run.py --json   # one JSON object
+
+Figures:
+
+* ``table3_seconds``: wall-clock time of all 8 Table 3 searches (4 Bond numbers,
+  with and without rolling friction) with the best settings found in the
+  work-precision study — fixed step dt = 3e-7 s (inside the stability limit at
+  every Bond number), multisection K = 8, bracket 0.008 m/s — and
+  ``table3_max_error``, the largest distance (m/s) from the converged reference
+  of ``benchmarks/reference.json``. Target: < 1 s within 0.005 m/s.
+* ``throughput``: scene-steps per second of the fixed-step integrator (wall
+  scene, Bo = 500) keyed by batch size. Target: >= 5e6 at 1024 and above.
+* ``analytic_per_second``: Eq. 24 evaluations per second (1e6 angles in one
+  call). Target: 1e6 in < 0.1 s.
+* ``search_seconds``: per method, the time of one escape-velocity search at
+  equal accuracy (Bo = 50,000, RF, within 0.005 m/s of the reference), each
+  with the loosest setting of the work-precision ladder that reaches it.
+* ``profile``: where a fixed-step step spends its time (cProfile, top entries).
+
+Timings are the best of ``--repeat`` runs (default 3) on this machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import json
+import math
+import pstats
+import time
+from pathlib import Path
+
+import numpy as np
+
+from granucoh import analytic
+from granucoh.escape import find_escape_velocity
+from granucoh.integrators import EventDriven, FixedStep
+from granucoh.reproduce import TABLE3_BONDS
+from granucoh.scene import Scene
+
+HERE = Path(__file__).parent
+TARGET = 0.005  # m/s
+
+
+def best_of(fn, repeat):
+    times, out = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def table3(repeat):
+    ref = json.loads((HERE / "reference.json").read_text())["table3"]
+    scenes = {r: Scene.paper("wall", "sjkr", np.array(TABLE3_BONDS), rolling=r)
+              for r in ("cdt", "none")}
+
+    def run():
+        return {r: find_escape_velocity(s, FixedStep(dt=3e-7), tol=0.008).escape_velocity
+                for r, s in scenes.items()}
+
+    seconds, res = best_of(run, repeat)
+    error = max(float(np.max(np.abs(res[r] - np.array(ref[r]["escape_velocity"]))))
+                for r in res)
+    return seconds, error
+
+
+def throughput(repeat, sizes=(1, 64, 1024, 8192)):
+    out = {}
+    for b in sizes:
+        model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(b, 0.1) if b > 1 else 0.1,
+                            watch=3.0).model()
+        seconds, r = best_of(lambda: FixedStep().run(model), repeat)
+        out[str(b)] = b * r.work / seconds
+    return out
+
+
+def analytic_rate(repeat, n=1_000_000):
+    scene = Scene.paper("impulsive", "sjkr", 500.0)
+    law, pair = scene.cohesion, scene.api_carrier_pair()
+    theta = np.linspace(0.0, math.pi / 2, n)
+    seconds, _ = best_of(lambda: analytic.escape_velocity(law, pair, theta), repeat)
+    return n / seconds, seconds
+
+
+def search_times(repeat):
+    ref = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
+    v_ref = ref["escape_velocity"][3]
+    scene = Scene.paper("wall", "sjkr", 50_000.0, rolling="cdt")
+    settings = {"verlet": FixedStep(dt=3e-7)}
+    wp_path = HERE / "work_precision.json"
+    ladder = json.loads(wp_path.read_text())["50000"]["rows"] if wp_path.exists() else {}
+    for method in ("RK45", "DOP853", "Radau", "LSODA"):
+        rows = [r for r in ladder.get(method, []) if r["error"] <= TARGET]
+        rtol = max((r["rtol"] for r in rows), default=1e-6)
+        settings[method] = EventDriven(method=method, rtol=rtol)
+    out = {}
+    for name, integ in settings.items():
+        seconds, r = best_of(lambda: find_escape_velocity(scene, integ, tol=0.008), repeat)
+        out[name] = {"seconds": seconds, "error": abs(float(r.escape_velocity) - v_ref),
+                     "simulations": r.simulations, **integ.settings()}
+    return out
+
+
+def profile():
+    model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(1024, 0.1), watch=3.0).model()
+    prof = cProfile.Profile()
+    prof.runcall(FixedStep().run, model)
+    stats = pstats.Stats(prof)
+    total = stats.total_tt
+    rows = sorted(stats.stats.items(), key=lambda kv: kv[1][2], reverse=True)[:8]
+    return [{"function": f"{Path(k[0]).name}:{k[2]}", "self_seconds": v[2],
+             "share": v[2] / total} for k, v in rows]
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--json", action="store_true")
+    p.add_argument("--repeat", type=int, default=3)
+    ns = p.parse_args(argv)
+    t3_seconds, t3_error = table3(ns.repeat)
+    rate, a_seconds = analytic_rate(ns.repeat)
+    result = {
+        "table3_seconds": t3_seconds,
+        "table3_max_error": t3_error,
+        "throughput": throughput(ns.repeat),
+        "analytic_per_second": rate,
+        "analytic_1e6_seconds": a_seconds,
+        "search_seconds": search_times(1),
+        "profile": profile(),
+    }
+    if ns.json:
+        print(json.dumps(result, indent=1))
+        return
+    print(f"Table 3, 8 searches: {t3_seconds:.3f} s, max error {t3_error:.4f} m/s "
+          f"(target < 1 s within {TARGET} m/s)")
+    print("fixed-step throughput (scene-steps/s) by batch size:")
+    for b, r in result["throughput"].items():
+        print(f"  {b:>6}: {r:.3g}")
+    print(f"Eq. 24: {rate:.3g} evaluations/s (1e6 in {a_seconds * 1e3:.1f} ms)")
+    print("one search at Bo = 50,000 with RF, within 0.005 m/s:")
+    for name, r in result["search_seconds"].items():
+        setting = f"dt = {r['dt']:g} s" if "dt" in r else f"rtol = {r['rtol']:g}"
+        print(f"  {name:7s} {setting:14s} {r['seconds']:7.2f} s  error {r['error']:.4f} m/s  "
+              f"{r['simulations']} runs")
+    print("where the fixed-step time goes (batch 1024):")
+    for row in result["profile"]:
+        print(f"  {row['share']:5.1%}  {row['function']}")
+
+
+if __name__ == "__main__":
+    main()
