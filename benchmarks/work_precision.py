@@ -7,7 +7,7 @@ search to a bracket of 1e-4 m/s started from the same bracket around the
 reference (benchmarks/reference.json), so the error floor is 5e-5 m/s.
 Writes benchmarks/work_precision.json and .png (about 10 minutes).
 
-    python benchmarks/work_precision.py
+    python benchmarks/work_precision.py [--plot-only]
 """
 
 import json
@@ -84,6 +84,8 @@ def plot(out, path):
                 ax.plot(cpu[paper], err[paper], "*", ms=16, mfc="none", mec="k",
                         label="paper's dt = 6e-7 s")
         ax.axhline(floor, color="0.6", ls=":", lw=1, label="search accuracy 1e-4 / 2")
+        ax.text(0.02, 0.02, "points at 2.5e-5: error below the search accuracy",
+                transform=ax.transAxes, fontsize=7, color="0.4")
         ax.set_xlabel("CPU time of one escape-velocity search (s)")
         ax.set_ylabel("|error| of the escape velocity (m/s)")
         ax.set_title(f"Bo = {int(bond):,}, SJKR, RF: reference {data['reference']:.4f} m/s")
@@ -95,4 +97,9 @@ def plot(out, path):
 
 
 if __name__ == "__main__":
-    main()
+    import sys
+
+    if "--plot-only" in sys.argv:  # redraw from the saved numbers
+        plot(json.loads((HERE / "work_precision.json").read_text()), HERE / "work_precision.png")
+    else:
+        main()

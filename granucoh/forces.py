@@ -67,7 +67,7 @@ def kinematics(model: Model, c: ContactSpec, st: dict, reach=None) -> ContactKin
     if c.second == WALL:
         zi = st["z"][i]
         delta = ri - zi
-        if reach is not None and not np.any(delta >= reach):
+        if reach is not None and not (delta >= reach).any():
             return ContactKinematics(0.0, 1.0, delta, 0.0, 0.0, 0.0, 0.0, 0.0)
         nx, nz = 0.0, 1.0
         lever_i, lever_j = zi, 0.0  # = ri - delta
@@ -82,7 +82,7 @@ def kinematics(model: Model, c: ContactSpec, st: dict, reach=None) -> ContactKin
         dx, dz = st["x"][i] - xj, st["z"][i] - zj
         dist = np.sqrt(dx * dx + dz * dz)
         delta = ri + rj - dist
-        if reach is not None and not np.any(delta >= reach):
+        if reach is not None and not (delta >= reach).any():
             return ContactKinematics(0.0, 1.0, delta, 0.0, 0.0, 0.0, 0.0, 0.0)
         nx, nz = dx / dist, dz / dist
         lever_i, lever_j = ri - 0.5 * delta, rj - 0.5 * delta
@@ -146,7 +146,7 @@ def evaluate(model: Model, st: dict, tangential: Tangential, bonded: list,
     info = []
     for n, c in enumerate(model.contacts):
         k = kinematics(model, c, st, c.reach)
-        if not np.any(k.overlap >= c.reach):  # broad phase: nobody in the batch touches
+        if not (k.overlap >= c.reach).any():  # broad phase: nobody in the batch touches
             info.append((k, NO_CONTACT, 0.0, 0.0))
             continue
         nf = normal_forces(c, k, bonded[n])

@@ -127,7 +127,7 @@ class FixedStep:
 
         def tangential(n, c, k, nf):
             trial = springs[n] + k.sliding_velocity * spring_dt[0]
-            everyone = bool(np.all(nf.touching))
+            everyone = bool(nf.touching.all())
             if not everyone:
                 trial = np.where(nf.touching, trial, 0.0)
             ft, new, _ = c.contact.tangential_force(
@@ -250,7 +250,7 @@ class FixedStep:
                 if c.hysteresis:
                     d = info[n][0].overlap
                     bonded[n] = np.where(bonded[n], d >= c.break_overlap(), d >= 0.0)
-            if not np.all(np.isfinite(st["z"])) or not np.all(np.isfinite(st["vz"])):
+            if not (np.isfinite(st["z"]).all() and np.isfinite(st["vz"]).all()):
                 bad = np.argwhere(~np.isfinite(st["z"]) | ~np.isfinite(st["vz"]))[:, 1:]
                 raise NumericalError(
                     f"non-finite state at t = {t:.6g} s (step {steps}, dt = {dt:g} s)"
