@@ -12,12 +12,16 @@ Figures:
   ``table3_max_error``, the largest distance (m/s) from the converged reference
   of ``benchmarks/reference.json``. Target: < 1 s within 0.005 m/s.
 * ``throughput``: scene-steps per second of the fixed-step integrator (wall
-  scene, Bo = 500) keyed by batch size. Target: >= 5e6 at 1024 and above.
+  scene, Bo = 500) keyed by batch size. Target: >= 5e6 at 1024 and above. A
+  single run takes the faster of the two paths — the plain-float scalar path
+  (key ``1``) — and ``1_batched_kernel`` is the batched NumPy kernel at batch 1.
 * ``analytic_per_second``: Eq. 24 evaluations per second (1e6 angles in one
   call). Target: 1e6 in < 0.1 s.
 * ``search_seconds``: per method, the time of one escape-velocity search at
   equal accuracy (Bo = 50,000, RF, within 0.005 m/s of the reference), each
   with the loosest setting of the work-precision ladder that reaches it.
+* ``planar_vs_3d``: state size and time per scene run of the same wall scene
+  as the reduced planar model and as full 3-D, at batch 1 and 1024.
 * ``profile``: where a fixed-step step spends its time (cProfile, top entries).
 
 Timings are the best of ``--repeat`` runs (default 3) on this machine.
@@ -70,12 +74,16 @@ def table3(repeat):
 
 
 def throughput(repeat, sizes=(1, 64, 1024, 8192)):
+    """Scene-steps/s; batch 1 as a single run takes it (the scalar path) and batched."""
     out = {}
     for b in sizes:
         model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(b, 0.1) if b > 1 else 0.1,
                             watch=3.0).model()
         seconds, r = best_of(lambda: FixedStep().run(model), repeat)
         out[str(b)] = b * r.work / seconds
+        if b == 1:
+            seconds, r = best_of(lambda: FixedStep(scalar=False).run(model), repeat)
+            out["1_batched_kernel"] = r.work / seconds
     return out
 
 
@@ -106,6 +114,20 @@ def search_times(repeat):
     return out
 
 
+def planar_vs_3d(repeat):
+    """The same wall scene as the reduced planar model and as full 3-D."""
+    out = {}
+    for b in (1, 1024):
+        v0 = np.full(b, 0.1) if b > 1 else 0.1
+        for planar in (True, False):
+            model = Scene.paper("wall", "sjkr", 500.0, v0=v0, watch=3.0, planar=planar).model()
+            seconds, r = best_of(lambda: FixedStep().run(model), repeat)
+            out[f"{'planar' if planar else '3d'}_batch_{b}"] = {
+                "state_size": model.state_size, "seconds_per_run": seconds / b,
+                "steps": r.work}
+    return out
+
+
 def profile():
     model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(1024, 0.1), watch=3.0).model()
     prof = cProfile.Profile()
@@ -131,6 +153,7 @@ def main(argv=None):
         "analytic_per_second": rate,
         "analytic_1e6_seconds": a_seconds,
         "search_seconds": search_times(1),
+        "planar_vs_3d": planar_vs_3d(ns.repeat),
         "profile": profile(),
     }
     if ns.json:
@@ -147,6 +170,10 @@ def main(argv=None):
         setting = f"dt = {r['dt']:g} s" if "dt" in r else f"rtol = {r['rtol']:g}"
         print(f"  {name:7s} {setting:14s} {r['seconds']:7.2f} s  error {r['error']:.4f} m/s  "
               f"{r['simulations']} runs")
+    print("the same wall scene, planar against full 3-D (fixed step):")
+    for name, r in result["planar_vs_3d"].items():
+        print(f"  {name:16s} state {r['state_size']:2d} numbers, {r['seconds_per_run'] * 1e3:8.3f} ms "
+              "per scene run")
     print("where the fixed-step time goes (batch 1024):")
     for row in result["profile"]:
         print(f"  {row['share']:5.1%}  {row['function']}")

@@ -28,8 +28,10 @@ ENERGY_KEYS = ("kinetic_translational", "kinetic_rotational", "elastic", "cohesi
 
 def mechanical_energy(model: Model, st: dict, info: list, bonded: list) -> dict:
     m, inertia = model.mass_array, model.inertia_array
-    kin_t = 0.5 * np.sum(m * (st["vx"] ** 2 + st["vz"] ** 2), axis=0)
-    kin_r = 0.5 * np.sum(inertia * st["omega"] ** 2, axis=0)
+    speeds = [vel for vel, _ in model.kicks if vel.startswith("v")]
+    spins = [vel for vel, _ in model.kicks if not vel.startswith("v")]
+    kin_t = 0.5 * np.sum(m * sum(st[k] ** 2 for k in speeds), axis=0)
+    kin_r = 0.5 * np.sum(inertia * sum(st[k] ** 2 for k in spins), axis=0)
     elastic = 0.0
     cohesive = 0.0
     for n, (c, (k, _nf, _ft, _tr)) in enumerate(zip(model.contacts, info)):
@@ -47,11 +49,22 @@ def mechanical_energy(model: Model, st: dict, info: list, bonded: list) -> dict:
             "elastic": elastic + 0.0 * kin_t, "cohesive": cohesive + 0.0 * kin_t}
 
 
+def _dot(a, b):
+    """a * b for scalars per contact (planar), the dot product for 3-tuples (3-D)."""
+    if isinstance(a, tuple) or isinstance(b, tuple):
+        return sum(x * y for x, y in zip(a, b))
+    return a * b
+
+
+def _neg(a):
+    return tuple(-x for x in a) if isinstance(a, tuple) else -a
+
+
 def dissipation_pairs(info: list) -> dict:
     """Per contact, the (generalised force, velocity) pairs whose product is a dissipation rate."""
     return {"damping": [(nf.damping, k.rate) for k, nf, ft, tr in info],
-            "tangential": [(-ft, k.sliding_velocity) for k, nf, ft, tr in info],
-            "rolling": [(-tr, k.relative_omega) for k, nf, ft, tr in info]}
+            "tangential": [(_neg(ft), k.sliding_velocity) for k, nf, ft, tr in info],
+            "rolling": [(_neg(tr), k.relative_omega) for k, nf, ft, tr in info]}
 
 
 def trapezoid_work(before: list, after: list, dt: float) -> dict:
@@ -62,7 +75,7 @@ def trapezoid_work(before: list, after: list, dt: float) -> dict:
     """
     out = {}
     for key in after:
-        out[key] = sum(0.5 * (f0 + f1) * v1 * dt
+        out[key] = sum(0.5 * dt * (_dot(f0, v1) + _dot(f1, v1))
                        for (f0, _), (f1, v1) in zip(before[key], after[key]))
     return out
 
@@ -72,6 +85,6 @@ def dissipation_rates(model: Model, info: list) -> dict:
     damping = tangential = rolling = 0.0
     for c, (k, nf, ft, tr) in zip(model.contacts, info):
         damping = damping + nf.damping * k.rate
-        tangential = tangential - ft * k.sliding_velocity
-        rolling = rolling - tr * k.relative_omega
+        tangential = tangential - _dot(ft, k.sliding_velocity)
+        rolling = rolling - _dot(tr, k.relative_omega)
     return {"damping": damping, "tangential": tangential, "rolling": rolling}

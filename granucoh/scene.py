@@ -108,6 +108,12 @@ class Scene:
         the equilibrium overlap; slide: tau = t_PR = 2 v0 / (7 mu_s g), Eq. A7,
         the time to pure rolling). Defaults: 1.0 (wall), 3.0 (impulsive),
         2.0 (slide).
+    planar : bool
+        True (default): the reduced planar model (x, z, one rotation per body).
+        False: full 3-D (three positions, velocities and angular velocities per
+        body, vector springs); fixed-step integrator only. The same scene gives
+        the same answer either way; the 3-D model is there to measure what the
+        reduction saves and for scenes that leave the plane.
     """
 
     kind: str = attrs.field(validator=v.one_of(*SCENES))
@@ -131,6 +137,8 @@ class Scene:
     wall_cohesion: bool = attrs.field(default=False,
                                       validator=attrs.validators.instance_of(bool))
     watch: float | None = attrs.field(default=None)
+    planar: bool = attrs.field(default=True, validator=attrs.validators.instance_of(bool),
+                               kw_only=True)
 
     def __attrs_post_init__(self) -> None:
         if self.watch is not None:
@@ -344,14 +352,34 @@ class Model:
         return len(self.body_names)
 
     @property
+    def planar(self) -> bool:
+        return self.scene.planar
+
+    @functools.cached_property
+    def kicks(self) -> tuple[tuple[str, str], ...]:
+        """(velocity key, acceleration key) pairs of the state."""
+        if self.planar:
+            return (("vx", "ax"), ("vz", "az"), ("omega", "alpha"))
+        return (("vx", "ax"), ("vy", "ay"), ("vz", "az"),
+                ("wx", "alpha_x"), ("wy", "alpha_y"), ("wz", "alpha_z"))
+
+    @functools.cached_property
+    def drifts(self) -> tuple[tuple[str, str], ...]:
+        """(position key, velocity key) pairs of the state."""
+        axes = "xz" if self.planar else "xyz"
+        return tuple((a, "v" + a) for a in axes)
+
+    @property
     def state_size(self) -> int:
-        """Planar: x, z, vx, vz, omega per free body, plus one spring per contact with friction."""
-        return 5 * self.n_bodies + sum(1 for c in self.contacts if c.friction)
+        """Numbers integrated per scene: positions, velocities and angular velocities of the
+        free bodies, plus the tangential spring of each contact with friction."""
+        per_body, per_spring = (5, 1) if self.planar else (9, 3)
+        return per_body * self.n_bodies + per_spring * sum(1 for c in self.contacts if c.friction)
 
     def describe(self) -> dict[str, Any]:
         return {
             "scene": self.scene.kind,
-            "planar": True,
+            "planar": self.planar,
             "free_bodies": list(self.body_names),
             "fixed_bodies": ["carrier"] if self.scene.kind == "impulsive" else ["wall"],
             "detachment_contact": (self.contacts[self.detachment_index].label
@@ -387,7 +415,7 @@ class Model:
         if s.kind == "slide":
             z[0] = s.api.radius - self.gravity_overlap()
             vx[0] = np.broadcast_to(s.v0, self.batch_shape)
-            return {"x": x, "z": z, "vx": vx, "vz": vz, "omega": w}
+            return self._state(x, z, vx, vz, w)
         pair = s.api_carrier_pair()
         dist = s.carrier.radius + s.api.radius - s.cohesion.equilibrium_overlap(pair)
         theta = np.broadcast_to(s.theta, self.batch_shape)
@@ -398,7 +426,14 @@ class Model:
         if s.kind == "wall":
             z[1] = s.carrier.radius
             vz[1] = vz[0]
-        return {"x": x, "z": z, "vx": vx, "vz": vz, "omega": w}
+        return self._state(x, z, vx, vz, w)
+
+    def _state(self, x, z, vx, vz, w) -> dict[str, np.ndarray]:
+        if self.planar:
+            return {"x": x, "z": z, "vx": vx, "vz": vz, "omega": w}
+        zero = np.zeros_like(x)
+        return {"x": x, "y": zero.copy(), "z": z, "vx": vx, "vy": zero.copy(), "vz": vz,
+                "wx": zero.copy(), "wy": w, "wz": zero.copy()}
 
     def characteristic_time(self):
         """tau of the stop rule (s): see :class:`Scene` ``watch``."""

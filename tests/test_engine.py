@@ -314,3 +314,19 @@ def test_jkr_law_in_wall_scene_runs_with_both_integrators():
     b = EventDriven(rtol=1e-8).run(s.model())
     assert a.detached == b.detached
     assert isinstance(s.cohesion, Jkr)
+
+
+def test_full_3d_model_gives_the_planar_answer():
+    planar = paper("wall", v0=np.array([0.14, 0.16, 0.5]))
+    full = attrs.evolve(planar, planar=False)
+    assert planar.model().state_size == 13 and full.model().state_size == 2 * 9 + 3 * 3
+    a = FixedStep(record_every=1).run(planar.model())
+    b = FixedStep(record_every=1).run(full.model())
+    assert np.array_equal(a.detached, b.detached)
+    np.testing.assert_allclose(np.nan_to_num(a.detach_time), np.nan_to_num(b.detach_time),
+                               rtol=1e-12)
+    np.testing.assert_allclose(b.trajectory.omega, a.trajectory.omega, rtol=1e-9, atol=1e-9)
+    e = b.trajectory.energy["total"]
+    assert np.all(np.abs(e - e[0]) <= 1e-3 * e[0])
+    with pytest.raises(ValueError, match="event-driven integrator runs planar scenes only"):
+        EventDriven().run(full.model())

@@ -97,6 +97,9 @@ class EventDriven:
                 "atol": self.rtol if self.atol is None else self.atol}
 
     def run(self, model: Model, record: bool = False) -> RunResult:
+        if not model.planar:
+            raise ValueError("the event-driven integrator runs planar scenes only "
+                             "(planar=True); use FixedStep for planar=False")
         shape = model.batch_shape
         results = []
         for index in np.ndindex(*shape) if shape else [()]:

@@ -27,6 +27,7 @@ spurious "dissipation" into the ledger. ``cdt`` chooses the treatment:
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import attrs
@@ -34,10 +35,12 @@ import numpy as np
 
 from .. import _validate as v
 from ..forces import NO_CONTACT, evaluate, law_rolling_torque
+from ..forces3d import dot, evaluate3d, stacked, unstacked
 from ..ledger import ENERGY_KEYS, dissipation_pairs, mechanical_energy, trapezoid_work
 from ..scene import Model
 from ..stability import StabilityWarning, stability
 from .result import NumericalError, RunResult, Trajectory
+from .scalar import run_scalar, supports
 
 __all__ = ["FixedStep", "PAPER_TIME_STEP"]
 
@@ -78,6 +81,9 @@ class FixedStep:
     """Velocity Verlet with a fixed time step ``dt`` (s), batched.
 
     ``record_every`` (steps) keeps a trajectory; ``max_steps`` bounds a run.
+    A single, unrecorded planar scene runs on plain Python floats
+    (:mod:`granucoh.integrators.scalar`, ~10x faster at batch size 1) unless
+    ``scalar=False``; the result's ``integrator["path"]`` says which ran.
     ``dt="auto"`` takes min(6e-7 s, 0.6 x the scene's stability limit): the
     work-precision study (benchmarks/) shows the paper's step converged wherever
     it is inside the limit, and 0.6 of the limit converged where it is not.
@@ -94,6 +100,7 @@ class FixedStep:
     max_steps: int = attrs.field(default=5_000_000)
     cdt: str = attrs.field(default="stick", validator=v.one_of("stick", "limiter", "bare"))
     on_unstable: str = attrs.field(default="warn", validator=v.one_of("warn", "raise", "ignore"))
+    scalar: bool = attrs.field(default=True, validator=attrs.validators.instance_of(bool))
 
     name = "verlet"
 
@@ -116,16 +123,49 @@ class FixedStep:
     def run(self, model: Model, record: bool | None = None) -> RunResult:
         dt, limit = self.time_step(model)
         record = self.record_every is not None if record is None else record
+        used = {**self.settings(), "dt": dt, "dt_setting": self.dt, "critical_time_step": limit}
+        shape = model.batch_shape
+        single = model if shape == () else (
+            model.scene.element((0,) * len(shape)).model() if math.prod(shape) == 1 else None)
+        if self.scalar and single is not None and supports(single, record, self.cdt):
+            out = run_scalar(single, dt, self.max_steps)  # one scene: plain floats
+            used["path"] = "scalar"
+            arrays = [np.full(shape, value) for value in out[:6]]
+            return RunResult(*arrays, used, out[6])
+        used["path"] = "batched"
         every = self.record_every or 1
         shape = model.batch_shape
         st = {k: a.copy() for k, a in model.initial_state().items()}
         contacts = model.contacts
-        springs = [np.zeros(shape) for _ in contacts]
+        planar = model.planar
+        evaluate_all = evaluate if planar else evaluate3d
+        zero_spring = (lambda: np.zeros(shape)) if planar else (lambda: tuple(np.zeros(shape)
+                                                                              for _ in range(3)))
+        springs = [zero_spring() for _ in contacts]
+        relaxed = zero_spring()  # shared: springs are replaced, never changed in place
         bonded = [np.full(shape, c.detachment) for c in contacts]
         new_springs = list(springs)
         spring_dt = [0.0]
 
+        def tangential3d(n, c, k, nf):
+            # carry the spring into the current tangent plane, keeping its length (LIGGGHTS)
+            xi = springs[n]
+            along = dot(xi, k.normal)
+            proj = tuple(a - along * b for a, b in zip(xi, k.normal))
+            size, psize = np.sqrt(dot(xi, xi)), np.sqrt(dot(proj, proj))
+            scale = np.where(psize > 0, size / np.where(psize > 0, psize, 1.0), 0.0)
+            trial = tuple(np.where(nf.touching, p * scale + v * spring_dt[0], 0.0)
+                          for p, v in zip(proj, k.sliding_velocity))
+            ft, new, _ = c.contact.tangential_force(
+                k.overlap, stacked(trial), stacked(k.sliding_velocity), c.pair,
+                c.pair.restitution, c.pair.static_friction, nf.cap, vector=True,
+                damped=c.damping)
+            new_springs[n] = tuple(np.where(nf.touching, a, 0.0) for a in unstacked(new))
+            return tuple(np.where(nf.touching, a, 0.0) for a in unstacked(ft))
+
         def tangential(n, c, k, nf):
+            if not planar:
+                return tangential3d(n, c, k, nf)
             trial = springs[n] + k.sliding_velocity * spring_dt[0]
             everyone = bool(nf.touching.all())
             if not everyone:
@@ -146,33 +186,60 @@ class FixedStep:
         def inverse_inertia(c):
             return inv_inertia[c.first] + (inv_inertia[c.second] if c.second >= 0 else 0.0)
 
+        spin_keys = [a for _, a in model.kicks if a.startswith("alpha")]
+
+        def components(w):
+            return (w,) if planar else w
+
         def rolling(n, c, k, nf):
             if n not in treated:
-                return law_rolling_torque(n, c, k, nf)
-            if self.cdt == "stick":
-                return 0.0  # added after the other torques are known, in forces()
-            limit = np.abs(k.relative_omega) / (inverse_inertia(c) * dt)
+                if planar:
+                    return law_rolling_torque(n, c, k, nf)
+                return unstacked(c.rolling.torque(stacked(k.relative_omega), nf.cap, c.pair,
+                                                  c.pair.rolling_friction, vector=True))
+            if self.cdt == "stick":  # added after the other torques are known, in forces()
+                return 0.0 if planar else (0.0, 0.0, 0.0)
+            # limiter: at most the torque that stops omega_rel within this step
+            w = components(k.relative_omega)
+            size = np.sqrt(sum(a * a for a in w))
             t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
-            return -np.sign(k.relative_omega) * np.minimum(t_max, limit)
+            mag = np.minimum(t_max, size / (inverse_inertia(c) * dt))
+            out = tuple(-mag * a / np.where(size > 0, size, 1.0) for a in w)
+            return out[0] if planar else out
 
         def forces():
-            acc, info = evaluate(model, st, tangential, bonded, rolling)
+            acc, info = evaluate_all(model, st, tangential, bonded, rolling)
             if self.cdt != "stick" or not treated:
                 return acc, info
-            alpha = acc["alpha"].copy()
+            alphas = {a: acc[a].copy() for a in spin_keys}
             for n in treated:
                 c = contacts[n]
                 k, nf, ft, _ = info[n]
-                drive = acc["alpha"][c.first] - (acc["alpha"][c.second]
-                                                 if c.second >= 0 else 0.0)
-                need = -(k.relative_omega / dt + drive) / inverse_inertia(c)
                 t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
-                tr = np.where(nf.touching, np.clip(need, -t_max, t_max), 0.0)
-                alpha[c.first] += tr * inv_inertia[c.first]
-                if c.second >= 0:
-                    alpha[c.second] -= tr * inv_inertia[c.second]
+                if planar:  # the hot path: one component
+                    drive = acc["alpha"][c.first] - (acc["alpha"][c.second]
+                                                     if c.second >= 0 else 0.0)
+                    need = -(k.relative_omega / dt + drive) / inverse_inertia(c)
+                    tr = np.where(nf.touching, np.clip(need, -t_max, t_max), 0.0)
+                    alphas["alpha"][c.first] += tr * inv_inertia[c.first]
+                    if c.second >= 0:
+                        alphas["alpha"][c.second] -= tr * inv_inertia[c.second]
+                    info[n] = (k, nf, ft, tr)
+                    continue
+                w = components(k.relative_omega)
+                need = []
+                for a, w_a in zip(spin_keys, w):
+                    drive = acc[a][c.first] - (acc[a][c.second] if c.second >= 0 else 0.0)
+                    need.append(-(w_a / dt + drive) / inverse_inertia(c))
+                size = np.sqrt(sum(x * x for x in need))
+                shrink = np.minimum(1.0, t_max / np.maximum(size, 1e-300))  # clamp to CDT's limit
+                tr = tuple(np.where(nf.touching, x * shrink, 0.0) for x in need)
+                for a, t_a in zip(spin_keys, tr):
+                    alphas[a][c.first] += t_a * inv_inertia[c.first]
+                    if c.second >= 0:
+                        alphas[a][c.second] -= t_a * inv_inertia[c.second]
                 info[n] = (k, nf, ft, tr)
-            acc["alpha"] = alpha
+            acc.update(alphas)
             return acc, info
 
         acc, info = forces()
@@ -203,7 +270,8 @@ class FixedStep:
         def store(t):
             rec["t"].append(t)
             for key in ("x", "z", "vx", "vz", "omega"):  # stored (*batch, n_bodies)
-                rec[key].append(np.moveaxis(st[key], 0, -1).copy())
+                src = st[key if planar or key != "omega" else "wy"]
+                rec[key].append(np.moveaxis(src, 0, -1).copy())
             for c, (k, *_r) in zip(contacts, info):
                 rec_overlap[c.label].append(np.broadcast_to(k.overlap, shape).copy())
             e = mechanical_energy(model, st, info, bonded)
@@ -230,16 +298,16 @@ class FixedStep:
                 raise NumericalError(
                     f"fixed-step run exceeded max_steps={self.max_steps} at t = {t:.6g} s "
                     f"(dt = {dt:g} s); raise max_steps or check the stop rule")
-            for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
+            for key, a in model.kicks:
                 st[key] += 0.5 * dt * acc[a]
-            st["x"] += dt * st["vx"]
-            st["z"] += dt * st["vz"]
+            for key, vel in model.drifts:
+                st[key] += dt * st[vel]
             t += dt
             steps += 1
             acc, info = forces()
-            springs[:] = [0.0 * springs[n] if info[n][1] is NO_CONTACT else new_springs[n]
+            springs[:] = [relaxed if info[n][1] is NO_CONTACT else new_springs[n]
                           for n in range(len(contacts))]
-            for key, a in (("vx", "ax"), ("vz", "az"), ("omega", "alpha")):
+            for key, a in model.kicks:
                 st[key] += 0.5 * dt * acc[a]
             if ledger:
                 pairs = dissipation_pairs(info)
@@ -300,8 +368,7 @@ class FixedStep:
         trajectory = None
         if record:
             trajectory = Trajectory.build(model, rec.pop("t"), rec, rec_overlap, rec_energy)
-        return RunResult(detached, t_det, end, leave, reason.astype(str), tau,
-                         {**self.settings(), "dt": dt, "dt_setting": self.dt,
-                          "critical_time_step": limit}, steps, trajectory)
+        return RunResult(detached, t_det, end, leave, reason.astype(str), tau, used, steps,
+                         trajectory)
 
 
