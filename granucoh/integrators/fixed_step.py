@@ -187,6 +187,7 @@ class FixedStep:
             return inv_inertia[c.first] + (inv_inertia[c.second] if c.second >= 0 else 0.0)
 
         spin_keys = [a for _, a in model.kicks if a.startswith("alpha")]
+        inertia_eff = {n: 1.0 / inverse_inertia(contacts[n]) for n in treated}
 
         def components(w):
             return (w,) if planar else w
@@ -211,26 +212,33 @@ class FixedStep:
             acc, info = evaluate_all(model, st, tangential, bonded, rolling)
             if self.cdt != "stick" or not treated:
                 return acc, info
+            if planar:  # the hot path: one component; every torque from the pre-CDT alpha
+                alpha = acc["alpha"]
+                torques = []
+                for n in treated:
+                    c = contacts[n]
+                    k, nf, ft, _ = info[n]
+                    t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
+                    drive = alpha[c.first] - (alpha[c.second] if c.second >= 0 else 0.0)
+                    need = -(k.relative_omega / dt + drive) * inertia_eff[n]
+                    tr = np.where(nf.touching, np.clip(need, -t_max, t_max), 0.0)
+                    torques.append((c, tr))
+                    info[n] = (k, nf, ft, tr)
+                for c, tr in torques:
+                    alpha[c.first] += tr * inv_inertia[c.first]
+                    if c.second >= 0:
+                        alpha[c.second] -= tr * inv_inertia[c.second]
+                return acc, info
             alphas = {a: acc[a].copy() for a in spin_keys}
             for n in treated:
                 c = contacts[n]
                 k, nf, ft, _ = info[n]
                 t_max = c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
-                if planar:  # the hot path: one component
-                    drive = acc["alpha"][c.first] - (acc["alpha"][c.second]
-                                                     if c.second >= 0 else 0.0)
-                    need = -(k.relative_omega / dt + drive) / inverse_inertia(c)
-                    tr = np.where(nf.touching, np.clip(need, -t_max, t_max), 0.0)
-                    alphas["alpha"][c.first] += tr * inv_inertia[c.first]
-                    if c.second >= 0:
-                        alphas["alpha"][c.second] -= tr * inv_inertia[c.second]
-                    info[n] = (k, nf, ft, tr)
-                    continue
                 w = components(k.relative_omega)
                 need = []
                 for a, w_a in zip(spin_keys, w):
                     drive = acc[a][c.first] - (acc[a][c.second] if c.second >= 0 else 0.0)
-                    need.append(-(w_a / dt + drive) / inverse_inertia(c))
+                    need.append(-(w_a / dt + drive) * inertia_eff[n])
                 size = np.sqrt(sum(x * x for x in need))
                 shrink = np.minimum(1.0, t_max / np.maximum(size, 1e-300))  # clamp to CDT's limit
                 tr = tuple(np.where(nf.touching, x * shrink, 0.0) for x in need)
