@@ -79,10 +79,10 @@ def throughput(repeat, sizes=(1, 64, 1024, 8192)):
     for b in sizes:
         model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(b, 0.1) if b > 1 else 0.1,
                             watch=3.0).model()
-        seconds, r = best_of(lambda: FixedStep().run(model), repeat)
+        seconds, r = best_of(lambda m=model: FixedStep().run(m), repeat)
         out[str(b)] = b * r.work / seconds
         if b == 1:
-            seconds, r = best_of(lambda: FixedStep(scalar=False).run(model), repeat)
+            seconds, r = best_of(lambda m=model: FixedStep(scalar=False).run(m), repeat)
             out["1_batched_kernel"] = r.work / seconds
     return out
 
@@ -108,7 +108,7 @@ def search_times(repeat):
         settings[method] = EventDriven(method=method, rtol=rtol)
     out = {}
     for name, integ in settings.items():
-        seconds, r = best_of(lambda: find_escape_velocity(scene, integ, tol=0.008), repeat)
+        seconds, r = best_of(lambda i=integ: find_escape_velocity(scene, i, tol=0.008), repeat)
         out[name] = {"seconds": seconds, "error": abs(float(r.escape_velocity) - v_ref),
                      "simulations": r.simulations, **integ.settings()}
     return out
@@ -121,7 +121,7 @@ def planar_vs_3d(repeat):
         v0 = np.full(b, 0.1) if b > 1 else 0.1
         for planar in (True, False):
             model = Scene.paper("wall", "sjkr", 500.0, v0=v0, watch=3.0, planar=planar).model()
-            seconds, r = best_of(lambda: FixedStep().run(model), repeat)
+            seconds, r = best_of(lambda m=model: FixedStep().run(m), repeat)
             out[f"{'planar' if planar else '3d'}_batch_{b}"] = {
                 "state_size": model.state_size, "seconds_per_run": seconds / b,
                 "steps": r.work}

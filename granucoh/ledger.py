@@ -83,7 +83,7 @@ def trapezoid_work(before: list, after: list, dt: float) -> dict:
 def dissipation_rates(model: Model, info: list) -> dict:
     """Power taken out of the bodies by damping, tangential forces and rolling resistance (W)."""
     damping = tangential = rolling = 0.0
-    for c, (k, nf, ft, tr) in zip(model.contacts, info):
+    for k, nf, ft, tr in info:
         damping = damping + nf.damping * k.rate
         tangential = tangential - _dot(ft, k.sliding_velocity)
         rolling = rolling - _dot(tr, k.relative_omega)

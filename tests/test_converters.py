@@ -5,7 +5,6 @@ import math
 import numpy as np
 import pytest
 
-import granucoh
 from granucoh import converters
 
 

@@ -435,7 +435,7 @@ class _Run:
         six times) resolves it; otherwise the failure is reported.
         """
         max_step = self.max_step
-        for attempt in range(7):
+        for _ in range(7):
             try:
                 return solve_ivp(self.rhs, (t, t_end), y, method=self.cfg.method,
                                  rtol=self.cfg.rtol, atol=self.atol, max_step=max_step,
@@ -457,8 +457,7 @@ class _Run:
         t = 0.0
         # initial modes: contacts touching at t = 0, or just about to (carrier on the wall)
         _, info, _, _ = self.forces(y)
-        for n, c in enumerate(self.contacts):
-            k = info[n][0]
+        for n, (k, *_rest) in enumerate(info):
             if float(k.overlap) > 0 or (float(k.overlap) == 0 and float(k.rate) > 0):
                 self.start_contact(n, y)
         t_end = 50.0 * self.tau if wall else model.watch * self.tau
