@@ -10,7 +10,8 @@ A plugin author calls these from their own tests::
         testing.check_cohesion_law(MyLaw.from_bond(bond, pair), pair)
 
 Each ``check_*`` raises ``AssertionError`` with a message that says what is
-wrong and by how much. Requires ``hypothesis`` and ``scipy``.
+wrong and by how much; ``check_cohesion_law`` runs them all. Requires
+``hypothesis`` and ``scipy``.
 """
 
 from __future__ import annotations
@@ -32,6 +33,9 @@ __all__ = [
     "check_energy_against_quadrature",
     "check_equilibrium",
     "check_potential",
+    "check_vectorised",
+    "check_finite",
+    "check_continuity",
     "check_cohesion_law",
 ]
 
@@ -123,13 +127,90 @@ def check_potential(law: CohesionLaw, pair: Pair, rtol: float = 1e-9) -> None:
     assert abs(v_b) <= rtol * abs(e), f"{law.name}: potential_energy at break is {v_b:g} J, not 0"
 
 
+def _overlaps(law: CohesionLaw, pair: Pair, n: int = 401) -> np.ndarray:
+    """The declared range: from the break point to three equilibrium overlaps."""
+    lo = float(law.break_overlap(pair))
+    hi = 3.0 * float(law.equilibrium_overlap(pair))
+    return np.linspace(lo, hi, n)[1:]
+
+
+def check_vectorised(law: CohesionLaw, pair: Pair) -> None:
+    """normal_force and potential_energy take an array and give the loop's results."""
+    x = _overlaps(law, pair, 13)
+    for method in ("normal_force", "potential_energy"):
+        fn = getattr(law, method)
+        try:
+            vec = np.asarray(fn(x, pair))
+        except Exception as exc:  # noqa: BLE001 - the point is to report it
+            raise AssertionError(f"{law.name}: {method} is not vectorised: an array of overlaps "
+                                 f"raised {type(exc).__name__}: {exc}") from None
+        loop = np.array([float(fn(float(xi), pair)) for xi in x])
+        assert vec.shape == x.shape, (
+            f"{law.name}: {method} returned shape {vec.shape} for overlaps of shape {x.shape}")
+        assert np.allclose(vec, loop, rtol=1e-12, atol=0.0), (
+            f"{law.name}: {method} gives different values for an array and a loop")
+
+
+def check_finite(law: CohesionLaw, pair: Pair) -> None:
+    """Force and potential are finite over the declared range of overlaps."""
+    x = _overlaps(law, pair)
+    for method in ("normal_force", "potential_energy"):
+        values = np.asarray(getattr(law, method)(x, pair))
+        bad = x[~np.isfinite(values)]
+        assert bad.size == 0, (f"{law.name}: {method} is not finite at overlap(s) "
+                               f"{bad[:3].tolist()} m (range {x[0]:.3g} to {x[-1]:.3g} m)")
+
+
+def check_continuity(law: CohesionLaw, pair: Pair, rtol: float = 1e-6) -> None:
+    """The force is continuous wherever the law does not declare a discontinuity.
+
+    On a fine grid over the declared range, the intervals with the largest
+    changes of force are bisected 40 times, always keeping the half that
+    changes more: for a continuous force the change vanishes with the
+    interval, at a jump it stays. A jump of more than ``rtol`` of the reference
+    force away from every declared discontinuity (and the break point) is
+    reported with where it is.
+    """
+    x = _overlaps(law, pair, 2001)
+    declared = [float(p) for p in (*law.discontinuities(pair), law.break_overlap(pair))]
+    scale = float(law.reference_force(pair))
+    d_e = float(law.equilibrium_overlap(pair))
+
+    def force(d):
+        return float(law.normal_force(d, pair))
+
+    f = np.asarray(law.normal_force(x, pair), dtype=float)
+    steps = np.abs(np.diff(f))
+    for i in np.argsort(steps)[::-1][:12]:
+        a, b = float(x[i]), float(x[i + 1])
+        fa, fb = force(a), force(b)
+        for _ in range(40):
+            m = 0.5 * (a + b)
+            fm = force(m)
+            if abs(fm - fa) >= abs(fb - fm):
+                b, fb = m, fm
+            else:
+                a, fa = m, fm
+        jump = abs(fb - fa)
+        at = 0.5 * (a + b)
+        if jump > rtol * scale and not any(abs(at - p) <= 1e-6 * d_e for p in declared):
+            raise AssertionError(
+                f"{law.name}: the force jumps by {jump:.3g} N at overlap {at:.4g} m, but the "
+                f"law declares no discontinuity there (discontinuities(): "
+                f"{[float(p) for p in law.discontinuities(pair)]} m)")
+
+
 def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None:
-    """All numerical contract checks of a cohesion law at one parameter set."""
+    """All numerical contract checks of a cohesion law at one parameter set.
+
+    Equilibrium, closed-form energy against quadrature of the law's own force,
+    potential consistency, vectorisation, finiteness over the declared range and
+    continuity where the law claims it. Each raises AssertionError saying what
+    is wrong.
+    """
+    check_vectorised(law, pair)
+    check_finite(law, pair)
     check_equilibrium(law, pair)
     check_energy_against_quadrature(law, pair, rtol)
     check_potential(law, pair)
-    x = np.linspace(float(law.break_overlap(pair)), 2.0 * float(law.equilibrium_overlap(pair)), 7)
-    vec = np.asarray(law.normal_force(x, pair))
-    loop = np.array([float(law.normal_force(xi, pair)) for xi in x])
-    assert vec.shape == x.shape, f"{law.name}: normal_force returned shape {vec.shape} for {x.shape}"
-    assert np.allclose(vec, loop, rtol=1e-13, atol=0.0), f"{law.name}: array and loop results differ"
+    check_continuity(law, pair)
