@@ -274,6 +274,11 @@ class ContactSpec:
     def break_overlap(self):
         return self.cohesion.break_overlap(self.pair) if self.cohesion is not None else 0.0
 
+    @property
+    def rolling_history(self) -> bool:
+        """True if the rolling law is spring-type: one spring torque per contact in the state."""
+        return self.rolling is not None and self.rolling.has_history
+
     @functools.cached_property
     def reach(self) -> float:
         """Least overlap (m) at which this contact can exert a force (broad phase)."""
@@ -374,7 +379,16 @@ class Model:
         """Numbers integrated per scene: positions, velocities and angular velocities of the
         free bodies, plus the tangential spring of each contact with friction."""
         per_body, per_spring = (5, 1) if self.planar else (9, 3)
-        return per_body * self.n_bodies + per_spring * sum(1 for c in self.contacts if c.friction)
+        return (per_body * self.n_bodies
+                + per_spring * sum(1 for c in self.contacts if c.friction)
+                + per_spring * sum(1 for c in self.contacts if c.rolling_history))
+
+    def rolling_inertia(self, c: ContactSpec):
+        """I_r = [sum over the free bodies of 1/(I + m r^2)]^-1 (kg m^2), rotation about the
+        contact point (Ai et al. 2011)."""
+        inv = sum(1.0 / (np.asarray(self.inertia[b]) + np.asarray(self.mass[b]) * self.radius[b] ** 2)
+                  for b in (c.first, c.second) if b >= 0)
+        return 1.0 / inv
 
     def describe(self) -> dict[str, Any]:
         return {

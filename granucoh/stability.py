@@ -13,7 +13,8 @@ of a scene, the linearised modes at the overlap where they are stiffest:
   solid sphere on a fixed body m_t = 2 m / 7;
 * **rolling**: CDT has no rolling stiffness (a constant torque; the stick
   treatment is a dead-beat update that cannot go unstable), so it adds no mode;
-  a spring-type rolling law would.
+  a spring-type law (EPSD) adds k_r against the rolling inertia
+  I_r = [sum 1/(I + m r^2)]^-1, with its own dashpot's damping ratio.
 
 The API–carrier contact is evaluated at the equilibrium overlap; the
 carrier–wall contact at the largest overlap of the Hertz impact at v0,
@@ -44,7 +45,7 @@ class StabilityWarning(UserWarning):
 @attrs.frozen
 class Mode:
     contact: str
-    kind: str  # "normal" or "tangential"
+    kind: str  # "normal", "tangential" or "rolling"
     overlap: float  # m, where the stiffness is taken
     stiffness: float  # N/m
     mass: float  # kg
@@ -125,4 +126,10 @@ def stability(model: Model) -> StabilityReport:
         if c.friction:
             s_t = _worst(c.contact.tangential_stiffness(delta, pair))
             modes.append(Mode(c.label, "tangential", delta, s_t, float(np.min(1.0 / inv_mt)), zeta))
+        if c.rolling_history:  # a rolling spring k_r against the rolling inertia I_r
+            k_r = _worst(c.rolling.rolling_stiffness(s_n, pair, pair.rolling_friction))
+            i_r = float(np.min(model.rolling_inertia(c)))
+            c_r = _worst(c.rolling.damping_coefficient(k_r, i_r))
+            modes.append(Mode(c.label, "rolling", delta, k_r, i_r,
+                              c_r / (2.0 * math.sqrt(i_r * k_r)) if k_r > 0 else 0.0))
     return StabilityReport(tuple(modes))

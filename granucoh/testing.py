@@ -22,7 +22,7 @@ import numpy as np
 from hypothesis import strategies as st
 from scipy import integrate
 
-from .laws.base import CohesionLaw
+from .laws.base import CohesionLaw, RollingResistance
 from .materials import Material, Pair, Particle
 
 __all__ = [
@@ -37,6 +37,7 @@ __all__ = [
     "check_finite",
     "check_continuity",
     "check_cohesion_law",
+    "check_rolling_law",
 ]
 
 # --- strategies: wide physical ranges with explicit float bounds --------------
@@ -214,3 +215,35 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
     check_energy_against_quadrature(law, pair, rtol)
     check_potential(law, pair)
     check_continuity(law, pair)
+
+
+def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: float = 0.3) -> None:
+    """A rolling-resistance law's contract, at one pair.
+
+    Direct laws: the torque is finite, vectorised and never drives the relative
+    rotation (T * omega_rel <= 0). Spring-type laws (``has_history``): stiffness,
+    full-mobilisation limit and dashpot are finite, >= 0 and vectorised, and the
+    limit grows with the normal force.
+    """
+    force = np.geomspace(1e-12, 1e-6, 7)
+    omega = np.linspace(-1e5, 1e5, 7)
+    if not law.has_history:
+        t = np.asarray(law.torque(omega, force, pair, rolling_friction))
+        assert t.shape == omega.shape, f"{law.name}: torque returned shape {t.shape}"
+        assert np.all(np.isfinite(t)), f"{law.name}: torque is not finite"
+        assert np.all(t * omega <= 0), (
+            f"{law.name}: torque drives the relative rotation at omega_rel = "
+            f"{omega[t * omega > 0][:3].tolist()} rad/s")
+        return
+    k_n = np.geomspace(1e-3, 1e3, 7)
+    parts = {"rolling_stiffness": law.rolling_stiffness(k_n, pair, rolling_friction),
+             "mobilisation_limit": law.mobilisation_limit(force, pair, rolling_friction)}
+    parts["damping_coefficient"] = law.damping_coefficient(
+        np.asarray(parts["rolling_stiffness"]), pair.first.moment_of_inertia)
+    for name, values in parts.items():
+        values = np.asarray(values)
+        assert values.shape == (7,), f"{law.name}: {name} is not vectorised (shape {values.shape})"
+        assert np.all(np.isfinite(values)) and np.all(values >= 0), (
+            f"{law.name}: {name} must be finite and >= 0, got {values.tolist()}")
+    assert np.all(np.diff(np.asarray(parts["mobilisation_limit"])) >= 0), (
+        f"{law.name}: the full-mobilisation limit must grow with the normal force")

@@ -4,6 +4,7 @@ import json
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import given, settings
 
@@ -17,18 +18,30 @@ from granucoh.scene import Scene
 PLUGINS = Path(__file__).parent.parent / "plugins"
 
 
-@pytest.fixture
-def dmt_installed(tmp_path, monkeypatch):
-    """Put plugins/granucoh-dmt on the path with the metadata pip would write."""
-    dist = tmp_path / "granucoh_dmt-0.1.0.dist-info"
-    dist.mkdir()
-    (dist / "METADATA").write_text("Metadata-Version: 2.1\nName: granucoh-dmt\nVersion: 0.1.0\n")
-    (dist / "entry_points.txt").write_text("[granucoh]\ndmt = granucoh_dmt\n")
-    monkeypatch.syspath_prepend(str(PLUGINS / "granucoh-dmt"))
+def _install(tmp_path, monkeypatch, *names):
+    """Put plugins/granucoh-NAME on the path with the metadata pip would write."""
+    for name in names:
+        dist = tmp_path / f"granucoh_{name}-0.1.0.dist-info"
+        dist.mkdir()
+        (dist / "METADATA").write_text(
+            f"Metadata-Version: 2.1\nName: granucoh-{name}\nVersion: 0.1.0\n")
+        (dist / "entry_points.txt").write_text(f"[granucoh]\n{name} = granucoh_{name}\n")
+        monkeypatch.syspath_prepend(str(PLUGINS / f"granucoh-{name}"))
     monkeypatch.syspath_prepend(str(tmp_path))
     monkeypatch.delenv("GRANUCOH_DISABLE_PLUGINS", raising=False)
     plugins.reset_registry()
-    yield plugins.registry()
+    return plugins.registry()
+
+
+@pytest.fixture
+def dmt_installed(tmp_path, monkeypatch):
+    yield _install(tmp_path, monkeypatch, "dmt")
+    plugins.reset_registry()
+
+
+@pytest.fixture
+def both_installed(tmp_path, monkeypatch):
+    yield _install(tmp_path, monkeypatch, "dmt", "epsd")
     plugins.reset_registry()
 
 
@@ -79,3 +92,51 @@ def test_the_plugin_passes_the_conformance_kit(pair, bond):
     finally:
         sys.path.remove(str(PLUGINS / "granucoh-dmt"))
     testing.check_cohesion_law(Dmt.from_bond(bond, pair), pair)
+
+
+def test_both_packages_register_side_by_side(both_installed, capsys):
+    assert both_installed.laws[("rolling", "epsd")].distribution == "granucoh-epsd"
+    assert both_installed.laws[("cohesion", "dmt")].distribution == "granucoh-dmt"
+    assert both_installed.errors == []
+    assert main(["escape", "--law", "dmt", "--bond", "500", "--rolling", "epsd", "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    assert r["rolling"] == "epsd" and 0.1 < r["escape_velocity"] < 1.0
+
+
+def test_epsd_parts_written_out(both_installed):
+    from granucoh_epsd import Epsd
+
+    law, pair = Epsd(), granucoh.paper_pair()
+    # Ai et al. (2011), model B: k_r = 2.25 k_n mu_r^2 R*^2, M_m = mu_r R* |F_n|,
+    # C_r = 2 eta_r sqrt(I_r k_r)
+    assert law.rolling_stiffness(3.0, pair, 0.3) == pytest.approx(
+        2.25 * 3.0 * 0.09 * pair.effective_radius**2)
+    assert law.mobilisation_limit(-2e-9, pair, 0.3) == pytest.approx(0.3 * pair.effective_radius * 2e-9)
+    assert law.damping_coefficient(4.0, 1e-20) == pytest.approx(2 * 0.3 * math.sqrt(4e-20))
+    testing.check_rolling_law(law, pair)
+    with pytest.raises(ValueError, match="viscous_damping must be finite and >= 0"):
+        Epsd(viscous_damping=-1.0)
+
+
+def test_epsd_runs_in_both_integrators_and_sits_between_none_and_cdt(both_installed):
+    scene = Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]), rolling="epsd")
+    assert scene.model().state_size == 13 + 3  # one spring torque per contact
+    fixed = find_escape_velocity(scene, FixedStep(dt=1e-7), tol=0.002)
+    ivp = find_escape_velocity(scene, EventDriven(rtol=1e-8), tol=0.002,
+                               bracket=(fixed.low - 0.01, fixed.high + 0.01), points=4)
+    np.testing.assert_allclose(ivp.escape_velocity, fixed.escape_velocity, atol=0.002)
+    free = find_escape_velocity(Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]),
+                                            rolling="none"), FixedStep(dt=1e-7), tol=0.002)
+    cdt = find_escape_velocity(Scene.paper("wall", "sjkr", np.array([500.0, 5000.0])),
+                               FixedStep(dt=1e-7), tol=0.002)
+    assert free.escape_velocity[1] < fixed.escape_velocity[1] <= cdt.escape_velocity[1] + 0.002
+    run = EventDriven(rtol=1e-9).run(Scene.paper("wall", "sjkr", 500.0, v0=0.1,
+                                                 rolling="epsd").model(), record=True)
+    e = run.trajectory.energy
+    assert e["rolling"][-1] > 0 and abs(e["total"][-1] - e["total"][0]) <= 1e-6 * e["total"][0]
+
+
+def test_rolling_laws_pass_the_kit():
+    pair = granucoh.paper_pair()
+    for law in (granucoh.ConstantDirectionalTorque(), granucoh.NoRollingResistance()):
+        testing.check_rolling_law(law, pair)

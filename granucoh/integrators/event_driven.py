@@ -26,7 +26,11 @@ smooth. The events:
   While locked, the rolling torque is the constraint torque that holds the
   relative rotation, found each evaluation from a small linear system. This
   is granucoh's treatment of CDT's sign discontinuity in this integrator: no
-  chattering, no regularisation.
+  chattering, no regularisation;
+* spring-type rolling laws (EPSD): elastic -> plastic where the spring torque
+  reaches full mobilisation; while plastic it rides on the limit and the
+  dashpot is off; plastic -> elastic where the plastic rotation rate reverses
+  (the same structure as friction).
 
 ``max_step`` is bounded by a fraction of the API's normal oscillation period
 so that two crossings cannot hide inside one step.
@@ -124,7 +128,13 @@ class _Run:
         self.nb = model.n_bodies
         self.fric = [n for n, c in enumerate(self.contacts) if c.friction]
         self.spring_index = {n: 5 * self.nb + i for i, n in enumerate(self.fric)}
-        self.n_phys = 5 * self.nb + len(self.fric)
+        # spring torque of spring-type rolling laws (EPSD), after the tangential springs
+        self.rspring = [n for n, c in enumerate(self.contacts) if c.rolling_history]
+        self.rspring_index = {n: 5 * self.nb + len(self.fric) + i
+                              for i, n in enumerate(self.rspring)}
+        self.rolling_inertia = {n: float(model.rolling_inertia(self.contacts[n]))
+                                for n in self.rspring}
+        self.n_phys = 5 * self.nb + len(self.fric) + len(self.rspring)
         self.n_state = self.n_phys + (3 if record else 0)
         init = model.initial_state()
         self.x0 = {k: np.asarray(init[k], float) for k in ("x", "z")}
@@ -136,6 +146,7 @@ class _Run:
         scale = np.concatenate([
             np.full(2 * self.nb, self.length), np.full(2 * self.nb, float(s.v0)),
             np.full(self.nb, float(s.v0) / s.api.radius), np.full(len(self.fric), self.length),
+            np.full(len(self.rspring), self.torque_scale()),
             np.full(self.n_state - self.n_phys, ke0)])
         atol = cfg.rtol if cfg.atol is None else cfg.atol
         self.atol = atol * scale
@@ -143,7 +154,8 @@ class _Run:
         # discrete modes
         self.touching = [False] * len(self.contacts)
         self.slip = [0] * len(self.contacts)  # 0 stick, +-1 sliding direction
-        self.roll = [0] * len(self.contacts)  # 0 locked, +-1 rolling direction
+        self.roll = [0] * len(self.contacts)  # 0 locked, +-1 rolling direction (CDT)
+        self.yielded = [0] * len(self.contacts)  # rolling spring: 0 elastic, +-1 plastic
         self.bonded = [bool(c.detachment) for c in self.contacts]
         self.nfev = 0
 
@@ -184,13 +196,20 @@ class _Run:
             return -s_t * xi - c_t * k.sliding_velocity
 
         def rolling(n, c, k, nf):
-            if not self.touching[n] or self.roll[n] == LOCKED:
+            if not self.touching[n]:
+                rates[("r", n)] = 0.0
+                return 0.0
+            if c.rolling_history:  # elastic-plastic rolling spring (EPSD)
+                return self.spring_torque(n, c, k, nf, y, rates)
+            if not self.cdt_like(c):
+                return c.rolling.torque(k.relative_omega, nf.cap, c.pair, c.pair.rolling_friction)
+            if self.roll[n] == LOCKED:
                 return 0.0
             return -self.roll[n] * c.rolling.torque_magnitude(nf.cap, c.pair, c.pair.rolling_friction)
 
         acc, info = evaluate(self.model, st, tangential, self.bonded, rolling)
         locked = [n for n, c in enumerate(self.contacts)
-                  if c.rolling is not None and self.touching[n] and self.roll[n] == LOCKED]
+                  if self.cdt_like(c) and self.touching[n] and self.roll[n] == LOCKED]
         torques = {}
         if locked:
             torques = self.locking_torques(acc["alpha"], locked)
@@ -204,26 +223,74 @@ class _Run:
             acc["alpha"] = alpha
         return acc, info, rates, torques
 
-    def cap_ratio_rate(self, c, k, nf):
-        """d/dt (F_cap / S_t) along the motion (1/s * m), by a central difference in overlap.
+    @staticmethod
+    def cdt_like(c) -> bool:
+        """A direct rolling law with a sign discontinuity: handled by roll/lock modes."""
+        return c.rolling is not None and not c.rolling_history and getattr(
+            c.rolling, "sign_discontinuous", False)
 
-        While a contact slides, its spring is held at the Coulomb limit,
-        xi = s mu F_cap / S_t; this is the rate at which that limit moves. The
-        damping part of F_cap is taken at the current overlap rate.
-        """
+    def torque_scale(self) -> float:
+        """mu_r R* F_E: the scale of rolling torques (N m), for tolerances."""
+        c = self.contacts[0]
+        return float(np.max(c.pair.rolling_friction * c.pair.effective_radius
+                            * self.model.scene.cohesion.reference_force(c.pair))) or 1.0
+
+    def spring_parts(self, c, k, nf):
+        law, mu_r = c.rolling, c.pair.rolling_friction
+        k_r = float(law.rolling_stiffness(c.contact.normal_stiffness(k.overlap, c.pair), c.pair, mu_r))
+        limit = float(law.mobilisation_limit(nf.cap, c.pair, mu_r))
+        return law, mu_r, k_r, limit
+
+    def spring_torque(self, n, c, k, nf, y, rates):
+        """Elastic: dM_k/dt = -k_r omega_rel, torque M_k - C_r omega_rel. Plastic (s): M_k
+        rides on -s M_m, no dashpot (as LIGGGHTS epsd)."""
+        law, mu_r, k_r, limit = self.spring_parts(c, k, nf)
+        w = float(k.relative_omega)
+        if self.yielded[n]:
+            s = self.yielded[n]
+            rates[("r", n)] = -s * self.along_overlap_rate(
+                c, k, lambda delta, cap: float(law.mobilisation_limit(cap, c.pair, mu_r)))
+            return -s * limit
+        rates[("r", n)] = -k_r * w
+        c_r = float(law.damping_coefficient(k_r, self.rolling_inertia[n]))
+        return y[self.rspring_index[n]] - c_r * w
+
+    def along_overlap_rate(self, c, k, value):
+        """d/dt value(overlap, F_cap) along the motion, by a central difference in overlap
+        (the damping part of F_cap taken at the current overlap rate)."""
         from ..forces import ContactKinematics, normal_forces
 
         d = float(k.overlap)
-        if d <= 0.0:  # at or past the end of the contact: the limit is zero
+        if d <= 0.0:  # at or past the end of the contact
             return 0.0
         h = 1e-6 * d
 
-        def ratio(delta):
+        def at(delta):
             kk = ContactKinematics(k.nx, k.nz, delta, k.rate, 0.0, 0.0, 0.0, 0.0)
-            cap = normal_forces(c, kk, True).cap
-            return cap / c.contact.tangential_stiffness(delta, c.pair)
+            return value(delta, normal_forces(c, kk, True).cap)
 
-        return (ratio(d + h) - ratio(d - h)) / (2.0 * h) * float(k.rate)
+        return (at(d + h) - at(d - h)) / (2.0 * h) * float(k.rate)
+
+    def spring_margin(self, y, n):
+        """|M_k| - M_m: positive once the rolling spring would exceed full mobilisation."""
+        _, info, _, _ = self.forces(y)
+        k, nf, _, _ = info[n]
+        _, _, _, limit = self.spring_parts(self.contacts[n], k, nf)
+        return abs(float(y[self.rspring_index[n]])) - limit
+
+    def plastic_rate(self, y, n):
+        """s (omega_rel + dM_k/dt / k_r): the plastic rotation rate in the yield direction."""
+        _, info, rates, _ = self.forces(y)
+        k, nf, _, _ = info[n]
+        _, _, k_r, _ = self.spring_parts(self.contacts[n], k, nf)
+        spring = float(rates.get(("r", n), 0.0)) / k_r if k_r > 0 else 0.0  # k_r = 0 past contact
+        return self.yielded[n] * (float(k.relative_omega) + spring)
+
+    def cap_ratio_rate(self, c, k, nf):
+        """d/dt (F_cap / S_t) along the motion: how fast the Coulomb limit of a sliding
+        contact's spring, xi = s mu F_cap / S_t, moves."""
+        return self.along_overlap_rate(
+            c, k, lambda delta, cap: cap / c.contact.tangential_stiffness(delta, c.pair))
 
     def slip_velocity(self, y, n):
         """v_t - d(xi)/dt: the contact's sliding relative to its spring (m/s)."""
@@ -261,6 +328,8 @@ class _Run:
         dy[4 * nb:5 * nb] = acc["alpha"]
         for n in self.fric:
             dy[self.spring_index[n]] = rates.get(n, 0.0)
+        for n in self.rspring:
+            dy[self.rspring_index[n]] = rates.get(("r", n), 0.0)
         if self.record:
             p = dissipation_rates(self.model, info)
             dy[self.n_phys:] = (p["damping"], p["tangential"], p["rolling"])
@@ -312,7 +381,15 @@ class _Run:
                 else:
                     events.append(self._event(lambda y, n=n: self.friction_margin(y, n), 1.0,
                                               ("slip_start", n), y0, force))
-            if c.rolling is not None:
+            if c.rolling_history:
+                scale = self.torque_scale()
+                if self.yielded[n]:
+                    events.append(self._event(lambda y, n=n: self.plastic_rate(y, n), -1.0,
+                                              ("unyield", n), y0, w0))
+                else:
+                    events.append(self._event(lambda y, n=n: self.spring_margin(y, n), 1.0,
+                                              ("yield", n), y0, scale))
+            elif self.cdt_like(c):
                 if self.roll[n] == LOCKED:
                     limit = float(c.rolling.torque_magnitude(nf.cap, c.pair,
                                                               c.pair.rolling_friction)) or 1.0
@@ -363,22 +440,24 @@ class _Run:
 
     # --- mode updates at an event ------------------------------------------------------
     def start_contact(self, n, y):
-        """A contact just began: stick with a relaxed spring; rolling mode from omega_rel."""
+        """A contact just began: stick with relaxed springs; CDT's mode from omega_rel."""
         self.touching[n] = True
-        self.slip[n] = 0
-        if n in self.spring_index:
-            y[self.spring_index[n]] = 0.0
+        self.slip[n] = self.yielded[n] = 0
+        for index in (self.spring_index, self.rspring_index):
+            if n in index:
+                y[index[n]] = 0.0
         self.set_rolling_mode(n, y)
 
     def end_contact(self, n, y):
         self.touching[n] = False
-        self.slip[n], self.roll[n] = 0, 0
-        if n in self.spring_index:
-            y[self.spring_index[n]] = 0.0
+        self.slip[n], self.roll[n], self.yielded[n] = 0, 0, 0
+        for index in (self.spring_index, self.rspring_index):
+            if n in index:
+                y[index[n]] = 0.0
 
     def set_rolling_mode(self, n, y):
         c = self.contacts[n]
-        if c.rolling is None:
+        if not self.cdt_like(c):
             return
         w = self.rel_omega(y, n)
         scale = float(self.model.scene.v0) / self.model.scene.api.radius
@@ -418,6 +497,14 @@ class _Run:
             s_t = c.contact.tangential_stiffness(k.overlap, c.pair)
             y[self.spring_index[n]] = self.slip[n] * c.pair.static_friction * nf.cap / s_t
             self.slip[n] = 0
+        elif kind == "yield":  # full mobilisation, rotating against the spring
+            self.yielded[n] = -int(np.sign(y[self.rspring_index[n]])) or 1
+        elif kind == "unyield":  # back to elastic, the spring at the limit
+            _, info, _, _ = self.forces(y)
+            k, nf, _, _ = info[n]
+            _, _, _, limit = self.spring_parts(c, k, nf)
+            y[self.rspring_index[n]] = -self.yielded[n] * limit
+            self.yielded[n] = 0
         elif kind == "lock":
             self.set_rolling_mode(n, y)
         elif kind == "unlock":

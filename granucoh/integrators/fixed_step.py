@@ -192,7 +192,28 @@ class FixedStep:
         def components(w):
             return (w,) if planar else w
 
+        if not planar and any(c.rolling_history for c in contacts):
+            raise ValueError("spring-type rolling laws run in planar scenes only (planar=True)")
+        rsprings = [zero_spring() for _ in contacts]  # spring torque of spring-type rolling laws
+        new_rsprings = list(rsprings)
+        rolling_inertia = {n: model.rolling_inertia(c) for n, c in enumerate(contacts)
+                           if c.rolling_history}
+
+        def rolling_spring(n, c, k, nf):
+            """Elastic-plastic rolling spring with dashpot (spring-type laws, e.g. EPSD)."""
+            law, mu_r = c.rolling, c.pair.rolling_friction
+            k_r = law.rolling_stiffness(c.contact.normal_stiffness(k.overlap, c.pair), c.pair, mu_r)
+            limit = law.mobilisation_limit(nf.cap, c.pair, mu_r)
+            trial = rsprings[n] - k_r * k.relative_omega * spring_dt[0]
+            plastic = np.abs(trial) > limit
+            m_k = np.clip(trial, -limit, limit)
+            c_r = law.damping_coefficient(k_r, rolling_inertia[n])
+            new_rsprings[n] = np.where(nf.touching, m_k, 0.0)
+            return m_k - np.where(plastic, 0.0, c_r * k.relative_omega)
+
         def rolling(n, c, k, nf):
+            if c.rolling_history:
+                return rolling_spring(n, c, k, nf)
             if n not in treated:
                 if planar:
                     return law_rolling_torque(n, c, k, nf)
@@ -315,6 +336,9 @@ class FixedStep:
             acc, info = forces()
             springs[:] = [relaxed if info[n][1] is NO_CONTACT else new_springs[n]
                           for n in range(len(contacts))]
+            if rolling_inertia:
+                rsprings[:] = [relaxed if info[n][1] is NO_CONTACT else new_rsprings[n]
+                               for n in range(len(contacts))]
             for key, a in model.kicks:
                 st[key] += 0.5 * dt * acc[a]
             if ledger:

@@ -263,9 +263,35 @@ class AdditiveCohesionLaw(CohesionLaw):
 
 
 class RollingResistance(Law):
-    """A torque opposing the relative rotation of two bodies in contact."""
+    """A torque opposing the relative rotation of two bodies in contact.
+
+    Two shapes of law:
+
+    * *direct* laws (``has_history = False``, e.g. CDT) give :meth:`torque` from
+      the current state;
+    * *spring-type* laws (``has_history = True``, e.g. EPSD, Ai et al. 2011) are
+      an elastic–plastic rolling spring with a dashpot. They give
+      :meth:`rolling_stiffness`, :meth:`mobilisation_limit` and
+      :meth:`damping_coefficient`; the integrators carry the spring torque M_k
+      per contact (dM_k = -k_r d(theta_rel)), cap it at the full-mobilisation
+      limit M_m (plastic rolling), and add the dashpot -C_r omega_rel except at
+      full mobilisation (as LIGGGHTS ``epsd``).
+    """
 
     kind: ClassVar[str] = "rolling"
+    has_history: ClassVar[bool] = False
+
+    def rolling_stiffness(self, normal_stiffness, pair: Pair, rolling_friction):
+        """k_r (N m/rad) of a spring-type law, from the normal contact stiffness (N/m)."""
+        raise NotImplementedError(f"rolling law {self.name!r} has no rolling spring")
+
+    def mobilisation_limit(self, normal_force, pair: Pair, rolling_friction):
+        """Full-mobilisation torque M_m (N m) of a spring-type law."""
+        raise NotImplementedError(f"rolling law {self.name!r} has no rolling spring")
+
+    def damping_coefficient(self, rolling_stiffness, rolling_inertia):
+        """Dashpot C_r (N m s) of a spring-type law from k_r and the rolling inertia (kg m^2)."""
+        raise NotImplementedError(f"rolling law {self.name!r} has no rolling spring")
 
     @abc.abstractmethod
     def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
