@@ -172,6 +172,13 @@ def build_parser() -> argparse.ArgumentParser:
                            help="write the time histories here (CSV, SI units)")
             p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
 
+    from .gallery import FIGURES
+
+    p = sub.add_parser("figure", help="regenerate a table or figure of the paper as PNG")
+    p.add_argument("name", choices=[*FIGURES, "all"], help="which one, or all")
+    p.add_argument("--out", default=".", metavar="DIR", help="directory for the PNGs (default .)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
     p = sub.add_parser("analytic", help="analytical escape velocity (Eq. 24)")
     _add_pair_options(p)
     p.add_argument("--theta", action="append", type=_number("--theta"), metavar="DEG",
@@ -203,6 +210,11 @@ def _print_analytic(result: dict) -> None:
     print(f"law {result['law']}, Bo = {result['bond']:g}: escape velocity (Eq. 24)")
     for t, v in zip(result["theta_deg"], result["escape_velocity"]):
         print(f"  theta = {t:6.2f} deg   v_e = {v:.6g} m/s")
+
+
+def _print_files(result: dict) -> None:
+    for path in result["files"]:
+        print(path)
 
 
 def _print_escape(result: dict) -> None:
@@ -243,6 +255,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
                                              _material(ns), **_law_options(ns))
             show = _print_params
+        elif ns.command == "figure":
+            from .gallery import make
+
+            result = {"granucoh_version": api.version(), "figure": ns.name,
+                      "files": make(ns.name, ns.out)}
+            show = _print_files
         elif ns.command == "escape":
             result = api.escape(**_dem_args(ns), tol=ns.tol, search=ns.search,
                                 points=ns.points, **_law_options(ns))

@@ -24,7 +24,8 @@ def _save(fig, path):
 
 def _finish_single(fig, ax, path, which="major", fontsize=None):
     ax.grid(alpha=0.3, which=which)
-    ax.legend(fontsize=fontsize)
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(fontsize=fontsize)
     return _save(fig, path)
 
 

@@ -1,6 +1,7 @@
 """The CLI: JSON shapes, agreement with the Python API, one-line errors with status 2."""
 
 import json
+from pathlib import Path
 import shutil
 import subprocess
 import sysconfig
@@ -193,3 +194,19 @@ def test_simulate_writes_histories(capsys, tmp_path):
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     code, out, _ = run(capsys, "escape", "--law", "sjkr", "--bond", "500")
     assert code == 0 and "escape velocity 0.15" in out
+
+
+@pytest.mark.parametrize("name,files", [("table2", ["table2.png"]), ("fig7", ["fig7.png"]),
+                                        ("figA4", ["figA4a.png", "figA4b.png"])])
+def test_figure_command_writes_pngs(capsys, tmp_path, name, files):
+    r = run_json(capsys, "figure", name, "--out", str(tmp_path / "out"))
+    assert [Path(f).name for f in r["files"]] == files
+    for f in files:
+        assert (tmp_path / "out" / f).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_figure_command_bad_name(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["figure", "fig99"])
+    assert info.value.code == 2
+    assert "invalid choice: 'fig99'" in capsys.readouterr().err

@@ -330,3 +330,14 @@ def test_full_3d_model_gives_the_planar_answer():
     assert np.all(np.abs(e - e[0]) <= 1e-3 * e[0])
     with pytest.raises(ValueError, match="event-driven integrator runs planar scenes only"):
         EventDriven().run(full.model())
+
+
+def test_fig3_trends_lower_restitution_and_higher_friction_hold_the_api():
+    # Sec. 3.3: lower e (more damping) and higher mu_s raise the escape velocity
+    e = np.array([0.6, 0.8, 1.0])[:, None]
+    mu = np.array([0.1, 0.9])[None, :]
+    r = find_escape_velocity(paper("wall", restitution=e, static_friction=mu), FixedStep(dt=3e-7),
+                             tol=0.002)
+    assert r.escape_velocity.shape == (3, 2)
+    assert np.all(np.diff(r.escape_velocity, axis=0) < 0)  # rising e: lower escape velocity
+    assert np.all(r.escape_velocity[:, 1] > r.escape_velocity[:, 0])  # higher friction: higher

@@ -43,3 +43,11 @@ def test_example_scripts_write_their_figures(name, pngs, tmp_path, monkeypatch, 
 def test_table3_study(tmp_path, monkeypatch, capsys):
     out = run_example("01_table3.py", tmp_path, monkeypatch, capsys)
     assert "| ivp DOP853 rtol = 1e-08, tol 0.002 | RF | 0.154 | 0.587 | 1.940 | 2.516 |" in out
+
+
+@pytest.mark.parametrize("name", ["05_table2.py", "06_table4.py", "07_fig2.py", "08_fig3.py",
+                                  "09_fig7.py", "10_fig10.py", "11_fig11.py", "12_figA2.py",
+                                  "13_figA4.py", "14_table3_png.py"])
+def test_gallery_example_scripts(name, tmp_path, monkeypatch, capsys):
+    out = run_example(name, tmp_path, monkeypatch, capsys).split()
+    assert out and all(Path(p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in out)

@@ -1,0 +1,239 @@
+"""Every table and figure of the paper, regenerated: ``granucoh figure NAME --out DIR``.
+
+Each entry of :data:`FIGURES` writes at least one PNG into a directory and returns the
+paths; the paper's numbers are overlaid wherever the paper gives them. Where a figure's
+inputs are not stated in the paper, the choice is made here and written on the figure.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from . import analytic, figures, reproduce
+from .api import paper_pair
+from .escape import find_escape_velocity
+from .integrators import FixedStep
+from .laws.jkr import Jkr, reduced_force, reduced_overlap
+from .laws.sjkr import Sjkr
+from .laws.vdw import Vdw
+from .materials import Pair, Particle
+from .scene import Scene
+
+plt = figures.plt
+
+__all__ = ["FIGURES", "make"]
+
+TABLE2_PAPER = {500: (6, 40_420), 5000: (30, 87_090), 33_520: (105, 164_200),
+                50_000: (137, 187_500)}
+TABLE4_PAPER = {"k (J/m^3)": "40,420", "gamma_JKR (mJ/m^2)": "0.086",
+                "gamma_VDW (mJ/m^2)": "0.062", "A (J)": "7.5e-22", "z_out (nm)": "6.0",
+                "z_in (nm)": "0.4"}
+
+
+def _table_png(path, title, header, rows, note=""):
+    fig, ax = plt.subplots(figsize=(1.9 * len(header), 0.3 * len(rows) + 1.1))
+    ax.axis("off")
+    table = ax.table(cellText=rows, colLabels=header, loc="center", cellLoc="center")
+    table.auto_set_font_size(False)
+    table.set_fontsize(9)
+    table.scale(1, 1.4)
+    ax.set_title(title, fontsize=11)
+    if note:
+        fig.text(0.5, 0.02, note, ha="center", fontsize=7, wrap=True)
+    return figures._save(fig, path)
+
+
+def table2(out: Path):
+    pair = paper_pair()
+    rows = []
+    for bo, (d_p, k_p) in TABLE2_PAPER.items():
+        law = Sjkr.from_bond(bo, pair)
+        rows.append([f"{bo:,}", f"{d_p}", f"{law.equilibrium_overlap(pair) * 1e9:.2f}",
+                     f"{k_p:,}", f"{law.cohesion_energy_density:,.0f}"])
+    return [_table_png(out / "table2.png", "Table 2: SJKR parameters from the Bond number",
+                       ["Bo", "δ_E paper (nm)", "δ_E ours (nm)", "k paper (J/m³)", "k ours (J/m³)"],
+                       rows, "Eqs. 13–15; k at Bo = 50,000 is 0.07 % above the printed value")]
+
+
+def table3(out: Path):
+    rows = []
+    for rolling in ("cdt", "none"):
+        paper = reproduce.TABLE3_PAPER[rolling]
+        at_paper = reproduce.table3(FixedStep(on_unstable="ignore"), rolling=rolling)
+        converged = reproduce.table3(FixedStep(dt=3e-7), tol=0.002, rolling=rolling)
+        for i, bo in enumerate(reproduce.TABLE3_BONDS):
+            rows.append([f"{bo:,.0f}", "RF" if rolling == "cdt" else "no RF",
+                         "–" if paper[i] is None else f"{paper[i]:.2f}",
+                         f"{at_paper['escape_velocity'][i]:.3f}",
+                         f"{converged['escape_velocity'][i]:.3f}"])
+    return [_table_png(out / "table3.png", "Table 3: escape velocity (m/s), wall scene, SJKR",
+                       ["Bo", "rolling", "paper", "ours, dt = 6e-7 s", "ours, converged"], rows,
+                       "dt = 6e-7 s is above the stability limit at Bo = 33,520 and 50,000; "
+                       "converged: dt = 3e-7 s, bracket 0.002 m/s")]
+
+
+def table4(out: Path):
+    pair = paper_pair()
+    sjkr, jkr, vdw = Sjkr.from_bond(500, pair), Jkr.from_bond(500, pair), Vdw.from_bond(500, pair)
+    ours = [f"{sjkr.cohesion_energy_density:,.0f}", f"{jkr.surface_energy * 1e3:.3f}",
+            f"{vdw.surface_energy * 1e3:.3f}", f"{vdw.hamaker_constant:.2g}",
+            f"{vdw.outer_cutoff * 1e9:.1f}", f"{vdw.inner_cutoff * 1e9:.1f}"]
+    rows = [[k, v, o] for (k, v), o in zip(TABLE4_PAPER.items(), ours)]
+    return [_table_png(out / "table4.png", "Table 4: cohesion parameters at Bo = 500",
+                       ["parameter", "paper", "ours"], rows,
+                       "ours keep F_c = F_E for VDW (A46–A47); the paper's 0.062 is "
+                       "A/(24π z_in²) for its printed A")]
+
+
+def fig2(out: Path):
+    pair = paper_pair()
+    bo = np.linspace(1.0, 60_000.0, 400)
+    k = Sjkr.from_bond(bo, pair).cohesion_energy_density
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    ax.plot(bo, k / 1e3, label="Eqs. 13–15")
+    ax.plot(list(TABLE2_PAPER), [v[1] / 1e3 for v in TABLE2_PAPER.values()], "o", mfc="none",
+            ms=8, label="paper, Table 2")
+    ax.set_xlabel("Bond number Bo")
+    ax.set_ylabel("cohesion energy density k (kJ/m³)")
+    ax.set_title("Fig. 2: SJKR k against the Bond number")
+    return [figures._finish_single(fig, ax, out / "fig2.png")]
+
+
+def fig3(out: Path, restitution=(0.5, 0.6, 0.7, 0.8, 0.9, 1.0), friction=(0.1, 0.45, 0.9)):
+    e = np.array(restitution)[:, None]
+    mu = np.array(friction)[None, :]
+    scene = Scene.paper("wall", "sjkr", 500.0, restitution=e, static_friction=mu)
+    res = find_escape_velocity(scene, FixedStep(dt=3e-7), tol=0.002)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for j, m in enumerate(friction):
+        ax.plot(restitution, res.escape_velocity[:, j], "o-", label=f"μ_s = {m:g}")
+    ax.set_xlabel("coefficient of restitution e (all contacts)")
+    ax.set_ylabel("escape velocity (m/s)")
+    ax.set_title("Fig. 3: SJKR, Bo = 500, RF (μ_s values ours: not given in the paper)",
+                 fontsize=9)
+    return [figures._finish_single(fig, ax, out / "fig3.png")]
+
+
+def fig7(out: Path):
+    pair = paper_pair()
+    laws = {"SJKR": Sjkr.from_bond(500, pair), "VDW": Vdw.from_bond(500, pair),
+            "JKR": Jkr.from_bond(500, pair)}
+    fig, ax = plt.subplots(figsize=(6.8, 4.6))
+    for (name, law), color in zip(laws.items(), ("C0", "C1", "C2")):
+        d_e, d_b = float(law.equilibrium_overlap(pair)), float(law.break_overlap(pair))
+        x = np.linspace(d_b - 0.3 * abs(d_e), 1.6 * d_e, 800)
+        f = law.normal_force(x, pair)
+        ax.plot(x * 1e9, f * 1e9, color=color,
+                label=f"{name}: E_coh = {float(law.cohesion_energy(pair)) * 1e18:.2f} aJ")
+        shade = (x >= d_b) & (x <= d_e)
+        ax.fill_between(x[shade] * 1e9, f[shade] * 1e9, 0, color=color, alpha=0.2)
+    ax.axhline(0, color="0.5", lw=0.8)
+    ax.set_xlabel("overlap δ (nm); negative: gap")
+    ax.set_ylabel("net normal force (nN), repulsive > 0")
+    ax.set_title("Fig. 7: cohesion energy = shaded area, Bo = 500 (Table 4)")
+    return [figures._finish_single(fig, ax, out / "fig7.png", fontsize=8)]
+
+
+def fig10(out: Path):
+    pair = paper_pair()
+    theta = np.linspace(0, math.pi / 2, 181)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for name, cls in (("SJKR", Sjkr), ("VDW", Vdw), ("JKR", Jkr)):
+        ax.semilogy(np.degrees(theta), analytic.escape_velocity(cls.from_bond(500, pair), pair, theta),
+                    label=name)
+    ax.set_xlabel("API angle θ (deg): 0 equator, 90 south pole")
+    ax.set_ylabel("escape velocity (m/s), Eq. 24")
+    ax.set_title("Fig. 10: cohesion models at Bo = 500")
+    return [figures._finish_single(fig, ax, out / "fig10.png", which="both")]
+
+
+def fig11(out: Path, carrier_radius=100e-6):
+    diameters = np.geomspace(0.5e-6, 10e-6, 120)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for label, force in (("low, 2.5 nN", 2.5e-9), ("medium, 25 nN", 25e-9), ("high, 250 nN", 250e-9)):
+        ve = []
+        for d in diameters:
+            pair = Pair(Particle(d / 2), Particle(carrier_radius))
+            law = Jkr(force / (3 * math.pi * pair.effective_radius))  # pull-off = force (A20)
+            ve.append(float(analytic.equatorial_escape_velocity(law, pair)))
+        ax.loglog(diameters * 1e6, ve, label=f"JKR, adhesion {label}")
+    ax.axhspan(3.0, 4.0, color="0.85", label="typical carrier–wall impact, 3–4 m/s")
+    ax.set_xlabel("API diameter (µm)")
+    ax.set_ylabel("equatorial escape velocity (m/s), Eq. 20")
+    ax.set_title(f"Fig. 11: carrier radius {carrier_radius * 1e6:.0f} µm (Table 1)")
+    return [figures._finish_single(fig, ax, out / "fig11.png", which="both", fontsize=8)]
+
+
+def figA2(out: Path):
+    a = np.linspace(0.05, 1.4, 500)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    stable = a >= 6 ** (-2 / 3)
+    ax.plot(reduced_overlap(a[stable]), -reduced_force(a[stable]),
+            label="F/F_P against δ/δ_E (A23–A24)")
+    ax.plot(reduced_overlap(a[~stable]), -reduced_force(a[~stable]), color="0.6", ls=":",
+            label="unstable branch")
+    points = {"E (equilibrium)": 1.0, "C (break, paper)": 6 ** (-2 / 3),
+              "force minimum (LAMMPS break)": 4 ** (-1 / 3), "δ = 0": (2 / 3) ** (2 / 3)}
+    for name, ap in points.items():
+        ax.plot(reduced_overlap(ap), -reduced_force(ap), "o")
+        ax.annotate(name, (reduced_overlap(ap), -reduced_force(ap)), fontsize=7,
+                    xytext=(5, 5), textcoords="offset points")
+    ax.set_xlabel("δ / δ_E")
+    ax.set_ylabel("attraction F / F_P")
+    ax.set_title("Fig. A2: JKR in reduced variables")
+    return [figures._finish_single(fig, ax, out / "figA2.png", fontsize=8)]
+
+
+def figA4(out: Path, bond=50_000.0, carrier_radius=50e-6):
+    paths = []
+    for tag, api_radius in (("a", 2.5e-6), ("b", 5.0e-6)):
+        pair = Pair(Particle(api_radius), Particle(carrier_radius))
+        law = Sjkr.from_bond(bond, pair)
+        v_sp = float(analytic.south_pole_escape_velocity(law, pair))
+        v_eq = float(analytic.equatorial_escape_velocity(law, pair))
+        v = np.geomspace(0.5 * v_sp, 1.5 * v_eq, 400)
+        fig, ax = plt.subplots(figsize=(6.0, 4.2))
+        ax.semilogx(v, analytic.uncovered_fraction(v, law, pair))
+        ax.set_xlabel("collision velocity (m/s)")
+        ax.set_ylabel("uncovered fraction S_r (A58)")
+        ax.set_title(f"Fig. A4{tag}: R_API = {api_radius * 1e6:g} µm, R_C = "
+                     f"{carrier_radius * 1e6:g} µm, Bo = {bond:,.0f} (SJKR, ours)", fontsize=9)
+        paths.append(figures._finish_single(fig, ax, out / f"figA4{tag}.png"))
+    return paths
+
+
+def fig8(out: Path):
+    return [figures.plot_fig8(reproduce.fig8(), out / "fig8.png")]
+
+
+def fig9(out: Path):
+    return [figures.plot_fig9(reproduce.fig9(), out / "fig9.png")]
+
+
+def figs4_5(out: Path):
+    runs = reproduce.figs4_5()
+    stays = {k: v for k, v in runs.items() if "stays" in k}
+    return [figures.plot_fig4(runs, out / "fig4.png"), figures.plot_fig5(stays, out / "fig5.png")]
+
+
+FIGURES: dict[str, Callable[[Path], list]] = {
+    "table2": table2, "table3": table3, "table4": table4, "fig2": fig2, "fig3": fig3,
+    "fig4": figs4_5, "fig7": fig7, "fig8": fig8, "fig9": fig9, "fig10": fig10,
+    "fig11": fig11, "figA2": figA2, "figA4": figA4,
+}
+
+
+def make(name: str, out) -> list[str]:
+    """Write figure ``name`` (a key of FIGURES, or "all") into directory ``out``; the PNG paths."""
+    names = list(FIGURES) if name == "all" else [name]
+    for n in names:
+        if n not in FIGURES:
+            raise ValueError(f"figure must be one of {', '.join(FIGURES)} or 'all', got {name!r}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return [str(p) for n in names for p in FIGURES[n](out)]
+
