@@ -172,6 +172,17 @@ def build_parser() -> argparse.ArgumentParser:
                            help="write the time histories here (CSV, SI units)")
             p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
 
+    p = sub.add_parser("sweep", help="escape velocity over a grid of parameters (scene file)")
+    p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
+    p.add_argument("--out", required=True, metavar="FILE.csv",
+                   help="results, one row per point; points already in it are skipped")
+    p.add_argument("--workers", type=_count("--workers"), default=1, metavar="N",
+                   help="local processes (default 1)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask distributed scheduler, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
     from .gallery import FIGURES
 
     p = sub.add_parser("figure", help="regenerate a table or figure of the paper as PNG")
@@ -210,6 +221,11 @@ def _print_analytic(result: dict) -> None:
     print(f"law {result['law']}, Bo = {result['bond']:g}: escape velocity (Eq. 24)")
     for t, v in zip(result["theta_deg"], result["escape_velocity"]):
         print(f"  theta = {t:6.2f} deg   v_e = {v:.6g} m/s")
+
+
+def _print_sweep(result: dict) -> None:
+    print(f"{result['points']} points: {result['computed']} computed, {result['skipped']} "
+          f"already in {result['out']}")
 
 
 def _print_files(result: dict) -> None:
@@ -255,6 +271,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
                                              _material(ns), **_law_options(ns))
             show = _print_params
+        elif ns.command == "sweep":
+            from .sweep import load_scene_file, run_sweep
+
+            spec = load_scene_file(ns.file)
+            result = {"granucoh_version": api.version(), "file": ns.file,
+                      **run_sweep(spec, ns.out, ns.workers, ns.scheduler, not ns.no_progress)}
+            show = _print_sweep
         elif ns.command == "figure":
             from .gallery import make
 

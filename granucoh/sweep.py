@@ -1,0 +1,292 @@
+"""Scene files (TOML) and parameter sweeps of the escape velocity.
+
+A scene file describes one scene, its search, and optionally a grid to sweep::
+
+    [scene]                 # kind, law, bond, theta_deg, rolling, gravity
+    kind = "wall"
+    law = "sjkr"
+    bond = 500
+    [law_options]           # passed to the law's from_bond (e.g. break_at = "pull_off_force")
+    [material]              # Table 1 overrides: density, youngs_modulus, poisson_ratio,
+    restitution = 0.8       #   restitution, static_friction, rolling_friction
+    [particles]             # api_radius, carrier_radius (m)
+    [search]                # integrator ("verlet"/"ivp"), dt (s or "auto"), method, rtol,
+    tol = 0.01              #   tol (m/s), search ("multisection"/"bisection"), points
+    [sweep]                 # lists: every combination is one point
+    bond = [500, 5000]
+    restitution = [0.6, 0.8, 1.0]
+
+Sweepable keys: ``bond``, ``theta_deg``, ``law``, ``rolling``, ``restitution``,
+``static_friction``, ``rolling_friction``, ``api_radius``, ``carrier_radius``.
+A bad file gets a ``ValueError`` naming the table and key, the value and what
+was expected.
+
+:func:`run_sweep` writes one CSV row per point (all inputs, the escape velocity,
+its bracket, the runs used), appending each as it completes, so an interrupted
+sweep resumes where it stopped: points already in the file are skipped. Points
+run in this process, in ``workers`` local processes, or on a Dask cluster
+(``scheduler`` address), with a progress bar (tqdm) on standard error.
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import os
+import tomllib
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any, Iterable
+
+import attrs
+
+__all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "solve_point",
+           "SWEEPABLE", "COLUMNS"]
+
+_SCENE = {"kind": str, "law": str, "bond": float, "theta_deg": float, "rolling": str,
+          "gravity": bool}
+_MATERIAL = {"density": float, "youngs_modulus": float, "poisson_ratio": float,
+             "restitution": float, "static_friction": float, "rolling_friction": float}
+_PARTICLES = {"api_radius": float, "carrier_radius": float}
+_SEARCH = {"integrator": str, "dt": (float, str), "method": str, "rtol": float, "tol": float,
+           "search": str, "points": int}
+SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "rolling": str, "restitution": float,
+             "static_friction": float, "rolling_friction": float, "api_radius": float,
+             "carrier_radius": float}
+_TABLES = {"scene": _SCENE, "material": _MATERIAL, "particles": _PARTICLES, "search": _SEARCH}
+
+#: CSV columns: the full parameter set of a point, then its result.
+COLUMNS = ("kind", "law", "bond", "theta_deg", "rolling", "gravity", "restitution",
+           "static_friction", "rolling_friction", "density", "youngs_modulus", "poisson_ratio",
+           "api_radius", "carrier_radius", "integrator", "dt", "method", "rtol", "tol", "search",
+           "points", "escape_velocity", "bracket_low", "bracket_high", "simulations", "monotonic")
+
+_DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0, "rolling": "cdt",
+             "gravity": False, "density": 1500.0, "youngs_modulus": 5e6, "poisson_ratio": 0.2,
+             "restitution": 1.0, "static_friction": 0.45, "rolling_friction": 0.3,
+             "api_radius": 5e-6, "carrier_radius": 100e-6, "integrator": "verlet", "dt": 6e-7,
+             "method": "DOP853", "rtol": 1e-8, "tol": 0.01, "search": "multisection",
+             "points": 8}
+
+
+def _typed(table: str, key: str, value: Any, kind) -> Any:
+    kinds = kind if isinstance(kind, tuple) else (kind,)
+    for k in kinds:
+        if k is float and isinstance(value, (int, float)) and not isinstance(value, bool):
+            return float(value)
+        if k is int and isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if k is str and isinstance(value, str):
+            return value
+        if k is bool and isinstance(value, bool):
+            return value
+    names = " or ".join({float: "a number", int: "a whole number", str: "a string",
+                         bool: "true or false"}[k] for k in kinds)
+    raise ValueError(f"[{table}] {key} = {value!r}: expected {names}")
+
+
+@attrs.frozen
+class SceneFile:
+    """A validated scene file: the base point, law options and the sweep grid."""
+
+    base: dict[str, Any]
+    law_options: dict[str, Any]
+    grid: dict[str, tuple]
+    source: str = ""
+
+    def points(self) -> list[dict[str, Any]]:
+        """Every combination of the grid, in a fixed order, merged into the base point."""
+        keys = sorted(self.grid)
+        return [{**self.base, **dict(zip(keys, combo))}
+                for combo in itertools.product(*(self.grid[k] for k in keys))]
+
+
+def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
+    """Parse and validate a scene file's TOML text."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ValueError(f"{source}: not valid TOML: {exc}") from None
+    unknown = set(data) - set(_TABLES) - {"law_options", "sweep"}
+    if unknown:
+        raise ValueError(f"{source}: unknown table(s) {sorted(unknown)}; expected "
+                         f"{sorted([*_TABLES, 'law_options', 'sweep'])}")
+    base = dict(_DEFAULTS)
+    for table, spec in _TABLES.items():
+        section = data.get(table, {})
+        if not isinstance(section, dict):
+            raise ValueError(f"{source}: [{table}] must be a table, got {section!r}")
+        for key, value in section.items():
+            if key not in spec:
+                raise ValueError(f"[{table}] {key}: unknown key; expected one of {sorted(spec)}")
+            base[key] = _typed(table, key, value, spec[key])
+    if isinstance(base["dt"], str) and base["dt"] != "auto":
+        raise ValueError(f"[search] dt = {base['dt']!r}: expected a time in s or 'auto'")
+    law_options = data.get("law_options", {})
+    if not isinstance(law_options, dict):
+        raise ValueError(f"{source}: [law_options] must be a table, got {law_options!r}")
+    grid = {}
+    for key, values in data.get("sweep", {}).items():
+        if key not in SWEEPABLE:
+            raise ValueError(f"[sweep] {key}: cannot be swept; sweepable keys are "
+                             f"{sorted(SWEEPABLE)}")
+        if not isinstance(values, list) or not values:
+            raise ValueError(f"[sweep] {key} = {values!r}: expected a non-empty list")
+        grid[key] = tuple(_typed("sweep", key, v, SWEEPABLE[key]) for v in values)
+    spec = SceneFile(base, dict(law_options), grid, source)
+    first = spec.points()[0]
+    _check_point(spec, first)
+    for key, values in grid.items():  # every value once, so a bad one fails now, not mid-sweep
+        for value in values:
+            try:
+                _check_point(spec, {**first, key: value})
+            except ValueError as exc:
+                raise ValueError(f"[sweep] {key} = {value!r}: {exc}") from None
+    return spec
+
+
+def load_scene_file(path) -> SceneFile:
+    """Read and validate a scene file (TOML)."""
+    p = Path(path)
+    try:
+        text = p.read_text()
+    except OSError as exc:
+        raise ValueError(f"scene file {str(p)!r} cannot be read: {exc.strerror}") from None
+    return parse_scene_file(text, str(p))
+
+
+def _check_point(spec: SceneFile, point: dict) -> None:
+    """Build the point's scene and integrator once, so a bad value fails at load time."""
+    from .api import make_integrator
+
+    _scene(point, spec.law_options)
+    make_integrator(point["integrator"], point["dt"], point["method"], point["rtol"])
+
+
+def _scene(point: dict, law_options: dict):
+    from .api import make_scene
+    from .materials import Material
+
+    material = Material(density=point["density"], youngs_modulus=point["youngs_modulus"],
+                        poisson_ratio=point["poisson_ratio"])
+    return make_scene(point["kind"], point["law"], point["bond"], 1.0, point["theta_deg"],
+                      point["rolling"], point["restitution"], point["static_friction"],
+                      point["rolling_friction"], point["api_radius"], point["carrier_radius"],
+                      material, point["gravity"], **law_options)
+
+
+def solve_point(point: dict, law_options: dict) -> dict:
+    """One point of a sweep: its escape velocity (a top-level function, so it pickles)."""
+    from .api import make_integrator
+    from .escape import find_escape_velocity
+
+    scene = _scene(point, law_options)
+    integ = make_integrator(point["integrator"], point["dt"], point["method"], point["rtol"])
+    res = find_escape_velocity(scene, integ, tol=point["tol"], method=point["search"],
+                               points=point["points"])
+    row = {k: point[k] for k in COLUMNS if k in point}
+    row.update(escape_velocity=float(res.escape_velocity), bracket_low=float(res.low),
+               bracket_high=float(res.high), simulations=res.simulations,
+               monotonic=bool(res.monotonic))
+    return row
+
+
+def _key(row: dict, keys: Iterable[str]) -> tuple:
+    return tuple(repr(_typed("sweep", k, _parse(row[k], SWEEPABLE[k]), SWEEPABLE[k]))
+                 for k in keys)
+
+
+def _parse(text, kind):
+    if not isinstance(text, str):
+        return text
+    return float(text) if kind is float else text
+
+
+def _done(out: Path, keys: list[str]) -> set:
+    if not out.exists() or out.stat().st_size == 0:
+        return set()
+    with out.open(newline="") as fh:
+        reader = csv.DictReader(fh)
+        if tuple(reader.fieldnames or ()) != COLUMNS:
+            raise ValueError(f"{out}: exists with other columns than a granucoh sweep's; "
+                             "remove it or write elsewhere")
+        return {_key(row, keys) for row in reader}
+
+
+def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = None,
+              progress: bool = True) -> dict:
+    """Run every point of ``spec`` not yet in ``out`` (CSV); returns a summary.
+
+    Parameters
+    ----------
+    workers : int
+        Local processes (1: this process).
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://host:port``); needs the
+        ``dask`` extra (``pip install "granucoh[dask]"``).
+    progress : bool
+        A progress bar on standard error.
+    """
+    from tqdm import tqdm
+
+    if not isinstance(workers, int) or workers < 1:
+        raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
+    out = Path(out)
+    keys = sorted(spec.grid)
+    points = spec.points()
+    done = _done(out, keys)
+    todo = [p for p in points if _key(p, keys) not in done]
+    new_file = not out.exists() or out.stat().st_size == 0
+    bar = tqdm(total=len(points), initial=len(points) - len(todo), disable=not progress,
+               desc="sweep", unit="point", dynamic_ncols=True)
+    written = 0
+    with out.open("a", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        if new_file:
+            writer.writeheader()
+            fh.flush()
+
+        def record(row):
+            nonlocal written
+            writer.writerow(row)
+            fh.flush()
+            os.fsync(fh.fileno())
+            written += 1
+            bar.update(1)
+
+        try:
+            if scheduler is not None:
+                _run_dask(scheduler, todo, spec.law_options, record)
+            elif workers > 1 and todo:
+                with ProcessPoolExecutor(max_workers=workers) as pool:
+                    futures = [pool.submit(solve_point, p, spec.law_options) for p in todo]
+                    try:
+                        for fut in as_completed(futures):
+                            record(fut.result())
+                    except BaseException:
+                        for fut in futures:
+                            fut.cancel()
+                        raise
+            else:
+                for p in todo:
+                    record(solve_point(p, spec.law_options))
+        finally:
+            bar.close()
+    return {"points": len(points), "skipped": len(points) - len(todo), "computed": written,
+            "out": str(out)}
+
+
+def _run_dask(address: str, todo: list, law_options: dict, record) -> None:
+    try:
+        from dask.distributed import Client, as_completed as dask_completed
+    except ImportError:
+        raise ValueError("scheduler needs dask.distributed: pip install \"granucoh[dask]\"") from None
+    with Client(address, timeout="10s") as client:
+        futures = [client.submit(solve_point, p, law_options, pure=False) for p in todo]
+        try:
+            for fut in dask_completed(futures):
+                record(fut.result())
+        except BaseException:
+            client.cancel(futures)
+            raise
+

@@ -1,0 +1,122 @@
+"""Scene files and sweeps: validation, resumption after interruption, parallel executors."""
+
+import csv
+import json
+
+import pytest
+
+from granucoh import sweep
+from granucoh.cli import main
+
+GRID = """
+[scene]
+kind = "impulsive"
+[search]
+search = "bisection"
+tol = 0.002
+dt = "auto"
+[sweep]
+theta_deg = [0, 10, 20, 30, 40, 50, 60, 70, 80, 90]
+bond = [300, 500, 1000, 2000, 4000, 8000, 16000, 32000, 50000, 64000]
+"""
+
+
+def rows(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def by_point(table):
+    return {(r["theta_deg"], r["bond"]): r["escape_velocity"] for r in table}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    out = tmp_path_factory.mktemp("ref") / "all.csv"
+    sweep.run_sweep(sweep.parse_scene_file(GRID), out, progress=False)
+    return by_point(rows(out))
+
+
+def test_a_100_point_sweep_survives_an_interruption(tmp_path, monkeypatch, reference, capsys):
+    spec = sweep.parse_scene_file(GRID)
+    assert len(spec.points()) == 100
+    out = tmp_path / "sweep.csv"
+    real, calls = sweep.solve_point, {"n": 0}
+
+    def flaky(point, options):
+        calls["n"] += 1
+        if calls["n"] == 38:
+            raise KeyboardInterrupt  # Ctrl-C in the middle of the sweep
+        return real(point, options)
+
+    monkeypatch.setattr(sweep, "solve_point", flaky)
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run_sweep(spec, out, progress=True)
+    assert "sweep:" in capsys.readouterr().err  # the progress bar
+    assert len(rows(out)) == 37  # everything finished before the interruption is kept
+    monkeypatch.setattr(sweep, "solve_point", real)
+    summary = sweep.run_sweep(spec, out, progress=False)
+    assert summary == {"points": 100, "skipped": 37, "computed": 63, "out": str(out)}
+    table = rows(out)
+    assert len(table) == 100 and len(by_point(table)) == 100  # no point twice
+    assert by_point(table) == reference  # and the same numbers as one uninterrupted run
+    assert table[0]["kind"] == "impulsive" and table[0]["rolling_friction"] == "0.3"
+
+
+def test_local_processes_give_the_same_rows(tmp_path, reference):
+    out = tmp_path / "parallel.csv"
+    summary = sweep.run_sweep(sweep.parse_scene_file(GRID), out, workers=2, progress=False)
+    assert summary["computed"] == 100
+    assert by_point(rows(out)) == reference
+
+
+def test_dask_local_cluster(tmp_path, reference):
+    distributed = pytest.importorskip("dask.distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
+        out = tmp_path / "dask.csv"
+        summary = sweep.run_sweep(sweep.parse_scene_file(GRID), out,
+                                  scheduler=cluster.scheduler_address, progress=False)
+    assert summary["computed"] == 100
+    assert by_point(rows(out)) == reference
+
+
+def test_cli_sweep(tmp_path, capsys):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GRID.replace("[0, 10, 20, 30, 40, 50, 60, 70, 80, 90]", "[0, 90]")
+                     .replace("[300, 500, 1000, 2000, 4000, 8000, 16000, 32000, 50000, 64000]",
+                              "[500]"))
+    out = tmp_path / "r.csv"
+    assert main(["sweep", str(scene), "--out", str(out), "--no-progress", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["computed"] == 2
+    assert main(["sweep", str(scene), "--out", str(out), "--no-progress"]) == 0
+    assert "2 points: 0 computed, 2 already in" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("text,message", [
+    ("[scene\n", "not valid TOML"),
+    ("[scenery]\nkind = 'wall'\n", "unknown table(s) ['scenery']"),
+    ("[scene]\nlaww = 'sjkr'\n", "[scene] laww: unknown key; expected one of"),
+    ("[scene]\nbond = 'five hundred'\n", "[scene] bond = 'five hundred': expected a number"),
+    ("[search]\ndt = 'fast'\n", "[search] dt = 'fast': expected a time in s or 'auto'"),
+    ("[search]\npoints = 2.5\n", "[search] points = 2.5: expected a whole number"),
+    ("[sweep]\nbond = 500\n", "[sweep] bond = 500: expected a non-empty list"),
+    ("[sweep]\nv0 = [1, 2]\n", "[sweep] v0: cannot be swept"),
+    ("[material]\nrestitution = 1.5\n", "restitution must be in (0, 1], got 1.5"),
+    ("[scene]\nlaw = 'dmtx'\n", "unknown cohesion law 'dmtx'"),
+    ("[sweep]\ntheta_deg = [0, 120]\n",
+     "[sweep] theta_deg = 120.0: theta must be in [0, 90] degrees, got 120.0"),
+])
+def test_bad_scene_files(text, message):
+    with pytest.raises(ValueError) as info:
+        sweep.parse_scene_file(text)
+    assert message in str(info.value)
+
+
+def test_unreadable_file_and_foreign_csv(tmp_path, capsys):
+    assert main(["sweep", str(tmp_path / "missing.toml"), "--out", "x.csv"]) == 2
+    assert "cannot be read" in capsys.readouterr().err
+    foreign = tmp_path / "foreign.csv"
+    foreign.write_text("a,b\n1,2\n")
+    with pytest.raises(ValueError, match="exists with other columns"):
+        sweep.run_sweep(sweep.parse_scene_file(GRID), foreign, progress=False)
