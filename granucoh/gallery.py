@@ -188,7 +188,10 @@ def figA2(out: Path):
     return [figures._finish_single(fig, ax, out / "figA2.png", fontsize=8)]
 
 
-def figA4(out: Path, bond=50_000.0, carrier_radius=50e-6):
+def figA4(out: Path, bond=50_000.0, carrier_radius=50e-6, n_api=100):
+    """A58 against the ordered-mixture DEM (granucoh.mixture): N APIs on the lower hemisphere."""
+    from .mixture import ordered_mixture
+
     paths = []
     for tag, api_radius in (("a", 2.5e-6), ("b", 5.0e-6)):
         pair = Pair(Particle(api_radius), Particle(carrier_radius))
@@ -196,13 +199,17 @@ def figA4(out: Path, bond=50_000.0, carrier_radius=50e-6):
         v_sp = float(analytic.south_pole_escape_velocity(law, pair))
         v_eq = float(analytic.equatorial_escape_velocity(law, pair))
         v = np.geomspace(0.5 * v_sp, 1.5 * v_eq, 400)
+        dem = ordered_mixture(n_api=n_api, bond=bond, api_radius=api_radius,
+                              carrier_radius=carrier_radius)
         fig, ax = plt.subplots(figsize=(6.0, 4.2))
-        ax.semilogx(v, analytic.uncovered_fraction(v, law, pair))
+        ax.semilogx(v, analytic.uncovered_fraction(v, law, pair), label="A58 (exact A57)")
+        ax.semilogx(dem["velocity"], dem["detached_fraction"], "o", mfc="none", ms=5,
+                    label=f"DEM: {n_api} APIs on the lower hemisphere (impulsive)")
         ax.set_xlabel("collision velocity (m/s)")
-        ax.set_ylabel("uncovered fraction S_r (A58)")
+        ax.set_ylabel("uncovered fraction S_r / detached fraction")
         ax.set_title(f"Fig. A4{tag}: R_API = {api_radius * 1e6:g} µm, R_C = "
                      f"{carrier_radius * 1e6:g} µm, Bo = {bond:,.0f} (SJKR, ours)", fontsize=9)
-        paths.append(figures._finish_single(fig, ax, out / f"figA4{tag}.png"))
+        paths.append(figures._finish_single(fig, ax, out / f"figA4{tag}.png", fontsize=8))
     return paths
 
 
