@@ -1,9 +1,11 @@
 """granucoh: API detachment from carrier particles in dry powder inhalers.
 
 DEM laws (Hertz–Mindlin contact; SJKR, JKR, VDW cohesion; CDT rolling
-resistance), cohesion parameters from the Bond number, and the analytical
+resistance), cohesion parameters from the Bond number, the analytical
 escape-velocity model of "Modelling Deaggregation Due to Normal
-Carrier–Wall Collision in Dry Powder Inhalers". SI units throughout.
+Carrier–Wall Collision in Dry Powder Inhalers", and the DEM engine: scenes,
+a fixed-step and an event-driven integrator, the escape-velocity search.
+SI units throughout.
 """
 
 from . import analytic, converters
@@ -23,6 +25,8 @@ from .api import (
     version,
 )
 from .bond import bond_number, reference_force
+from .escape import BracketError, EscapeResult, find_escape_velocity
+from .integrators import EventDriven, FixedStep, NumericalError, RunResult, Trajectory
 from .laws import (
     CohesionLaw,
     ConstantDirectionalTorque,
@@ -36,10 +40,23 @@ from .laws import (
 )
 from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
 from .plugins import available_laws, get_law, hookimpl, reset_registry
+from .scene import Scene
+from .stability import StabilityWarning, stability
 
 __version__ = version()
 
 __all__ = [
+    "BracketError",
+    "EscapeResult",
+    "EventDriven",
+    "FixedStep",
+    "NumericalError",
+    "RunResult",
+    "Scene",
+    "StabilityWarning",
+    "Trajectory",
+    "find_escape_velocity",
+    "stability",
     "CohesionLaw",
     "ConstantDirectionalTorque",
     "ContactLaw",
