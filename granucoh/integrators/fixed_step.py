@@ -134,7 +134,6 @@ class FixedStep:
             return RunResult(*arrays, used, out[6])
         used["path"] = "batched"
         every = self.record_every or 1
-        shape = model.batch_shape
         st = {k: a.copy() for k, a in model.initial_state().items()}
         contacts = model.contacts
         planar = model.planar
