@@ -8,7 +8,6 @@ if it holds for every element.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -20,7 +19,6 @@ __all__ = [
     "non_negative",
     "in_open_interval",
     "in_half_open_interval",
-    "positive_or_inf",
     "check_value",
     "one_of",
 ]
@@ -93,17 +91,6 @@ def non_negative(instance: Any, attribute: Any, value: Any) -> None:
     )
 
 
-def positive_or_inf(instance: Any, attribute: Any, value: Any) -> None:
-    """attrs validator: > 0, where +inf is allowed (a wall's radius or mass)."""
-    v = np.asarray(value)
-    check_value(
-        attribute.name,
-        value,
-        _all(~np.isnan(v)) and _all(v > 0),
-        "> 0 (inf allowed)",
-    )
-
-
 def _interval(lo: float, hi: float, include_hi: bool):
     text = f"in ({lo:g}, {hi:g}]" if include_hi else f"in the open interval ({lo:g}, {hi:g})"
 
@@ -142,14 +129,3 @@ def require_positive(name: str, value: Any) -> Any:
     v = as_float(value)
     check_value(name, v, _all(np.isfinite(v)) and _all(np.asarray(v) > 0), "finite and > 0")
     return v
-
-
-def require_finite(name: str, value: Any) -> Any:
-    """Function form of :func:`finite` for plain function arguments."""
-    v = as_float(value)
-    check_value(name, v, _all(np.isfinite(v)), "a finite number")
-    return v
-
-
-def isinf(value: Any) -> bool:
-    return bool(np.all(np.isinf(value))) if np.ndim(value) else math.isinf(value)

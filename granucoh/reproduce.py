@@ -15,7 +15,7 @@ import numpy as np
 
 from . import analytic
 from .escape import find_escape_velocity
-from .integrators import EventDriven, FixedStep
+from .integrators import FixedStep
 from .plugins import get_law
 from .scene import Scene
 
@@ -88,7 +88,3 @@ def figs4_5(dt: float = 6e-8, watch: float = 0.6) -> dict:
         runs[label] = (FixedStep(dt=dt, record_every=1).run(model), model)
     return runs
 
-
-def converged_reference(rolling: str, tol: float = 0.002) -> dict:
-    """Table 3 by the event-driven integrator at rtol = 1e-8 (the reference)."""
-    return table3(EventDriven(rtol=1e-8), tol=tol, rolling=rolling)

@@ -53,3 +53,11 @@ def test_bond_500_force_is_38_nN():
     f = granucoh.cohesion_parameters("sjkr", 500)["force"]
     assert f == pytest.approx(500 * 4 / 3 * math.pi * (5e-6) ** 3 * 1500 * 9.81, rel=1e-14)
     assert abs(f * 1e9 - 3.8) < 0.1
+
+
+def test_bond_number_inverts_the_reference_force():
+    pair = granucoh.paper_pair()
+    assert granucoh.bond_number(granucoh.reference_force(33_520, pair), pair) == pytest.approx(
+        33_520, rel=1e-14)
+    with pytest.raises(ValueError, match="force must be finite and > 0"):
+        granucoh.bond_number(-1.0, pair)
