@@ -12,9 +12,7 @@ Figures:
   ``table3_max_error``, the largest distance (m/s) from the converged reference
   of ``benchmarks/reference.json``. Target: < 1 s within 0.005 m/s.
 * ``throughput``: scene-steps per second of the fixed-step integrator (wall
-  scene, Bo = 500) keyed by batch size. Target: >= 5e6 at 1024 and above. A
-  single run takes the faster of the two paths — the plain-float scalar path
-  (key ``1``) — and ``1_batched_kernel`` is the batched NumPy kernel at batch 1.
+  scene, Bo = 500) keyed by batch size. Target: >= 5e6 at 1024 and above.
 * ``analytic_per_second``: Eq. 24 evaluations per second (1e6 angles in one
   call). Target: 1e6 in < 0.1 s.
 * ``search_seconds``: per method, the time of one escape-velocity search at
@@ -74,16 +72,13 @@ def table3(repeat):
 
 
 def throughput(repeat, sizes=(1, 64, 1024, 8192)):
-    """Scene-steps/s; batch 1 as a single run takes it (the scalar path) and batched."""
+    """Scene-steps/s of the fixed-step NumPy kernel by batch size."""
     out = {}
     for b in sizes:
         model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(b, 0.1) if b > 1 else 0.1,
                             watch=3.0).model()
         seconds, r = best_of(lambda m=model: FixedStep().run(m), repeat)
         out[str(b)] = b * r.work / seconds
-        if b == 1:
-            seconds, r = best_of(lambda m=model: FixedStep(scalar=False).run(m), repeat)
-            out["1_batched_kernel"] = r.work / seconds
     return out
 
 

@@ -80,12 +80,26 @@ def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], **extra:
 
 
 def law_catalogue() -> dict[str, Any]:
-    """Every registered law (kind, name, parameters with units, distribution) and plugin errors."""
+    """Every registered law by slot (kind, name, parameters with units, distribution), every
+    registered scene, and the plugin errors."""
+    reg = registry()
     return {
         "granucoh_version": version(),
         "laws": [e.describe() for e in available_laws()],
-        "errors": [attrs.asdict(e) for e in registry().errors],
+        "scenes": [{"name": name, "summary": getattr(b, "SUMMARY", ""),
+                    "distribution": reg.scene_sources.get(name, "granucoh")}
+                   for name, b in sorted(reg.scenes.items())],
+        "errors": [attrs.asdict(e) for e in reg.errors],
     }
+
+
+def _closed_form_contact(contact: str) -> None:
+    """The analytical model and the Bond-number parameters assume the Hertz contact."""
+    law = get_law("contact", contact)
+    if law.elastic_model != "hertz":
+        raise ValueError(f"contact law {contact!r} has elastic model {law.elastic_model!r}; the "
+                         "closed forms (Eqs. 13-28) assume the Hertz contact: use it in the "
+                         "DEM commands (escape, simulate, sweep)")
 
 
 #: Keys under which ``cohesion_parameters`` reports each built-in law's coefficients.
@@ -99,7 +113,7 @@ _SHORT_NAMES = {
 
 def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: float = 5.0e-6,
                         carrier_radius: float = 100.0e-6, material: Material | None = None,
-                        **options: Any) -> dict[str, Any]:
+                        contact: str = "hertz_mindlin", **options: Any) -> dict[str, Any]:
     """Cohesion-law parameters from a Bond number (Eqs. 13–15, A38–A47; Tables 2 and 4).
 
     Returns
@@ -112,6 +126,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
         m for vdw, under their full names too in ``parameters``), ``units``,
         ``inputs`` and ``granucoh_version``.
     """
+    _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material)
     obj = cohesion_law(law, bond, pair, **options)
     coefficients = obj.parameter_values()
@@ -142,7 +157,8 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
 def analytic_escape(law: str = "sjkr", bond: float = 500.0,
                     theta_deg: Iterable[float] = (0.0, 90.0), api_radius: float = 5.0e-6,
                     carrier_radius: float = 100.0e-6, material: Material | None = None,
-                    path: str = "paper", **options: Any) -> dict[str, Any]:
+                    path: str = "paper", contact: str = "hertz_mindlin",
+                    **options: Any) -> dict[str, Any]:
     """Analytical escape velocity at the given angles (Eq. 24 = A54), in m/s.
 
     ``theta_deg`` in degrees, 0 (equator) to 90 (south pole); ``path`` is
@@ -152,6 +168,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
     theta = np.atleast_1d(np.asarray(list(theta_deg), dtype=float))
     if theta.size == 0 or not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
         raise ValueError(f"theta must be in [0, 90] degrees, got {theta.tolist()}")
+    _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material)
     obj = cohesion_law(law, bond, pair, **options)
     ve = analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
@@ -174,8 +191,9 @@ def make_scene(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: 
                friction: float | None = None, rolling_friction: float | None = None,
                api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
                material: Material | None = None, gravity: bool = False,
-               **law_options: Any):
-    """A :class:`~granucoh.scene.Scene` from the CLI's vocabulary (angles in degrees)."""
+               contact: str = "hertz_mindlin", **law_options: Any):
+    """A :class:`~granucoh.scene.Scene` from the CLI's vocabulary (angles in degrees; laws
+    by their registered names)."""
     from .scene import Scene
 
     theta = np.asarray(theta_deg, dtype=float)
@@ -186,19 +204,21 @@ def make_scene(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: 
                        api=Particle(api_radius, mat), carrier=Particle(carrier_radius, mat),
                        restitution=restitution, static_friction=friction,
                        rolling_friction=rolling_friction, gravity=gravity,
-                       law_options=law_options)
+                       contact=contact, law_options=law_options)
 
 
 def make_integrator(integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
                     rtol: float = 1e-8, atol: float | None = None):
     """``"verlet"`` (fixed step, default dt = 6e-7 s) or ``"ivp"`` (solve_ivp, events)."""
-    from .integrators import EventDriven, FixedStep
+    from .integrators import INTEGRATORS, EventDriven, FixedStep
 
-    if integrator == "verlet":
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"integrator must be one of {', '.join(map(repr, INTEGRATORS))}, "
+                         f"got {integrator!r}")
+    cls = INTEGRATORS[integrator]
+    if cls is FixedStep:
         return FixedStep() if dt is None else FixedStep(dt=dt)
-    if integrator == "ivp":
-        return EventDriven(method=method, rtol=rtol, atol=atol)
-    raise ValueError(f"integrator must be 'verlet' or 'ivp', got {integrator!r}")
+    return EventDriven(method=method, rtol=rtol, atol=atol)
 
 
 def escape(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, theta_deg: float = 0.0,
@@ -208,7 +228,7 @@ def escape(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, theta_de
            tol: float = 0.01, search: str = "multisection", points: int = 8,
            api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
            material: Material | None = None, gravity: bool = False,
-           **law_options: Any) -> dict[str, Any]:
+           contact: str = "hertz_mindlin", **law_options: Any) -> dict[str, Any]:
     """Escape velocity by DEM (Sec. 3.2): ``escape_velocity``, ``bracket``, ``simulations``, ...
 
     The defaults are the paper's Table 3 set-up (wall scene, SJKR, CDT rolling
@@ -217,14 +237,16 @@ def escape(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, theta_de
     from .escape import find_escape_velocity
 
     sc = make_scene(scene, law, bond, 1.0, theta_deg, rolling, restitution, friction,
-                    rolling_friction, api_radius, carrier_radius, material, gravity, **law_options)
+                    rolling_friction, api_radius, carrier_radius, material, gravity, contact,
+                    **law_options)
     integ = make_integrator(integrator, dt, method, rtol)
     res = find_escape_velocity(sc, integ, tol=tol, method=search, points=points)
     out = {"granucoh_version": version(), "scene": scene, "law": law, "bond": bond,
-           "theta_deg": theta_deg, "rolling": rolling, **res.as_dict()}
+           "theta_deg": theta_deg, "contact": contact, "rolling": rolling, **res.as_dict()}
     out["units"] = {"escape_velocity": "m/s", "bracket": "m/s", "dt": "s"}
     out["inputs"] = _inputs(law, bond, sc.api_carrier_pair(), {**sc.cohesion.options(),
-                            **law_options}, scene=scene, theta_deg=theta_deg, rolling=rolling,
+                            **law_options}, scene=scene, theta_deg=theta_deg, contact=contact,
+                            contact_options=sc.contact.options(), rolling=rolling,
                             restitution=sc.api_carrier_pair().restitution,
                             static_friction=sc.api_carrier_pair().static_friction,
                             rolling_friction=sc.api_carrier_pair().rolling_friction,
@@ -240,12 +262,13 @@ def simulate(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: fl
              rtol: float = 1e-8, out: str | None = None, plot: str | None = None,
              api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
              material: Material | None = None, gravity: bool = False,
-             **law_options: Any) -> dict[str, Any]:
+             contact: str = "hertz_mindlin", **law_options: Any) -> dict[str, Any]:
     """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``)."""
     from .integrators import FixedStep
 
     sc = make_scene(scene, law, bond, v0, theta_deg, rolling, restitution, friction,
-                    rolling_friction, api_radius, carrier_radius, material, gravity, **law_options)
+                    rolling_friction, api_radius, carrier_radius, material, gravity, contact,
+                    **law_options)
     integ = make_integrator(integrator, dt, method, rtol)
     if isinstance(integ, FixedStep):
         integ = attrs.evolve(integ, record_every=1)
@@ -266,6 +289,7 @@ def simulate(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: fl
         "energy_drift": float(np.max(np.abs(e - e[0])) / abs(e[0])),
         "model": model.describe(), "csv": out, "plot": plot, **res.integrator,
         "inputs": _inputs(law, bond, sc.api_carrier_pair(), {**sc.cohesion.options(), **law_options},
-                          scene=scene, v0=v0, theta_deg=theta_deg, rolling=rolling, gravity=gravity,
+                          scene=scene, v0=v0, theta_deg=theta_deg, contact=contact,
+                          rolling=rolling, gravity=gravity,
                           **integ.settings()),
     })

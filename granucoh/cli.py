@@ -63,6 +63,9 @@ def _add_pair_options(p: argparse.ArgumentParser) -> None:
                    default=5e6, metavar="PA", help="Young's modulus in Pa (default 5e6)")
     p.add_argument("--poisson-ratio", type=_number("--poisson-ratio"), default=0.2,
                    metavar="NU", help="Poisson ratio, in (-1, 0.5) (default 0.2)")
+    p.add_argument("--contact", default="hertz_mindlin", metavar="NAME",
+                   help="contact law (normal, damping and tangential slots; see `granucoh "
+                        "laws`), default hertz_mindlin")
     p.add_argument("--jkr-break", choices=("max_separation", "pull_off_force"),
                    help="jkr only: break at point C (paper, default) or at the force minimum (LAMMPS)")
     p.add_argument("--z-in", type=_number("--z-in", positive=True), metavar="M",
@@ -97,9 +100,16 @@ def _count(name: str):
     return parse
 
 
+def _scene_names() -> list[str]:
+    from .scene import scene_kinds
+
+    return scene_kinds()
+
+
 def _add_dem_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--scene", choices=("wall", "impulsive"), default="wall",
-                   help="wall impact (Table 3) or impulsive API velocity, carrier fixed (Fig. 8)")
+    p.add_argument("--scene", choices=_scene_names(), default="wall",
+                   help="wall impact (Table 3), impulsive API velocity with the carrier fixed "
+                        "(Fig. 8), or another registered scene (`granucoh laws`)")
     p.add_argument("--theta", type=_number("--theta"), default=0.0, metavar="DEG",
                    help="API angle in degrees: 0 = equator (default), 90 = south pole")
     p.add_argument("--rolling", default="cdt", metavar="NAME",
@@ -127,7 +137,8 @@ def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
                 rolling=ns.rolling, restitution=ns.restitution, friction=ns.friction,
                 rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
                 method=ns.method, rtol=ns.rtol, api_radius=ns.api_radius,
-                carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity)
+                carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity,
+                contact=ns.contact)
 
 
 def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
@@ -204,6 +215,9 @@ def _print_laws(result: dict) -> None:
         params = ", ".join(f"{p['name']} [{p['unit']}]" for p in law["parameters"]) or "-"
         print(f"{law['kind']:9s} {law['name']:15s} {law['distribution']:20s} {params}")
         print(f"{'':9s} {law['summary']}")
+    for scene in result.get("scenes", []):
+        print(f"{'scene':9s} {scene['name']:15s} {scene['distribution']:20s} -")
+        print(f"{'':9s} {scene['summary']}")
     for err in result["errors"]:
         print(f"error: plugin {err['plugin']!r} from {err['distribution']!r}: {err['reason']}")
 
@@ -237,8 +251,10 @@ def _print_escape(result: dict) -> None:
     lo, hi = result["bracket"]
     setting = f"dt = {result['dt']:.3g} s" if "dt" in result else \
         f"{result['method']}, rtol = {result['rtol']:g}"
+    contact = "" if result.get("contact", "hertz_mindlin") == "hertz_mindlin" else \
+        f"contact {result['contact']}, "
     print(f"{result['scene']} scene, {result['law']}, Bo = {result['bond']:g}, "
-          f"theta = {result['theta_deg']:g} deg, rolling {result['rolling']}: "
+          f"theta = {result['theta_deg']:g} deg, {contact}rolling {result['rolling']}: "
           f"escape velocity {result['escape_velocity']:.3f} m/s")
     print(f"  bracket [{lo:.4f}, {hi:.4f}] m/s, {result['simulations']} simulations, "
           f"{result['integrator']} ({setting})")
@@ -269,7 +285,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             result, show = api.law_catalogue(), _print_laws
         elif ns.command == "params":
             result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
-                                             _material(ns), **_law_options(ns))
+                                             _material(ns), ns.contact, **_law_options(ns))
             show = _print_params
         elif ns.command == "sweep":
             from .sweep import load_scene_file, run_sweep
@@ -295,7 +311,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         else:
             result = api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                          ns.carrier_radius, _material(ns), path=ns.path,
-                                         **_law_options(ns))
+                                         contact=ns.contact, **_law_options(ns))
             show = _print_analytic
     except ValueError as exc:
         print(f"granucoh: error: {exc}", file=sys.stderr)

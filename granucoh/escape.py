@@ -87,6 +87,49 @@ def _default_bracket(scene: Scene):
     return 0.25 * est, 2.0 * est
 
 
+def _hold_bracket(scene, integrator, lo, hi, max_expand, used):
+    """Check both ends of every bracket in one batch, widening those that do not hold."""
+    shape = lo.shape
+    sims = 0
+    for attempt in range(max_expand + 1):
+        out = _outcomes(scene, np.stack([lo, hi]), integrator, used)
+        sims += 2 * math.prod(shape)
+        lo_bad, hi_bad = out[0], ~out[1]
+        if not (lo_bad.any() or hi_bad.any()):
+            return lo, hi, sims
+        if attempt == max_expand:
+            raise BracketError(
+                f"the bracket does not hold after {max_expand} widenings: at v0 = "
+                f"{_plain(np.where(lo_bad, lo, np.nan))} m/s the API already detaches and at "
+                f"v0 = {_plain(np.where(hi_bad, hi, np.nan))} m/s it still stays "
+                "(NaN: that end holds)")
+        lo, hi = (np.where(lo_bad, 0.5 * lo, np.where(hi_bad, hi, lo)),
+                  np.where(lo_bad, lo, np.where(hi_bad, 2.0 * hi, hi)))
+    return lo, hi, sims
+
+
+def _round(scene, integrator, lo, hi, tol, points, used):
+    """One multisection round: K speeds in every open bracket as one batch.
+
+    Returns the new brackets, the mask of outcomes that went back (a speed above the
+    lowest detaching one stayed) and the speeds tried.
+    """
+    shape = lo.shape
+    frac = np.arange(1, points + 1).reshape((points,) + (1,) * len(shape)) / (points + 1)
+    speeds = lo + (hi - lo) * frac
+    out = _outcomes(scene, speeds, integrator, used)  # (K, *S)
+    # lowest detaching speed in each bracket (index K if none)
+    first = np.where(out.any(axis=0), np.argmax(out, axis=0), points)
+    k_idx = np.arange(points).reshape(frac.shape)
+    back = (~out) & (k_idx > first)
+    take = np.clip(first, 0, points - 1)[None]
+    new_hi = np.where(first < points, np.take_along_axis(speeds, take, 0)[0], hi)
+    below = np.clip(first - 1, 0, points - 1)[None]
+    new_lo = np.where(first > 0, np.take_along_axis(speeds, below, 0)[0], lo)
+    converged = hi - lo <= tol
+    return (np.where(converged, lo, new_lo), np.where(converged, hi, new_hi), back, speeds)
+
+
 def find_escape_velocity(scene: Scene, integrator=None, tol: float = 0.01,
                          method: str = "multisection", points: int = 8, bracket=None,
                          max_expand: int = 8) -> EscapeResult:
@@ -120,46 +163,18 @@ def find_escape_velocity(scene: Scene, integrator=None, tol: float = 0.01,
     hi = np.broadcast_to(v.require_positive("bracket high", hi), shape).astype(float)
     if np.any(lo >= hi):
         raise ValueError(f"bracket must have low < high, got [{_plain(lo)}, {_plain(hi)}]")
-    sims = 0
     used: dict = {}  # the integrator's settings as run (dt chosen by "auto", its limit)
-    # --- check (and if need be widen) the bracket: both ends in one batch ----
-    for attempt in range(max_expand + 1):
-        out = _outcomes(scene, np.stack([lo, hi]), integrator, used)
-        sims += 2 * math.prod(shape)
-        lo_bad, hi_bad = out[0], ~out[1]
-        if not (lo_bad.any() or hi_bad.any()):
-            break
-        if attempt == max_expand:
-            raise BracketError(
-                f"the bracket does not hold after {max_expand} widenings: at v0 = "
-                f"{_plain(np.where(lo_bad, lo, np.nan))} m/s the API already detaches and at "
-                f"v0 = {_plain(np.where(hi_bad, hi, np.nan))} m/s it still stays "
-                "(NaN: that end holds)")
-        lo, hi = (np.where(lo_bad, 0.5 * lo, np.where(hi_bad, hi, lo)),
-                  np.where(lo_bad, lo, np.where(hi_bad, 2.0 * hi, hi)))
+    lo, hi, sims = _hold_bracket(scene, integrator, lo, hi, max_expand, used)
     monotonic = np.ones(shape, bool)
     flips: list = []
     rounds = 0
     while np.any(hi - lo > tol):
-        frac = np.arange(1, points + 1).reshape((points,) + (1,) * len(shape)) / (points + 1)
-        speeds = lo + (hi - lo) * frac
-        out = _outcomes(scene, speeds, integrator, used)  # (K, *S)
+        lo, hi, back, speeds = _round(scene, integrator, lo, hi, tol, points, used)
         sims += points * math.prod(shape)
         rounds += 1
-        # lowest detaching speed in each bracket (index K if none)
-        first = np.where(out.any(axis=0), np.argmax(out, axis=0), points)
-        # non-monotonic: something stays above the first detaching speed
-        k_idx = np.arange(points).reshape(frac.shape)
-        back = (~out) & (k_idx > first)
         if back.any():
             for idx in np.argwhere(back):
                 flips.append((tuple(int(i) for i in idx[1:]), float(speeds[tuple(idx)])))
             monotonic &= ~back.any(axis=0)
-        take = np.clip(first, 0, points - 1)[None]
-        new_hi = np.where(first < points, np.take_along_axis(speeds, take, 0)[0], hi)
-        below = np.clip(first - 1, 0, points - 1)[None]
-        new_lo = np.where(first > 0, np.take_along_axis(speeds, below, 0)[0], lo)
-        converged = hi - lo <= tol
-        lo, hi = np.where(converged, lo, new_lo), np.where(converged, hi, new_hi)
     return EscapeResult(0.5 * (lo + hi), lo, hi, sims, rounds, monotonic, flips, method,
                         points, tol, used)

@@ -62,6 +62,14 @@ class LawSpecs:
         ``name`` unique within its kind.
         """
 
+    @hookspec
+    def granucoh_register_scenes(self) -> list:
+        """Return the scene modules (or objects) this plugin provides.
+
+        Each has ``NAME``, ``SUMMARY``, ``validate(scene)`` and
+        ``build(scene) -> granucoh.scenes.Model`` (see :mod:`granucoh.scenes`).
+        """
+
 
 @attrs.frozen
 class LawEntry:
@@ -98,6 +106,18 @@ class Registry:
     laws: dict[tuple[str, str], LawEntry] = attrs.field(factory=dict)
     errors: list[PluginError] = attrs.field(factory=list)
     clashes: dict[tuple[str, str], list[LawEntry]] = attrs.field(factory=dict)
+    scenes: dict[str, Any] = attrs.field(factory=dict)
+    scene_sources: dict[str, str] = attrs.field(factory=dict)
+
+    def add_scene(self, builder: Any, plugin: str, dist: str) -> None:
+        name = builder.NAME
+        if name in self.scenes:
+            self.errors.append(PluginError(plugin, dist, (
+                f"scene name {name!r} is also registered by {self.scene_sources[name]!r}; "
+                "the first one is kept")))
+            return
+        self.scenes[name] = builder
+        self.scene_sources[name] = dist
 
     def add(self, entry: LawEntry) -> None:
         key = (entry.kind, entry.name)
@@ -157,7 +177,7 @@ def _entry_points(only_own: bool) -> Iterable[importlib.metadata.EntryPoint]:
 
 def load_registry(entry_points: Iterable[Any] | None = None,
                   plugins: Iterable[tuple[str, str, Any]] = ()) -> Registry:
-    """Discover laws.
+    """Discover laws and scenes.
 
     Parameters
     ----------
@@ -169,11 +189,20 @@ def load_registry(entry_points: Iterable[Any] | None = None,
     """
     if entry_points is None:
         entry_points = _entry_points(bool(os.environ.get("GRANUCOH_DISABLE_PLUGINS")))
-    pm = pluggy.PluginManager(PROJECT)
-    pm.add_hookspecs(LawSpecs)
     reg = Registry()
-    sources: dict[str, str] = {}
+    candidates = _candidates(entry_points, reg)
+    candidates.extend(plugins)
+    pm, sources = _plugin_manager(candidates, reg)
+    _collect(pm, "granucoh_register_laws", sources, reg, _validate_law,
+             lambda obj, plugin, dist: reg.add(LawEntry(obj.kind, obj.name, obj, plugin, dist)))
+    from .scenes import check_builder
 
+    _collect(pm, "granucoh_register_scenes", sources, reg, check_builder, reg.add_scene)
+    return reg
+
+
+def _candidates(entry_points, reg: Registry) -> list[tuple[str, str, Any]]:
+    """(name, distribution, module) of every plugin that imports; the others as errors."""
     candidates: list[tuple[str, str, Any]] = []
     for ep in entry_points:
         dist = ep.dist.name if getattr(ep, "dist", None) is not None else "<unknown>"
@@ -181,15 +210,24 @@ def load_registry(entry_points: Iterable[Any] | None = None,
             candidates.append((ep.name, dist, ep.load()))
         except Exception as exc:  # a broken plugin must not take the others down
             reg.errors.append(PluginError(ep.name, dist, f"failed to import: {type(exc).__name__}: {exc}"))
-    if not any(dist == PROJECT for _, dist, _ in candidates) and not any(
-            isinstance(e, PluginError) and e.distribution == PROJECT for e in reg.errors):
-        # Running from a source tree that was never installed: there is no
-        # entry-point metadata, so register the built-ins the way the entry
-        # point would, under a distribution name that says so.
-        from .laws import _builtin
-        candidates.append(("builtin", PROJECT + " (not installed)", _builtin))
-    candidates.extend(plugins)
+    # Running from a source tree that was never installed (or installed before a
+    # built-in module got its entry point): register the built-ins the way the
+    # entry point would, under a distribution name that says so.
+    from .laws import _builtin
+    from .scenes import _builtin as _builtin_scenes
 
+    loaded = [obj for _, _, obj in candidates]
+    failed_own = any(e.distribution == PROJECT for e in reg.errors)
+    for name, module in (("builtin", _builtin), ("builtin_scenes", _builtin_scenes)):
+        if not failed_own and not any(obj is module for obj in loaded):
+            candidates.append((name, PROJECT + " (not installed)", module))
+    return candidates
+
+
+def _plugin_manager(candidates, reg: Registry):
+    pm = pluggy.PluginManager(PROJECT)
+    pm.add_hookspecs(LawSpecs)
+    sources: dict[str, str] = {}
     for name, dist, obj in candidates:
         try:
             pm.register(obj, name=f"{dist}:{name}")
@@ -200,27 +238,33 @@ def load_registry(entry_points: Iterable[Any] | None = None,
         pm.check_pending()
     except pluggy.PluginValidationError as exc:
         reg.errors.append(PluginError(str(exc.plugin), "<unknown>", f"unknown hook: {exc}"))
+    return pm, sources
 
-    for impl in pm.hook.granucoh_register_laws.get_hookimpls():
+
+def _collect(pm, hook: str, sources: dict, reg: Registry, check, add) -> None:
+    """Call one registration hook of every plugin, granucoh's own first (so that a plugin
+    cannot take a built-in scene's name); check and add what each returns."""
+    impls = sorted(getattr(pm.hook, hook).get_hookimpls(),
+                   key=lambda i: not sources.get(i.plugin_name, "").startswith(PROJECT))
+    for impl in impls:
         plugin_name = impl.plugin_name.split(":", 1)[-1]
         dist = sources.get(impl.plugin_name, "<unknown>")
         try:
             result = impl.function()
         except Exception as exc:
             reg.errors.append(PluginError(plugin_name, dist,
-                                          f"granucoh_register_laws raised {type(exc).__name__}: {exc}"))
+                                          f"{hook} raised {type(exc).__name__}: {exc}"))
             continue
         if not isinstance(result, (list, tuple)):
             reg.errors.append(PluginError(plugin_name, dist,
-                                          f"granucoh_register_laws must return a list, got {result!r}"))
+                                          f"{hook} must return a list, got {result!r}"))
             continue
         for obj in result:
-            why = _validate_law(obj)
+            why = check(obj)
             if why:
                 reg.errors.append(PluginError(plugin_name, dist, why))
-                continue
-            reg.add(LawEntry(obj.kind, obj.name, obj, plugin_name, dist))
-    return reg
+            else:
+                add(obj, plugin_name, dist)
 
 
 _REGISTRY: Registry | None = None

@@ -3,26 +3,23 @@
 Velocity Verlet integrates an undamped oscillator of angular frequency omega
 stably only while omega dt < 2; with a damping ratio zeta the limit is
 dt_c = (2 / omega) (sqrt(1 + zeta^2) - zeta). granucoh evaluates, per contact
-of a scene, the linearised modes at the overlap where they are stiffest:
+of a scene, the linearised modes at the overlap where the scene says that
+contact is stiffest (``Model.scales.overlaps``; a contact the scene does not
+expect to form is left out), each from the contact model's own stiffness:
 
-* **normal**: S_n = 2 E* sqrt(R* delta) (the Hertz tangent stiffness; the
-  cohesive softening of SJKR/VDW is ignored, which is conservative) with the
-  pair's reduced mass m*;
-* **tangential**: S_t = 8 G* sqrt(R* delta) with the effective mass of the
-  contact point, 1/m_t = sum over the free bodies of (1/m + l^2 / I) — for a
-  solid sphere on a fixed body m_t = 2 m / 7;
-* **rolling**: CDT has no rolling stiffness (a constant torque; the stick
-  treatment is a dead-beat update that cannot go unstable), so it adds no mode;
-  a spring-type law (EPSD) adds k_r against the rolling inertia
+* **normal**: the normal slot's tangent stiffness (Hertz: S_n = 2 E* a; the
+  cohesive softening of SJKR/VDW is left out, which is conservative) with the
+  reduced mass of the free bodies;
+* **tangential**: the tangential stiffness (S_t = 8 G* a) with the effective
+  mass of the contact point, 1/m_t = sum over the free bodies of
+  (1/m + l^2 / I) — for a solid sphere on a fixed body m_t = 2 m / 7;
+* **rolling**: CDT has no rolling stiffness (a constraint; the stick treatment
+  is a dead-beat update that cannot go unstable), so it adds no mode; a
+  spring-type law (EPSD) adds k_r against the rolling inertia
   I_r = [sum 1/(I + m r^2)]^-1, with its own dashpot's damping ratio.
 
-The API–carrier contact is evaluated at the equilibrium overlap; the
-carrier–wall contact at the largest overlap of the Hertz impact at v0,
-delta_max = (15 m* v0^2 / (16 E* sqrt(R*)))^(2/5); the slide scene's
-sphere–wall contact at its weight's overlap. The API–wall contact of the wall
-scene is left out: the scene does not start in it and its overlap, should
-the API reach the wall, is not known beforehand. Damping ratio of the
-restitution damping: zeta = sqrt(5/6) beta (normal and tangential).
+Damping ratios zeta = c / (2 sqrt(k m)) of each mode from the contact law's
+own damping coefficients (Hertz–Mindlin: sqrt(5/6) beta for the normal mode).
 """
 
 from __future__ import annotations
@@ -31,9 +28,6 @@ import math
 
 import attrs
 import numpy as np
-
-from .laws.hertz_mindlin import damping_ratio
-from .scene import FIXED_CARRIER, WALL, Model
 
 __all__ = ["Mode", "StabilityReport", "stability", "StabilityWarning"]
 
@@ -92,44 +86,53 @@ def _worst(x) -> float:
     return float(np.max(np.asarray(x)))
 
 
-def stability(model: Model) -> StabilityReport:
+def _least(x) -> float:
+    return float(np.min(np.asarray(x)))
+
+
+def _ratio(coefficient, stiffness, mass) -> float:
+    """zeta = c / (2 sqrt(k m)), the largest over the batch (0 without damping)."""
+    c = np.asarray(coefficient, dtype=float)
+    k = np.asarray(stiffness, dtype=float)
+    return _worst(np.where(k > 0, c / (2.0 * np.sqrt(np.where(k > 0, k, 1.0) * mass)), 0.0))
+
+
+def _modes_of(system, c, delta) -> list[Mode]:
+    """The normal, tangential and rolling modes of contact ``c`` at overlap ``delta``."""
+    pair, model = c.model.pair, c.model
+    free = [system.bodies[b] for b in (c.first, c.second) if not system.bodies[b].fixed]
+    m_n = _least(1.0 / sum(1.0 / np.asarray(b.mass) for b in free))
+    m_t = _least(1.0 / sum(1.0 / np.asarray(b.mass) + np.asarray(b.radius) ** 2
+                           / np.asarray(b.inertia) for b in free))
+    s_n, s_t = model.stiffness(delta)
+    radius = model.normal.contact_radius(delta)
+    zeta_n = _ratio(model.contact.normal_damping_coefficient(delta, pair, pair.restitution,
+                                                             radius), s_n, m_n) \
+        if model.damped else 0.0
+    modes = [Mode(c.label, "normal", delta, _worst(s_n), m_n, zeta_n)]
+    if s_t is not None:
+        zeta_t = _ratio(model.contact.tangential_damping_coefficient(
+            delta, pair, pair.restitution, radius), s_t, m_t) if model.damped else 0.0
+        modes.append(Mode(c.label, "tangential", delta, _worst(s_t), m_t, zeta_t))
+    k_r = model.rolling_stiffness(delta)
+    if k_r is not None:  # a rolling spring k_r against the rolling inertia I_r
+        i_r = _least(model.rolling.rolling_inertia)
+        c_r = model.rolling.law.damping_coefficient(np.asarray(k_r), i_r)
+        modes.append(Mode(c.label, "rolling", delta, _worst(k_r), i_r, _ratio(c_r, k_r, i_r)))
+    return modes
+
+
+def stability(model) -> StabilityReport:
     """The linearised modes of every contact of ``model`` and their Verlet limits.
 
     For a batch, each mode takes the stiffest value over the batch (the largest
     overlap and smallest mass), so the limit holds for every member.
     """
-    s = model.scene
+    system, overlaps = model.system, model.scales.overlaps
     modes = []
-    inertia = model.inertia_array
-    for c in model.contacts:
-        if c.label == "api-wall" and s.kind == "wall":
+    for c in system.contacts:
+        delta = overlaps.get(c.role)
+        if delta is None:
             continue
-        pair = c.pair
-        if c.label == "carrier-wall":
-            m = pair.effective_mass
-            delta = (15.0 * m * np.asarray(s.v0) ** 2
-                     / (16.0 * pair.effective_modulus * np.sqrt(pair.effective_radius))) ** 0.4
-        else:
-            delta = model.equilibrium_overlap()
-        delta = _worst(delta)
-        bodies = [b for b in (c.first, c.second) if b >= 0]
-        lever = {b: model.radius[b] for b in bodies}
-        inv_mt = sum(1.0 / np.asarray(model.mass[b]) + lever[b] ** 2 / np.asarray(inertia[b])
-                     for b in bodies)
-        if c.second in (WALL, FIXED_CARRIER):
-            m_n = model.mass[c.first]
-        else:
-            m_n = pair.effective_mass
-        zeta = _worst(math.sqrt(5.0 / 6.0) * damping_ratio(pair.restitution))
-        s_n = _worst(c.contact.normal_stiffness(delta, pair))
-        modes.append(Mode(c.label, "normal", delta, s_n, float(np.min(m_n)), zeta))
-        if c.friction:
-            s_t = _worst(c.contact.tangential_stiffness(delta, pair))
-            modes.append(Mode(c.label, "tangential", delta, s_t, float(np.min(1.0 / inv_mt)), zeta))
-        if c.rolling_history:  # a rolling spring k_r against the rolling inertia I_r
-            k_r = _worst(c.rolling.rolling_stiffness(s_n, pair, pair.rolling_friction))
-            i_r = float(np.min(model.rolling_inertia(c)))
-            c_r = _worst(c.rolling.damping_coefficient(k_r, i_r))
-            modes.append(Mode(c.label, "rolling", delta, k_r, i_r,
-                              c_r / (2.0 * math.sqrt(i_r * k_r)) if k_r > 0 else 0.0))
+        modes.extend(_modes_of(system, c, _worst(delta)))
     return StabilityReport(tuple(modes))

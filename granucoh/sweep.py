@@ -2,7 +2,7 @@
 
 A scene file describes one scene, its search, and optionally a grid to sweep::
 
-    [scene]                 # kind, law, bond, theta_deg, rolling, gravity
+    [scene]                 # kind, law, bond, theta_deg, contact, rolling, gravity
     kind = "wall"
     law = "sjkr"
     bond = 500
@@ -16,7 +16,7 @@ A scene file describes one scene, its search, and optionally a grid to sweep::
     bond = [500, 5000]
     restitution = [0.6, 0.8, 1.0]
 
-Sweepable keys: ``bond``, ``theta_deg``, ``law``, ``rolling``, ``restitution``,
+Sweepable keys: ``bond``, ``theta_deg``, ``law``, ``contact``, ``rolling``, ``restitution``,
 ``static_friction``, ``rolling_friction``, ``api_radius``, ``carrier_radius``.
 A bad file gets a ``ValueError`` naming the table and key, the value and what
 was expected.
@@ -43,25 +43,27 @@ import attrs
 __all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "solve_point",
            "SWEEPABLE", "COLUMNS"]
 
-_SCENE = {"kind": str, "law": str, "bond": float, "theta_deg": float, "rolling": str,
-          "gravity": bool}
+_SCENE = {"kind": str, "law": str, "bond": float, "theta_deg": float, "contact": str,
+          "rolling": str, "gravity": bool}
 _MATERIAL = {"density": float, "youngs_modulus": float, "poisson_ratio": float,
              "restitution": float, "static_friction": float, "rolling_friction": float}
 _PARTICLES = {"api_radius": float, "carrier_radius": float}
 _SEARCH = {"integrator": str, "dt": (float, str), "method": str, "rtol": float, "tol": float,
            "search": str, "points": int}
-SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "rolling": str, "restitution": float,
+SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "contact": str, "rolling": str,
+             "restitution": float,
              "static_friction": float, "rolling_friction": float, "api_radius": float,
              "carrier_radius": float}
 _TABLES = {"scene": _SCENE, "material": _MATERIAL, "particles": _PARTICLES, "search": _SEARCH}
 
 #: CSV columns: the full parameter set of a point, then its result.
-COLUMNS = ("kind", "law", "bond", "theta_deg", "rolling", "gravity", "restitution",
+COLUMNS = ("kind", "law", "bond", "theta_deg", "contact", "rolling", "gravity", "restitution",
            "static_friction", "rolling_friction", "density", "youngs_modulus", "poisson_ratio",
            "api_radius", "carrier_radius", "integrator", "dt", "method", "rtol", "tol", "search",
            "points", "escape_velocity", "bracket_low", "bracket_high", "simulations", "monotonic")
 
-_DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0, "rolling": "cdt",
+_DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0,
+             "contact": "hertz_mindlin", "rolling": "cdt",
              "gravity": False, "density": 1500.0, "youngs_modulus": 5e6, "poisson_ratio": 0.2,
              "restitution": 1.0, "static_friction": 0.45, "rolling_friction": 0.3,
              "api_radius": 5e-6, "carrier_radius": 100e-6, "integrator": "verlet", "dt": 6e-7,
@@ -172,7 +174,7 @@ def _scene(point: dict, law_options: dict):
     return make_scene(point["kind"], point["law"], point["bond"], 1.0, point["theta_deg"],
                       point["rolling"], point["restitution"], point["static_friction"],
                       point["rolling_friction"], point["api_radius"], point["carrier_radius"],
-                      material, point["gravity"], **law_options)
+                      material, point["gravity"], point["contact"], **law_options)
 
 
 def solve_point(point: dict, law_options: dict) -> dict:
@@ -239,41 +241,50 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
     new_file = not out.exists() or out.stat().st_size == 0
     bar = tqdm(total=len(points), initial=len(points) - len(todo), disable=not progress,
                desc="sweep", unit="point", dynamic_ncols=True)
-    written = 0
     with out.open("a", newline="") as fh:
-        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
-        if new_file:
-            writer.writeheader()
-            fh.flush()
-
-        def record(row):
-            nonlocal written
-            writer.writerow(row)
-            fh.flush()
-            os.fsync(fh.fileno())
-            written += 1
-            bar.update(1)
-
+        rows = _RowWriter(fh, bar, header=new_file)
         try:
             if scheduler is not None:
-                _run_dask(scheduler, todo, spec.law_options, record)
+                _run_dask(scheduler, todo, spec.law_options, rows.record)
             elif workers > 1 and todo:
-                with ProcessPoolExecutor(max_workers=workers) as pool:
-                    futures = [pool.submit(solve_point, p, spec.law_options) for p in todo]
-                    try:
-                        for fut in as_completed(futures):
-                            record(fut.result())
-                    except BaseException:
-                        for fut in futures:
-                            fut.cancel()
-                        raise
+                _run_processes(workers, todo, spec.law_options, rows.record)
             else:
                 for p in todo:
-                    record(solve_point(p, spec.law_options))
+                    rows.record(solve_point(p, spec.law_options))
         finally:
             bar.close()
-    return {"points": len(points), "skipped": len(points) - len(todo), "computed": written,
+    return {"points": len(points), "skipped": len(points) - len(todo), "computed": rows.written,
             "out": str(out)}
+
+
+class _RowWriter:
+    """Writes each finished point as one CSV row, flushed to disk, and counts them."""
+
+    def __init__(self, fh, bar, header: bool):
+        self.fh, self.bar, self.written = fh, bar, 0
+        self.writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        if header:
+            self.writer.writeheader()
+            fh.flush()
+
+    def record(self, row) -> None:
+        self.writer.writerow(row)
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+        self.written += 1
+        self.bar.update(1)
+
+
+def _run_processes(workers: int, todo: list, law_options: dict, record) -> None:
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        futures = [pool.submit(solve_point, p, law_options) for p in todo]
+        try:
+            for fut in as_completed(futures):
+                record(fut.result())
+        except BaseException:
+            for fut in futures:
+                fut.cancel()
+            raise
 
 
 def _run_dask(address: str, todo: list, law_options: dict, record) -> None:

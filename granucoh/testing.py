@@ -1,4 +1,4 @@
-"""Checks and Hypothesis strategies for cohesion-law authors (and granucoh's own tests).
+"""Checks and Hypothesis strategies for law authors (and granucoh's own tests).
 
 A plugin author calls these from their own tests::
 
@@ -22,7 +22,7 @@ import numpy as np
 from hypothesis import strategies as st
 from scipy import integrate
 
-from .laws.base import CohesionLaw, RollingResistance
+from .laws.base import CohesionLaw, ContactLaw, RollingResistance
 from .materials import Material, Pair, Particle
 
 __all__ = [
@@ -37,7 +37,9 @@ __all__ = [
     "check_finite",
     "check_continuity",
     "check_cohesion_law",
+    "check_contact_law",
     "check_rolling_law",
+    "check_law_in_scenes",
 ]
 
 # --- strategies: wide physical ranges with explicit float bounds --------------
@@ -217,23 +219,105 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
     check_continuity(law, pair)
 
 
-def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: float = 0.3) -> None:
-    """A rolling-resistance law's contract, at one pair.
+def _vectorised(name: str, fn, *args) -> np.ndarray:
+    """fn(*args) on arrays equals the loop over their elements; returns the array result."""
+    try:
+        vec = np.asarray(fn(*args), dtype=float)
+    except Exception as exc:  # noqa: BLE001 - the point is to report it
+        raise AssertionError(f"{name} is not vectorised: an array argument raised "
+                             f"{type(exc).__name__}: {exc}") from None
+    n = max(np.size(a) for a in args if isinstance(a, np.ndarray))
+    loop = np.array([float(np.asarray(fn(*(a[i] if isinstance(a, np.ndarray) else a
+                                          for a in args)))) for i in range(n)])
+    assert np.allclose(np.broadcast_to(vec, loop.shape), loop, rtol=1e-12, atol=0.0), (
+        f"{name} gives different values for an array and a loop")
+    assert np.all(np.isfinite(vec)), f"{name} is not finite: {vec.tolist()}"
+    return vec
 
-    Direct laws: the torque is finite, vectorised and never drives the relative
-    rotation (T * omega_rel <= 0). Spring-type laws (``has_history``): stiffness,
-    full-mobilisation limit and dashpot are finite, >= 0 and vectorised, and the
-    limit grows with the normal force.
+
+def _derivative(fn, x, h):
+    return (np.asarray(fn(x + h), dtype=float) - np.asarray(fn(x - h), dtype=float)) / (2 * h)
+
+
+def check_contact_law(law: ContactLaw, pair: Pair, restitution: float = 0.7) -> None:
+    """A contact law's contract (``ContactLaw`` items 1-8), at one pair.
+
+    Over overlaps from -1e-3 R* to 1e-3 R*: every method vectorised and finite;
+    no force, radius or stiffness out of contact; a repulsive elastic force in
+    contact whose potential's derivative is the force and whose derivative is the
+    normal stiffness (central differences, 1e-5); damping coefficients >= 0 and
+    zero at e = 1; tangential stiffness >= 0; the Coulomb-cap force >= 0.
+    """
+    name = f"{law.name}"
+    r = float(pair.effective_radius)
+    inside = np.geomspace(1e-7, 1e-3, 9) * r
+    outside = -inside[::-1]
+    d = np.concatenate([outside, [0.0], inside])
+    a = _vectorised(f"{name}: contact_radius", lambda x: law.contact_radius(x, pair), d)
+    f = _vectorised(f"{name}: elastic_normal_force",
+                    lambda x: law.elastic_normal_force(x, pair, None), d)
+    e = _vectorised(f"{name}: elastic_potential", lambda x: law.elastic_potential(x, pair, None), d)
+    k = _vectorised(f"{name}: normal_stiffness", lambda x: law.normal_stiffness(x, pair, None), d)
+    out = d <= 0
+    for what, values in (("contact_radius", a), ("elastic_normal_force", f),
+                         ("elastic_potential", e), ("normal_stiffness", k)):
+        assert np.all(values[out] == 0), f"{name}: {what} is not 0 out of contact"
+    assert np.all(f[~out] > 0) and np.all(k[~out] > 0), (
+        f"{name}: the elastic force and stiffness must be > 0 in contact")
+    h = 1e-6 * inside
+    de = _derivative(lambda x: law.elastic_potential(x, pair, None), inside, h)
+    assert np.allclose(de, f[~out], rtol=1e-5, atol=0.0), (
+        f"{name}: d(elastic_potential)/d(overlap) differs from elastic_normal_force by up to "
+        f"{np.max(np.abs(de / f[~out] - 1)):.3g} (relative)")
+    df = _derivative(lambda x: law.elastic_normal_force(x, pair, None), inside, h)
+    assert np.allclose(df, k[~out], rtol=1e-5, atol=0.0), (
+        f"{name}: d(elastic_normal_force)/d(overlap) differs from normal_stiffness by up to "
+        f"{np.max(np.abs(df / k[~out] - 1)):.3g} (relative)")
+    for what, fn in (("normal_damping_coefficient", law.normal_damping_coefficient),
+                     ("tangential_damping_coefficient", law.tangential_damping_coefficient)):
+        c = _vectorised(f"{name}: {what}", lambda x, fn=fn: fn(x, pair, restitution, None), inside)
+        c1 = _vectorised(f"{name}: {what}", lambda x, fn=fn: fn(x, pair, 1.0, None), inside)
+        assert np.all(c >= 0), f"{name}: {what} must be >= 0"
+        assert np.all(c1 == 0), f"{name}: {what} must be 0 at restitution 1 (no damping)"
+    s_t = _vectorised(f"{name}: tangential_stiffness",
+                      lambda x: law.tangential_stiffness(x, pair, None), d)
+    assert np.all(s_t >= 0), f"{name}: tangential_stiffness must be >= 0"
+    cap = np.asarray(law.coulomb_normal_force(f, 0.1 * f, 0.5 * f, 0.2 * np.max(f)))
+    assert cap.shape == f.shape and np.all(cap >= 0), (
+        f"{name}: coulomb_normal_force must be >= 0 and vectorised")
+
+
+def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: float = 0.3) -> None:
+    """A rolling-resistance law's contract, by its style, at one pair.
+
+    Direct laws: the torque is finite, keeps the shape of its angular-velocity
+    argument (components on the last axis, one or three) and never drives the
+    relative rotation (T . omega_rel <= 0). Constraint laws: the torque limit is
+    finite, >= 0, vectorised and grows with the normal force. Spring laws:
+    stiffness, full-mobilisation limit and dashpot are finite, >= 0 and
+    vectorised, and the limit grows with the normal force.
     """
     force = np.geomspace(1e-12, 1e-6, 7)
-    omega = np.linspace(-1e5, 1e5, 7)
-    if not law.has_history:
-        t = np.asarray(law.torque(omega, force, pair, rolling_friction))
-        assert t.shape == omega.shape, f"{law.name}: torque returned shape {t.shape}"
-        assert np.all(np.isfinite(t)), f"{law.name}: torque is not finite"
-        assert np.all(t * omega <= 0), (
-            f"{law.name}: torque drives the relative rotation at omega_rel = "
-            f"{omega[t * omega > 0][:3].tolist()} rad/s")
+    style = getattr(law, "style", "direct")
+    if style == "direct":
+        rng = np.random.default_rng(0)
+        for omega in (np.linspace(-1e5, 1e5, 7)[:, None], rng.normal(0, 1e5, (7, 3))):
+            t = np.asarray(law.torque(omega, force, pair, rolling_friction))
+            assert t.shape == omega.shape, (
+                f"{law.name}: torque returned shape {t.shape} for angular velocities of shape "
+                f"{omega.shape} (components on the last axis)")
+            assert np.all(np.isfinite(t)), f"{law.name}: torque is not finite"
+            power = np.sum(t * omega, axis=-1)
+            assert np.all(power <= 0), (
+                f"{law.name}: torque drives the relative rotation at omega_rel = "
+                f"{omega[power > 0][:3].tolist()} rad/s")
+        return
+    if style == "constraint":
+        limit = _vectorised(f"{law.name}: torque_limit",
+                            lambda fn: law.torque_limit(fn, pair, rolling_friction), force)
+        assert np.all(limit >= 0), f"{law.name}: torque_limit must be >= 0"
+        assert np.all(np.diff(limit) >= 0), (
+            f"{law.name}: the torque limit must grow with the normal force")
         return
     k_n = np.geomspace(1e-3, 1e3, 7)
     parts = {"rolling_stiffness": law.rolling_stiffness(k_n, pair, rolling_friction),
@@ -247,3 +331,66 @@ def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: floa
             f"{law.name}: {name} must be finite and >= 0, got {values.tolist()}")
     assert np.all(np.diff(np.asarray(parts["mobilisation_limit"])) >= 0), (
         f"{law.name}: the full-mobilisation limit must grow with the normal force")
+
+
+def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw | None = None,
+                        rolling: RollingResistance | None = None, bond: float = 500.0,
+                        rtol: float = 1e-7, watch: float = 0.3) -> dict:
+    """Run a law through short scenes in both integrators, planar and 3-D.
+
+    Any law left ``None`` is the paper's (Hertz–Mindlin, SJKR from ``bond``,
+    CDT). The wall scene at a speed where the API stays and one where it
+    detaches, and the impulsive scene at 45 deg, restitution 0.8 so every
+    slot acts, each run to ``watch`` of its characteristic time. Checks: every run ends by its stop rule with a finite state;
+    the event-driven integrator's energy ledger closes to 10^3 rtol of the
+    initial energy (so the law's potential and forces agree); planar and 3-D
+    give the same outcome (the fixed step to 1e-9 in the detachment time,
+    the event-driven to 1e3 rtol); the two integrators agree on the outcome and on the
+    detachment time to 0.5 %.
+    Returns the detachment times by (scene, integrator, space).
+    """
+    from .integrators import EventDriven, FixedStep
+    from .materials import Particle
+    from .scene import Scene
+    from .laws import ConstantDirectionalTorque, HertzMindlin, Sjkr
+
+    contact = contact or HertzMindlin()
+    rolling = rolling or ConstantDirectionalTorque()
+    pair = Pair(Particle.api(), Particle.carrier(), restitution=0.8)
+    cohesion = cohesion or Sjkr.from_bond(bond, pair)
+    out = {}
+    for kind, v0s, theta in (("wall", (0.05, 1.0), 0.0), ("impulsive", (0.03,), math.pi / 4)):
+        for v0 in v0s:
+            times = {}
+            for planar in (True, False):
+                scene = Scene(kind, cohesion, v0, theta, contact=contact, rolling=rolling,
+                              restitution=0.8, planar=planar, watch=watch)
+                for integ in (FixedStep(dt=5e-8, on_unstable="raise"), EventDriven(rtol=rtol)):
+                    r = integ.run(scene.model(), record=isinstance(integ, EventDriven))
+                    label = (kind, v0, integ.name, "planar" if planar else "3-D")
+                    assert str(r.reason) in ("detached", "watch", "timeout"), label
+                    times[label] = float(np.nan_to_num(r.detach_time, nan=-1.0))
+                    if r.trajectory is not None:
+                        e = r.trajectory.energy["total"]
+                        drift = float(np.max(np.abs(e - e[0]))) / abs(float(e[0]))
+                        assert drift <= 1e3 * rtol, (
+                            f"{label}: the energy ledger drifts by {drift:.3g} of the initial "
+                            "energy; the law's potential and its forces disagree")
+            _agree(times, kind, v0, rtol)
+            out.update(times)
+    return out
+
+
+def _agree(times: dict, kind, v0, rtol) -> None:
+    fp, f3 = times[(kind, v0, "verlet", "planar")], times[(kind, v0, "verlet", "3-D")]
+    ep, e3 = times[(kind, v0, "ivp", "planar")], times[(kind, v0, "ivp", "3-D")]
+    assert (fp < 0) == (f3 < 0) == (ep < 0) == (e3 < 0), (
+        f"{kind} scene at v0 = {v0}: the runs disagree on detachment "
+        f"(verlet planar/3-D {fp:.6g}/{f3:.6g} s, ivp planar/3-D {ep:.6g}/{e3:.6g} s; -1: stays)")
+    assert abs(fp - f3) <= 1e-9 * max(abs(fp), 1e-30), (
+        f"{kind} scene at v0 = {v0}: fixed step planar and 3-D differ ({fp!r}, {f3!r})")
+    assert abs(ep - e3) <= 1e3 * rtol * max(abs(ep), 1e-30), (
+        f"{kind} scene at v0 = {v0}: event-driven planar and 3-D differ ({ep!r}, {e3!r})")
+    assert abs(fp - ep) <= 5e-3 * max(abs(ep), 1e-30), (
+        f"{kind} scene at v0 = {v0}: the fixed step (dt = 5e-8 s) and the event-driven "
+        f"integrator detach at different times ({fp!r}, {ep!r} s)")

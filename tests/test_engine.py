@@ -219,20 +219,20 @@ def test_jkr_and_vdw_scenes_detach_where_their_law_breaks():
 
 def test_divergence_is_reported(monkeypatch):
     """A non-finite state is caught at once, with the time and the batch element."""
-    from granucoh.integrators import fixed_step
+    from granucoh.model.system import System
 
-    real = fixed_step.evaluate
+    real = System.assemble
     calls = {"n": 0}
 
-    def poisoned(model, st, *args, **kw):
+    def poisoned(self, state, *args, **kw):
         calls["n"] += 1
-        acc, info = real(model, st, *args, **kw)
+        ev = real(self, state, *args, **kw)
         if calls["n"] == 5:
-            acc["az"] = acc["az"].copy()
-            acc["az"][0, 1] = np.inf  # body 0 of batch element 1 blows up at step 4
-        return acc, info
+            ev.acc = ev.acc.copy()
+            ev.acc[0, -1, 1] = np.inf  # body 0 of batch element 1 blows up at step 4
+        return ev
 
-    monkeypatch.setattr(fixed_step, "evaluate", poisoned)
+    monkeypatch.setattr(System, "assemble", poisoned)
     with pytest.raises(NumericalError, match=r"non-finite state at t = 2\.4e-06 s \(step 4, "
                                              r"dt = 6e-07 s\) in batch element\(s\) \[\[1\]\]"):
         FixedStep().run(paper("wall", v0=np.array([0.1, 0.2, 0.3])).model())
@@ -328,8 +328,11 @@ def test_full_3d_model_gives_the_planar_answer():
     np.testing.assert_allclose(b.trajectory.omega, a.trajectory.omega, rtol=1e-9, atol=1e-9)
     e = b.trajectory.energy["total"]
     assert np.all(np.abs(e - e[0]) <= 1e-3 * e[0])
-    with pytest.raises(ValueError, match="event-driven integrator runs planar scenes only"):
-        EventDriven().run(full.model())
+    # the event-driven integrator runs the same 3-D model (planar=False) and agrees
+    c = EventDriven(rtol=1e-9).run(attrs.evolve(planar, v0=0.5).model())
+    d = EventDriven(rtol=1e-9).run(attrs.evolve(full, v0=0.5).model())
+    assert bool(c.detached) and bool(d.detached)
+    assert float(d.detach_time) == pytest.approx(float(c.detach_time), rel=1e-7)
 
 
 def test_fig3_trends_lower_restitution_and_higher_friction_hold_the_api():

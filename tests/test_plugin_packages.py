@@ -136,6 +136,16 @@ def test_epsd_runs_in_both_integrators_and_sits_between_none_and_cdt(both_instal
     assert e["rolling"][-1] > 0 and abs(e["total"][-1] - e["total"][0]) <= 1e-6 * e["total"][0]
 
 
+def test_both_plugin_laws_run_in_the_scene_kit(both_installed):
+    """DMT and EPSD through short scenes in both integrators, planar and 3-D."""
+    from granucoh_dmt import Dmt
+    from granucoh_epsd import Epsd
+
+    pair = granucoh.Pair(granucoh.Particle.api(), granucoh.Particle.carrier(), restitution=0.8)
+    testing.check_law_in_scenes(cohesion=Dmt.from_bond(500.0, pair))
+    testing.check_law_in_scenes(rolling=Epsd())
+
+
 def test_rolling_laws_pass_the_kit():
     pair = granucoh.paper_pair()
     for law in (granucoh.ConstantDirectionalTorque(), granucoh.NoRollingResistance()):

@@ -1,8 +1,18 @@
-"""Integrators over the same force evaluation: fixed-step Verlet and event-driven solve_ivp."""
+"""Integrators: steppers over the same force assembly, run by one driver.
 
+``FixedStep`` (velocity Verlet, batched) and ``EventDriven`` (solve_ivp between
+the laws' mode switches). Any object following the stepper contract of
+:mod:`granucoh.integrators.base` can be passed where granucoh takes an
+integrator; :data:`INTEGRATORS` maps the command-line names to the classes.
+"""
+
+from .base import Carry, Stepper
 from .event_driven import EventDriven
 from .fixed_step import PAPER_TIME_STEP, FixedStep
 from .result import STOP_REASONS, NumericalError, RunResult, Trajectory
 
-__all__ = ["EventDriven", "FixedStep", "NumericalError", "PAPER_TIME_STEP", "RunResult", "STOP_REASONS",
-           "Trajectory"]
+#: Command-line names of the integrators (``--integrator``).
+INTEGRATORS = {"verlet": FixedStep, "ivp": EventDriven}
+
+__all__ = ["Carry", "EventDriven", "FixedStep", "INTEGRATORS", "NumericalError",
+           "PAPER_TIME_STEP", "RunResult", "STOP_REASONS", "Stepper", "Trajectory"]

@@ -21,55 +21,94 @@ class NumericalError(RuntimeError):
 
 @attrs.frozen
 class Trajectory:
-    """Time histories, each of shape (n_times, *batch[, n_bodies]).
+    """Time histories, each of shape (n_times, *batch[, n_bodies[, 3]]).
 
-    ``bodies`` names the last axis of the per-body arrays; ``overlap`` maps
-    each contact label to its overlap history (m); ``relative_speed`` is the
-    API's speed relative to the carrier centre (m/s); ``energy`` is the
-    ledger (J): kinetic_translational, kinetic_rotational, elastic, cohesive,
-    damping, tangential, rolling (dissipated work, >= 0 for the last three
-    except the tangential spring's stored part) and total.
+    ``position``, ``velocity`` and ``angular_velocity`` have three components
+    on the last axis (x, y, z; a planar scene has y = 0 and spins about y);
+    ``x``, ``z``, ``vx``, ``vz`` and ``omega`` (the y spin) are those
+    components. ``bodies`` names the body axis; ``overlap`` maps each contact
+    label to its overlap history (m); ``relative_speed`` is the API's speed
+    relative to the carrier centre (m/s); ``energy`` is the ledger (J):
+    kinetic_translational, kinetic_rotational, elastic, cohesive, damping,
+    tangential, rolling (dissipated work, >= 0 for the last three except the
+    tangential spring's stored part) and total.
     """
 
     time: np.ndarray
     bodies: tuple[str, ...]
-    x: np.ndarray
-    z: np.ndarray
-    vx: np.ndarray
-    vz: np.ndarray
-    omega: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    angular_velocity: np.ndarray
     overlap: dict[str, np.ndarray]
     relative_speed: np.ndarray
     energy: dict[str, np.ndarray]
 
+    @property
+    def x(self):
+        return self.position[..., 0]
+
+    @property
+    def y(self):
+        return self.position[..., 1]
+
+    @property
+    def z(self):
+        return self.position[..., 2]
+
+    @property
+    def vx(self):
+        return self.velocity[..., 0]
+
+    @property
+    def vy(self):
+        return self.velocity[..., 1]
+
+    @property
+    def vz(self):
+        return self.velocity[..., 2]
+
+    @property
+    def omega(self):
+        """The spin about y (rad/s): the planar scenes' one rotation."""
+        return self.angular_velocity[..., 1]
+
     @classmethod
-    def build(cls, model, times, rec: dict, overlap: dict, energy: dict) -> Trajectory:
-        """From lists of samples: ``rec`` per-body arrays by state key, ``overlap`` and
-        ``energy`` by name."""
-        arr = {k: np.asarray(a, dtype=float) for k, a in rec.items()}
-        vx, vz = arr["vx"], arr["vz"]
-        if model.scene.kind == "wall":  # API relative to the carrier
-            rel = np.hypot(vx[..., 0] - vx[..., 1], vz[..., 0] - vz[..., 1])
+    def build(cls, bodies, times, position, velocity, spin, overlap: dict,
+              energy: dict) -> Trajectory:
+        """From lists of samples of (*batch, n_bodies, 3) arrays and per-name lists."""
+        pos, vel, spn = (np.asarray(a, dtype=float) for a in (position, velocity, spin))
+        if "carrier" in bodies:  # the API relative to a moving carrier
+            a, c = bodies.index("api"), bodies.index("carrier")
+            rel = np.linalg.norm(vel[..., a, :] - vel[..., c, :], axis=-1)
         else:  # the carrier is fixed (or absent)
-            rel = np.hypot(vx[..., 0], vz[..., 0])
-        return cls(np.asarray(times, dtype=float), model.body_names, arr["x"], arr["z"], vx, vz,
-                   arr["omega"], {k: np.asarray(a) for k, a in overlap.items()}, rel,
+            rel = np.linalg.norm(vel[..., 0, :], axis=-1)
+        return cls(np.asarray(times, dtype=float), tuple(bodies), pos, vel, spn,
+                   {k: np.asarray(a) for k, a in overlap.items()}, rel,
                    {k: np.asarray(a) for k, a in energy.items()})
 
     def columns(self, index: tuple = ()) -> dict[str, np.ndarray]:
         """Flat named columns for one batch element (``index`` into the batch shape)."""
         cols: dict[str, np.ndarray] = {"t": self.time}
         sel = (slice(None), *index)
-        for name in ("x", "z", "vx", "vz", "omega"):
-            arr = getattr(self, name)[sel]
+        spatial = bool(np.any(self.y[sel] != 0) or np.any(self.vy[sel] != 0) or np.any(
+            self.angular_velocity[sel][..., [0, 2]] != 0))
+        names = (("x", "z", "vx", "vz", "omega") if not spatial else
+                 ("x", "y", "z", "vx", "vy", "vz", "wx", "omega", "wz"))
+        for name in names:
+            arr = self._component(name)[sel]
             for b, body in enumerate(self.bodies):
-                cols[f"{body}_{name}"] = arr[:, b]
+                cols[f"{body}_{'wy' if spatial and name == 'omega' else name}"] = arr[:, b]
         for label, arr in self.overlap.items():
             cols[f"overlap_{label}"] = arr[sel]
         cols["api_relative_speed"] = self.relative_speed[sel]
         for key, arr in self.energy.items():
             cols[f"energy_{key}"] = arr[sel]
         return cols
+
+    def _component(self, name):
+        if name in ("wx", "wz"):
+            return self.angular_velocity[..., 0 if name == "wx" else 2]
+        return getattr(self, name)
 
     def to_csv(self, path, index: tuple = ()) -> None:
         """Write one batch element's histories as CSV (SI units, header names the columns)."""
@@ -85,7 +124,7 @@ class RunResult:
     detached: np.ndarray
     detach_time: np.ndarray  # s, NaN where the API stayed
     end_time: np.ndarray  # s
-    leave_time: np.ndarray  # s, when the carrier left the wall (NaN: impulsive / never)
+    leave_time: np.ndarray  # s, when the watched contact ended (NaN: none / never)
     reason: np.ndarray  # one of STOP_REASONS per scene
     characteristic_time: np.ndarray  # tau of the stop rule (s)
     integrator: dict[str, Any]

@@ -3,10 +3,12 @@
 from .base import (
     AdditiveCohesionLaw,
     CohesionLaw,
+    ConstraintRollingResistance,
     ContactLaw,
     Law,
     Parameter,
     RollingResistance,
+    SpringRollingResistance,
     hertz_force,
     hertz_potential,
 )
@@ -20,6 +22,7 @@ __all__ = [
     "AdditiveCohesionLaw",
     "CohesionLaw",
     "ConstantDirectionalTorque",
+    "ConstraintRollingResistance",
     "ContactLaw",
     "HertzMindlin",
     "Jkr",
@@ -28,6 +31,7 @@ __all__ = [
     "Parameter",
     "RollingResistance",
     "Sjkr",
+    "SpringRollingResistance",
     "Vdw",
     "hertz_force",
     "hertz_potential",

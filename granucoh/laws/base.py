@@ -1,17 +1,30 @@
-"""Abstract law classes: the contract every built-in and plugin law fulfils.
+"""Abstract law classes: the contracts every built-in and plugin law fulfils.
 
-A contact in granucoh has three slots, as in LAMMPS GRANULAR and LIGGGHTS:
+A contact in granucoh is assembled from slots, as in LAMMPS GRANULAR
+(:mod:`granucoh.model.contact` builds it):
 
-* a :class:`ContactLaw` (elastic normal force, damping, tangential force with
-  its Coulomb cap),
-* a :class:`CohesionLaw` (the attraction; either *added* to the contact law's
-  Hertz repulsion, like SJKR and VDW, or *replacing* it, like JKR — the class
-  says which through :attr:`CohesionLaw.replaces_elastic`),
-* a :class:`RollingResistance` (a torque opposing relative rolling).
+========== ====================================================== ==================
+slot       filled by                                              history
+========== ====================================================== ==================
+normal     the :class:`ContactLaw`'s elastic force, or a          JKR: ``bonded``
+           :class:`CohesionLaw` with ``replaces_elastic`` (JKR)
+damping    the :class:`ContactLaw` (restitution damping)          —
+tangential the :class:`ContactLaw`'s stiffness and dashpot, in    ``spring``
+           the Mindlin spring of :mod:`granucoh.laws.slots`
+cohesion   an additive :class:`CohesionLaw` (SJKR, VDW, DMT)      —
+rolling    a :class:`RollingResistance`: direct, constraint       EPSD: ``spring``
+           (CDT) or spring (EPSD)
+========== ====================================================== ==================
 
-Laws are frozen attrs classes holding only their own coefficients; the
-geometry and materials come in as a :class:`~granucoh.materials.Pair`. All
-methods accept NumPy arrays and broadcast.
+Users and plugin authors pick three laws by name — a contact law, a cohesion
+law and a rolling resistance — and write each one as a frozen attrs class
+holding only its own coefficients; the geometry and materials come in as a
+:class:`~granucoh.materials.Pair`. All methods accept NumPy arrays and
+broadcast. The algorithms with history (the tangential spring with its
+rescale on slip and 3-D transport, the JKR bond, the CDT lock, the EPSD
+spring) are written once, in :mod:`granucoh.laws.slots`, over the
+constitutive functions below, so a law written to these signatures runs in
+both integrators, planar and 3-D.
 
 Sign convention, stated once: a normal force > 0 is repulsive; overlap
 ``delta > 0`` means the undeformed spheres interpenetrate, and the surface
@@ -35,12 +48,16 @@ __all__ = [
     "CohesionLaw",
     "AdditiveCohesionLaw",
     "RollingResistance",
+    "ConstraintRollingResistance",
+    "SpringRollingResistance",
     "hertz_force",
     "hertz_potential",
     "KINDS",
+    "ROLLING_STYLES",
 ]
 
 KINDS = ("contact", "cohesion", "rolling")
+ROLLING_STYLES = ("direct", "constraint", "spring")
 
 
 @attrs.frozen
@@ -73,6 +90,14 @@ class Law(abc.ABC):
         """The law's coefficients as ``{name: value}`` (SI units)."""
         return {p.name: getattr(self, p.name) for p in self.parameters}
 
+    def options(self) -> dict[str, Any]:
+        """Non-coefficient settings of the law (e.g. JKR's break point)."""
+        return {}
+
+    def is_null(self) -> bool:
+        """True if the law exerts nothing at all; such a law is not evaluated."""
+        return False
+
     @classmethod
     def describe(cls) -> dict[str, Any]:
         """Kind, name, documentation line and parameters with units."""
@@ -85,7 +110,7 @@ class Law(abc.ABC):
         }
 
 
-# --- Hertz, shared by the contact law and the additive cohesion laws ---------
+# --- Hertz: the reference elastic law of the cohesion laws' closed forms ------
 def hertz_force(overlap, effective_radius, effective_modulus):
     """Hertz repulsion 4/3 E* sqrt(R*) delta^1.5 for delta > 0, else 0 (N). Eq. 4."""
     d = np.maximum(overlap, 0.0)
@@ -99,68 +124,100 @@ def hertz_potential(overlap, effective_radius, effective_modulus):
 
 
 class ContactLaw(Law):
-    """Elastic–dissipative contact: normal repulsion, damping and tangential force."""
+    """Elastic–dissipative contact: the normal, damping and tangential slots.
+
+    The numbered contract a contact law fulfils (every method vectorised;
+    ``contact_radius`` is the contact radius a (m) the engine computed once for
+    this evaluation — from :meth:`contact_radius`, or from a cohesive normal law
+    where the conventions say so — and is ``None`` when called directly, in
+    which case the law computes its own):
+
+    1. :meth:`contact_radius` — a (m) at ``overlap``; 0 out of contact.
+    2. :meth:`elastic_normal_force` — conservative repulsion (N, > 0), 0 for
+       ``overlap <= 0``.
+    3. :meth:`elastic_potential` — its stored energy (J): d/d(delta) of 3 is 2.
+    4. :meth:`normal_stiffness` — d(2)/d(delta) (N/m), for the stability limit
+       and for spring-type rolling laws.
+    5. :meth:`normal_damping_coefficient` — c_n (kg/s) at restitution e: the
+       damping force is c_n * d(delta)/dt; zero at e = 1.
+    6. :meth:`tangential_stiffness` — S_t (N/m) of the tangential spring.
+    7. :meth:`tangential_damping_coefficient` — c_t (kg/s) of its dashpot.
+    8. :meth:`coulomb_normal_force` (concrete, override to change it) — the
+       normal force (N, >= 0) that the Coulomb cap mu_s |F| and the rolling
+       torque use. Default: the paper's, |elastic + damping| of this law alone
+       (Eq. 4 without cohesion).
+    9. ``elastic_model`` (class attribute) — ``"hertz"`` if 2 is Hertz's
+       4/3 E* sqrt(R*) delta^1.5 (the elastic law that cohesive normal laws
+       such as JKR contain and that the cohesion laws' closed forms assume);
+       anything else otherwise. A cohesive normal law that requires Hertz
+       refuses another elastic model when the contact is built.
+
+    The tangential spring itself — trial displacement v_t dt, Coulomb cap with
+    the spring rescaled on slip, dashpot off while sliding, transport into the
+    current tangent plane in 3-D, its stick/slip switches for the
+    event-driven integrator — is :class:`granucoh.laws.slots.MindlinSpring`,
+    written once over 6–8. A law with another tangential history sets the
+    class attribute ``tangential_slot`` to its own slot class.
+    """
 
     kind: ClassVar[str] = "contact"
+    elastic_model: ClassVar[str] = "hertz"
+    tangential_slot: ClassVar[Any] = None  # None: granucoh.laws.slots.MindlinSpring
+
+    def contact_radius(self, overlap, pair: Pair):
+        """Contact radius a = sqrt(R* delta) of a Hertz contact (m), 0 out of contact."""
+        return np.sqrt(pair.effective_radius * np.maximum(overlap, 0.0))
 
     @abc.abstractmethod
-    def elastic_normal_force(self, overlap, pair: Pair):
+    def elastic_normal_force(self, overlap, pair: Pair, contact_radius=None):
         """Conservative normal repulsion (N) at ``overlap`` (m); 0 out of contact."""
 
     @abc.abstractmethod
-    def elastic_potential(self, overlap, pair: Pair):
+    def elastic_potential(self, overlap, pair: Pair, contact_radius=None):
         """Stored elastic energy (J) of the normal repulsion at ``overlap``."""
 
     @abc.abstractmethod
-    def normal_damping_coefficient(self, overlap, pair: Pair, restitution):
+    def normal_stiffness(self, overlap, pair: Pair, contact_radius=None):
+        """Tangent normal stiffness dF/d(delta) (N/m)."""
+
+    @abc.abstractmethod
+    def normal_damping_coefficient(self, overlap, pair: Pair, restitution, contact_radius=None):
         """Viscous coefficient c_n (kg/s): damping force = c_n * d(overlap)/dt."""
 
     @abc.abstractmethod
-    def normal_stiffness(self, overlap, pair: Pair):
-        """Tangent normal stiffness dF/d(delta) (N/m), for time-step limits."""
-
-    @abc.abstractmethod
-    def tangential_stiffness(self, overlap, pair: Pair):
+    def tangential_stiffness(self, overlap, pair: Pair, contact_radius=None):
         """Tangential spring stiffness S_t (N/m)."""
 
     @abc.abstractmethod
-    def tangential_damping_coefficient(self, overlap, pair: Pair, restitution):
+    def tangential_damping_coefficient(self, overlap, pair: Pair, restitution,
+                                       contact_radius=None):
         """Viscous coefficient c_t (kg/s) of the tangential dashpot."""
 
-    @abc.abstractmethod
-    def tangential_force(self, overlap, spring, sliding_velocity, pair: Pair,
-                         restitution, friction, cap_force):
-        """Tangential force and the (possibly rescaled) spring displacement.
+    def coulomb_normal_force(self, elastic, damping, net_elastic, pull_off):
+        """|F| of the Coulomb cap and the rolling torque (N).
 
-        Parameters
-        ----------
-        overlap : array (m)
-        spring : array (m), tangential spring displacement; vector components
-            on the last axis, or a scalar per contact in a planar scene.
-        sliding_velocity : array like ``spring`` (m/s), tangential relative
-            velocity of the contact point.
-        restitution, friction : arrays (-), the pair's e and mu_s.
-        cap_force : array (N), the normal force the Coulomb cap uses.
-
-        Returns
-        -------
-        force, spring, sliding : arrays
-            The force on the first body, the spring after the Coulomb cap
-            and a boolean array, True where the contact slides.
+        ``elastic`` is this law's elastic force (2), ``damping`` the normal
+        damping force, ``net_elastic`` the whole conservative normal force
+        (cohesion included) and ``pull_off`` the cohesion law's pull-off force
+        (0 without one). The paper's choice: |elastic + damping|.
         """
+        return np.abs(elastic + damping)
 
 
 class CohesionLaw(Law):
     """Attraction between two surfaces. The numbered contract a law fulfils:
 
     1. ``replaces_elastic`` (class attribute): ``False`` if the law's
-       attraction is added to the contact law's Hertz repulsion (SJKR, VDW),
+       attraction is added to the contact law's elastic repulsion (SJKR, VDW),
        ``True`` if :meth:`normal_force` already contains the elastic part and
-       the contact law's repulsion must not be added again (JKR).
+       takes the normal slot itself (JKR). Such a law names the elastic model
+       it contains in ``elastic_model`` (``"hertz"``), and a contact law with
+       another elastic model is refused when the contact is built.
     2. :meth:`normal_force` — the whole conservative normal force
-       (elastic + cohesive, N, repulsive > 0) against overlap (m), vectorised.
-       Zero below :meth:`break_overlap` (and, for laws with hysteresis, for
-       negative overlap when the pair is not bonded).
+       (elastic + cohesive, N, repulsive > 0) against overlap (m), vectorised,
+       with the Hertz repulsion as the elastic part. Zero below
+       :meth:`break_overlap` (and, for laws with hysteresis, for negative
+       overlap when the pair is not bonded).
     3. :meth:`potential_energy` — V(delta) = integral of :meth:`normal_force`
        from :meth:`break_overlap` to delta (J), so that V' = F.
     4. :meth:`cohesion_energy` — the closed-form work to take the pair from
@@ -172,17 +229,26 @@ class CohesionLaw(Law):
        :meth:`from_bond` builds the law from a Bond number (Eqs. 13–15, A38–A47).
     8. :meth:`pull_off_force` — the largest attraction along the bonded branch.
     9. ``has_hysteresis`` — ``True`` if the contact forms at zero overlap but
-       breaks at a negative one (JKR); the integrators then carry a per-contact
-       "bonded" flag.
+       breaks at a negative one (JKR): the contact then carries a "bonded"
+       flag, advanced by :meth:`advance_bond` after each force evaluation.
     10. :meth:`is_null` — True if the law exerts no force at all (a zero
         coefficient); such a law is not evaluated by the integrators.
+    11. :meth:`discontinuities` and :meth:`kinks` — the overlaps where the
+        force jumps or is not smooth (the event-driven integrator restarts there).
+    12. :meth:`cohesive_stiffness` (additive laws) / :meth:`normal_stiffness`
+        (laws that replace the elastic part) — the tangent stiffness, for the
+        stability limit; the defaults differentiate the force numerically.
 
-    ``granucoh.testing`` checks each of these against the others numerically.
+    Additive laws (:class:`AdditiveCohesionLaw`) give the attraction on its own
+    (:meth:`AdditiveCohesionLaw.cohesive_force`); the contact model adds it to
+    whatever elastic law fills the normal slot. ``granucoh.testing`` checks
+    each item against the others numerically.
     """
 
     kind: ClassVar[str] = "cohesion"
     replaces_elastic: ClassVar[bool] = False
     has_hysteresis: ClassVar[bool] = False
+    elastic_model: ClassVar[str] = "hertz"
 
     @abc.abstractmethod
     def normal_force(self, overlap, pair: Pair, bonded=True):
@@ -229,16 +295,31 @@ class CohesionLaw(Law):
         """Overlaps (m) where :meth:`normal_force` is continuous but not smooth."""
         return (0.0,)
 
-    def options(self) -> dict[str, Any]:
-        """Non-coefficient settings of the law (e.g. JKR's break point)."""
-        return {}
+    def advance_bond(self, overlap, bonded, pair: Pair):
+        """The bonded flag after an evaluation at ``overlap`` (laws with hysteresis).
+
+        A bond forms where the surfaces touch (overlap >= 0) and holds down to
+        :meth:`break_overlap`.
+        """
+        d = np.asarray(overlap)
+        return np.where(bonded, d >= self.break_overlap(pair), d >= 0.0)
+
+    def normal_stiffness(self, overlap, pair: Pair):
+        """dF/d(delta) (N/m) of :meth:`normal_force`, by a central difference."""
+        d = np.asarray(overlap, dtype=float)
+        h = 1e-6 * np.maximum(np.abs(d), 1e-6 * np.abs(self.equilibrium_overlap(pair)))
+        return (self.normal_force(d + h, pair) - self.normal_force(d - h, pair)) / (2.0 * h)
 
 
 class AdditiveCohesionLaw(CohesionLaw):
-    """A cohesion law whose attraction adds to the Hertz repulsion (SJKR, VDW, DMT).
+    """A cohesion law whose attraction adds to the elastic repulsion (SJKR, VDW, DMT).
 
     Subclasses give :meth:`cohesive_force` (the attraction, N, >= 0) and
-    :meth:`cohesive_potential` (its work from the break point, J, <= 0).
+    :meth:`cohesive_potential` (its work from the break point, J, <= 0). The
+    contract's :meth:`normal_force` and :meth:`potential_energy` add the
+    Hertz repulsion, the elastic law the closed forms (4, 5) assume; in a
+    simulation the contact model adds the attraction to whatever elastic law
+    the contact law gives.
     """
 
     replaces_elastic: ClassVar[bool] = False
@@ -261,46 +342,102 @@ class AdditiveCohesionLaw(CohesionLaw):
             overlap, pair.effective_radius, pair.effective_modulus
         ) + self.cohesive_potential(overlap, pair)
 
+    def cohesive_stiffness(self, overlap, pair: Pair):
+        """d(attraction)/d(delta) (N/m), by a central difference; 0 where it is constant."""
+        d = np.asarray(overlap, dtype=float)
+        h = 1e-6 * np.maximum(np.abs(d), 1e-6 * np.abs(self.equilibrium_overlap(pair)))
+        return (self.cohesive_force(d + h, pair) - self.cohesive_force(d - h, pair)) / (2.0 * h)
+
 
 class RollingResistance(Law):
-    """A torque opposing the relative rotation of two bodies in contact.
+    """A torque opposing the relative rolling of two bodies in contact.
 
-    Two shapes of law:
+    Three styles (class attribute ``style``), each a numbered contract:
 
-    * *direct* laws (``has_history = False``, e.g. CDT) give :meth:`torque` from
-      the current state;
-    * *spring-type* laws (``has_history = True``, e.g. EPSD, Ai et al. 2011) are
-      an elastic–plastic rolling spring with a dashpot. They give
-      :meth:`rolling_stiffness`, :meth:`mobilisation_limit` and
-      :meth:`damping_coefficient`; the integrators carry the spring torque M_k
-      per contact (dM_k = -k_r d(theta_rel)), cap it at the full-mobilisation
-      limit M_m (plastic rolling), and add the dashpot -C_r omega_rel except at
-      full mobilisation (as LIGGGHTS ``epsd``).
+    ``"direct"`` (this class): the torque follows from the current state.
+        1. :meth:`torque` — the torque on the first body (N m) from the
+           relative rolling angular velocity omega_1 - omega_2 (rad/s; its
+           twisting part about the normal removed), components **on the last
+           axis** (one in a planar scene, three in 3-D), the normal force of
+           the Coulomb cap (N) and the pair's mu_r. It must never drive the
+           rotation (T . omega <= 0).
+    ``"constraint"`` (:class:`ConstraintRollingResistance`, e.g. CDT): the
+        torque is a constraint — whatever keeps the contact from rolling, up
+        to a limit — solved coupled over all such contacts by the engine.
+    ``"spring"`` (:class:`SpringRollingResistance`, e.g. EPSD): an
+        elastic–plastic rolling spring with a dashpot, carried as history.
     """
 
     kind: ClassVar[str] = "rolling"
-    has_history: ClassVar[bool] = False
-
-    def rolling_stiffness(self, normal_stiffness, pair: Pair, rolling_friction):
-        """k_r (N m/rad) of a spring-type law, from the normal contact stiffness (N/m)."""
-        raise NotImplementedError(f"rolling law {self.name!r} has no rolling spring")
-
-    def mobilisation_limit(self, normal_force, pair: Pair, rolling_friction):
-        """Full-mobilisation torque M_m (N m) of a spring-type law."""
-        raise NotImplementedError(f"rolling law {self.name!r} has no rolling spring")
-
-    def damping_coefficient(self, rolling_stiffness, rolling_inertia):
-        """Dashpot C_r (N m s) of a spring-type law from k_r and the rolling inertia (kg m^2)."""
-        raise NotImplementedError(f"rolling law {self.name!r} has no rolling spring")
+    style: ClassVar[str] = "direct"
 
     @abc.abstractmethod
     def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
-        """Rolling-resistance torque on the first body (N m).
+        """Rolling-resistance torque on the first body (N m), components on the last axis."""
 
-        ``relative_angular_velocity`` is omega_1 - omega_2 (rad/s): vector
-        components on the last axis (3-D) or one signed component per contact
-        (planar scenes, ``planar=True`` in the scene).
-        """
+    @property
+    def has_history(self) -> bool:
+        """True for spring-type laws: one spring torque per contact in the state."""
+        return self.style == "spring"
 
-    def is_null(self) -> bool:
-        return False
+
+class ConstraintRollingResistance(RollingResistance):
+    """A rolling resistance that holds the contact up to a torque limit (CDT-like).
+
+    1. :meth:`torque_limit` — the largest torque magnitude (N m) the contact
+       can exert, from the normal force of the Coulomb cap (N) and mu_r.
+
+    The engine applies, on every contact of this style together, the torque
+    that keeps each from rolling when that needs less than its limit
+    (coupled through the bodies they share), and the limit against the
+    rolling direction otherwise: stick detection in the fixed-step
+    integrator, lock/roll events in the event-driven one. :meth:`torque` is
+    the bare law, limit times the direction of rotation, which the fixed-step
+    integrator's ``cdt="bare"`` uses for comparison.
+    """
+
+    style: ClassVar[str] = "constraint"
+
+    @abc.abstractmethod
+    def torque_limit(self, normal_force, pair: Pair, rolling_friction):
+        """The torque magnitude at full mobilisation (N m)."""
+
+    def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
+        w = np.asarray(relative_angular_velocity, dtype=float)
+        norm = np.sqrt(np.sum(w * w, axis=-1, keepdims=True))
+        unit = np.divide(w, norm, out=np.zeros_like(w), where=norm > 0)
+        return -np.asarray(self.torque_limit(normal_force, pair, rolling_friction))[..., None] * unit
+
+
+class SpringRollingResistance(RollingResistance):
+    """An elastic–plastic rolling spring with a dashpot (EPSD-like, Ai et al. 2011).
+
+    1. :meth:`rolling_stiffness` — k_r (N m/rad) from the normal contact
+       stiffness (N/m), the pair and mu_r.
+    2. :meth:`mobilisation_limit` — the full-mobilisation torque M_m (N m)
+       from the normal force of the Coulomb cap.
+    3. :meth:`damping_coefficient` — the dashpot C_r (N m s) from k_r and the
+       rolling inertia about the contact point (kg m^2).
+
+    The engine carries the spring torque M_k per contact
+    (dM_k = -k_r d(theta_rel)), caps it at M_m (plastic rolling), and adds the
+    dashpot -C_r omega_rel except at full mobilisation (as LIGGGHTS ``epsd``).
+    """
+
+    style: ClassVar[str] = "spring"
+
+    @abc.abstractmethod
+    def rolling_stiffness(self, normal_stiffness, pair: Pair, rolling_friction):
+        """k_r (N m/rad)."""
+
+    @abc.abstractmethod
+    def mobilisation_limit(self, normal_force, pair: Pair, rolling_friction):
+        """M_m (N m)."""
+
+    @abc.abstractmethod
+    def damping_coefficient(self, rolling_stiffness, rolling_inertia):
+        """C_r (N m s)."""
+
+    def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
+        raise NotImplementedError(f"rolling law {self.name!r} carries a spring torque: the "
+                                  "engine evaluates it from its stiffness, limit and dashpot")

@@ -1,20 +1,19 @@
 """Hertz–Mindlin no-slip contact with restitution-based damping (Eqs. 4–5).
 
-Normal (Eq. 4)::
+Normal (Eq. 4), with a = sqrt(R* delta) the Hertz contact radius::
 
-    F_n = 4/3 E* sqrt(R*) delta^1.5 + c_n d(delta)/dt
-    c_n = 2 sqrt(5/6) beta sqrt(S_n m*),  S_n = 2 E* sqrt(R* delta)
+    F_n = 4/3 E* a delta + c_n d(delta)/dt
+    c_n = 2 sqrt(5/6) beta sqrt(S_n m*),  S_n = 2 E* a
 
 Tangential (Eq. 5, Mindlin no-slip)::
 
-    F_t = -S_t xi - c_t v_t,  S_t = 8 G* sqrt(R* delta),
+    F_t = -S_t xi - c_t v_t,  S_t = 8 G* a,
     c_t = 2 sqrt(5/6) beta sqrt(S_t m*),  |F_t| <= mu_s |F_cap|
 
 with beta = -ln e / sqrt(ln^2 e + pi^2) (so e = 1 means no damping at all).
 This is the damping of EDEM/LIGGGHTS (Tsuji-type, delta^(1/4) v, Eq. 4's
-eta_n^H delta^(1/4) v_n). On slip the spring is rescaled so that its force
-equals the Coulomb limit and the dashpot is dropped, as LIGGGHTS
-``tangential history`` does.
+eta_n^H delta^(1/4) v_n). The spring xi, its rescale on slip and its 3-D
+transport are :class:`granucoh.laws.slots.MindlinSpring`.
 
 Which normal force the Coulomb cap (and the CDT rolling torque) uses is a
 modelling choice, made explicit by ``cap_force``:
@@ -38,7 +37,7 @@ import numpy as np
 
 from .. import _validate as v
 from ..materials import Pair
-from .base import ContactLaw, Parameter, hertz_force, hertz_potential
+from .base import ContactLaw, Parameter
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 CAP_FORCES = ("contact", "net", "pulloff_shifted")
@@ -62,56 +61,42 @@ class HertzMindlin(ContactLaw):
     def options(self) -> dict:
         return {"cap_force": self.cap_force}
 
-    def elastic_normal_force(self, overlap, pair: Pair):
-        return hertz_force(overlap, pair.effective_radius, pair.effective_modulus)
+    def _radius(self, overlap, pair, contact_radius):
+        return self.contact_radius(overlap, pair) if contact_radius is None else contact_radius
 
-    def elastic_potential(self, overlap, pair: Pair):
-        return hertz_potential(overlap, pair.effective_radius, pair.effective_modulus)
+    def elastic_normal_force(self, overlap, pair: Pair, contact_radius=None):
+        # Eq. 4: 4/3 E* sqrt(R*) delta^1.5 = 4/3 E* a delta
+        a = self._radius(overlap, pair, contact_radius)
+        return 4.0 / 3.0 * pair.effective_modulus * a * np.maximum(overlap, 0.0)
 
-    def normal_stiffness(self, overlap, pair: Pair):
-        # S_n = dF/d(delta) = 2 E* sqrt(R* delta)
-        return 2.0 * pair.effective_modulus * np.sqrt(
-            pair.effective_radius * np.maximum(overlap, 0.0)
-        )
+    def elastic_potential(self, overlap, pair: Pair, contact_radius=None):
+        # 8/15 E* sqrt(R*) delta^2.5 = 8/15 E* a delta^2  (A19, A36)
+        a = self._radius(overlap, pair, contact_radius)
+        d = np.maximum(overlap, 0.0)
+        return 8.0 / 15.0 * pair.effective_modulus * a * d * d
 
-    def tangential_stiffness(self, overlap, pair: Pair):
-        # S_t = 8 G* sqrt(R* delta)  (Eq. 5)
-        return 8.0 * pair.effective_shear_modulus * np.sqrt(
-            pair.effective_radius * np.maximum(overlap, 0.0)
-        )
+    def normal_stiffness(self, overlap, pair: Pair, contact_radius=None):
+        # S_n = dF/d(delta) = 2 E* a
+        return 2.0 * pair.effective_modulus * self._radius(overlap, pair, contact_radius)
 
-    def normal_damping_coefficient(self, overlap, pair: Pair, restitution):
+    def tangential_stiffness(self, overlap, pair: Pair, contact_radius=None):
+        # S_t = 8 G* a  (Eq. 5)
+        return 8.0 * pair.effective_shear_modulus * self._radius(overlap, pair, contact_radius)
+
+    def normal_damping_coefficient(self, overlap, pair: Pair, restitution, contact_radius=None):
         # c_n = 2 sqrt(5/6) beta sqrt(S_n m*)  (Eq. 4's eta_n^H delta^(1/4))
-        s_n = self.normal_stiffness(overlap, pair)
+        s_n = self.normal_stiffness(overlap, pair, contact_radius)
         return 2.0 * SQRT_5_6 * damping_ratio(restitution) * np.sqrt(s_n * pair.effective_mass)
 
-    def tangential_damping_coefficient(self, overlap, pair: Pair, restitution):
+    def tangential_damping_coefficient(self, overlap, pair: Pair, restitution,
+                                       contact_radius=None):
         # c_t = 2 sqrt(5/6) beta sqrt(S_t m*)  (Eq. 5's eta_t^H delta^(1/4))
-        s_t = self.tangential_stiffness(overlap, pair)
+        s_t = self.tangential_stiffness(overlap, pair, contact_radius)
         return 2.0 * SQRT_5_6 * damping_ratio(restitution) * np.sqrt(s_t * pair.effective_mass)
 
-    def tangential_force(self, overlap, spring, sliding_velocity, pair: Pair,
-                         restitution, friction, cap_force, vector: bool = False,
-                         damped: bool = True):
-        spring = np.asarray(spring, dtype=float)
-        vt = np.asarray(sliding_velocity, dtype=float)
-        s_t = self.tangential_stiffness(overlap, pair)
-        if damped:  # c_t = 2 sqrt(5/6) beta sqrt(S_t m*); zero at e = 1
-            c_t = 2.0 * SQRT_5_6 * damping_ratio(restitution) * np.sqrt(s_t * pair.effective_mass)
-        else:
-            c_t = 0.0
-        limit = np.asarray(friction * np.abs(cap_force), dtype=float)
-        if vector:
-            s_t, c_t, limit = (np.asarray(a)[..., None] for a in (s_t, c_t, limit))
-        elastic = -s_t * spring
-        magnitude = np.linalg.norm(elastic, axis=-1, keepdims=True) if vector else np.abs(elastic)
-        sliding = magnitude > limit
-        # On slip: rescale the spring to the Coulomb limit, no dashpot (LIGGGHTS).
-        ratio = np.minimum(1.0, limit / np.maximum(magnitude, 1e-300))
-        new_spring = spring * ratio
-        force = -s_t * new_spring  # = elastic where sticking
-        if damped:
-            force = force - np.where(sliding, 0.0, c_t * vt)
-        if vector:
-            sliding = sliding[..., 0]
-        return force, new_spring, sliding
+    def coulomb_normal_force(self, elastic, damping, net_elastic, pull_off):
+        if self.cap_force == "contact":  # the paper: Eq. 4 without cohesion
+            return np.abs(elastic + damping)
+        if self.cap_force == "net":
+            return np.abs(net_elastic + damping)
+        return np.abs(net_elastic + damping + 2.0 * pull_off)  # LAMMPS, JKR/DMT

@@ -24,7 +24,7 @@ import attrs
 import numpy as np
 
 import granucoh
-from granucoh.laws import Parameter, RollingResistance
+from granucoh.laws import Parameter, SpringRollingResistance
 
 __all__ = ["Epsd", "granucoh_register_laws"]
 
@@ -35,11 +35,10 @@ def _non_negative(instance, attribute, value):
 
 
 @attrs.frozen
-class Epsd(RollingResistance):
+class Epsd(SpringRollingResistance):
     """EPSD: elastic-plastic rolling spring with a dashpot (Ai et al. 2011, model B)."""
 
     name: ClassVar[str] = "epsd"
-    has_history: ClassVar[bool] = True
     parameters: ClassVar[tuple[Parameter, ...]] = (
         Parameter("stiffness_factor", "-", "k_r = factor * k_n mu_r^2 R*^2 (Ai et al.: 2.25)"),
         Parameter("viscous_damping", "-", "eta_r of C_r = 2 eta_r sqrt(I_r k_r) (Ai et al.: 0.3)"),
@@ -57,12 +56,6 @@ class Epsd(RollingResistance):
 
     def damping_coefficient(self, rolling_stiffness, rolling_inertia):
         return 2.0 * self.viscous_damping * np.sqrt(rolling_inertia * rolling_stiffness)
-
-    def torque(self, relative_angular_velocity, normal_force, pair, rolling_friction,
-               vector=False):
-        raise NotImplementedError("EPSD carries a spring torque: the integrators evaluate it "
-                                  "from rolling_stiffness, mobilisation_limit and "
-                                  "damping_coefficient")
 
 
 @granucoh.hookimpl

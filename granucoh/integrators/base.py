@@ -1,0 +1,89 @@
+"""The stepper contract, and the carry a stepper hands from step to step.
+
+An integrator in granucoh is a *stepper* — it only steps — run by the one
+driver (:mod:`granucoh.integrators.driver`), which applies the scene's stop
+rule, interpolates the detachment time, watches for divergence and energy
+growth, and records trajectories. The rules a stepper follows, in the manner
+of ``scipy.integrate.OdeSolver``:
+
+1. A stepper is a frozen attrs object that holds settings only. It keeps
+   nothing between calls; whatever it needs from one step to the next travels
+   in the :class:`Carry` it returns.
+2. ``start(model, record) -> Carry`` begins a run of ``model``
+   (:class:`granucoh.scenes.Model`) from ``model.initial``. ``record`` asks for
+   samples to record (and the dissipated work, for the energy ledger).
+3. ``step(model, carry, t_limit) -> Carry`` advances by one step — one fixed
+   time step, or one segment of smooth motion up to the next mode switch —
+   and must not go past ``t_limit`` by more than one fixed step. It returns a
+   new carry; it never changes the carry, the state or any array it was given.
+4. Law history changes only through what the system's assembly returns
+   (:meth:`granucoh.model.system.System.assemble` /
+   :meth:`~granucoh.model.system.System.rates`); a stepper does not write
+   physics of its own.
+5. The carry reports, per contact, the overlap, whether it is active and
+   whether it is bonded (``None`` where it keeps no bond); the driver's stop
+   rule reads only these.
+6. ``batched`` (class attribute): True if one step advances every member of a
+   batch together; False if the driver must run the members one at a time.
+7. ``settings()`` returns the settings as configured; ``carry.settings`` those
+   actually used (a time step chosen for the scene, its stability limit).
+
+Pass an instance of your own stepper wherever granucoh takes an integrator.
+"""
+
+from __future__ import annotations
+
+import abc
+from typing import Any
+
+__all__ = ["Stepper", "Carry"]
+
+
+class Carry:
+    """What passes from one step to the next (see the module rules 3 and 5).
+
+    ``t`` time (s); ``state`` the :class:`~granucoh.model.system.State`;
+    ``overlap``, ``active``, ``bonded`` per contact; ``steps`` steps so far;
+    ``work`` cumulative dissipated work by kind (J; only when recording);
+    ``samples`` the (t, state, work, bonded) points to record since the last
+    step; ``settings`` what the stepper actually used; ``data`` the stepper's
+    own (its last evaluation, modes, ...).
+    """
+
+    __slots__ = ("t", "state", "overlap", "active", "bonded", "steps", "work", "samples",
+                 "settings", "data", "evaluations")
+
+    def __init__(self, t, state, overlap, active, bonded, steps=0, work=None, samples=(),
+                 settings=None, data=None, evaluations=0):
+        self.t, self.state = t, state
+        self.overlap, self.active, self.bonded = overlap, active, bonded
+        self.steps, self.work, self.samples = steps, work, samples
+        self.settings, self.data, self.evaluations = settings or {}, data, evaluations
+
+
+class Stepper(abc.ABC):
+    """Base class of steppers; see the module notes for the contract."""
+
+    name: str = "stepper"
+    batched: bool = True
+
+    @abc.abstractmethod
+    def start(self, model, record: bool) -> Carry:
+        """A run of ``model`` from its initial state."""
+
+    @abc.abstractmethod
+    def step(self, model, carry: Carry, t_limit) -> Carry:
+        """One step (or smooth segment) on from ``carry``."""
+
+    @abc.abstractmethod
+    def settings(self) -> dict[str, Any]:
+        """The stepper's settings as configured."""
+
+    def run(self, model, record: bool | None = None):
+        """Run ``model`` to its stop rule with the shared driver (a RunResult)."""
+        from .driver import run
+
+        return run(self, model, self.wants_record() if record is None else record)
+
+    def wants_record(self) -> bool:
+        return False

@@ -1,0 +1,252 @@
+"""The one driver that runs any stepper: stop rule, watchdog, recording.
+
+:func:`run` takes a stepper (:mod:`granucoh.integrators.base`) and a built
+scene and steps until every batch member is done by the scene's
+:class:`~granucoh.scenes.StopRule`:
+
+* **detachment** — the ``detach`` contact's bond breaks; the time is
+  interpolated linearly in overlap to where it crossed the break point (an
+  event-driven segment ends exactly there, so it is exact);
+* **watch** — ``watch`` tau after the ``watch_after`` contact stops touching
+  (interpolated to its zero crossing) or after the start;
+* **time-out** — ``timeout`` tau after the start.
+
+Finished members are frozen in the result (later steps do not change their
+outcome). The watchdog raises :class:`NumericalError` on a non-finite state
+(with the time, the step and the batch elements) and, for a system without
+damping, friction or rolling resistance, when its energy has changed by more
+than half its scale. Recording keeps positions, velocities, spins, overlaps
+and the energy ledger of every sample the stepper hands back.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .base import Carry
+from .result import NumericalError, RunResult, Trajectory
+
+__all__ = ["run", "ENERGY_KEYS"]
+
+ENERGY_KEYS = ("kinetic_translational", "kinetic_rotational", "elastic", "cohesive",
+               "damping", "tangential", "rolling", "total")
+
+
+def _elements(indices) -> str:
+    """' in batch element(s) [...]' for a batch, '' for a single scene."""
+    rows = np.asarray(indices)
+    if rows.ndim < 2 or rows.shape[1] == 0:
+        return ""
+    return f" in batch element(s) {rows[:5].tolist()}"
+
+
+def _setting(settings: dict) -> str:
+    return f", dt = {settings['dt']:g} s" if "dt" in settings else ""
+
+
+class Outcome:
+    """The stop rule applied step by step, vectorised over the batch."""
+
+    def __init__(self, model, carry: Carry):
+        shape, stop, system = model.batch_shape, model.stop, model.system
+        self.tau = np.broadcast_to(model.scales.time, shape).astype(float)
+        self.watch = stop.watch
+        self.detach = system.index(stop.detach) if stop.detach else None
+        self.watched = system.index(stop.watch_after) if stop.watch_after else None
+        self.t_stop = (np.full(shape, np.inf) if self.watched is not None
+                       else stop.watch * self.tau)
+        self.t_cap = (stop.timeout * self.tau if self.watched is not None and stop.timeout
+                      else self.t_stop)
+        self.done = np.zeros(shape, bool)
+        self.detached = np.zeros(shape, bool)
+        self.detach_time = np.full(shape, np.nan)
+        self.leave = np.full(shape, np.nan)
+        self.end = np.full(shape, np.nan)
+        self.reason = np.full(shape, "", dtype=object)
+        self.break_overlap = (system.contacts[self.detach].model.normal.break_overlap()
+                              if self.detach is not None else 0.0)
+        self._limit = None
+        self._remember(carry)
+
+    def _remember(self, carry: Carry) -> None:
+        self.prev_t = carry.t
+        if self.detach is not None:
+            self.prev_overlap = carry.overlap[self.detach]
+        if self.watched is not None:
+            self.prev_touch = carry.overlap[self.watched], carry.active[self.watched]
+
+    def update(self, carry: Carry) -> np.ndarray:
+        """Apply the stop rule after a step; returns the members that finished now."""
+        t, t0 = carry.t, self.prev_t
+        before = self.done
+        if self.detach is not None:
+            now = carry.overlap[self.detach]
+            new = ~np.asarray(carry.bonded[self.detach]) & ~self.done
+            if new.any():
+                prev = self.prev_overlap
+                span = np.where(prev != now, prev - now, 1.0)
+                frac = np.clip((prev - self.break_overlap) / span, 0.0, 1.0)
+                self.detach_time = np.where(new, t0 + frac * (t - t0), self.detach_time)
+                self.detached = self.detached | new
+                self._finish(new, t, "detached")
+        if self.watched is not None:
+            (prev, was), now, is_on = self.prev_touch, carry.overlap[self.watched], \
+                carry.active[self.watched]
+            left = np.asarray(was) & ~np.asarray(is_on)
+            if left.any() and (left := left & np.isnan(self.leave)).any():
+                # interpolate to the zero crossing; an exact event ends the step
+                inside = (prev > 0) & (now < 0)
+                frac = np.where(inside, prev / np.where(inside, prev - now, 1.0), 1.0)
+                self.leave = np.where(left, t0 + frac * (t - t0), self.leave)
+                self.t_stop = np.where(left, self.leave + self.watch * self.tau, self.t_stop)
+                self._limit = None
+        if t >= self.t_limit():  # someone's watch or time-out ends now
+            for cond, why in ((t >= self.t_stop, "watch"), (t >= self.t_cap, "timeout")):
+                new = cond & ~self.done
+                if new.any():
+                    self._finish(new, t, why)
+        self._remember(carry)
+        return self.done & ~before
+
+    def _finish(self, new, t, why) -> None:
+        self.reason = np.where(new, why, self.reason)
+        self.end = np.where(new, t, self.end)
+        self.done = self.done | new
+        self._limit = None
+
+    def t_limit(self) -> float:
+        """The earliest stop time of a member still running (s)."""
+        if self._limit is None:
+            open_ = ~self.done
+            self._limit = (float(np.min(np.minimum(self.t_stop, self.t_cap)[open_]))
+                           if open_.any() else math.inf)
+        return self._limit
+
+
+class Watchdog:
+    """Divergence and energy-growth checks."""
+
+    def __init__(self, model, carry: Carry):
+        self.model, self.system = model, model.system
+        cs = self.system.contacts
+        self.conservative = not any(c.model.damped or c.model.friction
+                                    or c.model.rolling is not None for c in cs)
+        if self.conservative:
+            e0 = self.energy(carry)
+            self.e0 = sum(e0.values())
+            self.scale = sum(np.abs(a) for a in e0.values())
+
+    def energy(self, carry: Carry) -> dict:
+        results = [(self.system.geometry(carry.state, c, broad_phase=False), None)
+                   for c in self.system.contacts]
+        return self.system.energy(carry.state, results)
+
+    def check(self, carry: Carry, outcome: Outcome, finished) -> None:
+        st = carry.state
+        if not np.isfinite(st.position.sum() + st.velocity.sum()):  # any NaN or inf
+            bad = ~(np.isfinite(st.position).all(axis=(0, 1))
+                    & np.isfinite(st.velocity).all(axis=(0, 1)))
+            raise NumericalError(
+                f"non-finite state at t = {carry.t:.6g} s (step {carry.steps}"
+                f"{_setting(carry.settings)}){_elements(np.argwhere(bad))}: the integration "
+                "diverged")
+        if self.conservative and (carry.steps % 64 == 0 or finished.any()):
+            running = ~outcome.done | finished
+            grown = np.abs(sum(self.energy(carry).values()) - self.e0) > 0.5 * self.scale
+            if np.any(grown & running):
+                from ..stability import stability
+
+                where = _elements(np.argwhere(np.broadcast_to(grown & running, running.shape)))
+                dt = carry.settings.get("dt")
+                tail = "; " + stability(self.model).describe(dt) if dt else ""
+                raise NumericalError(
+                    f"energy of an undamped, frictionless run changed by more than half its "
+                    f"scale by t = {carry.t:.6g} s (step {carry.steps}){where}: the "
+                    f"integration is unstable{tail}")
+
+
+class Recorder:
+    """Samples of the trajectory and the energy ledger."""
+
+    def __init__(self, model):
+        self.system = model.system
+        self.times, self.pos, self.vel, self.spin = [], [], [], []
+        self.overlap = {c.label: [] for c in self.system.contacts}
+        self.energy = {k: [] for k in ENERGY_KEYS}
+
+    def _spatial(self, arr, kind):
+        sp = self.system.space
+        comps = sp.to_spatial(tuple(arr[:, k] for k in range(arr.shape[1])), kind)
+        return np.moveaxis(np.stack(comps, axis=1), (0, 1), (-2, -1))  # (*batch, n, 3)
+
+    def add(self, t, state, work) -> None:
+        system = self.system
+        shape = system.batch_shape
+        self.times.append(t)
+        self.pos.append(self._spatial(state.position, "vector"))
+        self.vel.append(self._spatial(state.velocity, "vector"))
+        self.spin.append(self._spatial(state.spin, "angular"))
+        results = [(system.geometry(state, c, broad_phase=False), None) for c in system.contacts]
+        for c, (g, _) in zip(system.contacts, results):
+            self.overlap[c.label].append(np.broadcast_to(g.overlap, shape).copy())
+        e = system.energy(state, results)
+        for key in ("damping", "tangential", "rolling"):
+            e[key] = work[key] if work is not None else np.zeros(shape)
+        e["total"] = sum(e[k] for k in ENERGY_KEYS[:-1])
+        for key in ENERGY_KEYS:
+            self.energy[key].append(np.broadcast_to(e[key], shape).copy())
+
+    def trajectory(self) -> Trajectory:
+        return Trajectory.build(self.system.free_names, self.times, self.pos, self.vel,
+                                self.spin, self.overlap, self.energy)
+
+
+def _run_batch(stepper, model, record: bool):
+    carry = stepper.start(model, record)
+    outcome = Outcome(model, carry)
+    watchdog = Watchdog(model, carry)
+    recorder = Recorder(model) if record else None
+    if record:
+        for sample in carry.samples:
+            recorder.add(*sample)
+    max_steps = getattr(stepper, "max_steps", None)
+    last_recorded = carry.t
+    while not outcome.done.all():
+        if max_steps is not None and carry.steps >= max_steps:
+            dt = carry.settings.get("dt")
+            raise NumericalError(
+                f"{stepper.name} run exceeded max_steps={max_steps} at t = {carry.t:.6g} s"
+                + (f" (dt = {dt:g} s)" if dt else "") + "; raise max_steps or check the stop rule")
+        carry = stepper.step(model, carry, outcome.t_limit())
+        finished = outcome.update(carry)
+        watchdog.check(carry, outcome, finished)
+        if record:
+            for sample in carry.samples:
+                recorder.add(*sample)
+                last_recorded = sample[0]
+    if record and last_recorded != carry.t:
+        recorder.add(carry.t, carry.state, carry.work)
+    trajectory = recorder.trajectory() if record else None
+    return RunResult(outcome.detached, outcome.detach_time, outcome.end, outcome.leave,
+                     outcome.reason.astype(str), outcome.tau, carry.settings,
+                     carry.evaluations or carry.steps, trajectory)
+
+
+def run(stepper, model, record: bool = False) -> RunResult:
+    """Run ``model`` (a built scene) with ``stepper`` until every member has stopped."""
+    shape = model.batch_shape
+    if stepper.batched or shape == ():
+        return _run_batch(stepper, model, record)
+    results = [_run_batch(stepper, model.scene.element(index).model(), record)
+               for index in np.ndindex(*shape)]
+
+    def gather(key):
+        return np.array([np.asarray(getattr(r, key)).item() for r in results]).reshape(shape)
+
+    trajectories = [r.trajectory for r in results] if record else None
+    return RunResult(gather("detached"), gather("detach_time"), gather("end_time"),
+                     gather("leave_time"), gather("reason").astype(str),
+                     gather("characteristic_time"), results[0].integrator,
+                     int(sum(r.work for r in results)), trajectories)

@@ -1,0 +1,413 @@
+"""The contact model: one contact's physics, assembled from slots.
+
+:meth:`ContactModel.build` takes the user's three laws (contact, cohesion,
+rolling) and the pair, validates the combination (a bad one fails here with a
+message naming both laws, as LAMMPS GRANULAR's ``init()`` does), drops every
+term whose coefficient is zero, and fills the slots of
+:mod:`granucoh.laws.slots`. Its methods are the only place the physics of a
+contact is written; both integrators, the energy ledger and the stability
+report call them:
+
+* :meth:`evaluate` — forces, torques and the new history for one fixed step
+  (order as LAMMPS ``calculate_forces``: contact radius, normal, damping, the
+  Coulomb-cap force, tangential, rolling);
+* :meth:`rates` — the same in a given mode with the history's time
+  derivatives and the switch functions, for the event-driven integrator;
+* :meth:`potential` — elastic and cohesive energy, for the ledger;
+* :meth:`stiffness` — normal and tangential stiffness, for the stability limit.
+
+History (per contact, declared by the slots): ``bonded`` (the normal slot:
+JKR's hysteresis; always kept where the contact's break is watched as a
+detachment), ``spring`` (tangential, a tangent vector) and ``rolling_spring``
+(spring-type rolling, an angular vector).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import attrs
+import numpy as np
+
+from ..laws.base import CohesionLaw, ContactLaw, RollingResistance
+from ..laws.slots import (ConstraintRolling, DirectRolling, MindlinSpring, NormalSlot,
+                          SpringRolling, rolling_slot)
+from ..materials import Pair
+from .geometry import Geometry
+
+__all__ = ["ContactModel", "ContactForces", "ContactMode", "ContactBuildError"]
+
+
+class ContactBuildError(ValueError):
+    """The laws of a contact cannot be combined; the message names both."""
+
+
+def _any_nonzero(x) -> bool:
+    return bool(np.any(np.asarray(x) != 0))
+
+
+class ContactForces:
+    """What one evaluation of a contact gives (arrays of the batch shape).
+
+    ``fn`` total normal force on the first body (N, repulsive > 0) =
+    ``elastic`` (conservative, cohesion included) + ``damping``; ``cap`` the
+    normal force of the Coulomb cap and rolling torque; ``active`` where
+    friction and rolling act; ``ft`` the tangential force (tangent
+    coordinates) or None; ``torque`` the rolling torque on the first body
+    (angular vector) or None; ``limit`` a constraint law's torque limit (its
+    torque is filled in by the coupled solve); ``history`` the new history
+    (fixed step) or ``rate`` its derivative (event-driven); ``switches`` the
+    event-driven integrator's switch values.
+    """
+
+    __slots__ = ("fn", "elastic", "damping", "cap", "active", "ft", "torque", "limit",
+                 "history", "rate", "switches", "radius", "normal_stiffness")
+
+    def __init__(self, fn=0.0, elastic=0.0, damping=0.0, cap=0.0, active=False, ft=None,
+                 torque=None, limit=None, history=None, rate=None, switches=None, radius=None,
+                 normal_stiffness=None):
+        self.fn, self.elastic, self.damping, self.cap = fn, elastic, damping, cap
+        self.active, self.ft, self.torque, self.limit = active, ft, torque, limit
+        self.history, self.rate, self.switches = history, rate, switches
+        self.radius, self.normal_stiffness = radius, normal_stiffness
+
+
+@attrs.define
+class ContactMode:
+    """The discrete modes of one contact in the event-driven integrator.
+
+    ``active`` the surfaces touch (friction and rolling act); ``bonded`` the
+    normal slot's bond; ``slipping`` the tangential spring rides on the
+    Coulomb limit; ``locked`` a constraint rolling law holds the contact, else
+    it rolls against ``direction`` (a unit angular vector: the rolling
+    direction when the segment began); ``plastic`` a rolling spring rides on
+    full mobilisation.
+    """
+
+    active: bool = False
+    bonded: bool = False
+    slipping: bool = False
+    locked: bool = False
+    direction: Any = None
+    plastic: bool = False
+
+
+@attrs.frozen
+class ContactModel:
+    """One contact's physics (see the module notes); build it with :meth:`build`."""
+
+    pair: Pair
+    contact: ContactLaw
+    cohesion: CohesionLaw | None
+    rolling_law: RollingResistance | None
+    normal: NormalSlot
+    damped: bool
+    tangential: Any  # MindlinSpring (or the contact law's tangential_slot) or None
+    rolling: Any  # DirectRolling / ConstraintRolling / SpringRolling or None
+    track_bond: bool
+    reach: float = attrs.field(init=False, default=0.0, eq=False)
+
+    def __attrs_post_init__(self) -> None:
+        # least overlap (m) at which this contact can exert a force (broad phase)
+        object.__setattr__(self, "reach", float(np.min(self.normal.break_overlap())))
+
+    @classmethod
+    def build(cls, pair: Pair, contact: ContactLaw, cohesion: CohesionLaw | None = None,
+              rolling: RollingResistance | None = None, rolling_inertia=None,
+              track_bond: bool = False) -> ContactModel:
+        """The contact model of ``pair`` with these laws; zero terms are left out.
+
+        Raises :class:`ContactBuildError` (a ``ValueError``) when the laws cannot
+        be combined.
+        """
+        _check_kinds(contact, cohesion, rolling)
+        if cohesion is not None and cohesion.is_null():
+            cohesion = None
+        if rolling is not None and (rolling.is_null() or not _any_nonzero(pair.rolling_friction)):
+            rolling = None
+        _check_combination(contact, cohesion, rolling)
+        slot_cls = contact.tangential_slot or MindlinSpring
+        damped = bool(np.any(np.asarray(pair.restitution) < 1.0))
+        tangential = (slot_cls(contact, pair, damped)
+                      if _any_nonzero(pair.static_friction) else None)
+        return cls(pair, contact, cohesion, rolling, NormalSlot(contact, cohesion, pair), damped,
+                   tangential, rolling_slot(rolling, pair, rolling_inertia),
+                   track_bond or (cohesion is not None and cohesion.has_hysteresis))
+
+    # --- description ----------------------------------------------------------------
+    @property
+    def friction(self) -> bool:
+        return self.tangential is not None
+
+    def terms(self) -> list[str]:
+        """The terms evaluated, in order: normal law, additive cohesion, damping, ..."""
+        t = [self.normal.name if self.normal.replaced else "hertz"
+             if self.contact.elastic_model == "hertz" else self.contact.name]
+        if self.cohesion is not None and not self.normal.replaced:
+            t.append(self.cohesion.name)
+        if self.damped:
+            t.append("damping")
+        if self.tangential is not None:
+            t.append("tangential")
+        if self.rolling is not None:
+            t.append(self.rolling_law.name)
+        return t
+
+    def history_fields(self) -> list[tuple[str, str]]:
+        """(name, kind) of every history item; kind is flag, tangent or angular."""
+        out = [("bonded", "flag")] if self.track_bond else []
+        if self.tangential is not None:
+            out.extend(self.tangential.history)
+        if self.rolling is not None:
+            out.extend(self.rolling.history)
+        return out
+
+    def initial_history(self, space, shape, bonded: bool = False) -> dict:
+        """History at rest: relaxed springs, and the bond as given."""
+        sizes = {"tangent": space.tdim, "angular": space.rdim}
+        out = {}
+        for name, kind in self.history_fields():
+            if kind == "flag":
+                out[name] = np.full(shape, bool(bonded))
+            else:
+                out[name] = tuple(np.zeros(shape) for _ in range(sizes[kind]))
+        return out
+
+    @property
+    def constraint(self) -> bool:
+        return isinstance(self.rolling, ConstraintRolling)
+
+    # --- one fixed step ---------------------------------------------------------------
+    def _normal(self, g: Geometry, bonded):
+        radius = self.normal.contact_radius(g.overlap)
+        net, elastic = self.normal.forces(g.overlap, radius, bonded)
+        damping = (self.contact.normal_damping_coefficient(g.overlap, self.pair,
+                                                           self.pair.restitution, radius)
+                   * g.rate if self.damped else 0.0)
+        cap = self.contact.coulomb_normal_force(elastic, damping, net, self.normal.pull_off())
+        return radius, net, damping, cap
+
+    def evaluate(self, space, g: Geometry, history: dict, dt: float) -> ContactForces:
+        """Forces, torques and the new history after one fixed step of ``dt`` (0: none)."""
+        bonded = history.get("bonded", True)
+        radius, net, damping, cap = self._normal(g, bonded)
+        active = self.normal.active(g.overlap, bonded)
+        everyone = bool(active.all()) if isinstance(active, np.ndarray) else bool(active)
+        out = ContactForces(net + damping, net, damping, cap, active, radius=radius, history={})
+        if self.track_bond:
+            out.history["bonded"] = self.normal.advance(g.overlap, bonded)
+        if self.tangential is not None:
+            parts = self.tangential.parts(g.overlap, radius, cap)
+            ft, spring, _ = self.tangential.step(space, g.normal, history["spring"], g.sliding,
+                                                 dt, parts)
+            if not everyone:
+                ft, spring = space.where(active, ft), space.where(active, spring)
+            out.ft, out.history["spring"] = ft, spring
+        if self.rolling is not None:
+            self._rolling_step(space, g, history, dt, out, everyone)
+        return out
+
+    def _rolling_step(self, space, g, history, dt, out: ContactForces, everyone: bool):
+        slot = self.rolling
+        if isinstance(slot, ConstraintRolling):
+            out.limit = slot.limit(out.cap)
+            if not everyone:
+                out.limit = np.where(out.active, out.limit, 0.0)
+            return
+        if isinstance(slot, DirectRolling):
+            torque = slot.torque(g.rolling, out.cap)
+        else:
+            out.normal_stiffness = self.contact.normal_stiffness(g.overlap, self.pair, out.radius)
+            parts = slot.parts(out.normal_stiffness, out.cap)
+            torque, spring = slot.step(space, g.normal, history["rolling_spring"], g.rolling,
+                                       dt, parts)
+            out.history["rolling_spring"] = spring if everyone else space.where(out.active,
+                                                                                spring)
+        out.torque = torque if everyone else space.where(out.active, torque)
+
+    # --- continuous form, one mode --------------------------------------------------------
+    def _limit_rate(self, g: Geometry, bonded, value) -> float:
+        """d/dt value(overlap, cap) along the motion, by a central difference in overlap
+        (the damping part of the cap taken at the current overlap rate)."""
+        d = float(g.overlap)
+        if d <= 0.0:
+            return 0.0
+        h = 1e-6 * d
+
+        def at(delta):
+            shifted = Geometry(delta, rate=g.rate)
+            radius, _, _, cap = self._normal(shifted, bonded)
+            return value(delta, radius, cap)
+
+        return (at(d + h) - at(d - h)) / (2.0 * h) * float(g.rate)
+
+    def rates(self, space, g: Geometry, history: dict, mode: ContactMode) -> ContactForces:
+        """Forces in ``mode``, the history's time derivatives and the switch values."""
+        radius, net, damping, cap = self._normal(g, mode.bonded)
+        out = ContactForces(net + damping, net, damping, cap, mode.active, radius=radius,
+                            rate={}, switches={})
+        zero_t = tuple(0.0 * g.overlap for _ in range(space.tdim))
+        if self.tangential is not None:
+            out.ft, out.rate["spring"] = zero_t, zero_t
+            if mode.active:
+                self._tangential_rate(space, g, history, mode, out)
+        if self.rolling is not None:
+            self._rolling_rate(space, g, history, mode, out)
+        return out
+
+    def _tangential_rate(self, space, g, history, mode, out):
+        slot = self.tangential
+        parts = slot.parts(g.overlap, out.radius, out.cap)
+        spring = history["spring"]
+        limit_rate = 0.0
+        if mode.slipping:
+            mu = self.pair.static_friction
+            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap: mu * cap / float(
+                self.contact.tangential_stiffness(d, self.pair, a)))
+            out.switches["slip_end"] = float(slot.slip_rate(space, spring, g.sliding, limit_rate))
+        else:
+            out.switches["slip_start"] = float(slot.stick_margin(space, spring, parts))
+        out.ft, out.rate["spring"] = slot.rate(space, g.normal, g.normal_rate, spring, g.sliding,
+                                               parts, mode.slipping, limit_rate)
+
+    def _rolling_rate(self, space, g, history, mode, out):
+        slot = self.rolling
+        zero_r = tuple(0.0 * g.overlap for _ in range(space.rdim))
+        out.torque = zero_r
+        if isinstance(slot, SpringRolling):
+            out.rate["rolling_spring"] = zero_r
+        if not mode.active:
+            return
+        if isinstance(slot, DirectRolling):
+            out.torque = slot.torque(g.rolling, out.cap)
+        elif isinstance(slot, ConstraintRolling):
+            out.limit = slot.limit(out.cap)
+            out.torque = None  # locked: the coupled solve fills it in
+            if not mode.locked:
+                out.torque = self._rolling_limit(space, g, mode, out)
+        else:
+            self._spring_rolling_rate(space, g, history, mode, out)
+
+    @staticmethod
+    def _rolling_limit(space, g, mode, out):
+        """A rolling constraint contact: the limit against the rotation. Switches: ``lock``
+        (omega_rel . d, d the rolling direction at the segment start) and, in 3-D,
+        ``turn`` (the rotation has turned 60 deg from d: the segment restarts with a new d)."""
+        unit, _ = space.unit(g.rolling)
+        along = float(space.dot(unit, mode.direction))
+        out.switches["lock"] = float(space.dot(g.rolling, mode.direction))
+        if space.rdim > 1:
+            out.switches["turn"] = along - 0.5
+        direction = unit if along > 0.5 else mode.direction  # round-off at the start
+        return space.scale(-out.limit, direction)
+
+    def _spring_rolling_rate(self, space, g, history, mode, out):
+        slot = self.rolling
+        k_n = self.contact.normal_stiffness(g.overlap, self.pair, out.radius)
+        parts = slot.parts(k_n, out.cap)
+        spring = history["rolling_spring"]
+        limit_rate = 0.0
+        if mode.plastic:
+            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap: float(
+                slot.law.mobilisation_limit(cap, self.pair, self.pair.rolling_friction)))
+            out.switches["unyield"] = float(slot.plastic_rate(space, spring, g.rolling, parts,
+                                                              limit_rate))
+        else:
+            out.switches["yield"] = float(slot.yield_margin(space, spring, parts))
+        out.torque, out.rate["rolling_spring"] = slot.rate(space, spring, g.rolling, parts,
+                                                           mode.plastic, limit_rate)
+
+    # --- energy and stiffness --------------------------------------------------------------
+    def potential(self, g: Geometry, history: dict, bonded=None):
+        """(elastic, cohesive) potential energy (J) at this geometry."""
+        if bonded is None:
+            bonded = history.get("bonded", True)
+        return self.normal.potential(g.overlap, self.normal.contact_radius(g.overlap), bonded)
+
+    def stiffness(self, overlap) -> tuple:
+        """(normal, tangential or None) stiffness (N/m) at ``overlap``, for the stability limit."""
+        radius = self.normal.contact_radius(overlap)
+        s_n = self.normal.stiffness(overlap)
+        s_t = (self.contact.tangential_stiffness(overlap, self.pair, radius)
+               if self.tangential is not None else None)
+        return s_n, s_t
+
+    def rolling_stiffness(self, overlap):
+        """k_r (N m/rad) of a spring-type rolling law at ``overlap``, else None."""
+        if not isinstance(self.rolling, SpringRolling):
+            return None
+        s_n = self.normal.stiffness(overlap)
+        return self.rolling.law.rolling_stiffness(s_n, self.pair, self.pair.rolling_friction)
+
+    def net_normal_force(self, overlap, bonded=True):
+        """Conservative normal force (N) at rest (no damping)."""
+        radius = self.normal.contact_radius(overlap)
+        return self.normal.forces(overlap, radius, bonded)[0]
+
+    def equilibrium_overlap(self):
+        """Where the conservative normal force vanishes (m).
+
+        The cohesion law's closed form where it holds for this contact's
+        elastic law (the Hertz law the closed forms assume); otherwise the
+        root of the assembled force, found by brentq around it.
+        """
+        coh = self.cohesion
+        if coh is None:
+            return 0.0 * self.pair.effective_radius
+        guess = coh.equilibrium_overlap(self.pair)
+        scale = np.abs(coh.reference_force(self.pair))
+        if np.all(np.abs(self.net_normal_force(guess)) <= 1e-9 * scale):
+            return guess
+        return _solve_equilibrium(self, guess)
+
+
+def _solve_equilibrium(model: ContactModel, guess):
+    """Root of the assembled normal force, by bisection over the whole batch at once.
+
+    Attraction wins at small overlap and repulsion at large; the bracket starts
+    at the closed-form guess and is widened until it holds for every member.
+    """
+    hi = np.array(guess, dtype=float) * 2.0
+    lo = np.zeros_like(hi)
+    for _ in range(200):
+        short = model.net_normal_force(hi) < 0
+        if not short.any():
+            break
+        hi = np.where(short, 2.0 * hi, hi)
+    else:
+        raise ContactBuildError(f"no equilibrium overlap for contact law {model.contact.name!r} "
+                                f"with cohesion law {model.cohesion.name!r}: the attraction "
+                                "wins at every overlap")
+    for _ in range(200):  # to the last bit
+        mid = 0.5 * (lo + hi)
+        if np.all((mid == lo) | (mid == hi)):
+            break
+        below = model.net_normal_force(mid) < 0
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return hi if hi.ndim else float(hi)
+
+
+def _check_kinds(contact, cohesion, rolling) -> None:
+    if not isinstance(contact, ContactLaw):
+        raise ContactBuildError(f"contact must be a ContactLaw, got {contact!r}")
+    if cohesion is not None and not isinstance(cohesion, CohesionLaw):
+        raise ContactBuildError(f"cohesion must be a CohesionLaw or None, got {cohesion!r}")
+    if rolling is not None and not isinstance(rolling, RollingResistance):
+        raise ContactBuildError(f"rolling must be a RollingResistance or None, got {rolling!r}")
+
+
+def _check_combination(contact, cohesion, rolling) -> None:
+    """Refuse law combinations that cannot work, naming both laws."""
+    if cohesion is not None and cohesion.replaces_elastic and (
+            cohesion.elastic_model != contact.elastic_model):
+        raise ContactBuildError(
+            f"cannot use cohesion law {cohesion.name!r} with contact law {contact.name!r}: "
+            f"{cohesion.name!r} takes the normal slot with its own {cohesion.elastic_model} "
+            f"elastic force, but {contact.name!r}'s damping and tangential stiffness belong to "
+            f"a {contact.elastic_model!r} elastic law; choose a {cohesion.elastic_model} "
+            "contact law or an additive cohesion law")
+    style = getattr(rolling, "style", "direct") if rolling is not None else None
+    if style is not None and style not in ("direct", "constraint", "spring"):
+        raise ContactBuildError(f"rolling law {rolling.name!r} has style {style!r}, which no "
+                                f"slot takes (with contact law {contact.name!r}); expected "
+                                "'direct', 'constraint' or 'spring'")

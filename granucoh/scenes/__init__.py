@@ -1,0 +1,63 @@
+"""Scenes: one module each, registered by name.
+
+A scene module defines ``NAME`` (str), ``SUMMARY`` (one line),
+``validate(scene)`` (raise ``ValueError`` naming the parameter for a
+:class:`~granucoh.scene.Scene` this scene cannot run) and
+``build(scene) -> Model`` (:class:`~granucoh.scenes.base.Model`: system,
+initial state, stop rule, scales). The built-in ones (``wall``,
+``impulsive``, ``slide``) come in through the same ``granucoh`` entry point
+as the built-in laws; a plugin returns its scene modules from the hook
+``granucoh_register_scenes``, and :func:`register` adds one at run time.
+"""
+
+from __future__ import annotations
+
+from types import ModuleType
+from typing import Any
+
+from .base import Model, Scales, StopRule
+
+__all__ = ["Model", "Scales", "StopRule", "register", "get", "names", "BUILTIN", "check_builder"]
+
+BUILTIN = ("wall", "impulsive", "slide")
+_EXTRA: dict[str, Any] = {}
+
+
+def check_builder(builder: Any) -> str | None:
+    """Why ``builder`` is not a usable scene module, or None if it is."""
+    name = getattr(builder, "NAME", None)
+    if not isinstance(name, str) or not name.isidentifier():
+        return f"scene {builder!r} has NAME {name!r}; expected an identifier"
+    for attr in ("validate", "build"):
+        if not callable(getattr(builder, attr, None)):
+            return f"scene {name!r} has no callable {attr}()"
+    return None
+
+
+def register(builder: ModuleType | Any, replace: bool = False) -> None:
+    """Add a scene module at run time (tests, notebooks); a plugin uses the hook instead."""
+    why = check_builder(builder)
+    if why:
+        raise ValueError(why)
+    if not replace and builder.NAME in _all():
+        raise ValueError(f"scene {builder.NAME!r} is already registered; pass replace=True")
+    _EXTRA[builder.NAME] = builder
+
+
+def _all() -> dict[str, Any]:
+    from ..plugins import registry
+
+    return {**registry().scenes, **_EXTRA}
+
+
+def get(name: str):
+    """The scene module registered as ``name``."""
+    found = _all()
+    if name not in found:
+        raise ValueError(f"kind must be one of {', '.join(map(repr, sorted(found)))}, "
+                         f"got {name!r}")
+    return found[name]
+
+
+def names() -> list[str]:
+    return sorted(_all())

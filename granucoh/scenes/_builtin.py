@@ -1,0 +1,11 @@
+"""The built-in scenes, registered through the ``granucoh`` entry-point group."""
+
+from __future__ import annotations
+
+from ..plugins import hookimpl
+from . import impulsive, slide, wall
+
+
+@hookimpl
+def granucoh_register_scenes():
+    return [wall, impulsive, slide]

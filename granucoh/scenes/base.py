@@ -1,0 +1,221 @@
+"""What a scene builder returns, and what every builder shares.
+
+A scene module (``granucoh/scenes/wall.py`` and its siblings, or a plugin's)
+defines ``NAME``, ``SUMMARY``, ``validate(scene)`` and ``build(scene) ->
+Model``; :mod:`granucoh.scenes` registers it. The :class:`Model` it returns is
+all an integrator, the stability report or the escape-velocity search needs:
+the :class:`~granucoh.model.system.System` (bodies, contacts with roles), the
+initial :class:`~granucoh.model.system.State`, the :class:`StopRule` and the
+scene's :class:`Scales`. Nothing outside the scene modules asks which scene
+it is.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import attrs
+import numpy as np
+
+from ..model.contact import ContactModel
+from ..model.system import Body, Contact, State, System
+from ..model.vectors import Space
+
+__all__ = ["Model", "StopRule", "Scales", "standard_bodies", "make_contact", "make_state",
+           "hertz_impact_time", "hertz_max_overlap", "normal_period", "overlap_under_load"]
+
+
+@attrs.frozen
+class StopRule:
+    """When a run ends, in the scene's characteristic time tau (``Scales.time``).
+
+    ``detach``: role of the contact whose break is the API's detachment (the
+    run ends there; None: no detachment). ``watch_after``: role of the
+    contact whose end starts the watch clock (the carrier leaving the wall);
+    None: the clock starts at t = 0. The run ends ``watch`` tau after that, or
+    ``timeout`` tau after the start if the contact never ends (None: no
+    separate time-out).
+    """
+
+    detach: str | None
+    watch_after: str | None
+    watch: float
+    timeout: float | None = None
+
+
+@attrs.frozen
+class Scales:
+    """The scene's scales: what tolerances, steps and limits are measured against.
+
+    ``time`` tau of the stop rule (s, batch shape); ``period`` the shortest
+    oscillation period the scene starts with (s; the event-driven
+    integrator's ``max_step`` is a fraction of it); ``length``, ``speed``,
+    ``spin``, ``torque`` the natural scales of positions, velocities, angular
+    velocities and rolling torques; ``overlaps`` the overlap (m) at which
+    each contact (by role) is stiffest in this scene, for the stability
+    limit (None: the contact is not expected to form).
+    """
+
+    time: Any
+    period: float
+    length: float
+    speed: float
+    spin: float
+    torque: float
+    overlaps: dict[str, Any]
+
+
+@attrs.frozen(eq=False)
+class Model:
+    """A built scene: system, initial state, stop rule and scales."""
+
+    scene: Any
+    system: System
+    initial: State
+    stop: StopRule
+    scales: Scales
+
+    @property
+    def batch_shape(self) -> tuple[int, ...]:
+        return self.system.batch_shape
+
+    @property
+    def state_size(self) -> int:
+        return self.system.state_size
+
+    @property
+    def planar(self) -> bool:
+        return self.system.space.name == "planar"
+
+    @property
+    def body_names(self) -> tuple[str, ...]:
+        return self.system.free_names
+
+    def characteristic_time(self):
+        """tau of the stop rule (s)."""
+        return self.scales.time
+
+    @property
+    def watch(self) -> float:
+        return self.stop.watch
+
+    def describe(self) -> dict[str, Any]:
+        d = {"scene": self.scene.kind, **self.system.describe()}
+        d["detachment_contact"] = (self.system.contact(self.stop.detach).label
+                                   if self.stop.detach else None)
+        return d
+
+
+# --- helpers the builders share ---------------------------------------------------------
+
+
+def standard_bodies(scene, api: bool = True, carrier: str | None = "free",
+                    wall: bool = True) -> tuple[Body, ...]:
+    """Bodies in the order api, carrier, wall (those asked for); carrier 'free' or 'fixed'."""
+    out = []
+    if api:
+        p = scene.api
+        out.append(Body("api", p.radius, p.mass, p.moment_of_inertia))
+    if carrier is not None:
+        p = scene.carrier
+        out.append(Body("carrier", p.radius, p.mass, p.moment_of_inertia,
+                        fixed=carrier == "fixed"))
+    if wall:
+        out.append(Body("wall", math.inf, math.inf, math.inf, fixed=True, kind="plane"))
+    return tuple(out)
+
+
+def make_contact(scene, bodies, label: str, role: str, first: str, second: str, pair,
+                 cohesion, track_bond: bool = False) -> Contact:
+    """A contact between named bodies with the scene's contact and rolling laws."""
+    names = [b.name for b in bodies]
+    i, j = names.index(first), names.index(second)
+    inertia = _rolling_inertia(bodies[i], bodies[j])
+    model = ContactModel.build(pair, scene.contact, cohesion, scene.rolling, inertia,
+                               track_bond=track_bond)
+    return Contact(label, role, i, j, model)
+
+
+def _rolling_inertia(*bodies):
+    """I_r = [sum over the free bodies of 1/(I + m r^2)]^-1 (kg m^2) about the contact point."""
+    inv = sum(1.0 / (np.asarray(b.inertia) + np.asarray(b.mass) * np.asarray(b.radius) ** 2)
+              for b in bodies if not b.fixed)
+    return 1.0 / inv
+
+
+def make_state(system: System, positions, velocities, spins=None, bonded=()) -> State:
+    """The initial state from per-free-body component tuples (batch-broadcast).
+
+    ``bonded``: roles of the contacts that start bonded (the API–carrier bond).
+    """
+    sp, shape = system.space, system.batch_shape
+
+    def stack(rows, n):
+        assert all(len(row) == n for row in rows)
+        return np.stack([np.stack([np.broadcast_to(np.asarray(x, dtype=float), shape)
+                                   for x in row]) for row in rows])
+
+    spins = spins or [tuple(0.0 for _ in range(sp.rdim)) for _ in positions]
+    history = tuple(c.model.initial_history(sp, shape, c.role in bonded)
+                    for c in system.contacts)
+    return State(stack(positions, sp.dim), stack(velocities, sp.dim), stack(spins, sp.rdim),
+                 history)
+
+
+def hertz_impact_time(pair, v0):
+    """Hertz impact duration 2.868 (m*^2 / (R* E*^2 v0))^(1/5) (s) (Johnson 1985, Sec. 11.4)."""
+    return 2.868 * (pair.effective_mass**2 / (pair.effective_radius
+                                               * pair.effective_modulus**2 * v0)) ** 0.2
+
+
+def hertz_max_overlap(pair, v0):
+    """Largest overlap of a Hertz impact at v0 (m): (15 m* v0^2 / (16 E* sqrt(R*)))^(2/5)."""
+    return (15.0 * pair.effective_mass * np.asarray(v0) ** 2
+            / (16.0 * pair.effective_modulus * np.sqrt(pair.effective_radius))) ** 0.4
+
+
+def normal_period(model: ContactModel, overlap, mass, fallback):
+    """Period 2 pi sqrt(m / k) (s) of the normal oscillation at ``overlap`` (k by a central
+    difference of the assembled conservative force); ``fallback`` where there is none (a
+    contact at zero overlap without cohesion has no stiffness)."""
+    d = np.asarray(overlap, dtype=float)
+    h = 1e-6 * np.where(d > 0, d, 1.0)
+    k = (model.net_normal_force(d + h) - model.net_normal_force(d - h)) / (2 * h)
+    ok = (d > 0) & (k > 0)
+    period = 2.0 * math.pi * np.sqrt(mass / np.where(ok, k, 1.0))
+    out = np.where(ok, period, fallback)
+    return float(out) if out.ndim == 0 else out
+
+
+def overlap_under_load(model: ContactModel, load):
+    """The overlap (m) at which the contact's conservative force carries ``load`` (N)."""
+    hi = np.full(np.shape(load), model.pair.effective_radius * 1e-9) + 0.0
+    for _ in range(400):
+        short = model.net_normal_force(hi) < load
+        if not short.any():
+            break
+        hi = np.where(short, 2.0 * hi, hi)
+    lo = np.zeros_like(hi)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if np.all((mid == lo) | (mid == hi)):
+            break
+        below = model.net_normal_force(mid) < load
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return hi if hi.ndim else float(hi)
+
+
+def worst(x) -> float:
+    return float(np.max(np.asarray(x)))
+
+
+def least(x) -> float:
+    return float(np.min(np.asarray(x)))
+
+
+def space_of(scene) -> Space:
+    from ..model.vectors import space
+
+    return space(scene.planar)
+

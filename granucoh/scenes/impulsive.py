@@ -1,0 +1,43 @@
+"""The impulsive scene: the carrier is held fixed; the API at theta is given v0 (Figs. 6, 8).
+
+The API sits at the bond's equilibrium overlap at angle theta on a fixed
+carrier (centre at the origin) and moves at v0 towards where the wall would
+be, -z. One contact, ``bond``. The run ends at detachment or ``watch`` tau
+(default 3) after the start; tau is the period of the API's normal
+oscillation at rest.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..model.system import System
+from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period, space_of,
+                   standard_bodies)
+
+NAME = "impulsive"
+SUMMARY = "carrier held fixed, the API given v0 towards the absent wall (Figs. 6, 8)"
+WATCH = 3.0
+
+
+def validate(scene) -> None:
+    return None
+
+
+def build(scene) -> Model:
+    sp = space_of(scene)
+    bodies = standard_bodies(scene, carrier="fixed", wall=False)
+    bond = make_contact(scene, bodies, "api-carrier", "bond", "api", "carrier",
+                        scene.api_carrier_pair(), scene.cohesion, track_bond=True)
+    system = System(sp, bodies, (bond,), scene.gravity_value, scene.batch_shape())
+    d_e = bond.model.equilibrium_overlap()
+    dist = scene.carrier.radius + scene.api.radius - d_e
+    x, z = dist * np.cos(scene.theta), -dist * np.sin(scene.theta)
+    api, vel = ((x, z), (0.0, -scene.v0)) if sp.dim == 2 else ((x, 0.0, z), (0.0, 0.0, -scene.v0))
+    state = make_state(system, [api], [vel], bonded=("bond",))
+    ra = scene.api.radius
+    period = normal_period(bond.model, d_e, scene.api.mass, scene.api.radius / scene.v0)
+    scales = Scales(time=np.broadcast_to(period, system.batch_shape).astype(float),
+                    period=period, length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0, spin=scene.v0 / scene.api.radius,
+                    torque=scene.torque_scale(), overlaps={"bond": d_e})
+    return Model(scene, system, state, StopRule("bond", None, scene.watch or WATCH), scales)

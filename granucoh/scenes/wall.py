@@ -1,0 +1,77 @@
+"""The wall scene: carrier and API move together at v0 onto a flat wall (Fig. 1, Table 3).
+
+The carrier touches the wall z = 0 at t = 0; the API sits at angle theta on it
+(0 the equator, pi/2 the south pole, towards the wall) at the bond's
+equilibrium overlap. Contacts: ``bond`` (API–carrier: contact + cohesion +
+rolling), ``carrier_wall`` and ``api_wall`` (contact + rolling; the cohesion
+law too with ``wall_cohesion``). The run ends at detachment, ``watch`` tau
+(default 1) after the carrier leaves the wall, or at 50 tau; tau is the Hertz
+duration of the carrier–wall impact.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .. import _validate as v
+from ..model.system import System
+from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
+                   make_state, normal_period, space_of, standard_bodies)
+
+NAME = "wall"
+SUMMARY = "carrier and API move together at v0 onto a flat wall (Fig. 1, Table 3)"
+WATCH = 1.0
+TIMEOUT = 50.0
+
+
+def validate(scene) -> None:
+    """At t = 0 only the carrier may touch the wall."""
+    pair = scene.api_carrier_pair()
+    d_e = scene.cohesion.equilibrium_overlap(pair)
+    rc, ra = scene.carrier.radius, scene.api.radius
+    lowest = rc - (rc + ra - d_e) * np.sin(scene.theta) - ra
+    if np.any(lowest < 0):
+        ratio = np.min((rc - ra) / (rc + ra - d_e))
+        limit = math.degrees(math.asin(min(1.0, max(-1.0, float(ratio)))))
+        v.check_value("theta", np.degrees(np.max(scene.theta)), False,
+                      f"<= {limit:.2f} deg in the wall scene for these radii (the API would "
+                      "start inside the wall)")
+
+
+def contacts(scene, bodies):
+    """The three contacts of a carrier with one API above a wall."""
+    wall_coh = scene.cohesion if scene.wall_cohesion else None
+    return (make_contact(scene, bodies, "api-carrier", "bond", "api", "carrier",
+                         scene.api_carrier_pair(), scene.cohesion, track_bond=True),
+            make_contact(scene, bodies, "carrier-wall", "carrier_wall", "carrier", "wall",
+                         scene.carrier_wall_pair(), wall_coh),
+            make_contact(scene, bodies, "api-wall", "api_wall", "api", "wall",
+                         scene.api_wall_pair(), wall_coh))
+
+
+def build(scene) -> Model:
+    sp = space_of(scene)
+    bodies = standard_bodies(scene)
+    system = System(sp, bodies, contacts(scene, bodies), scene.gravity_value, scene.batch_shape())
+    bond = system.contact("bond").model
+    d_e = bond.equilibrium_overlap()
+    rc, ra = scene.carrier.radius, scene.api.radius
+    dist = rc + ra - d_e
+    x, z = dist * np.cos(scene.theta), rc - dist * np.sin(scene.theta)
+    if sp.dim == 2:
+        api, carrier, vel = (x, z), (0.0, rc), (0.0, -scene.v0)
+    else:
+        api, carrier, vel = (x, 0.0, z), (0.0, 0.0, rc), (0.0, 0.0, -scene.v0)
+    state = make_state(system, [api, carrier], [vel, vel], bonded=("bond",))
+    pair, wall_pair = scene.api_carrier_pair(), scene.carrier_wall_pair()
+    tau = hertz_impact_time(wall_pair, scene.v0)
+    scales = Scales(
+        time=np.broadcast_to(tau, system.batch_shape).astype(float),
+        period=normal_period(bond, d_e, pair.effective_mass, tau), length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0,
+        spin=scene.v0 / ra, torque=scene.torque_scale(),
+        overlaps={"bond": d_e, "carrier_wall": hertz_max_overlap(wall_pair, scene.v0),
+                  "api_wall": None})
+    stop = StopRule("bond", "carrier_wall", scene.watch or WATCH, TIMEOUT)
+    return Model(scene, system, state, stop, scales)
