@@ -8,6 +8,7 @@ if it holds for every element.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -63,7 +64,16 @@ def check_value(name: str, value: Any, ok: bool, allowed: str) -> None:
 
 
 def _all(cond: Any) -> bool:
+    if isinstance(cond, (bool, np.bool_)):
+        return bool(cond)
     return bool(np.all(cond))
+
+
+def _finite_compare(value: Any, test) -> bool:
+    """test(value) holds and value is finite: plain floats without NumPy, arrays with it."""
+    if isinstance(value, float):
+        return math.isfinite(value) and test(value)
+    return _all(np.isfinite(value)) and _all(test(np.asarray(value)))
 
 
 def finite(instance: Any, attribute: Any, value: Any) -> None:
@@ -73,31 +83,21 @@ def finite(instance: Any, attribute: Any, value: Any) -> None:
 
 def positive(instance: Any, attribute: Any, value: Any) -> None:
     """attrs validator: finite and > 0."""
-    check_value(
-        attribute.name,
-        value,
-        _all(np.isfinite(value)) and _all(np.asarray(value) > 0),
-        "finite and > 0",
-    )
+    check_value(attribute.name, value, _finite_compare(value, lambda x: x > 0), "finite and > 0")
 
 
 def non_negative(instance: Any, attribute: Any, value: Any) -> None:
     """attrs validator: finite and >= 0."""
-    check_value(
-        attribute.name,
-        value,
-        _all(np.isfinite(value)) and _all(np.asarray(value) >= 0),
-        "finite and >= 0",
-    )
+    check_value(attribute.name, value, _finite_compare(value, lambda x: x >= 0),
+                "finite and >= 0")
 
 
 def _interval(lo: float, hi: float, include_hi: bool):
     text = f"in ({lo:g}, {hi:g}]" if include_hi else f"in the open interval ({lo:g}, {hi:g})"
 
     def _check(instance: Any, attribute: Any, value: Any) -> None:
-        v = np.asarray(value)
-        inside = (v > lo) & ((v <= hi) if include_hi else (v < hi))
-        check_value(attribute.name, value, _all(np.isfinite(v)) and _all(inside), text)
+        ok = _finite_compare(value, lambda x: (x > lo) & ((x <= hi) if include_hi else (x < hi)))
+        check_value(attribute.name, value, ok, text)
 
     return _check
 

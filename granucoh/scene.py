@@ -40,6 +40,7 @@ material coefficients; all broadcast to one batch shape).
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -177,14 +178,20 @@ class Scene:
         return Pair(first, second, restitution=self.restitution,
                     static_friction=self.static_friction, rolling_friction=self.rolling_friction)
 
+    @functools.cached_property
+    def _pairs(self) -> dict:
+        return {"api_carrier": self._pair(self.api, self.carrier),
+                "carrier_wall": self._pair(self.carrier, self.wall),
+                "api_wall": self._pair(self.api, self.wall)}
+
     def api_carrier_pair(self) -> Pair:
-        return self._pair(self.api, self.carrier)
+        return self._pairs["api_carrier"]
 
     def carrier_wall_pair(self) -> Pair:
-        return self._pair(self.carrier, self.wall)
+        return self._pairs["carrier_wall"]
 
     def api_wall_pair(self) -> Pair:
-        return self._pair(self.api, self.wall)
+        return self._pairs["api_wall"]
 
     @classmethod
     def paper(cls, kind: str = "wall", law: str = "sjkr", bond=500.0, v0=1.0, theta=0.0,
@@ -210,6 +217,26 @@ class Scene:
         and scales."""
         return self.builder().build(self)
 
+    def _mapped(self, fn) -> Scene:
+        """This scene with ``fn`` applied to every array-valued field (laws' coefficients,
+        particle and wall materials, radii, v0, theta, contact coefficients)."""
+
+        def law(obj):
+            values = {k: fn(val) for k, val in obj.parameter_values().items()}
+            return attrs.evolve(obj, **values) if values else obj
+
+        def material(m: Material) -> Material:
+            return attrs.evolve(m, **{f.name: fn(getattr(m, f.name))
+                                      for f in attrs.fields(Material)})
+
+        return attrs.evolve(
+            self, cohesion=law(self.cohesion), contact=law(self.contact),
+            rolling=law(self.rolling), v0=fn(self.v0), theta=fn(self.theta),
+            api=Particle(fn(self.api.radius), material(self.api.material)),
+            carrier=Particle(fn(self.carrier.radius), material(self.carrier.material)),
+            wall=Wall(material(self.wall.material)), restitution=fn(self.restitution),
+            static_friction=fn(self.static_friction), rolling_friction=fn(self.rolling_friction))
+
     def element(self, index: tuple) -> Scene:
         """The single scene at ``index`` of this batch (every array field indexed)."""
         shape = self.batch_shape()
@@ -219,28 +246,38 @@ class Scene:
                 return x
             return float(np.broadcast_to(x, shape)[index])
 
-        def pick_particle(p: Particle) -> Particle:
-            m = p.material
-            mat = attrs.evolve(m, **{f.name: pick(getattr(m, f.name)) for f in attrs.fields(Material)})
-            return Particle(pick(p.radius), mat)
+        return self._mapped(pick)
 
-        law = attrs.evolve(self.cohesion, **{k: pick(val) for k, val in
-                                             self.cohesion.parameter_values().items()})
-        return attrs.evolve(
-            self, cohesion=law, v0=pick(self.v0), theta=pick(self.theta),
-            api=pick_particle(self.api), carrier=pick_particle(self.carrier),
-            restitution=pick(self.restitution), static_friction=pick(self.static_friction),
-            rolling_friction=pick(self.rolling_friction))
+    def select(self, indices) -> Scene:
+        """The batch members at ``indices`` (flat indices into the batch shape), as a batch
+        of shape (len(indices),)."""
+        shape = self.batch_shape()
+        idx = np.asarray(indices, dtype=int)
+
+        def take(x):
+            if x is None or np.ndim(x) == 0:
+                return x
+            return np.broadcast_to(x, shape).reshape(-1)[idx]
+
+        if shape == ():
+            raise ValueError("select needs a batch; this scene is a single one")
+        return self._mapped(take)
+
+    def _array_values(self) -> list:
+        """Every field _mapped maps, as a flat list (for the batch shape)."""
+        out = [self.v0, self.theta, self.restitution, self.static_friction,
+               self.rolling_friction, self.api.radius, self.carrier.radius]
+        for obj in (self.cohesion, self.contact, self.rolling):
+            out.extend(obj.parameter_values().values())
+        for m in (self.api.material, self.carrier.material, self.wall.material):
+            out.extend(getattr(m, f.name) for f in attrs.fields(Material))
+        return out
 
     def batch_shape(self) -> tuple[int, ...]:
         """Broadcast shape of every array-valued field."""
-        pair = self.api_carrier_pair()
-        shapes = [np.shape(self.v0), np.shape(self.theta),
-                  *(np.shape(x) for x in self.cohesion.parameter_values().values()),
-                  np.shape(pair.restitution), np.shape(pair.static_friction),
-                  np.shape(pair.rolling_friction), np.shape(self.api.radius),
-                  np.shape(self.carrier.radius)]
+        shapes = [np.shape(x) for x in self._array_values() if x is not None]
         try:
             return np.broadcast_shapes(*shapes)
         except ValueError:
-            raise ValueError(f"scene fields do not broadcast to one batch shape: {shapes}") from None
+            raise ValueError(f"scene fields do not broadcast to one batch shape: "
+                             f"{sorted(set(shapes))}") from None

@@ -291,3 +291,20 @@ def test_functions_are_short_and_no_closure_carries_mutable_state():
                 length = node.end_lineno - node.lineno + 1
                 assert length <= 60, f"{path.name}: {node.name} has {length} lines"
             assert not isinstance(node, ast.Nonlocal), f"{path.name}:{node.lineno}: nonlocal"
+
+
+def test_dropping_finished_members_changes_no_number(monkeypatch):
+    """The driver drops finished members from a batch (half done, 16 or more): the members
+    that go on get exactly the numbers they get when nobody is dropped."""
+    from granucoh.integrators import driver
+
+    scene = Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]),
+                        v0=np.linspace(0.1, 2.5, 16)[:, None], restitution=0.8)
+    compacted = FixedStep(dt=3e-7).run(scene.model())
+    monkeypatch.setattr(driver, "COMPACT_MIN", 10**9)
+    full = FixedStep(dt=3e-7).run(scene.model())
+    assert compacted.detached.shape == (16, 2) and 0 < compacted.detached.sum() < 32
+    for key in ("detached", "detach_time", "end_time", "leave_time", "reason"):
+        a, b = getattr(compacted, key), getattr(full, key)
+        assert np.array_equal(a, b) if key == "reason" else np.array_equal(
+            np.nan_to_num(a), np.nan_to_num(b)), key

@@ -129,3 +129,70 @@ def test_a_plugin_law_is_usable_by_name_through_the_api(monkeypatch):
     assert math.isfinite(v) and v > 0
     names = [law["name"] for law in granucoh.law_catalogue()["laws"]]
     assert "doubled" in names
+
+
+@attrs.frozen
+class StiffHertz(granucoh.HertzMindlin):
+    """A plugin contact law: Hertz–Mindlin with twice the elastic force."""
+
+    name: ClassVar[str] = "stiff_hertz"
+
+    def elastic_normal_force(self, overlap, pair, contact_radius=None):
+        return 2.0 * super().elastic_normal_force(overlap, pair, contact_radius)
+
+    def elastic_potential(self, overlap, pair, contact_radius=None):
+        return 2.0 * super().elastic_potential(overlap, pair, contact_radius)
+
+    def normal_stiffness(self, overlap, pair, contact_radius=None):
+        return 2.0 * super().normal_stiffness(overlap, pair, contact_radius)
+
+
+@attrs.frozen
+class Viscous(granucoh.RollingResistance):
+    """A plugin rolling law: T = -c omega_rel."""
+
+    name: ClassVar[str] = "viscous"
+
+    def torque(self, relative_angular_velocity, normal_force, pair, rolling_friction):
+        return -1e-16 * relative_angular_velocity
+
+
+def test_every_slot_is_selectable_by_name_in_every_command(monkeypatch, capsys, tmp_path):
+    import json
+
+    from granucoh.cli import main
+
+    reg = plugins.load_registry(entry_points=[
+        FakeEntryPoint("builtin", "granucoh", _builtin),
+        FakeEntryPoint("slots", "granucoh-slots", _plugin(StiffHertz, Viscous)),
+    ])
+    monkeypatch.setattr(plugins, "_REGISTRY", reg)
+    assert main(["laws", "--json"]) == 0
+    laws = json.loads(capsys.readouterr().out)
+    kinds = {(law["kind"], law["name"]) for law in laws["laws"]}
+    assert {("contact", "hertz_mindlin"), ("contact", "stiff_hertz"),
+            ("rolling", "viscous")} <= kinds
+    assert {s["name"] for s in laws["scenes"]} >= {"wall", "impulsive", "slide"}
+
+    def escape(*extra):
+        assert main(["escape", "--law", "sjkr", "--bond", "500", "--dt", "2e-7", "--tol",
+                     "0.002", *extra, "--json"]) == 0
+        return json.loads(capsys.readouterr().out)
+
+    plain, stiff = escape(), escape("--contact", "stiff_hertz", "--rolling", "viscous")
+    assert stiff["contact"] == "stiff_hertz" and stiff["rolling"] == "viscous"
+    assert abs(stiff["escape_velocity"] - plain["escape_velocity"]) > 0.004
+    out = tmp_path / "run.csv"
+    assert main(["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0.05", "--contact",
+                 "stiff_hertz", "--out", str(out), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["model"]["contacts"]["api-carrier"][0] == "hertz"
+    scene = tmp_path / "s.toml"
+    scene.write_text('[scene]\ncontact = "stiff_hertz"\n[search]\ndt = 2e-7\ntol = 0.002\n'
+                     '[sweep]\nrolling = ["viscous", "cdt"]\n')
+    assert main(["sweep", str(scene), "--out", str(tmp_path / "s.csv"), "--no-progress"]) == 0
+    rows = (tmp_path / "s.csv").read_text().splitlines()
+    assert len(rows) == 3 and "stiff_hertz" in rows[1]
+    # the closed forms assume Hertz; a stiffer Hertz law is still Hertz, a linear one is not
+    assert main(["analytic", "--law", "sjkr", "--bond", "500", "--contact", "stiff_hertz"]) == 0
+    assert main(["params", "--law", "sjkr", "--bond", "500", "--contact", "nope"]) == 2
+    assert "unknown contact law 'nope'" in capsys.readouterr().err

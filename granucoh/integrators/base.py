@@ -27,6 +27,10 @@ of ``scipy.integrate.OdeSolver``:
    batch together; False if the driver must run the members one at a time.
 7. ``settings()`` returns the settings as configured; ``carry.settings`` those
    actually used (a time step chosen for the scene, its stability limit).
+8. A batched stepper may give ``take(model, carry, indices) -> Carry``: the
+   carry of the batch members at ``indices`` (flat) for ``model`` built for
+   just them. The driver then drops members that have finished, which must not
+   change the numbers of those that go on.
 
 Pass an instance of your own stepper wherever granucoh takes an integrator.
 """

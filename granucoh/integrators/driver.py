@@ -60,6 +60,7 @@ class Outcome:
         self.t_cap = (stop.timeout * self.tau if self.watched is not None and stop.timeout
                       else self.t_stop)
         self.done = np.zeros(shape, bool)
+        self.all_done = False
         self.detached = np.zeros(shape, bool)
         self.detach_time = np.full(shape, np.nan)
         self.leave = np.full(shape, np.nan)
@@ -78,13 +79,15 @@ class Outcome:
             self.prev_touch = carry.overlap[self.watched], carry.active[self.watched]
 
     def update(self, carry: Carry) -> np.ndarray:
-        """Apply the stop rule after a step; returns the members that finished now."""
+        """Apply the stop rule after a step; returns the members that finished now (None:
+        nobody)."""
         t, t0 = carry.t, self.prev_t
-        before = self.done
+        self._finished = None
         if self.detach is not None:
             now = carry.overlap[self.detach]
-            new = ~np.asarray(carry.bonded[self.detach]) & ~self.done
-            if new.any():
+            bonded = carry.bonded[self.detach]
+            if not (bonded | self.done).all():  # someone running has just come off
+                new = ~bonded & ~self.done
                 prev = self.prev_overlap
                 span = np.where(prev != now, prev - now, 1.0)
                 frac = np.clip((prev - self.break_overlap) / span, 0.0, 1.0)
@@ -95,7 +98,7 @@ class Outcome:
             (prev, was), now, is_on = self.prev_touch, carry.overlap[self.watched], \
                 carry.active[self.watched]
             left = np.asarray(was) & ~np.asarray(is_on)
-            if left.any() and (left := left & np.isnan(self.leave)).any():
+            if left.any() and (left := left & np.isnan(self.leave) & ~self.done).any():
                 # interpolate to the zero crossing; an exact event ends the step
                 inside = (prev > 0) & (now < 0)
                 frac = np.where(inside, prev / np.where(inside, prev - now, 1.0), 1.0)
@@ -108,13 +111,32 @@ class Outcome:
                 if new.any():
                     self._finish(new, t, why)
         self._remember(carry)
-        return self.done & ~before
+        return self._finished
 
     def _finish(self, new, t, why) -> None:
         self.reason = np.where(new, why, self.reason)
         self.end = np.where(new, t, self.end)
         self.done = self.done | new
+        self._finished = new if self._finished is None else self._finished | new
+        self.all_done = bool(self.done.all())
         self._limit = None
+
+    PER_MEMBER = ("tau", "t_stop", "t_cap", "done", "detached", "detach_time", "leave", "end",
+                  "reason")
+
+    def take(self, keep, carry: Carry) -> Outcome:
+        """The outcome of the members at ``keep`` (flat), carried on from ``carry``."""
+        sub = object.__new__(Outcome)
+        sub.__dict__.update(self.__dict__)
+        for name in self.PER_MEMBER:
+            setattr(sub, name, getattr(self, name).reshape(-1)[keep])
+        sub.all_done, sub._limit = False, None
+        sub._remember(carry)
+        return sub
+
+    def results(self) -> dict:
+        """The per-member results, flat."""
+        return {name: getattr(self, name).reshape(-1) for name in self.PER_MEMBER}
 
     def t_limit(self) -> float:
         """The earliest stop time of a member still running (s)."""
@@ -145,15 +167,16 @@ class Watchdog:
 
     def check(self, carry: Carry, outcome: Outcome, finished) -> None:
         st = carry.state
-        if not np.isfinite(st.position.sum() + st.velocity.sum()):  # any NaN or inf
+        # a NaN or inf anywhere reaches the velocities first (positions follow them)
+        if not np.isfinite(st.velocity.sum()):
             bad = ~(np.isfinite(st.position).all(axis=(0, 1))
                     & np.isfinite(st.velocity).all(axis=(0, 1)))
             raise NumericalError(
                 f"non-finite state at t = {carry.t:.6g} s (step {carry.steps}"
                 f"{_setting(carry.settings)}){_elements(np.argwhere(bad))}: the integration "
                 "diverged")
-        if self.conservative and (carry.steps % 64 == 0 or finished.any()):
-            running = ~outcome.done | finished
+        if self.conservative and (carry.steps % 64 == 0 or finished is not None):
+            running = ~outcome.done if finished is None else ~outcome.done | finished
             grown = np.abs(sum(self.energy(carry).values()) - self.e0) > 0.5 * self.scale
             if np.any(grown & running):
                 from ..stability import stability
@@ -203,6 +226,48 @@ class Recorder:
                                 self.spin, self.overlap, self.energy)
 
 
+#: Drop finished members once no more than this share of a batch is still running...
+COMPACT_SHARE = 0.5
+#: ... and the batch has at least this many members.
+COMPACT_MIN = 16
+
+
+class _Members:
+    """Which members of the original batch the current (compacted) batch holds, and the
+    outcomes of those already dropped."""
+
+    def __init__(self, scene, shape):
+        self.scene, self.shape = scene, shape
+        self.index = np.arange(int(np.prod(shape)))
+        self.done: list = []
+
+    def drop(self, outcome: Outcome):
+        keep = np.flatnonzero(~outcome.done.reshape(-1))
+        self.done.append((self.index, outcome.results()))
+        self.index = self.index[keep]
+        return keep
+
+    def gather(self, outcome: Outcome) -> dict:
+        full = {}
+        for index, res in [*self.done, (self.index, outcome.results())]:
+            for name, values in res.items():
+                if name not in full:
+                    full[name] = np.empty(int(np.prod(self.shape)), dtype=values.dtype)
+                    if values.dtype == object:
+                        full[name][:] = ""
+                full[name][index] = np.where(res["done"], values, full[name][index]) \
+                    if name != "done" else values | full[name][index]
+        return {name: v.reshape(self.shape) for name, v in full.items()}
+
+
+def _compact(stepper, model, carry, outcome, members):
+    """Drop the finished members: a model, carry and outcome for the rest."""
+    keep = members.drop(outcome)
+    model = members.scene.select(members.index).model()
+    carry = stepper.take(model, carry, keep)
+    return model, carry, outcome.take(keep, carry)
+
+
 def _run_batch(stepper, model, record: bool):
     carry = stepper.start(model, record)
     outcome = Outcome(model, carry)
@@ -211,9 +276,11 @@ def _run_batch(stepper, model, record: bool):
     if record:
         for sample in carry.samples:
             recorder.add(*sample)
+    members = _Members(model.scene, model.batch_shape)
+    compact = not record and hasattr(stepper, "take") and not watchdog.conservative
     max_steps = getattr(stepper, "max_steps", None)
     last_recorded = carry.t
-    while not outcome.done.all():
+    while not outcome.all_done:
         if max_steps is not None and carry.steps >= max_steps:
             dt = carry.settings.get("dt")
             raise NumericalError(
@@ -226,11 +293,16 @@ def _run_batch(stepper, model, record: bool):
             for sample in carry.samples:
                 recorder.add(*sample)
                 last_recorded = sample[0]
+        elif compact and finished is not None and not outcome.all_done:
+            size = outcome.done.size
+            if size >= COMPACT_MIN and np.count_nonzero(~outcome.done) <= COMPACT_SHARE * size:
+                model, carry, outcome = _compact(stepper, model, carry, outcome, members)
     if record and last_recorded != carry.t:
         recorder.add(carry.t, carry.state, carry.work)
     trajectory = recorder.trajectory() if record else None
-    return RunResult(outcome.detached, outcome.detach_time, outcome.end, outcome.leave,
-                     outcome.reason.astype(str), outcome.tau, carry.settings,
+    r = members.gather(outcome)
+    return RunResult(r["detached"], r["detach_time"], r["end"], r["leave"],
+                     r["reason"].astype(str), r["tau"], carry.settings,
                      carry.evaluations or carry.steps, trajectory)
 
 

@@ -35,6 +35,7 @@ import numpy as np
 
 from .. import _validate as v
 from ..model.constraints import TREATMENTS
+from ..model.system import Evaluation
 from ..stability import StabilityWarning, stability
 from . import verlet
 from .base import Carry, Stepper
@@ -139,6 +140,24 @@ class FixedStep(Stepper):
         pairs = system.power_pairs(evaluation.contacts) if record else None
         return Carry(0.0, state, *_status(evaluation), 0, work,
                      [(0.0, state, work)] if record else (), used, _Data(evaluation, pairs))
+
+    def take(self, model, carry: Carry, indices) -> Carry:
+        """The carry of the batch members at ``indices`` (flat), for ``model`` built for
+        just them: the finished members drop out (contract rule 8)."""
+        shape = carry.state.position.shape[2:]
+        state = carry.state.take(indices, shape)
+        ev = carry.data.evaluation
+
+        def rows(a):
+            return a.reshape(a.shape[:2] + (-1,))[..., indices]
+
+        def pick(x):
+            return None if x is None else np.broadcast_to(x, shape).reshape(-1)[indices]
+
+        evaluation = Evaluation(rows(ev.acc), rows(ev.alpha), None, state.history)
+        return Carry(carry.t, state, [pick(x) for x in carry.overlap],
+                     [pick(x) for x in carry.active], [pick(x) for x in carry.bonded],
+                     carry.steps, None, (), carry.settings, _Data(evaluation, None))
 
     def step(self, model, carry: Carry, t_limit) -> Carry:
         system, dt = model.system, carry.settings["dt"]

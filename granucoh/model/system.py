@@ -74,6 +74,18 @@ class State:
     def replace(self, **changes) -> State:
         return attrs.evolve(self, **changes)
 
+    def take(self, indices, batch_shape) -> State:
+        """The batch members at ``indices`` (flat), as a batch of shape (len(indices),)."""
+        def pick(x):
+            return np.broadcast_to(x, batch_shape).reshape(-1)[indices]
+
+        def rows(a):
+            return a.reshape(a.shape[:2] + (-1,))[..., indices]
+
+        history = tuple({k: (tuple(pick(c) for c in v) if isinstance(v, tuple) else pick(v))
+                         for k, v in h.items()} for h in self.history)
+        return State(rows(self.position), rows(self.velocity), rows(self.spin), history)
+
 
 class Evaluation:
     """One assembly: accelerations (n_free, components, *batch) and, per contact,
