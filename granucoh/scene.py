@@ -51,6 +51,8 @@ from . import _validate as v
 from .laws.base import CohesionLaw, ContactLaw, RollingResistance
 from .laws.hertz_mindlin import HertzMindlin
 from .laws.rolling import ConstantDirectionalTorque
+from .conventions import PAPER, Conventions
+from .conventions import get as conventions_get
 from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
 
 __all__ = ["Scene", "scene_kinds"]
@@ -61,6 +63,12 @@ def scene_kinds() -> list[str]:
     from . import scenes
 
     return scenes.names()
+
+
+def _convention_defaults(law_cls, conventions: Conventions) -> dict:
+    """The options a law class takes from the conventions (``Law.convention_options``)."""
+    return {option: getattr(conventions, key)
+            for option, key in getattr(law_cls, "convention_options", {}).items()}
 
 
 def _kind(instance, attribute, value):
@@ -144,6 +152,8 @@ class Scene:
     watch: float | None = attrs.field(default=None)
     planar: bool = attrs.field(default=True, validator=attrs.validators.instance_of(bool),
                                kw_only=True)
+    conventions: Conventions = attrs.field(default=PAPER, converter=conventions_get,
+                                           kw_only=True)
 
     def __attrs_post_init__(self) -> None:
         if self.watch is not None:
@@ -201,13 +211,17 @@ class Scene:
         from .plugins import get_law
 
         api, carrier = kwargs.pop("api", Particle.api()), kwargs.pop("carrier", Particle.carrier())
-        law_options = kwargs.pop("law_options", {})
-        if isinstance(kwargs.get("contact"), str):
-            kwargs["contact"] = get_law("contact", kwargs["contact"])()
+        conv = conventions_get(kwargs.setdefault("conventions", PAPER))
+        law_cls = get_law("cohesion", law)
+        law_options = {**_convention_defaults(law_cls, conv), **kwargs.pop("law_options", {})}
+        contact = kwargs.get("contact", "hertz_mindlin")
+        if isinstance(contact, str):
+            contact_cls = get_law("contact", contact)
+            kwargs["contact"] = contact_cls(**_convention_defaults(contact_cls, conv))
         pair = Pair(api, carrier, restitution=kwargs.get("restitution"),
                     static_friction=kwargs.get("static_friction"),
                     rolling_friction=kwargs.get("rolling_friction"))
-        cohesion = get_law("cohesion", law).from_bond(bond, pair, **law_options)
+        cohesion = law_cls.from_bond(bond, pair, **law_options)
         return cls(kind, cohesion, v0, theta, api=api, carrier=carrier,
                    rolling=rolling if isinstance(rolling, RollingResistance)
                    else get_law("rolling", rolling)(), **kwargs)

@@ -37,6 +37,8 @@ __all__ = [
     "check_finite",
     "check_continuity",
     "check_cohesion_law",
+    "check_stiffness",
+    "check_bonded_contact",
     "check_contact_law",
     "check_rolling_law",
     "check_law_in_scenes",
@@ -203,6 +205,50 @@ def check_continuity(law: CohesionLaw, pair: Pair, rtol: float = 1e-6) -> None:
                 f"{[float(p) for p in law.discontinuities(pair)]} m)")
 
 
+def check_stiffness(law: CohesionLaw, pair: Pair, rtol: float = 1e-4) -> None:
+    """The law's tangent stiffness (contract item 12) is the derivative of its force.
+
+    Compared with a central difference of :meth:`normal_force` (laws that replace the
+    elastic part) or of the attraction (additive laws) at overlaps between the break
+    point and 3 delta_E, away from the points the law declares non-smooth.
+    """
+    d_e = float(law.equilibrium_overlap(pair))
+    x = _overlaps(law, pair, 41)
+    marks = [float(p) for p in (*law.kinks(pair), *law.discontinuities(pair),
+                                law.break_overlap(pair))]
+    x = x[np.all(np.abs(x[:, None] - np.array(marks)[None, :]) > 0.02 * d_e, axis=1)]
+    h = 1e-6 * d_e
+    if law.replaces_elastic:
+        given = np.asarray(law.normal_stiffness(x, pair))
+        numeric = (law.normal_force(x + h, pair) - law.normal_force(x - h, pair)) / (2 * h)
+        name = "normal_stiffness"
+    else:
+        given = np.asarray(law.cohesive_stiffness(x, pair))
+        numeric = (law.cohesive_force(x + h, pair) - law.cohesive_force(x - h, pair)) / (2 * h)
+        name = "cohesive_stiffness"
+    scale = np.max(np.abs(numeric)) or 1.0
+    bad = np.abs(given - numeric) > rtol * scale
+    assert not bad.any(), (
+        f"{law.name}: {name} differs from the derivative of the force at overlap(s) "
+        f"{x[bad][:3].tolist()} m ({given[bad][:3].tolist()} against {numeric[bad][:3].tolist()} N/m)")
+
+
+def check_bonded_contact(law: CohesionLaw, pair: Pair) -> None:
+    """A law that keeps a bonded contact in tension (item 13) gives a finite, positive
+    contact radius over its whole bonded branch, continuous through zero overlap."""
+    if not getattr(law, "bonded_contact", False):
+        return
+    assert law.has_hysteresis, f"{law.name}: bonded_contact needs has_hysteresis"
+    x = _overlaps(law, pair)
+    a = np.asarray(law.contact_radius(x, pair), dtype=float)
+    assert np.all(np.isfinite(a)) and np.all(a > 0), (
+        f"{law.name}: contact_radius must be finite and > 0 on the bonded branch, got "
+        f"{a[~(np.isfinite(a) & (a > 0))][:3].tolist()} m")
+    d_e = float(law.equilibrium_overlap(pair))
+    left, right = law.contact_radius(np.array([-1e-9, 1e-9]) * d_e, pair)
+    assert abs(right - left) <= 1e-6 * abs(right), f"{law.name}: contact_radius jumps at 0"
+
+
 def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None:
     """All numerical contract checks of a cohesion law at one parameter set.
 
@@ -217,6 +263,8 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
     check_energy_against_quadrature(law, pair, rtol)
     check_potential(law, pair)
     check_continuity(law, pair)
+    check_stiffness(law, pair)
+    check_bonded_contact(law, pair)
 
 
 def _vectorised(name: str, fn, *args) -> np.ndarray:
@@ -346,7 +394,10 @@ def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw
     initial energy (so the law's potential and forces agree); planar and 3-D
     give the same outcome (the fixed step to 1e-9 in the detachment time,
     the event-driven to 1e3 rtol); the two integrators agree on the outcome and on the
-    detachment time to 0.5 %.
+    detachment time to 0.5 %. Then each scene again in 3-D, turned about the wall
+    normal with the API spinning out of the plane, so that the springs, their transport
+    and the rolling constraint work in all three dimensions: the integrators agree and
+    the ledger closes there too.
     Returns the detachment times by (scene, integrator, space).
     """
     from .integrators import EventDriven, FixedStep
@@ -378,7 +429,51 @@ def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw
                             "energy; the law's potential and its forces disagree")
             _agree(times, kind, v0, rtol)
             out.update(times)
+            out.update(_turned_runs(cohesion, contact, rolling, kind, v0, theta, watch, rtol))
     return out
+
+
+def _turned(model, phi: float, spin):
+    """``model`` (3-D) turned about the wall normal by ``phi`` with the API given ``spin``
+    about an axis out of the plane of motion: every tangential and rolling history
+    then works in all three dimensions."""
+    import attrs as _attrs
+
+    from .scenes.base import make_state
+
+    p, v = model.initial.position, model.initial.velocity
+    c, s = math.cos(phi), math.sin(phi)
+    pos = [(c * p[k, 0] - s * p[k, 1], s * p[k, 0] + c * p[k, 1], p[k, 2])
+           for k in range(p.shape[0])]
+    vel = [(c * v[k, 0] - s * v[k, 1], s * v[k, 0] + c * v[k, 1], v[k, 2])
+           for k in range(v.shape[0])]
+    spins = [tuple(spin)] + [(0.0, 0.0, 0.0)] * (p.shape[0] - 1)
+    state = make_state(model.system, pos, vel, spins, bonded=(model.stop.detach,))
+    return _attrs.evolve(model, initial=state)
+
+
+def _turned_runs(cohesion, contact, rolling, kind, v0, theta, watch, rtol) -> dict:
+    """The same scene turned by 0.6 rad about z, the API spinning about (1, 1, 1) v0/R: both
+    integrators end alike (to 0.5 % in the detachment time) and the ledger closes."""
+    from .integrators import EventDriven, FixedStep
+    from .scene import Scene
+
+    scene = Scene(kind, cohesion, v0, theta, contact=contact, rolling=rolling, restitution=0.8,
+                  planar=False, watch=watch)
+    model = scene.model()
+    w = 0.3 * v0 / scene.api.radius
+    turned = _turned(model, 0.6, (w, w, w))
+    fixed = FixedStep(dt=5e-8, on_unstable="raise").run(turned)
+    ivp = EventDriven(rtol=rtol).run(turned, record=True)
+    label = (kind, v0, "turned, spinning")
+    assert bool(fixed.detached) == bool(ivp.detached), f"{label}: the integrators disagree"
+    tf, te = (float(np.nan_to_num(r.detach_time, nan=-1.0)) for r in (fixed, ivp))
+    assert abs(tf - te) <= 5e-3 * max(abs(te), 1e-30), (
+        f"{label}: fixed step and event-driven detach at {tf!r} and {te!r} s")
+    e = ivp.trajectory.energy["total"]
+    drift = float(np.max(np.abs(e - e[0]))) / abs(float(e[0]))
+    assert drift <= 1e3 * rtol, f"{label}: the energy ledger drifts by {drift:.3g}"
+    return {(*label, "verlet"): tf, (*label, "ivp"): te}
 
 
 def _agree(times: dict, kind, v0, rtol) -> None:

@@ -82,7 +82,7 @@ BAD = [
     (["params", "--law", "sjkr", "--bond", "5", "--poisson-ratio", "0.5"],
      "poisson_ratio must be in the open interval (-1, 0.5), got 0.5"),
     (["params", "--law", "sjkr", "--bond", "5", "--jkr-break", "pull_off_force"],
-     "cohesion law 'sjkr' takes no options"),
+     "cohesion law 'sjkr' takes only the option area"),
     (["params", "--law", "jkr", "--bond", "5", "--jkr-break", "C"], "invalid choice: 'C'"),
     (["params", "--law", "vdw", "--bond", "5", "--z-in", "1e-8"],
      "outer_cutoff must be > inner_cutoff"),

@@ -75,7 +75,8 @@ def test_energy_growth_of_an_undamped_frictionless_run_is_reported():
     FixedStep(dt=0.9 * limit).run(model)  # inside: runs
     with pytest.raises(NumericalError, match=r"energy of an undamped, frictionless run changed "
                                              r"by more than half its scale by t = .* unstable; "
-                                             r"dt = 2.59e-06 s is 3.00 x the stability limit"):
+                                             rf"dt = {3 * limit:.3g} s is 3.00 x the stability "
+                                             r"limit .* set by the api-carrier normal mode"):
         FixedStep(dt=3.0 * limit, on_unstable="ignore").run(model)
 
 

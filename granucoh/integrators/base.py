@@ -31,6 +31,12 @@ of ``scipy.integrate.OdeSolver``:
    carry of the batch members at ``indices`` (flat) for ``model`` built for
    just them. The driver then drops members that have finished, which must not
    change the numbers of those that go on.
+9. For the escape-velocity search's error estimate a stepper gives
+   ``resolved(model) -> Stepper`` (the same stepper with every setting that
+   depends on the scene fixed, e.g. ``dt="auto"`` turned into a number, so that
+   all runs of one search level use one setting) and ``refined() -> Stepper``
+   (one refinement finer: half the time step, a tenth of rtol), or ``None``
+   where it cannot refine further.
 
 Pass an instance of your own stepper wherever granucoh takes an integrator.
 """
@@ -49,7 +55,7 @@ class Carry:
     ``t`` time (s); ``state`` the :class:`~granucoh.model.system.State`;
     ``overlap``, ``active``, ``bonded`` per contact; ``steps`` steps so far;
     ``work`` cumulative dissipated work by kind (J; only when recording);
-    ``samples`` the (t, state, work, bonded) points to record since the last
+    ``samples`` the (t, state, work) points to record since the last
     step; ``settings`` what the stepper actually used; ``data`` the stepper's
     own (its last evaluation, modes, ...).
     """
@@ -91,3 +97,9 @@ class Stepper(abc.ABC):
 
     def wants_record(self) -> bool:
         return False
+
+    def resolved(self, model) -> Stepper:
+        return self
+
+    def refined(self) -> Stepper | None:
+        return None

@@ -66,8 +66,9 @@ class Outcome:
         self.leave = np.full(shape, np.nan)
         self.end = np.full(shape, np.nan)
         self.reason = np.full(shape, "", dtype=object)
-        self.break_overlap = (system.contacts[self.detach].model.normal.break_overlap()
-                              if self.detach is not None else 0.0)
+        self.break_overlap = np.broadcast_to(
+            system.contacts[self.detach].model.normal.break_overlap()
+            if self.detach is not None else 0.0, shape).astype(float)
         self._limit = None
         self._remember(carry)
 
@@ -122,7 +123,7 @@ class Outcome:
         self._limit = None
 
     PER_MEMBER = ("tau", "t_stop", "t_cap", "done", "detached", "detach_time", "leave", "end",
-                  "reason")
+                  "reason", "break_overlap")
 
     def take(self, keep, carry: Carry) -> Outcome:
         """The outcome of the members at ``keep`` (flat), carried on from ``carry``."""
@@ -171,6 +172,9 @@ class Watchdog:
         if not np.isfinite(st.velocity.sum()):
             bad = ~(np.isfinite(st.position).all(axis=(0, 1))
                     & np.isfinite(st.velocity).all(axis=(0, 1)))
+            bad &= ~outcome.done if finished is None else ~outcome.done | finished
+            if not bad.any():  # a member that has finished may fly off: it no longer counts
+                return
             raise NumericalError(
                 f"non-finite state at t = {carry.t:.6g} s (step {carry.steps}"
                 f"{_setting(carry.settings)}){_elements(np.argwhere(bad))}: the integration "
@@ -194,7 +198,7 @@ class Recorder:
     """Samples of the trajectory and the energy ledger."""
 
     def __init__(self, model):
-        self.system = model.system
+        self.system, self.relative = model.system, model.relative_bodies
         self.times, self.pos, self.vel, self.spin = [], [], [], []
         self.overlap = {c.label: [] for c in self.system.contacts}
         self.energy = {k: [] for k in ENERGY_KEYS}
@@ -223,7 +227,7 @@ class Recorder:
 
     def trajectory(self) -> Trajectory:
         return Trajectory.build(self.system.free_names, self.times, self.pos, self.vel,
-                                self.spin, self.overlap, self.energy)
+                                self.spin, self.overlap, self.energy, self.relative)
 
 
 #: Drop finished members once no more than this share of a batch is still running...

@@ -51,11 +51,6 @@ __all__ = ["EventDriven", "METHODS"]
 
 METHODS = ("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF")
 
-#: Which way each switch function crosses zero when its mode changes.
-DIRECTIONS = {"slip_start": 1.0, "slip_end": -1.0, "lock": -1.0, "turn": -1.0, "unlock": 1.0,
-              "yield": 1.0, "unyield": -1.0}
-
-
 @attrs.frozen
 class EventDriven(Stepper):
     """Adaptive solve_ivp integration with terminal events and restarts.
@@ -94,6 +89,13 @@ class EventDriven(Stepper):
     def settings(self) -> dict:
         return {"integrator": self.name, "method": self.method, "rtol": self.rtol,
                 "atol": self.rtol if self.atol is None else self.atol}
+
+    def refined(self) -> EventDriven | None:
+        """A tenth of rtol (and of atol); ``None`` below 1e-13, where double precision ends."""
+        if self.rtol / 10 < 1e-13:
+            return None
+        atol = None if self.atol is None else self.atol / 10
+        return attrs.evolve(self, rtol=self.rtol / 10, atol=atol)
 
     @property
     def max_steps(self) -> int:
@@ -228,8 +230,10 @@ class _Run:
         return Carry(t, state, overlap, active, bonded, steps, work, points,
                      self.cfg.settings(), (self, y, modes, fired), nfev)
 
-    # --- modes ------------------------------------------------------------------------
+    # --- modes: the contact models switch, this run writes their history into y -----------
     def initial_modes(self, y) -> list[ContactMode]:
+        """Contacts touching at t = 0 (or just about to: the carrier on the wall) start, with
+        the scene's history as it stands."""
         init = self.model.initial
         modes = [ContactMode(bonded=bool(np.asarray(h.get("bonded", False))))
                  for h in init.history]
@@ -237,80 +241,72 @@ class _Run:
         for n, c in enumerate(self.system.contacts):
             g = self.system.geometry(state, c, broad_phase=False)
             if float(g.overlap) > 0 or (float(g.overlap) == 0 and float(g.rate) > 0):
-                self.start_contact(n, y, modes)
+                self._start(n, y, modes, relax=False)
         return modes
 
-    def _zero_history(self, n, y) -> None:
-        for m, _, i, size in self.slots:
-            if m == n:
-                y[i:i + size] = 0.0
-
-    def start_contact(self, n, y, modes) -> None:
-        """A contact just began: sticking with relaxed springs; the rolling mode from omega."""
-        mode = modes[n]
-        mode.active, mode.slipping, mode.plastic, mode.locked = True, False, False, False
-        self._zero_history(n, y)
-        self.set_rolling_mode(n, y, modes)
-
-    def end_contact(self, n, y, modes) -> None:
-        mode = modes[n]
-        mode.active = mode.slipping = mode.locked = mode.plastic = False
-        self._zero_history(n, y)
+    def _write(self, n, y, updates: dict) -> None:
+        for m, name, i, size in self.slots:
+            if m == n and name in updates:
+                y[i:i + size] = [float(x) for x in updates[name]]
+        self._key = None
 
     def _contact(self, n, y, modes):
-        state, ev = self.evaluate(y, modes)
-        g, f = ev.contacts[n]
-        return state, g, f
+        _, ev = self.evaluate(y, modes)
+        return ev.contacts[n]
 
-    def set_rolling_mode(self, n, y, modes) -> None:
-        """Locked if the relative rolling rate is round-off and holding it is within the
-        limit; else rolling in the direction it turns (or is driven)."""
-        c = self.system.contacts[n]
-        if not c.model.constraint:
-            return
-        sp = self.system.space
-        mode = modes[n]
-        g = self.system.geometry(self.state(y, modes), c, broad_phase=False)
-        unit, size = sp.unit(tuple(float(x) for x in g.rolling))
-        if float(size) > 1e-9 * self.scale["spin"]:
-            mode.locked, mode.direction = False, unit
-            return
-        mode.locked = True
-        self._key = None
-        _, _, f = self._contact(n, y, modes)
-        if f.switches["unlock"] > 0:  # holding needs more than the limit: it rolls
-            mode.locked, mode.direction = False, sp.unit(sp.scale(-1.0, f.torque))[0]
+    def _start(self, n, y, modes, relax: bool = True) -> None:
+        model, sp = self.system.contacts[n].model, self.system.space
+        g, _ = self._contact(n, y, modes)
+        updates, recheck = model.start(sp, g, modes[n], self.scale["spin"], relax)
+        self._write(n, y, updates)
+        if recheck:
+            model.release(sp, self._contact(n, y, modes)[1], modes[n])
+
+    def _end(self, n, y, modes) -> None:
+        model = self.system.contacts[n].model
+        self._write(n, y, model.end(self.system.space, self._contact(n, y, modes)[0], modes[n]))
+
+    def _settle(self, n, y, modes) -> None:
+        model, sp = self.system.contacts[n].model, self.system.space
+        g, _ = self._contact(n, y, modes)
+        if model.settle_rolling(sp, g, modes[n], self.scale["spin"]):
+            self._key = None
+            model.release(sp, self._contact(n, y, modes)[1], modes[n])
 
     def apply(self, tag, y, modes):
         """Switch the modes at an event (y may be adjusted); returns the fired tag."""
         kind, n = tag[0], tag[1]
-        mode, c = modes[n], self.system.contacts[n]
-        sp = self.system.space
+        model, mode, sp = self.system.contacts[n].model, modes[n], self.system.space
         self._key = None
         if kind == "boundary":
             self._boundary(tag, y, modes)
-        elif kind == "slip_start":
-            mode.slipping = True
-        elif kind == "slip_end":
-            _, g, f = self._contact(n, y, modes)
-            k = float(c.model.contact.tangential_stiffness(g.overlap, c.model.pair, f.radius))
-            self._set_on_limit(n, "spring", y, c.model.pair.static_friction * f.cap / k)
-            mode.slipping = False
         elif kind in ("lock", "turn"):
-            self.set_rolling_mode(n, y, modes)
+            self._settle(n, y, modes)
         elif kind == "unlock":
-            _, _, f = self._contact(n, y, modes)
-            mode.locked, mode.direction = False, sp.unit(sp.scale(-1.0, f.torque))[0]
-        elif kind == "yield":
-            mode.plastic = True
-        elif kind == "unyield":
-            _, g, f = self._contact(n, y, modes)
-            limit = c.model.rolling.law.mobilisation_limit(f.cap, c.model.pair,
-                                                           c.model.pair.rolling_friction)
-            self._set_on_limit(n, "rolling_spring", y, float(limit))
-            mode.plastic = False
+            model.release(sp, self._contact(n, y, modes)[1], mode, at_limit=True)
+        else:
+            g, f = self._contact(n, y, modes)
+            state, _ = self.evaluate(y, modes)
+            self._write(n, y, model.switch(sp, kind, g, f, state.history[n], mode))
         self._key = None
         return tag
+
+    def _boundary(self, tag, y, modes) -> None:
+        """A boundary of the normal slot crossed: bond, touch or both (SJKR's zero)."""
+        _, n, kinds, _, direction = tag
+        c, mode = self.system.contacts[n], modes[n]
+        if direction < 0:  # towards smaller overlap
+            ends = "touch" in kinds and c.model.normal.ends_on_touch(mode.bonded)
+            if "break" in kinds:
+                mode.bonded, ends = False, True
+            if ends and mode.active:
+                self._end(n, y, modes)
+            return
+        if c.model.track_bond and ("break" in kinds or (
+                "touch" in kinds and c.model.normal.hysteresis)):
+            mode.bonded = True  # bonds where it breaks again (no hysteresis) or where it touches
+        if "touch" in kinds and not mode.active:
+            self._start(n, y, modes)
 
     def reconcile(self, y, modes, fired) -> None:
         """Bring every contact's touch and bond modes in line with its overlap.
@@ -327,52 +323,26 @@ class _Run:
             if fired[0] == "boundary" and fired[1] == n:
                 continue
             g = self.system.geometry(state, c, broad_phase=False)
-            d, rate, mode = float(g.overlap), float(g.rate), modes[n]
-            outward = rate < 0
-            if mode.bonded and c.model.track_bond:
-                b = float(c.model.normal.break_overlap())
-                if d < b - eps or (d <= b + eps and outward):
-                    mode.bonded = False
-            touching = d > eps or (d > -eps and not outward)
+            mode = modes[n]
+            d = float(g.overlap) + (eps if float(g.rate) >= 0 else -eps)  # where it is going
+            if mode.bonded and c.model.track_bond and d < float(c.model.normal.break_overlap()):
+                mode.bonded = False
+            touching = bool(c.model.normal.active(d, mode.bonded))
             if mode.active and not touching:
-                self.end_contact(n, y, modes)
-            elif not mode.active and d > eps:
+                self._end(n, y, modes)
+            elif not mode.active and touching and float(g.overlap) > eps:
                 if c.model.track_bond:  # surfaces pressed together are bonded
                     mode.bonded = True
-                self.start_contact(n, y, modes)
+                self._start(n, y, modes)
         self._key = None
-
-    def _set_on_limit(self, n, name, y, length) -> None:
-        """Put a spring exactly on its limit along its current direction."""
-        for m, slot_name, i, size in self.slots:
-            if m == n and slot_name == name:
-                vec = y[i:i + size]
-                norm = float(np.linalg.norm(vec))
-                if norm > 0:
-                    y[i:i + size] = vec * (length / norm)
-
-    def _boundary(self, tag, y, modes) -> None:
-        _, n, what, _, direction = tag
-        c, mode = self.system.contacts[n], modes[n]
-        down = direction < 0  # crossed towards smaller overlap
-        if what == "break" and down:
-            mode.bonded = False
-            self.end_contact(n, y, modes)
-        elif what in ("touch", "break"):
-            if down:
-                self.end_contact(n, y, modes)
-            else:
-                if c.model.track_bond:
-                    mode.bonded = True
-                self.start_contact(n, y, modes)
 
     # --- events -----------------------------------------------------------------------
     def make_events(self, y0, modes, fired) -> list:
-        state, ev = self.evaluate(y0, modes)
+        _, ev = self.evaluate(y0, modes)
         events = []
         for n, c in enumerate(self.system.contacts):
             g, f = ev.contacts[n]
-            for value, kind in c.model.normal.boundaries(modes[n].bonded):
+            for value, kinds in c.model.normal.boundaries(modes[n].bonded):
                 g0 = float(g.overlap) - value
                 if fired is not None and fired[:2] == ("boundary", n) and fired[3] == value:
                     side = fired[4]  # the side the state just crossed to
@@ -381,10 +351,12 @@ class _Run:
                 else:
                     side = float(np.sign(float(g.rate))) or 1.0
                 events.append(self._event(self._overlap_fn(n, value, modes), -side,
-                                          ("boundary", n, kind, value, -side)))
+                                          ("boundary", n, kinds, value, -side)))
+            directions = c.model.switch_directions()
             for name, value in (f.switches or {}).items():
-                events.append(self._event(self._switch_fn(n, name, modes), DIRECTIONS[name],
-                                          (name, n), value, self._switch_scale(name, f)))
+                scale = c.model.switch_scale(name, f, self.model.scales)
+                events.append(self._event(self._switch_fn(n, name, modes), directions[name],
+                                          (name, n), value, float(np.max(scale))))
         return events
 
     def _overlap_fn(self, n, value, modes):
@@ -398,20 +370,6 @@ class _Run:
             _, ev = self.evaluate(y, modes)
             return ev.contacts[n][1].switches[name]
         return fn
-
-    def _switch_scale(self, name, f) -> float:
-        s = self.scale
-        if name == "slip_start":
-            return float(np.max(np.abs(f.cap))) or 1.0
-        if name == "slip_end":
-            return s["speed"]
-        if name == "lock":
-            return s["spin"]
-        if name == "turn":
-            return 1.0
-        if name == "unyield":
-            return s["torque"] * s["spin"]
-        return s["torque"]
 
     @staticmethod
     def _event(fun, direction, tag, start=None, scale=None):

@@ -129,6 +129,19 @@ class FixedStep(Stepper):
             warnings.warn(message, StabilityWarning, stacklevel=4)
         return dt, limit
 
+    def resolved(self, model) -> FixedStep:
+        """This stepper with ``dt="auto"`` replaced by the step it chooses for ``model``."""
+        if self.dt != "auto":
+            return self
+        dt, _ = self.time_step(model)
+        return attrs.evolve(self, dt=dt)
+
+    def refined(self) -> FixedStep | None:
+        """Half the time step (``None`` below 1e-15 s, where refining stops paying)."""
+        if self.dt == "auto" or self.dt / 2 < 1e-15:
+            return None
+        return attrs.evolve(self, dt=self.dt / 2)
+
     def start(self, model, record: bool) -> Carry:
         dt, limit = self.time_step(model)
         system = model.system

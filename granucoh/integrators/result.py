@@ -7,16 +7,14 @@ from typing import Any
 import attrs
 import numpy as np
 
+from ..errors import NumericalError
+
 __all__ = ["RunResult", "Trajectory", "NumericalError", "STOP_REASONS"]
 
 #: Why a run stopped: the API detached; the watch time after the carrier left the
 #: wall (wall scene) or after the start (impulsive) ran out; or a safety cap of
 #: 50 characteristic times was hit without the carrier leaving the wall.
 STOP_REASONS = ("detached", "watch", "timeout")
-
-
-class NumericalError(RuntimeError):
-    """The integration failed (non-finite state, divergence); says when and why."""
 
 
 @attrs.frozen
@@ -73,15 +71,15 @@ class Trajectory:
         return self.angular_velocity[..., 1]
 
     @classmethod
-    def build(cls, bodies, times, position, velocity, spin, overlap: dict,
-              energy: dict) -> Trajectory:
-        """From lists of samples of (*batch, n_bodies, 3) arrays and per-name lists."""
+    def build(cls, bodies, times, position, velocity, spin, overlap: dict, energy: dict,
+              relative=(0, None)) -> Trajectory:
+        """From lists of samples of (*batch, n_bodies, 3) arrays and per-name lists;
+        ``relative`` = (body, other or None): whose relative speed to report (the scene's
+        detaching body and the one it leaves)."""
         pos, vel, spn = (np.asarray(a, dtype=float) for a in (position, velocity, spin))
-        if "carrier" in bodies:  # the API relative to a moving carrier
-            a, c = bodies.index("api"), bodies.index("carrier")
-            rel = np.linalg.norm(vel[..., a, :] - vel[..., c, :], axis=-1)
-        else:  # the carrier is fixed (or absent)
-            rel = np.linalg.norm(vel[..., 0, :], axis=-1)
+        a, c = relative
+        rel = np.linalg.norm(vel[..., a, :] - (vel[..., c, :] if c is not None else 0.0),
+                             axis=-1)
         return cls(np.asarray(times, dtype=float), tuple(bodies), pos, vel, spn,
                    {k: np.asarray(a) for k, a in overlap.items()}, rel,
                    {k: np.asarray(a) for k, a in energy.items()})

@@ -53,11 +53,9 @@ __all__ = [
     "hertz_force",
     "hertz_potential",
     "KINDS",
-    "ROLLING_STYLES",
 ]
 
 KINDS = ("contact", "cohesion", "rolling")
-ROLLING_STYLES = ("direct", "constraint", "spring")
 
 
 @attrs.frozen
@@ -85,6 +83,9 @@ class Law(abc.ABC):
     kind: ClassVar[str]
     name: ClassVar[str]
     parameters: ClassVar[tuple[Parameter, ...]] = ()
+    #: {law option: conventions field} the law takes its default from
+    #: (:mod:`granucoh.conventions`), when built by name.
+    convention_options: ClassVar[dict[str, str]] = {}
 
     def parameter_values(self) -> dict[str, Any]:
         """The law's coefficients as ``{name: value}`` (SI units)."""
@@ -238,6 +239,11 @@ class CohesionLaw(Law):
     12. :meth:`cohesive_stiffness` (additive laws) / :meth:`normal_stiffness`
         (laws that replace the elastic part) — the tangent stiffness, for the
         stability limit; the defaults differentiate the force numerically.
+    13. ``bonded_contact`` (laws with hysteresis) — ``True`` if a bonded pair is in
+        contact over a finite radius even in tension (JKR's neck), given by
+        ``contact_radius(overlap, pair)`` (m, > 0 on the bonded branch): the
+        tangential spring, Coulomb friction and rolling resistance then act while
+        bonded, and the spring is reset only when the bond breaks.
 
     Additive laws (:class:`AdditiveCohesionLaw`) give the attraction on its own
     (:meth:`AdditiveCohesionLaw.cohesive_force`); the contact model adds it to
@@ -248,6 +254,7 @@ class CohesionLaw(Law):
     kind: ClassVar[str] = "cohesion"
     replaces_elastic: ClassVar[bool] = False
     has_hysteresis: ClassVar[bool] = False
+    bonded_contact: ClassVar[bool] = False
     elastic_model: ClassVar[str] = "hertz"
 
     @abc.abstractmethod

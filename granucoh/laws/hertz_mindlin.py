@@ -23,8 +23,10 @@ modelling choice, made explicit by ``cap_force``:
 ``"net"``
     |net normal force|, cohesion included.
 ``"pulloff_shifted"``
-    |F_net + 2 F_pulloff|, as LAMMPS does for JKR/DMT, so a contact under
-    tension still has friction.
+    |F_net + 2 F_pulloff| (the conservative force, without damping) where the
+    contact has a cohesion law, as LAMMPS ``Fncrit`` does for JKR/DMT, so a
+    contact under tension still has friction; |F_n + damping| (LAMMPS ``Fntot``)
+    where it has none.
 """
 
 from __future__ import annotations
@@ -54,6 +56,7 @@ class HertzMindlin(ContactLaw):
     """Hertz–Mindlin no-slip contact with restitution damping (Eqs. 4–5)."""
 
     name: ClassVar[str] = "hertz_mindlin"
+    convention_options: ClassVar[dict] = {"cap_force": "cap_force"}
     parameters: ClassVar[tuple[Parameter, ...]] = ()
 
     cap_force: str = attrs.field(default="contact", validator=v.one_of(*CAP_FORCES))
@@ -99,4 +102,6 @@ class HertzMindlin(ContactLaw):
             return np.abs(elastic + damping)
         if self.cap_force == "net":
             return np.abs(net_elastic + damping)
-        return np.abs(net_elastic + damping + 2.0 * pull_off)  # LAMMPS, JKR/DMT
+        # LAMMPS Fncrit: |F_ne + 2 F_pulloff| for a cohesive normal model, else |F_ntot|
+        return np.where(np.asarray(pull_off) > 0, np.abs(net_elastic + 2.0 * pull_off),
+                        np.abs(elastic + damping))

@@ -93,6 +93,10 @@ class Jkr(CohesionLaw):
     name: ClassVar[str] = "jkr"
     replaces_elastic: ClassVar[bool] = True
     has_hysteresis: ClassVar[bool] = True
+    #: While bonded the surfaces are in contact (over the radius a of
+    #: :meth:`contact_radius`), in tension too: friction and rolling act.
+    bonded_contact: ClassVar[bool] = True
+    convention_options: ClassVar[dict] = {"break_at": "jkr_break"}
     parameters: ClassVar[tuple[Parameter, ...]] = (
         Parameter("surface_energy", "J/m^2",
                   "gamma of Eqs. 7-8, per surface (work of adhesion = 2 gamma); "
@@ -136,7 +140,7 @@ class Jkr(CohesionLaw):
 
     # --- force and energy ---------------------------------------------------
     def contact_radius(self, overlap, pair: Pair):
-        """Contact radius a (m) on the stable branch; NaN below point C."""
+        """Contact radius a (m) on the stable branch (Eq. 8 solved for a); NaN below point C."""
         dstar = np.asarray(overlap, dtype=float) / self.equilibrium_overlap(pair)
         return contact_radius_ratio(dstar) * self.equilibrium_contact_radius(pair)
 
@@ -152,6 +156,15 @@ class Jkr(CohesionLaw):
         dstar = np.where(active, d / self.equilibrium_overlap(pair), 1.0)
         f = self.pull_off_force(pair) * reduced_force(contact_radius_ratio(dstar))
         return np.where(active, f, 0.0)
+
+    def normal_stiffness(self, overlap, pair: Pair):
+        """dF/d(delta) on the bonded branch (N/m): (dF/da)/(d(delta)/da) =
+        (F_P / delta_E) 4 (3 a*^2 - 1.5 a*^0.5) / (6 a* - a*^-0.5); infinite at point C."""
+        dstar = np.asarray(overlap, dtype=float) / self.equilibrium_overlap(pair)
+        a = contact_radius_ratio(np.maximum(dstar, reduced_overlap(BREAK_POINTS["max_separation"])))
+        num = 4.0 * (3.0 * a**2 - 1.5 * np.sqrt(a))
+        den = 6.0 * a - 1.0 / np.sqrt(a)
+        return self.pull_off_force(pair) / self.equilibrium_overlap(pair) * num / den
 
     def potential_energy(self, overlap, pair: Pair):
         # V = F_P delta_E * 4 [G(a*) - G(a*_break)] on the bonded branch (Eqs. A25-A29)

@@ -47,6 +47,7 @@ class NormalSlot:
     contact: ContactLaw
     cohesion: CohesionLaw | None
     pair: Pair
+    radius_from_law: bool = True  # conventions "law": a cohesive normal law's own radius
     _pull_off: Any = attrs.field(init=False, default=0.0, eq=False, repr=False)
     _break: Any = attrs.field(init=False, default=0.0, eq=False, repr=False)
 
@@ -68,8 +69,25 @@ class NormalSlot:
     def name(self) -> str:
         return self.cohesion.name if self.replaced else self.contact.elastic_model
 
-    def contact_radius(self, overlap):
+    @property
+    def bonded_contact(self) -> bool:
+        """True if a bonded pair stays in contact in tension (JKR's neck)."""
+        return self.hysteresis and getattr(self.cohesion, "bonded_contact", False)
+
+    def elastic_radius(self, overlap):
+        """The contact law's own contact radius (Hertz: sqrt(R* delta)), for its elastic force."""
         return self.contact.contact_radius(overlap, self.pair)
+
+    def contact_radius(self, overlap, bonded=True, elastic=None):
+        """The contact radius a (m) of the tangential stiffness and the damping: the
+        cohesive normal law's own where it keeps a bonded contact (JKR, in tension too)
+        and the conventions say so, else the contact law's (``elastic``, if computed)."""
+        if not (self.bonded_contact and self.radius_from_law):
+            return self.elastic_radius(overlap) if elastic is None else elastic
+        d = np.asarray(overlap, dtype=float)
+        on = self.active(d, bonded)
+        safe = np.where(on, d, self.cohesion.equilibrium_overlap(self.pair))
+        return np.where(on, self.cohesion.contact_radius(safe, self.pair), 0.0)
 
     def forces(self, overlap, radius, bonded):
         """(net conservative force, the contact law's elastic force), N."""
@@ -93,9 +111,16 @@ class NormalSlot:
         return elastic, coh.cohesive_potential(overlap, self.pair)
 
     def stiffness(self, overlap):
-        """Normal stiffness (N/m) for the stability limit: the elastic law's tangent
-        stiffness (the cohesive softening of SJKR/VDW is left out, which is conservative)."""
-        return self.contact.normal_stiffness(overlap, self.pair, self.contact_radius(overlap))
+        """The tangent normal stiffness dF/d(delta) (N/m) of the conservative force, for the
+        stability limit: the elastic law's, less an additive law's d(attraction)/d(delta)
+        (SJKR softens the contact), or the cohesive normal law's own (JKR)."""
+        coh = self.cohesion
+        if coh is not None and coh.replaces_elastic:
+            return coh.normal_stiffness(overlap, self.pair)
+        k = self.contact.normal_stiffness(overlap, self.pair, self.elastic_radius(overlap))
+        if coh is not None:
+            k = k - coh.cohesive_stiffness(overlap, self.pair)
+        return k
 
     def pull_off(self):
         """The cohesion law's pull-off force (N), 0 without one."""
@@ -110,7 +135,7 @@ class NormalSlot:
         hysteresis (JKR), else whether the overlap is above the break point."""
         if self.hysteresis:
             return self.cohesion.advance_bond(overlap, bonded, self.pair)
-        return overlap >= self.break_overlap()  # breaks, once and for all, where it breaks
+        return overlap >= self.break_overlap()  # bonded while above the break point
 
     def broken(self, overlap, bonded_after):
         """True where the contact is broken after an evaluation."""
@@ -119,25 +144,36 @@ class NormalSlot:
         return np.asarray(overlap) < self.break_overlap()
 
     def active(self, overlap, bonded):
-        """Where friction and rolling resistance act: the surfaces are pressed together."""
-        return np.asarray(overlap) > 0.0
+        """Where friction and rolling resistance act: the surfaces touch — pressed
+        together, or held by a bond that keeps a contact in tension (JKR)."""
+        touching = np.asarray(overlap) > 0.0
+        if self.bonded_contact:
+            return touching | (np.asarray(bonded) & (np.asarray(overlap) >= self._break))
+        return touching
 
-    def boundaries(self, bonded: bool) -> list[tuple[float, str]]:
-        """Overlaps where the normal force is not smooth, as (value, kind), sorted.
+    def ends_on_touch(self, bonded: bool) -> bool:
+        """Whether the contact ends where the overlap falls through zero (not for a bonded
+        JKR contact: it holds, in tension, to its break point)."""
+        return not (self.bonded_contact and bonded)
 
-        ``touch`` is zero overlap (Hertz onset and end; friction and rolling
-        switch there); ``break`` where a bonded contact lets go; ``kink`` any
-        other point the cohesion law declares. A break at zero (SJKR) replaces
-        the touch.
+    def boundaries(self, bonded: bool) -> list[tuple[float, frozenset]]:
+        """Overlaps where the normal force or the contact's modes change, as (value, kinds),
+        sorted.
+
+        ``touch`` is zero overlap (Hertz onset and end; friction and rolling switch
+        there, unless a bonded contact holds in tension); ``break`` where a bonded
+        contact lets go (crossed upwards: where it bonds again, for laws without
+        hysteresis); ``kink`` any other point the cohesion law declares. SJKR's break
+        is at zero overlap, where it touches: both kinds at one value.
         """
-        out = {0.0: "touch"}
+        out: dict[float, set] = {0.0: {"touch"}}
         coh = self.cohesion
         if coh is not None:
             for b in (*coh.kinks(self.pair), *coh.discontinuities(self.pair)):
-                out.setdefault(float(np.max(b)), "kink")
+                out.setdefault(float(np.max(b)), set()).add("kink")
             if bonded or not coh.has_hysteresis:
-                out[float(np.max(self.break_overlap()))] = "break"
-        return sorted(out.items())
+                out.setdefault(float(np.max(self.break_overlap())), set()).add("break")
+        return sorted((value, frozenset(kinds)) for value, kinds in out.items())
 
 
 def _shrink(space, vec, size, limit):
@@ -161,6 +197,19 @@ class MindlinSpring:
     damped: bool
 
     history = (("spring", "tangent"),)
+    #: mode switches of the event-driven integrator: name -> the way its value crosses zero
+    switches = {"slip_start": 1.0, "slip_end": -1.0}
+
+    def switch(self, name, space, spring, parts, mode):
+        """Apply a mode switch; returns the new spring. Slip ends with the spring exactly
+        on the Coulomb limit L = mu_s |F_cap| / S_t along its direction."""
+        if name == "slip_start":
+            mode.slipping = True
+            return spring
+        mode.slipping = False
+        k, _, limit = parts
+        unit, _ = space.unit(spring)
+        return space.scale(limit / np.maximum(k, TINY), unit)
 
     def parts(self, overlap, radius, cap):
         """(S_t, c_t, Coulomb limit mu_s |F_cap|) at this evaluation."""
@@ -238,6 +287,7 @@ class ConstraintRolling:
     pair: Pair
 
     history = ()
+    switches = {"lock": -1.0, "turn": -1.0, "unlock": 1.0}
 
     def limit(self, cap):
         return self.law.torque_limit(cap, self.pair, self.pair.rolling_friction)
@@ -257,6 +307,17 @@ class SpringRolling:
     rolling_inertia: Any
 
     history = (("rolling_spring", "angular"),)
+    switches = {"yield": 1.0, "unyield": -1.0}
+
+    def switch(self, name, space, spring, parts, mode):
+        """Apply a mode switch; returns the new spring torque (on the limit when plastic
+        rolling ends)."""
+        if name == "yield":
+            mode.plastic = True
+            return spring
+        mode.plastic = False
+        unit, _ = space.unit(spring)
+        return space.scale(parts[1], unit)
 
     def parts(self, normal_stiffness, cap):
         """(k_r, M_m, C_r) at this evaluation."""
@@ -274,16 +335,22 @@ class SpringRolling:
         new = _shrink(space, trial, size, limit)
         return space.sub(new, space.where(~plastic, space.scale(c_r, omega))), new
 
-    def rate(self, space, spring, omega, parts, plastic, limit_rate):
-        """Continuous form: (torque, d M_k/dt); plastic: M_k rides on the limit, no dashpot."""
+    def rate(self, space, normal, normal_rate, spring, omega, parts, plastic, limit_rate):
+        """Continuous form: (torque, d M_k/dt); plastic: M_k rides on the limit, no dashpot.
+        In 3-D the spring also turns with the tangent plane, -(M_k . dn/dt) n, as the
+        fixed step transports it."""
         k_r, limit, c_r = parts
         if plastic:
             unit, _ = space.unit(spring)
             along = space.dot(omega, unit)
             rate = space.add(space.scale(limit_rate, unit),
                              space.scale(-k_r, space.sub(omega, space.scale(along, unit))))
-            return space.scale(limit, unit), rate
-        return space.sub(spring, space.scale(c_r, omega)), space.scale(-k_r, omega)
+            torque = space.scale(limit, unit)
+        else:
+            torque, rate = space.sub(spring, space.scale(c_r, omega)), space.scale(-k_r, omega)
+        if normal_rate is not None:
+            rate = space.sub(rate, space.scale(space.dot(spring, normal_rate), normal))
+        return torque, rate
 
     def yield_margin(self, space, spring, parts):
         """|M_k| - M_m: crosses zero upwards at full mobilisation."""

@@ -36,6 +36,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import NumericalError
+
 __all__ = ["Plan", "solve", "limiter", "bare", "TREATMENTS"]
 
 TREATMENTS = ("stick", "limiter", "bare")
@@ -113,19 +115,17 @@ def _solve_planar(plan: Plan, relative, targets, limits, clamp: bool):
                               limits[c])
         return t
     torques = [np.minimum(np.maximum(t, lo), lim) for t, lo, lim in zip(torques, low, limits)]
-    for sweep in range(1 if n == 2 else MAX_SWEEPS):
+    for _ in range(MAX_SWEEPS):  # three or more contacts: sweep to convergence
         change = 0.0
         for c in plan.order:
             others = sum(plan.a[c][d] * torques[d] for d in range(n) if d != c)
             new = np.minimum(np.maximum((need[c] - others) * plan.inv_diag[c], low[c]),
                              limits[c])
-            if n > 2:
-                change = max(change, float(np.max(np.abs(new - torques[c])
-                                                  - TOLERANCE * limits[c])))
+            change = max(change, float(np.max(np.abs(new - torques[c]) - TOLERANCE * limits[c])))
             torques[c] = new
-        if n > 2 and change <= 0.0:
-            break
-    return torques
+        if change <= 0.0:
+            return torques
+    raise _not_converged(n)
 
 
 def _solve_spatial(space, plan: Plan, alpha, normals, targets, limits, clamp: bool):
@@ -156,8 +156,6 @@ def _solve_spatial(space, plan: Plan, alpha, normals, targets, limits, clamp: bo
 
 
 def _not_converged(n):
-    from ..integrators.result import NumericalError
-
     return NumericalError(f"the coupled rolling-constraint torques of {n} contacts did not "
                           f"converge in {MAX_SWEEPS} sweeps")
 

@@ -61,7 +61,7 @@ class ContactForces:
     """
 
     __slots__ = ("fn", "elastic", "damping", "cap", "active", "ft", "torque", "limit",
-                 "history", "rate", "switches", "radius", "normal_stiffness")
+                 "history", "rate", "switches", "radius", "normal_stiffness", "roll_force")
 
     def __init__(self, fn=0.0, elastic=0.0, damping=0.0, cap=0.0, active=False, ft=None,
                  torque=None, limit=None, history=None, rate=None, switches=None, radius=None,
@@ -70,6 +70,7 @@ class ContactForces:
         self.active, self.ft, self.torque, self.limit = active, ft, torque, limit
         self.history, self.rate, self.switches = history, rate, switches
         self.radius, self.normal_stiffness = radius, normal_stiffness
+        self.roll_force = None
 
 
 @attrs.define
@@ -105,6 +106,7 @@ class ContactModel:
     tangential: Any  # MindlinSpring (or the contact law's tangential_slot) or None
     rolling: Any  # DirectRolling / ConstraintRolling / SpringRolling or None
     track_bond: bool
+    rolling_force: str = "cap"
     reach: float = attrs.field(init=False, default=0.0, eq=False)
 
     def __attrs_post_init__(self) -> None:
@@ -114,12 +116,16 @@ class ContactModel:
     @classmethod
     def build(cls, pair: Pair, contact: ContactLaw, cohesion: CohesionLaw | None = None,
               rolling: RollingResistance | None = None, rolling_inertia=None,
-              track_bond: bool = False) -> ContactModel:
+              track_bond: bool = False, conventions=None) -> ContactModel:
         """The contact model of ``pair`` with these laws; zero terms are left out.
 
-        Raises :class:`ContactBuildError` (a ``ValueError``) when the laws cannot
-        be combined.
+        ``conventions`` (:class:`granucoh.conventions.Conventions`, default the paper's)
+        sets the rolling torque's normal force and the contact radius. Raises
+        :class:`ContactBuildError` (a ``ValueError``) when the laws cannot be combined.
         """
+        from ..conventions import PAPER
+
+        conventions = conventions or PAPER
         _check_kinds(contact, cohesion, rolling)
         if cohesion is not None and cohesion.is_null():
             cohesion = None
@@ -130,9 +136,11 @@ class ContactModel:
         damped = bool(np.any(np.asarray(pair.restitution) < 1.0))
         tangential = (slot_cls(contact, pair, damped)
                       if _any_nonzero(pair.static_friction) else None)
-        return cls(pair, contact, cohesion, rolling, NormalSlot(contact, cohesion, pair), damped,
-                   tangential, rolling_slot(rolling, pair, rolling_inertia),
-                   track_bond or (cohesion is not None and cohesion.has_hysteresis))
+        normal = NormalSlot(contact, cohesion, pair, conventions.contact_radius == "law")
+        return cls(pair, contact, cohesion, rolling, normal, damped, tangential,
+                   rolling_slot(rolling, pair, rolling_inertia),
+                   track_bond or (cohesion is not None and cohesion.has_hysteresis),
+                   conventions.rolling_force)
 
     # --- description ----------------------------------------------------------------
     @property
@@ -179,18 +187,25 @@ class ContactModel:
 
     # --- one fixed step ---------------------------------------------------------------
     def _normal(self, g: Geometry, bonded):
-        radius = self.normal.contact_radius(g.overlap)
-        net, elastic = self.normal.forces(g.overlap, radius, bonded)
+        """(contact radius, net conservative force, damping force, Coulomb-cap force,
+        the contact law's elastic force) at this geometry."""
+        own = self.normal.elastic_radius(g.overlap)
+        radius = self.normal.contact_radius(g.overlap, bonded, own)
+        net, elastic = self.normal.forces(g.overlap, own, bonded)
         damping = (self.contact.normal_damping_coefficient(g.overlap, self.pair,
                                                            self.pair.restitution, radius)
                    * g.rate if self.damped else 0.0)
         cap = self.contact.coulomb_normal_force(elastic, damping, net, self.normal.pull_off())
-        return radius, net, damping, cap
+        return radius, net, damping, cap, elastic
+
+    def _rolling_normal(self, cap, elastic):
+        """The normal force of the rolling torque: the cap's, or (LIGGGHTS) the elastic one."""
+        return cap if self.rolling_force == "cap" else elastic
 
     def evaluate(self, space, g: Geometry, history: dict, dt: float) -> ContactForces:
         """Forces, torques and the new history after one fixed step of ``dt`` (0: none)."""
         bonded = history.get("bonded", True)
-        radius, net, damping, cap = self._normal(g, bonded)
+        radius, net, damping, cap, elastic = self._normal(g, bonded)
         active = self.normal.active(g.overlap, bonded)
         everyone = bool(active.all()) if isinstance(active, np.ndarray) else bool(active)
         out = ContactForces(net + damping, net, damping, cap, active, radius=radius, history={})
@@ -204,21 +219,22 @@ class ContactModel:
                 ft, spring = space.where(active, ft), space.where(active, spring)
             out.ft, out.history["spring"] = ft, spring
         if self.rolling is not None:
-            self._rolling_step(space, g, history, dt, out, everyone)
+            self._rolling_step(space, g, history, dt, out, everyone,
+                               self._rolling_normal(cap, elastic))
         return out
 
-    def _rolling_step(self, space, g, history, dt, out: ContactForces, everyone: bool):
+    def _rolling_step(self, space, g, history, dt, out: ContactForces, everyone: bool, force):
         slot = self.rolling
         if isinstance(slot, ConstraintRolling):
-            out.limit = slot.limit(out.cap)
+            out.limit = slot.limit(force)
             if not everyone:
                 out.limit = np.where(out.active, out.limit, 0.0)
             return
         if isinstance(slot, DirectRolling):
-            torque = slot.torque(g.rolling, out.cap)
+            torque = slot.torque(g.rolling, force)
         else:
             out.normal_stiffness = self.contact.normal_stiffness(g.overlap, self.pair, out.radius)
-            parts = slot.parts(out.normal_stiffness, out.cap)
+            parts = slot.parts(out.normal_stiffness, force)
             torque, spring = slot.step(space, g.normal, history["rolling_spring"], g.rolling,
                                        dt, parts)
             out.history["rolling_spring"] = spring if everyone else space.where(out.active,
@@ -236,16 +252,17 @@ class ContactModel:
 
         def at(delta):
             shifted = Geometry(delta, rate=g.rate)
-            radius, _, _, cap = self._normal(shifted, bonded)
-            return value(delta, radius, cap)
+            radius, _, _, cap, elastic = self._normal(shifted, bonded)
+            return value(delta, radius, cap, elastic)
 
         return (at(d + h) - at(d - h)) / (2.0 * h) * float(g.rate)
 
     def rates(self, space, g: Geometry, history: dict, mode: ContactMode) -> ContactForces:
         """Forces in ``mode``, the history's time derivatives and the switch values."""
-        radius, net, damping, cap = self._normal(g, mode.bonded)
+        radius, net, damping, cap, elastic = self._normal(g, mode.bonded)
         out = ContactForces(net + damping, net, damping, cap, mode.active, radius=radius,
                             rate={}, switches={})
+        out.roll_force = self._rolling_normal(cap, elastic)
         zero_t = tuple(0.0 * g.overlap for _ in range(space.tdim))
         if self.tangential is not None:
             out.ft, out.rate["spring"] = zero_t, zero_t
@@ -262,7 +279,7 @@ class ContactModel:
         limit_rate = 0.0
         if mode.slipping:
             mu = self.pair.static_friction
-            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap: mu * cap / float(
+            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap, el: mu * cap / float(
                 self.contact.tangential_stiffness(d, self.pair, a)))
             out.switches["slip_end"] = float(slot.slip_rate(space, spring, g.sliding, limit_rate))
         else:
@@ -278,10 +295,11 @@ class ContactModel:
             out.rate["rolling_spring"] = zero_r
         if not mode.active:
             return
+        force = out.roll_force
         if isinstance(slot, DirectRolling):
-            out.torque = slot.torque(g.rolling, out.cap)
+            out.torque = slot.torque(g.rolling, force)
         elif isinstance(slot, ConstraintRolling):
-            out.limit = slot.limit(out.cap)
+            out.limit = slot.limit(force)
             out.torque = None  # locked: the coupled solve fills it in
             if not mode.locked:
                 out.torque = self._rolling_limit(space, g, mode, out)
@@ -291,38 +309,109 @@ class ContactModel:
     @staticmethod
     def _rolling_limit(space, g, mode, out):
         """A rolling constraint contact: the limit against the rotation. Switches: ``lock``
-        (omega_rel . d, d the rolling direction at the segment start) and, in 3-D,
-        ``turn`` (the rotation has turned 60 deg from d: the segment restarts with a new d)."""
-        unit, _ = space.unit(g.rolling)
-        along = float(space.dot(unit, mode.direction))
-        out.switches["lock"] = float(space.dot(g.rolling, mode.direction))
+        (omega_rel . d, d the rolling direction when the segment began) and, in 3-D,
+        ``turn`` (omega_rel . d - |omega_rel| / 2: the rotation has turned 60 deg from d,
+        and the segment restarts with a new d). Until the rotation is clearly along d
+        (at the start of rolling from rest) the torque acts against d."""
+        unit, size = space.unit(g.rolling)
+        along = space.dot(g.rolling, mode.direction)
+        out.switches["lock"] = float(along)
         if space.rdim > 1:
-            out.switches["turn"] = along - 0.5
-        direction = unit if along > 0.5 else mode.direction  # round-off at the start
+            out.switches["turn"] = float(along - 0.5 * size)
+        direction = unit if float(along) > 0.5 * float(size) > 0 else mode.direction
         return space.scale(-out.limit, direction)
 
     def _spring_rolling_rate(self, space, g, history, mode, out):
         slot = self.rolling
         k_n = self.contact.normal_stiffness(g.overlap, self.pair, out.radius)
-        parts = slot.parts(k_n, out.cap)
+        parts = slot.parts(k_n, out.roll_force)
         spring = history["rolling_spring"]
         limit_rate = 0.0
         if mode.plastic:
-            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap: float(
-                slot.law.mobilisation_limit(cap, self.pair, self.pair.rolling_friction)))
+            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap, el: float(
+                slot.law.mobilisation_limit(self._rolling_normal(cap, el), self.pair,
+                                            self.pair.rolling_friction)))
             out.switches["unyield"] = float(slot.plastic_rate(space, spring, g.rolling, parts,
                                                               limit_rate))
         else:
             out.switches["yield"] = float(slot.yield_margin(space, spring, parts))
-        out.torque, out.rate["rolling_spring"] = slot.rate(space, spring, g.rolling, parts,
-                                                           mode.plastic, limit_rate)
+        out.torque, out.rate["rolling_spring"] = slot.rate(space, g.normal, g.normal_rate, spring,
+                                                           g.rolling, parts, mode.plastic,
+                                                           limit_rate)
+
+    # --- mode switches (the event-driven integrator's events) ------------------------------
+    def switch_directions(self) -> dict:
+        """name -> the way each of this contact's switch values crosses zero."""
+        out = {}
+        for slot in (self.tangential, self.rolling):
+            out.update(getattr(slot, "switches", {}))
+        return out
+
+    def switch_scale(self, name, f: ContactForces, scales) -> float:
+        """The size a switch value is measured against (for the offset of a switch that
+        starts on zero); ``scales`` the scene's (speed, spin, torque, period)."""
+        return {"slip_start": float(np.max(np.abs(self.pair.static_friction * f.cap))) or 1.0,
+                "slip_end": scales.speed, "lock": scales.spin, "turn": scales.spin,
+                "unlock": scales.torque, "yield": scales.torque,
+                "unyield": scales.torque / scales.period}[name]
+
+    def switch(self, space, name, g: Geometry, f: ContactForces, history, mode) -> dict:
+        """Apply switch ``name`` at this state: the mode changes in place; returns the history
+        items that change. Rolling-constraint switches are :meth:`settle_rolling`'s."""
+        if name in ("slip_start", "slip_end"):
+            parts = self.tangential.parts(g.overlap, f.radius, f.cap)
+            return {"spring": self.tangential.switch(name, space, history["spring"], parts, mode)}
+        if name in ("yield", "unyield"):
+            k_n = self.contact.normal_stiffness(g.overlap, self.pair, f.radius)
+            parts = self.rolling.parts(k_n, f.roll_force)
+            return {"rolling_spring": self.rolling.switch(name, space, history["rolling_spring"],
+                                                          parts, mode)}
+        raise ValueError(f"contact has no switch {name!r}")
+
+    def start(self, space, g: Geometry, mode, spin_scale, relax: bool = True) -> tuple:
+        """The surfaces begin to touch: sticking, elastic, with relaxed springs (``relax``;
+        not at t = 0, where the scene's history stands). Returns (history updates, whether
+        the rolling mode needs the holding torque: see :meth:`settle_rolling`)."""
+        mode.active, mode.slipping, mode.plastic, mode.locked = True, False, False, False
+        updates = self._relaxed(space, g) if relax else {}
+        return updates, self.settle_rolling(space, g, mode, spin_scale)
+
+    def end(self, space, g: Geometry, mode) -> dict:
+        """The surfaces part: no friction or rolling, springs relaxed."""
+        mode.active = mode.slipping = mode.locked = mode.plastic = False
+        return self._relaxed(space, g)
+
+    def _relaxed(self, space, g) -> dict:
+        sizes = {"tangent": space.tdim, "angular": space.rdim}
+        zero = 0.0 * np.asarray(g.overlap, dtype=float)
+        return {name: tuple(zero for _ in range(sizes[kind]))
+                for name, kind in self.history_fields() if kind != "flag"}
+
+    def settle_rolling(self, space, g: Geometry, mode, spin_scale) -> bool:
+        """A constraint rolling contact: rolling along omega_rel if it turns, else locked.
+        Returns True when locked, so that the caller re-evaluates and calls
+        :meth:`release` with the holding torque."""
+        if not self.constraint or not mode.active:
+            return False
+        unit, size = space.unit(tuple(float(x) for x in g.rolling))
+        if float(size) > 1e-9 * spin_scale:
+            mode.locked, mode.direction = False, unit
+            return False
+        mode.locked = True
+        return True
+
+    def release(self, space, f: ContactForces, mode, at_limit: bool = False) -> None:
+        """A locked contact whose holding torque exceeds the limit (or, ``at_limit``, has
+        reached it: the unlock event) rolls, driven the other way."""
+        if mode.locked and (at_limit or f.switches.get("unlock", -1.0) > 0):
+            mode.locked, mode.direction = False, space.unit(space.scale(-1.0, f.torque))[0]
 
     # --- energy and stiffness --------------------------------------------------------------
     def potential(self, g: Geometry, history: dict, bonded=None):
         """(elastic, cohesive) potential energy (J) at this geometry."""
         if bonded is None:
             bonded = history.get("bonded", True)
-        return self.normal.potential(g.overlap, self.normal.contact_radius(g.overlap), bonded)
+        return self.normal.potential(g.overlap, self.normal.elastic_radius(g.overlap), bonded)
 
     def stiffness(self, overlap) -> tuple:
         """(normal, tangential or None) stiffness (N/m) at ``overlap``, for the stability limit."""
@@ -341,8 +430,7 @@ class ContactModel:
 
     def net_normal_force(self, overlap, bonded=True):
         """Conservative normal force (N) at rest (no damping)."""
-        radius = self.normal.contact_radius(overlap)
-        return self.normal.forces(overlap, radius, bonded)[0]
+        return self.normal.forces(overlap, self.normal.elastic_radius(overlap), bonded)[0]
 
     def equilibrium_overlap(self):
         """Where the conservative normal force vanishes (m).

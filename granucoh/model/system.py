@@ -170,17 +170,6 @@ class System:
         return per_body * len(self.free) + sum(
             sizes[kind] for c in self.contacts for _, kind in c.model.history_fields())
 
-    def rolling_inertia(self, first: int, second: int):
-        """I_r = [sum over the free bodies of 1/(I + m r^2)]^-1 (kg m^2), rotation about the
-        contact point (Ai et al. 2011)."""
-        inv = 0.0
-        for b in (first, second):
-            body = self.bodies[b]
-            if not body.fixed:
-                inv = inv + 1.0 / (np.asarray(body.inertia) + np.asarray(body.mass)
-                                   * np.asarray(body.radius) ** 2)
-        return 1.0 / inv
-
     def inverse_inertia_sum(self, c: Contact):
         """1/I_first + 1/I_second over the free bodies of contact ``c``."""
         return sum(1.0 / np.asarray(self.bodies[b].inertia) for b in (c.first, c.second)

@@ -76,6 +76,26 @@ class Model:
     stop: StopRule
     scales: Scales
 
+    def __attrs_post_init__(self) -> None:
+        for role in (self.stop.detach, self.stop.watch_after):
+            if role is not None and self.system.index(role) is None:
+                raise ValueError(f"the stop rule names the contact role {role!r}, which the "
+                                 f"system does not have (roles: "
+                                 f"{[c.role for c in self.system.contacts]})")
+        if self.stop.detach is not None and not self.system.contact(
+                self.stop.detach).model.track_bond:
+            raise ValueError(f"the stop rule's detachment contact {self.stop.detach!r} must be "
+                             "built with track_bond=True (make_contact(..., track_bond=True))")
+
+    @property
+    def relative_bodies(self) -> tuple[int, int | None]:
+        """(slot of the detaching body, slot of the body it leaves or None if fixed): whose
+        relative speed a trajectory reports."""
+        system = self.system
+        role = self.stop.detach or system.contacts[0].role
+        c = system.contact(role)
+        return system.slot[c.first], system.slot.get(c.second)
+
     @property
     def batch_shape(self) -> tuple[int, ...]:
         return self.system.batch_shape
@@ -87,18 +107,6 @@ class Model:
     @property
     def planar(self) -> bool:
         return self.system.space.name == "planar"
-
-    @property
-    def body_names(self) -> tuple[str, ...]:
-        return self.system.free_names
-
-    def characteristic_time(self):
-        """tau of the stop rule (s)."""
-        return self.scales.time
-
-    @property
-    def watch(self) -> float:
-        return self.stop.watch
 
     def describe(self) -> dict[str, Any]:
         d = {"scene": self.scene.kind, **self.system.describe()}
@@ -133,7 +141,7 @@ def make_contact(scene, bodies, label: str, role: str, first: str, second: str, 
     i, j = names.index(first), names.index(second)
     inertia = _rolling_inertia(bodies[i], bodies[j])
     model = ContactModel.build(pair, scene.contact, cohesion, scene.rolling, inertia,
-                               track_bond=track_bond)
+                               track_bond=track_bond, conventions=scene.conventions)
     return Contact(label, role, i, j, model)
 
 
@@ -204,14 +212,6 @@ def overlap_under_load(model: ContactModel, load):
         below = model.net_normal_force(mid) < load
         lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
     return hi if hi.ndim else float(hi)
-
-
-def worst(x) -> float:
-    return float(np.max(np.asarray(x)))
-
-
-def least(x) -> float:
-    return float(np.min(np.asarray(x)))
 
 
 def space_of(scene) -> Space:

@@ -49,5 +49,6 @@ def build(scene) -> Model:
     period = normal_period(contact.model, d_g, scene.api.mass, tau)
     scales = Scales(time=np.broadcast_to(tau, system.batch_shape).astype(float), period=period,
                     length=d_g, speed=scene.v0, spin=scene.v0 / scene.api.radius,
-                    torque=1.0, overlaps={"api_wall": d_g})
+                    torque=max(float(np.max(scene.api_wall_pair().rolling_friction)), 0.01)
+                    * scene.api.radius * weight, overlaps={"api_wall": d_g})
     return Model(scene, system, state, StopRule(None, None, scene.watch or WATCH), scales)
