@@ -6,11 +6,14 @@
 Figures:
 
 * ``table3_seconds``: wall-clock time of all 8 Table 3 searches (4 Bond numbers,
-  with and without rolling friction) with the best settings found in the
-  work-precision study — fixed step dt = 3e-7 s (inside the stability limit at
-  every Bond number), multisection K = 8, bracket 0.008 m/s — and
-  ``table3_max_error``, the largest distance (m/s) from the converged reference
-  of ``benchmarks/reference.json``. Target: < 1 s within 0.005 m/s.
+  with and without rolling friction) at the **default settings** — ``dt="auto"``,
+  accuracy 0.5 % of v_e with the error estimate (the step refined until the
+  estimate meets it), multisection K = 8 — with ``table3_max_relative_error``
+  (the largest distance from the converged reference of
+  ``benchmarks/reference.json``, relative), ``table3_max_relative_estimate``
+  (the largest error estimate, relative), ``table3_met`` (every estimate within
+  0.5 %) and ``table3_covered`` (every true error within its estimate plus the
+  reference's). Target: all eight within 0.5 %, certified, in < 1 s.
 * ``throughput``: scene-steps per second of the fixed-step integrator (wall
   scene, Bo = 500) keyed by batch size. Target: >= 5e6 at 1024 and above.
 * ``analytic_per_second``: Eq. 24 evaluations per second (1e6 angles in one
@@ -62,13 +65,22 @@ def table3(repeat):
               for r in ("cdt", "none")}
 
     def run():
-        return {r: find_escape_velocity(s, FixedStep(dt=3e-7), tol=0.008).escape_velocity
-                for r, s in scenes.items()}
+        return {r: find_escape_velocity(s) for r, s in scenes.items()}
 
     seconds, res = best_of(run, repeat)
-    error = max(float(np.max(np.abs(res[r] - np.array(ref[r]["escape_velocity"]))))
-                for r in res)
-    return seconds, error
+    out = {"table3_seconds": seconds, "table3_max_relative_error": 0.0,
+           "table3_max_relative_estimate": 0.0, "table3_met": True, "table3_covered": True,
+           "table3_simulations": sum(r.simulations for r in res.values())}
+    for rolling, r in res.items():
+        v_ref, err_ref = (np.array(ref[rolling][k]) for k in ("escape_velocity", "error"))
+        true = np.abs(r.escape_velocity - v_ref)
+        out["table3_max_relative_error"] = max(out["table3_max_relative_error"],
+                                               float(np.max(true / v_ref)))
+        out["table3_max_relative_estimate"] = max(out["table3_max_relative_estimate"],
+                                                  float(np.max(r.error_estimate / v_ref)))
+        out["table3_met"] &= bool(np.all(r.met))
+        out["table3_covered"] &= bool(np.all(true <= r.error_estimate + err_ref))
+    return out
 
 
 def throughput(repeat, sizes=(1, 64, 1024, 8192)):
@@ -103,7 +115,8 @@ def search_times(repeat):
         settings[method] = EventDriven(method=method, rtol=rtol)
     out = {}
     for name, integ in settings.items():
-        seconds, r = best_of(lambda i=integ: find_escape_velocity(scene, i, tol=0.008), repeat)
+        seconds, r = best_of(lambda i=integ: find_escape_velocity(scene, i, tol=0.008,
+                                                                  estimate=False), repeat)
         out[name] = {"seconds": seconds, "error": abs(float(r.escape_velocity) - v_ref),
                      "simulations": r.simulations, **integ.settings()}
     return out
@@ -139,11 +152,10 @@ def main(argv=None):
     p.add_argument("--json", action="store_true")
     p.add_argument("--repeat", type=int, default=3)
     ns = p.parse_args(argv)
-    t3_seconds, t3_error = table3(ns.repeat)
+    t3 = table3(ns.repeat)
     rate, a_seconds = analytic_rate(ns.repeat)
     result = {
-        "table3_seconds": t3_seconds,
-        "table3_max_error": t3_error,
+        **t3,
         "throughput": throughput(ns.repeat),
         "analytic_per_second": rate,
         "analytic_1e6_seconds": a_seconds,
@@ -154,8 +166,10 @@ def main(argv=None):
     if ns.json:
         print(json.dumps(result, indent=1))
         return
-    print(f"Table 3, 8 searches: {t3_seconds:.3f} s, max error {t3_error:.4f} m/s "
-          f"(target < 1 s within {TARGET} m/s)")
+    print(f"Table 3, 8 searches at the defaults: {t3['table3_seconds']:.3f} s, "
+          f"{t3['table3_simulations']} runs; error {t3['table3_max_relative_error']:.2%} at most, "
+          f"estimated {t3['table3_max_relative_estimate']:.2%} at most; all met 0.5 %: "
+          f"{t3['table3_met']}, all covered: {t3['table3_covered']} (target < 1 s within 0.5 %)")
     print("fixed-step throughput (scene-steps/s) by batch size:")
     for b, r in result["throughput"].items():
         print(f"  {b:>6}: {r:.3g}")

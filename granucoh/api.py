@@ -48,9 +48,16 @@ def paper_pair(api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
     return Pair(Particle(api_radius, mat), Particle(carrier_radius, mat))
 
 
-def cohesion_law(name: str, bond: float, pair: Pair, **options: Any) -> CohesionLaw:
-    """The registered cohesion law ``name`` built from Bond number ``bond`` for ``pair``."""
-    return get_law("cohesion", name).from_bond(bond, pair, **options)
+def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
+                 **options: Any) -> CohesionLaw:
+    """The registered cohesion law ``name`` built from Bond number ``bond`` for ``pair``,
+    its options defaulting to the ``conventions`` (:mod:`granucoh.conventions`)."""
+    from .conventions import get
+    from .scene import _convention_defaults
+
+    cls = get_law("cohesion", name)
+    return cls.from_bond(bond, pair, **{**_convention_defaults(cls, get(conventions)),
+                                        **options})
 
 
 def _plain(value: Any) -> Any:
@@ -113,7 +120,8 @@ _SHORT_NAMES = {
 
 def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: float = 5.0e-6,
                         carrier_radius: float = 100.0e-6, material: Material | None = None,
-                        contact: str = "hertz_mindlin", **options: Any) -> dict[str, Any]:
+                        contact: str = "hertz_mindlin", conventions: str = "paper",
+                        **options: Any) -> dict[str, Any]:
     """Cohesion-law parameters from a Bond number (Eqs. 13–15, A38–A47; Tables 2 and 4).
 
     Returns
@@ -128,7 +136,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
     """
     _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material)
-    obj = cohesion_law(law, bond, pair, **options)
+    obj = cohesion_law(law, bond, pair, conventions, **options)
     coefficients = obj.parameter_values()
     result: dict[str, Any] = {
         "granucoh_version": version(),
@@ -158,7 +166,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
                     theta_deg: Iterable[float] = (0.0, 90.0), api_radius: float = 5.0e-6,
                     carrier_radius: float = 100.0e-6, material: Material | None = None,
                     path: str = "paper", contact: str = "hertz_mindlin",
-                    **options: Any) -> dict[str, Any]:
+                    conventions: str = "paper", **options: Any) -> dict[str, Any]:
     """Analytical escape velocity at the given angles (Eq. 24 = A54), in m/s.
 
     ``theta_deg`` in degrees, 0 (equator) to 90 (south pole); ``path`` is
@@ -170,7 +178,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
         raise ValueError(f"theta must be in [0, 90] degrees, got {theta.tolist()}")
     _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material)
-    obj = cohesion_law(law, bond, pair, **options)
+    obj = cohesion_law(law, bond, pair, conventions, **options)
     ve = analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
     return _plain({
         "granucoh_version": version(),
@@ -186,92 +194,103 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
 
 
 
-def make_scene(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: float = 1.0,
-               theta_deg: float = 0.0, rolling: str = "cdt", restitution: float | None = None,
-               friction: float | None = None, rolling_friction: float | None = None,
-               api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
-               material: Material | None = None, gravity: bool = False,
-               contact: str = "hertz_mindlin", **law_options: Any):
+#: The scene part of every DEM command, with its defaults (the paper's Table 1 and Table 3).
+SCENE_DEFAULTS = {
+    "scene": "wall", "law": "sjkr", "bond": 500.0, "v0": 1.0, "theta_deg": 0.0,
+    "contact": "hertz_mindlin", "rolling": "cdt", "restitution": None, "friction": None,
+    "rolling_friction": None, "api_radius": 5.0e-6, "carrier_radius": 100.0e-6,
+    "material": None, "gravity": False, "conventions": "paper", "law_options": None,
+}
+#: The integrator part: name, the fixed step's dt (None: "auto"), solve_ivp's method and rtol.
+INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8}
+#: The search part: accuracy (relative) or tol (absolute, m/s), method, K, refinements.
+SEARCH_DEFAULTS = {"accuracy": 0.005, "tol": None, "search": "multisection", "points": 8,
+                   "levels": 4, "estimate": True}
+
+
+def _split(kwargs: dict, *tables: dict) -> list[dict]:
+    """Split keyword arguments into the given tables (defaults filled in); refuse others."""
+    known = set().union(*tables)
+    unknown = sorted(set(kwargs) - known)
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown}; known: {sorted(known)}")
+    return [{k: kwargs.get(k, d) for k, d in table.items()} for table in tables]
+
+
+def make_scene(**spec: Any):
     """A :class:`~granucoh.scene.Scene` from the CLI's vocabulary (angles in degrees; laws
-    by their registered names)."""
+    by their registered names); keys and defaults: :data:`SCENE_DEFAULTS`."""
     from .scene import Scene
 
-    theta = np.asarray(theta_deg, dtype=float)
+    (s,) = _split(spec, SCENE_DEFAULTS)
+    theta = np.asarray(s["theta_deg"], dtype=float)
     if not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
         raise ValueError(f"theta must be in [0, 90] degrees, got {_plain(theta)}")
-    mat = material or Material()
-    return Scene.paper(scene, law, bond, v0=v0, theta=np.radians(theta), rolling=rolling,
-                       api=Particle(api_radius, mat), carrier=Particle(carrier_radius, mat),
-                       restitution=restitution, static_friction=friction,
-                       rolling_friction=rolling_friction, gravity=gravity,
-                       contact=contact, law_options=law_options)
+    mat = s["material"] or Material()
+    return Scene.paper(s["scene"], s["law"], s["bond"], v0=s["v0"], theta=np.radians(theta),
+                       rolling=s["rolling"], api=Particle(s["api_radius"], mat),
+                       carrier=Particle(s["carrier_radius"], mat),
+                       restitution=s["restitution"], static_friction=s["friction"],
+                       rolling_friction=s["rolling_friction"], gravity=s["gravity"],
+                       contact=s["contact"], conventions=s["conventions"],
+                       law_options=dict(s["law_options"] or {}))
 
 
 def make_integrator(integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
                     rtol: float = 1e-8, atol: float | None = None):
-    """``"verlet"`` (fixed step, default dt = 6e-7 s) or ``"ivp"`` (solve_ivp, events)."""
-    from .integrators import INTEGRATORS, EventDriven, FixedStep
+    """An integrator by its command-line name (:data:`granucoh.integrators.INTEGRATORS`):
+    ``"verlet"`` (fixed step; dt None is "auto") or ``"ivp"`` (solve_ivp with events)."""
+    from .integrators import INTEGRATORS
 
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(map(repr, INTEGRATORS))}, "
                          f"got {integrator!r}")
-    cls = INTEGRATORS[integrator]
-    if cls is FixedStep:
-        return FixedStep() if dt is None else FixedStep(dt=dt)
-    return EventDriven(method=method, rtol=rtol, atol=atol)
+    return INTEGRATORS[integrator].from_options(dt=dt, method=method, rtol=rtol, atol=atol)
 
 
-def escape(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, theta_deg: float = 0.0,
-           rolling: str = "cdt", restitution: float | None = None, friction: float | None = None,
-           rolling_friction: float | None = None, integrator: str = "verlet",
-           dt: float | None = None, method: str = "DOP853", rtol: float = 1e-8,
-           tol: float = 0.01, search: str = "multisection", points: int = 8,
-           api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
-           material: Material | None = None, gravity: bool = False,
-           contact: str = "hertz_mindlin", **law_options: Any) -> dict[str, Any]:
-    """Escape velocity by DEM (Sec. 3.2): ``escape_velocity``, ``bracket``, ``simulations``, ...
+def _scene_inputs(sc, s: dict) -> dict:
+    pair = sc.api_carrier_pair()
+    return _inputs(s["law"], s["bond"], pair, {**sc.cohesion.options(),
+                                                **(s["law_options"] or {})},
+                   scene=s["scene"], theta_deg=s["theta_deg"], contact=s["contact"],
+                   contact_options=sc.contact.options(), rolling=s["rolling"],
+                   restitution=pair.restitution, static_friction=pair.static_friction,
+                   rolling_friction=pair.rolling_friction, gravity=s["gravity"],
+                   conventions=sc.conventions.as_dict())
 
-    The defaults are the paper's Table 3 set-up (wall scene, SJKR, CDT rolling
-    friction, Table 1 properties, dt = 6e-7 s, accuracy 0.01 m/s).
+
+def escape(**options: Any) -> dict[str, Any]:
+    """Escape velocity by DEM (Sec. 3.2) with its error estimate: ``escape_velocity``,
+    ``error_estimate``, ``error_parts``, ``bracket``, ``met``, ``levels``, ...
+
+    Keyword options: the scene's (:data:`SCENE_DEFAULTS`: the paper's Table 3 set-up), the
+    integrator's (:data:`INTEGRATOR_DEFAULTS`) and the search's (:data:`SEARCH_DEFAULTS`:
+    0.5 % of v_e by default).
     """
     from .escape import find_escape_velocity
 
-    sc = make_scene(scene, law, bond, 1.0, theta_deg, rolling, restitution, friction,
-                    rolling_friction, api_radius, carrier_radius, material, gravity, contact,
-                    **law_options)
-    integ = make_integrator(integrator, dt, method, rtol)
-    res = find_escape_velocity(sc, integ, tol=tol, method=search, points=points)
-    out = {"granucoh_version": version(), "scene": scene, "law": law, "bond": bond,
-           "theta_deg": theta_deg, "contact": contact, "rolling": rolling, **res.as_dict()}
-    out["units"] = {"escape_velocity": "m/s", "bracket": "m/s", "dt": "s"}
-    out["inputs"] = _inputs(law, bond, sc.api_carrier_pair(), {**sc.cohesion.options(),
-                            **law_options}, scene=scene, theta_deg=theta_deg, contact=contact,
-                            contact_options=sc.contact.options(), rolling=rolling,
-                            restitution=sc.api_carrier_pair().restitution,
-                            static_friction=sc.api_carrier_pair().static_friction,
-                            rolling_friction=sc.api_carrier_pair().rolling_friction,
-                            gravity=gravity, tol=tol, search=search, points=points,
-                            **integ.settings())
+    s, i, q = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS)
+    sc = make_scene(**{**s, "v0": 1.0})
+    integ = make_integrator(**i)
+    res = find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
+                               method=q["search"], points=q["points"], levels=q["levels"],
+                               estimate=q["estimate"])
+    out = {"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
+           "bond": s["bond"], "theta_deg": s["theta_deg"], "contact": s["contact"],
+           "rolling": s["rolling"], "conventions": sc.conventions.name, **res.as_dict()}
+    out["units"] = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m/s",
+                    "target": "m/s", "dt": "s"}
+    out["inputs"] = {**_scene_inputs(sc, s), **{k: q[k] for k in q}, **integ.settings()}
     return _plain(out)
 
 
-def simulate(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: float = 1.0,
-             theta_deg: float = 0.0, rolling: str = "cdt", restitution: float | None = None,
-             friction: float | None = None, rolling_friction: float | None = None,
-             integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
-             rtol: float = 1e-8, out: str | None = None, plot: str | None = None,
-             api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
-             material: Material | None = None, gravity: bool = False,
-             contact: str = "hertz_mindlin", **law_options: Any) -> dict[str, Any]:
-    """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``)."""
-    from .integrators import FixedStep
-
-    sc = make_scene(scene, law, bond, v0, theta_deg, rolling, restitution, friction,
-                    rolling_friction, api_radius, carrier_radius, material, gravity, contact,
-                    **law_options)
-    integ = make_integrator(integrator, dt, method, rtol)
-    if isinstance(integ, FixedStep):
-        integ = attrs.evolve(integ, record_every=1)
+def simulate(out: str | None = None, plot: str | None = None, **options: Any) -> dict[str, Any]:
+    """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``);
+    keyword options as :func:`escape`'s scene and integrator parts, ``v0`` the impact speed."""
+    s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
+    sc = make_scene(**s)
+    integ = make_integrator(**i)
+    integ = integ.recording() if hasattr(integ, "recording") else integ
     model = sc.model()
     res = integ.run(model, record=True)
     if out is not None:
@@ -282,14 +301,12 @@ def simulate(scene: str = "wall", law: str = "sjkr", bond: float = 500.0, v0: fl
         plot_histories(res, model, plot)
     e = res.trajectory.energy["total"]
     return _plain({
-        "granucoh_version": version(), "scene": scene, "law": law, "bond": bond, "v0": v0,
-        "theta_deg": theta_deg, "detached": bool(res.detached), "detach_time": res.detach_time,
-        "end_time": res.end_time, "leave_time": res.leave_time, "stop_reason": str(res.reason),
+        "granucoh_version": version(), "scene": s["scene"], "law": s["law"], "bond": s["bond"],
+        "v0": s["v0"], "theta_deg": s["theta_deg"], "detached": bool(res.detached),
+        "detach_time": res.detach_time, "end_time": res.end_time,
+        "leave_time": res.leave_time, "stop_reason": str(res.reason),
         "characteristic_time": res.characteristic_time,
         "energy_drift": float(np.max(np.abs(e - e[0])) / abs(e[0])),
         "model": model.describe(), "csv": out, "plot": plot, **res.integrator,
-        "inputs": _inputs(law, bond, sc.api_carrier_pair(), {**sc.cohesion.options(), **law_options},
-                          scene=scene, v0=v0, theta_deg=theta_deg, contact=contact,
-                          rolling=rolling, gravity=gravity,
-                          **integ.settings()),
+        "inputs": {**_scene_inputs(sc, s), "v0": s["v0"], **integ.settings()},
     })

@@ -66,6 +66,9 @@ def _add_pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--contact", default="hertz_mindlin", metavar="NAME",
                    help="contact law (normal, damping and tangential slots; see `granucoh "
                         "laws`), default hertz_mindlin")
+    p.add_argument("--conventions", choices=("paper", "lammps", "liggghts"), default="paper",
+                   help="what differs between codes, switched at once: JKR break point, "
+                        "Coulomb-cap and rolling force, SJKR area (default paper; README)")
     p.add_argument("--jkr-break", choices=("max_separation", "pull_off_force"),
                    help="jkr only: break at point C (paper, default) or at the force minimum (LAMMPS)")
     p.add_argument("--z-in", type=_number("--z-in", positive=True), metavar="M",
@@ -124,8 +127,8 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--integrator", choices=("verlet", "ivp"), default="verlet",
                    help="fixed-step velocity Verlet (default) or adaptive solve_ivp with events")
     p.add_argument("--dt", type=_time_step, metavar="S",
-                   help="verlet time step in s (default 6e-7, the paper's), or 'auto': "
-                        "min(6e-7, 0.6 x the stability limit)")
+                   help="verlet time step in s (the paper's: 6e-7), default 'auto': 0.6 of "
+                        "the stability limit and 8 steps over the detachment")
     p.add_argument("--method", choices=("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF"),
                    default="DOP853", help="ivp method (default DOP853)")
     p.add_argument("--rtol", type=_number("--rtol", positive=True), default=1e-8, metavar="R",
@@ -138,7 +141,7 @@ def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
                 rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
                 method=ns.method, rtol=ns.rtol, api_radius=ns.api_radius,
                 carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity,
-                contact=ns.contact)
+                contact=ns.contact, conventions=ns.conventions, law_options=_law_options(ns))
 
 
 def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
@@ -152,6 +155,25 @@ def _material(ns: argparse.Namespace) -> Material:
                     poisson_ratio=ns.poisson_ratio)
 
 
+def _add_search_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--accuracy", type=_number("--accuracy", positive=True),
+                   default=0.005, metavar="REL",
+                   help="relative error to reach, bracket and discretisation together "
+                        "(default 0.005: 0.5 %% of v_e)")
+    p.add_argument("--tol", type=_number("--tol", positive=True), metavar="MPS",
+                   help="an absolute error target in m/s instead of --accuracy")
+    p.add_argument("--levels", type=_count("--levels"), default=4, metavar="N",
+                   help="the most refinements of dt (or rtol) the search may add (default 4)")
+    p.add_argument("--no-estimate", action="store_true",
+                   help="one search at the given setting, without estimating the "
+                        "discretisation error (the paper's procedure)")
+    p.add_argument("--search", choices=("multisection", "bisection"),
+                   default="multisection",
+                   help="bisection (the paper's) or batched multisection (default)")
+    p.add_argument("--points", type=_count("--points"), default=8, metavar="K",
+                   help="multisection: speeds per bracket per round (default 8)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="granucoh", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"granucoh {api.version()}")
@@ -163,25 +185,20 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("params", help="cohesion parameters from a Bond number (Tables 2, 4)")
     _add_pair_options(p)
 
-    for name, help_ in (("escape", "escape velocity by DEM and bisection (Table 3)"),
-                        ("simulate", "one DEM run, its histories to CSV and a plot (Figs. 4-5)")):
-        p = sub.add_parser(name, help=help_)
-        _add_pair_options(p)
-        _add_dem_options(p)
-        if name == "escape":
-            p.add_argument("--tol", type=_number("--tol", positive=True), default=0.01,
-                           metavar="MPS", help="final bracket width in m/s (default 0.01)")
-            p.add_argument("--search", choices=("multisection", "bisection"),
-                           default="multisection",
-                           help="bisection (the paper's) or batched multisection (default)")
-            p.add_argument("--points", type=_count("--points"), default=8, metavar="K",
-                           help="multisection: speeds per bracket per round (default 8)")
-        else:
-            p.add_argument("--v0", required=True, type=_number("--v0", positive=True),
-                           metavar="MPS", help="impact speed in m/s")
-            p.add_argument("--out", required=True, metavar="FILE.csv",
-                           help="write the time histories here (CSV, SI units)")
-            p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
+    p = sub.add_parser("escape", help="escape velocity by DEM and bisection (Table 3)")
+    _add_pair_options(p)
+    _add_dem_options(p)
+    _add_search_options(p)
+
+    p = sub.add_parser("simulate",
+                       help="one DEM run, its histories to CSV and a plot (Figs. 4-5)")
+    _add_pair_options(p)
+    _add_dem_options(p)
+    p.add_argument("--v0", required=True, type=_number("--v0", positive=True),
+                   metavar="MPS", help="impact speed in m/s")
+    p.add_argument("--out", required=True, metavar="FILE.csv",
+                   help="write the time histories here (CSV, SI units)")
+    p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
 
     p = sub.add_parser("sweep", help="escape velocity over a grid of parameters (scene file)")
     p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
@@ -247,17 +264,43 @@ def _print_files(result: dict) -> None:
         print(path)
 
 
+def with_error(value: float, error: float, unit: str = "m/s") -> str:
+    """``value ± error unit`` with as many digits as the error supports (one significant
+    digit of the error, two where it starts with 1)."""
+    if error is None or not math.isfinite(error) or error <= 0:
+        return f"{value:.4g} {unit}"
+    exponent = math.floor(math.log10(error))
+    digits = 1 if round(error / 10**exponent, 6) >= 2 else 2
+    places = max(0, digits - 1 - exponent)
+    return f"{value:.{places}f} ± {error:.{places}f} {unit}"
+
+
+def _setting(r: dict) -> str:
+    if "dt" in r:
+        dt = r["dt"] if not isinstance(r["dt"], list) else max(r["dt"])
+        return f"dt = {dt:.3g} s"
+    rtol = r["rtol"] if not isinstance(r["rtol"], list) else min(r["rtol"])
+    return f"{r['method']}, rtol = {rtol:g}"
+
+
 def _print_escape(result: dict) -> None:
     lo, hi = result["bracket"]
-    setting = f"dt = {result['dt']:.3g} s" if "dt" in result else \
-        f"{result['method']}, rtol = {result['rtol']:g}"
     contact = "" if result.get("contact", "hertz_mindlin") == "hertz_mindlin" else \
         f"contact {result['contact']}, "
+    conv = "" if result.get("conventions", "paper") == "paper" else \
+        f", {result['conventions']} conventions"
     print(f"{result['scene']} scene, {result['law']}, Bo = {result['bond']:g}, "
-          f"theta = {result['theta_deg']:g} deg, {contact}rolling {result['rolling']}: "
-          f"escape velocity {result['escape_velocity']:.3f} m/s")
-    print(f"  bracket [{lo:.4f}, {hi:.4f}] m/s, {result['simulations']} simulations, "
-          f"{result['integrator']} ({setting})")
+          f"theta = {result['theta_deg']:g} deg, {contact}rolling {result['rolling']}{conv}: "
+          f"v_e = {with_error(result['escape_velocity'], result['error_estimate'])}")
+    parts = result["error_parts"]
+    disc = ("not estimated" if parts["discretisation"] is None
+            else "0 (unresolved, below the bracket)" if parts["discretisation"] == 0
+            else f"{parts['discretisation']:.2g}")
+    print(f"  error: bracket {parts['bracket']:.2g} + discretisation {disc} m/s "
+          f"(target {result['target']:.2g} m/s); bracket [{lo:.6g}, {hi:.6g}] m/s, "
+          f"{result['simulations']} simulations, {result['integrator']} ({_setting(result)})")
+    for note in result.get("notes", []):
+        print(f"  warning: {note}")
     if not result["monotonic"]:
         print(f"  warning: detachment is not monotonic in v0; a higher speed stayed at "
               f"{', '.join(f'{v:.4f}' for _, v in result['flips'])} m/s")
@@ -285,7 +328,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             result, show = api.law_catalogue(), _print_laws
         elif ns.command == "params":
             result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
-                                             _material(ns), ns.contact, **_law_options(ns))
+                                             _material(ns), ns.contact, ns.conventions,
+                                             **_law_options(ns))
             show = _print_params
         elif ns.command == "sweep":
             from .sweep import load_scene_file, run_sweep
@@ -301,17 +345,18 @@ def main(argv: Sequence[str] | None = None) -> int:
                       "files": make(ns.name, ns.out)}
             show = _print_files
         elif ns.command == "escape":
-            result = api.escape(**_dem_args(ns), tol=ns.tol, search=ns.search,
-                                points=ns.points, **_law_options(ns))
+            result = api.escape(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol,
+                                search=ns.search, points=ns.points, levels=ns.levels,
+                                estimate=not ns.no_estimate)
             show = _print_escape
         elif ns.command == "simulate":
-            result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot,
-                                  **_law_options(ns))
+            result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot)
             show = _print_simulate
         else:
             result = api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                          ns.carrier_radius, _material(ns), path=ns.path,
-                                         contact=ns.contact, **_law_options(ns))
+                                         contact=ns.contact, conventions=ns.conventions,
+                                         **_law_options(ns))
             show = _print_analytic
     except ValueError as exc:
         print(f"granucoh: error: {exc}", file=sys.stderr)

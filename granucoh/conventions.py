@@ -11,9 +11,11 @@ table with the codes' sources is in the README):
     or ``"pull_off_force"`` (the force minimum: LAMMPS ``pulloff_distance``).
 ``cap_force``
     The normal force of the Coulomb cap mu_s |F| (Hertz–Mindlin's
-    ``cap_force``): ``"contact"`` |F_elastic + F_damping| of the contact law
-    alone (the paper's Eq. 4 without cohesion; LIGGGHTS with
-    ``tangential_reduce off``, its default), or ``"pulloff_shifted"``
+    ``cap_force``): ``"paper"``, |F_elastic + F_damping| of the contact law
+    alone (Eq. 4 without cohesion) with an additive cohesion law and Thornton &
+    Yin's |F_JKR + 2 F_P| under JKR (which the paper's DEM does not use);
+    ``"contact"``, Eq. 4 under every law (LIGGGHTS with ``tangential_reduce
+    off``, its default; LIGGGHTS has no JKR); or ``"pulloff_shifted"``
     |F_net + 2 F_pulloff| for a cohesive normal law (LAMMPS ``Fncrit`` of
     JKR/DMT: the elastic force without damping) and |F_elastic + F_damping|
     otherwise (LAMMPS ``Fntot``).
@@ -57,8 +59,9 @@ class Conventions:
     name: str = attrs.field(default="paper")
     jkr_break: str = attrs.field(default="max_separation",
                                  validator=v.one_of("max_separation", "pull_off_force"))
-    cap_force: str = attrs.field(default="contact",
-                                 validator=v.one_of("contact", "net", "pulloff_shifted"))
+    cap_force: str = attrs.field(default="paper",
+                                 validator=v.one_of("paper", "contact", "net",
+                                                    "pulloff_shifted"))
     rolling_force: str = attrs.field(default="cap", validator=v.one_of("cap", "elastic"))
     sjkr_area: str = attrs.field(default="hertz", validator=v.one_of("hertz", "lens"))
     contact_radius: str = attrs.field(default="law", validator=v.one_of("law", "hertz"))
@@ -71,7 +74,8 @@ PAPER = Conventions()
 SETS = {
     "paper": PAPER,
     "lammps": Conventions("lammps", jkr_break="pull_off_force", cap_force="pulloff_shifted"),
-    "liggghts": Conventions("liggghts", rolling_force="elastic", sjkr_area="lens"),
+    "liggghts": Conventions("liggghts", cap_force="contact", rolling_force="elastic",
+                            sjkr_area="lens"),
 }
 
 

@@ -6,8 +6,9 @@ meaning per parameter (the paper's) and converts:
 ========================  =====================================  ===========================
 code and keyword          their force                            granucoh
 ========================  =====================================  ===========================
-LIGGGHTS ``sjkr``         k_L * (sphere–sphere lens area)        k = 2 k_L  (lens ~ 2 pi R* delta)
-LIGGGHTS ``sjkr2``        k_L * 2 pi delta (2 R*)                k = 4 k_L
+LIGGGHTS ``sjkr``         k_L * (sphere–sphere lens area)        Sjkr(k_L, area="lens") exactly;
+                                                                 k = 2 k_L to first order
+LIGGGHTS ``sjkr2``        k_L * 2 pi delta (2 R*)                k = 4 k_L exactly
 EDEM JKR "surface         pull-off 3/2 pi gamma_E R*: gamma_E    gamma = gamma_E / 2
 energy"                   is a work of adhesion w = 2 gamma
 LAMMPS ``jkr``            pull-off 3 pi gamma R*, breaks at      gamma = gamma_L,
@@ -18,9 +19,18 @@ MFIX ``HAMAKER_CONSTANT``,  A EQ_R / (12 z^2), EQ_R = 2 R*;       Vdw(A, z_in, z
 ``ASPERITIES``
 ========================  =====================================  ===========================
 
-The LIGGGHTS ``sjkr`` lens area is exactly proportional to the overlap only
-for delta << R*, so that converter is exact to O(delta/R*). Each converter is
-tested against the other code's own formula written out in
+LIGGGHTS ``sjkr2`` with k_L = k / 4 is the paper's SJKR exactly. LIGGGHTS
+``sjkr`` multiplies k_L by the lens area, 2 pi R* delta (1 - O(delta / R*)), so
+the paper's law with k = 2 k_L matches it only to first order; granucoh's
+``Sjkr(k_L, area="lens")`` is its exact equal (the default of
+:func:`sjkr_from_liggghts`). The first-order gap grows with the Bond number
+(larger overlaps): in LIGGGHTS 3.8 runs of the wall scene (Bo 2000, 20,000,
+100,000) the paper's law over ``sjkr`` with k_L = k / 2 gave ratios 1.001, 1.006
+and 1.017 in v_e; granucoh's wall scene with the lens law at k / 2 gives 1.002,
+1.009 and 1.030 (``tests/test_conventions.py``). The same sign and growth; the
+remaining difference of up to 1.3 % at Bo = 100,000 is not explained: the
+LIGGGHTS set-ups (wall contact, time step) are not in this repository. Each
+converter is tested against the other code's own formula written out in
 ``tests/test_converters.py``.
 """
 
@@ -36,16 +46,22 @@ __all__ = ["sjkr_from_liggghts", "jkr_from_edem", "jkr_from_lammps", "vdw_from_m
 _LIGGGHTS_AREA_FACTOR = {"sjkr": 2.0, "sjkr2": 4.0}
 
 
-def sjkr_from_liggghts(cohesion_energy_density, model: str = "sjkr") -> Sjkr:
+def sjkr_from_liggghts(cohesion_energy_density, model: str = "sjkr",
+                       exact: bool = True) -> Sjkr:
     """SJKR from LIGGGHTS ``cohesionEnergyDensity`` (J/m^3) of ``cohesion sjkr``/``sjkr2``.
 
     LIGGGHTS multiplies k by the sphere–sphere lens area, about 2 pi R* delta
     (``sjkr``), or by 2 pi delta (2 R*) = 4 pi R* delta (``sjkr2``); the paper's
-    Eq. 10 uses pi R* delta. The same force therefore needs k = 2 k_L or 4 k_L.
+    Eq. 10 uses pi R* delta. ``sjkr2`` is therefore the paper's law with k = 4 k_L,
+    exactly. ``sjkr`` is ``Sjkr(k_L, area="lens")`` exactly (``exact=True``,
+    default), or the paper's law with k = 2 k_L to first order in delta / R*
+    (``exact=False``; see the module notes for how far apart they are).
     """
     if model not in _LIGGGHTS_AREA_FACTOR:
         raise ValueError(f"model must be 'sjkr' or 'sjkr2', got {model!r}")
     theirs = Sjkr(cohesion_energy_density)  # validates the value as given
+    if model == "sjkr" and exact:
+        return Sjkr(theirs.cohesion_energy_density, area="lens")
     return Sjkr(_LIGGGHTS_AREA_FACTOR[model] * theirs.cohesion_energy_density)
 
 

@@ -1,10 +1,37 @@
-"""The escape velocity: the lowest impact speed at which the API detaches (Sec. 3.2).
+"""The escape velocity: the lowest impact speed at which the API detaches (Sec. 3.2), with its error.
 
 The paper bisects v0 between a speed at which the API stays and one at which
 it detaches, to 0.01 m/s. granucoh does that (``method="bisection"``) and a
 batched *multisection* (``method="multisection"``): every round runs K speeds
 inside every bracket of a sweep as one batch, shrinking each bracket (K+1)-fold
 per round. Bisection is multisection with K = 1.
+
+**Every escape velocity carries its error.** The search runs in *levels*: level 0
+with the integrator's setting (the fixed step's ``dt="auto"`` resolved for the
+scene), each next level one refinement finer (half the time step, a tenth of
+rtol), started from the previous bracket widened by its width and narrowed to
+half of it. The reported value is the finest level's bracket midpoint, and its
+error estimate is the sum of
+
+* ``bracket``: the half-width of that bracket, and
+* ``discretisation``: Roache's grid-convergence index for two settings,
+  F_s |v(finest) - v(previous)| / (r^p - 1) with the safety factor F_s = 3 that
+  Roache recommends for two grids (P. J. Roache, *Verification and Validation in
+  Computational Science and Engineering*, 1998, ch. 5), the refinement ratio r of
+  the integrator (2 for the fixed step's dt / 2, 10 for rtol / 10) and order p = 1.
+  First order, not Verlet's second: the escape velocity depends on when contact
+  events and the break happen, which a fixed step resolves to one step, and the
+  measured changes halve with dt (the JKR and SJKR scenes of
+  ``tests/test_accuracy.py``), sometimes irregularly before they settle; with
+  F_s = 1 the estimate missed the converged value on 2 of 18 scene/law
+  combinations, with F_s = 3 on none, at most 10x pessimistic in the median.
+
+Levels are added until the estimate meets the target — ``accuracy`` times the
+escape velocity (default 0.5 %), or an absolute ``tol`` in m/s — for every member
+of a sweep (members that meet it stop), up to ``levels`` refinements; a member
+that still misses it is reported (``met`` False, with the reason in ``notes``),
+never hidden. ``estimate=False`` runs level 0 only (the paper's procedure), and the
+discretisation error is then reported as not estimated (NaN).
 
 The bracket is checked: if the low end detaches or the high end stays, the
 bracket is widened (halving / doubling, up to ``max_expand`` times) and an
@@ -28,9 +55,18 @@ from .analytic import escape_velocity as analytic_escape_velocity
 from .integrators.fixed_step import FixedStep
 from .scene import Scene
 
-__all__ = ["EscapeResult", "BracketError", "find_escape_velocity", "METHODS"]
+__all__ = ["EscapeResult", "Level", "BracketError", "find_escape_velocity", "METHODS",
+           "DEFAULT_ACCURACY"]
 
 METHODS = ("multisection", "bisection")
+DEFAULT_ACCURACY = 0.005
+#: The bracket is not narrowed below this many units of the last place of v_e.
+RESOLUTION_ULPS = 64
+MAX_ROUNDS = 200
+#: Roache's safety factor of the two-grid convergence index (see the module notes).
+SAFETY_FACTOR = 3.0
+#: Assumed order of convergence of v_e in the integrator's setting (see the module notes).
+ORDER = 1.0
 
 
 class BracketError(RuntimeError):
@@ -38,39 +74,72 @@ class BracketError(RuntimeError):
 
 
 @attrs.frozen
-class EscapeResult:
-    """Escape velocities of a sweep (arrays of the scene's batch shape)."""
+class Level:
+    """One level of the search: the integrator setting it ran and the brackets it found
+    (m/s; NaN for members that had met the target before this level)."""
 
-    escape_velocity: np.ndarray  # m/s, midpoint of the final bracket
-    low: np.ndarray  # m/s, fastest speed found at which the API stays
+    settings: dict
+    low: np.ndarray
+    high: np.ndarray
+    simulations: int
+
+    def as_dict(self) -> dict[str, Any]:
+        return {**self.settings, "bracket": [_plain(self.low), _plain(self.high)],
+                "simulations": self.simulations}
+
+
+@attrs.frozen
+class EscapeResult:
+    """Escape velocities of a sweep with their errors (arrays of the scene's batch shape)."""
+
+    escape_velocity: np.ndarray  # m/s, midpoint of the finest bracket
+    low: np.ndarray  # m/s, fastest speed found at which the API stays (finest level)
     high: np.ndarray  # m/s, slowest speed found at which the API detaches
+    error_estimate: np.ndarray  # m/s, bracket + discretisation
+    error_parts: dict  # "bracket", "discretisation" (m/s; NaN: not estimated)
+    target: np.ndarray  # m/s, what the error had to meet
+    met: np.ndarray  # the estimate is within the target
+    levels: list  # Level, coarsest first
     simulations: int  # scene runs used
     rounds: int
     monotonic: np.ndarray  # False where an outcome flipped back with rising v0
     flips: list  # (batch index, v0) where a higher speed stayed after a lower detached
     method: str
     points: int
-    tolerance: float
-    integrator: dict[str, Any]
+    accuracy: float | None
+    tolerance: float | None
+    integrator: dict[str, Any]  # the finest level's settings
+    notes: list  # why a target was not met
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "escape_velocity": _plain(self.escape_velocity),
+            "error_estimate": _plain(self.error_estimate),
+            "error_parts": {k: _plain(a) for k, a in self.error_parts.items()},
             "bracket": [_plain(self.low), _plain(self.high)],
+            "target": _plain(self.target),
+            "accuracy": self.accuracy,
+            "tolerance": self.tolerance,
+            "met": _plain(self.met),
+            "notes": self.notes,
+            "levels": [level.as_dict() for level in self.levels],
             "simulations": self.simulations,
             "rounds": self.rounds,
             "monotonic": _plain(self.monotonic),
             "flips": self.flips,
             "search": self.method,
             "points": self.points,
-            "tolerance": self.tolerance,
             **self.integrator,
         }
 
 
 def _plain(a):
     a = np.asarray(a)
-    return a.item() if a.ndim == 0 else a.tolist()
+    if a.ndim == 0:
+        x = a.item()
+        return None if isinstance(x, float) and math.isnan(x) else x
+    return [None if isinstance(x, float) and math.isnan(x) else x for x in a.tolist()] \
+        if a.ndim == 1 else a.tolist()
 
 
 def _outcomes(scene: Scene, speeds: np.ndarray, integrator, used: dict) -> np.ndarray:
@@ -102,13 +171,13 @@ def _hold_bracket(scene, integrator, lo, hi, max_expand, used):
                 f"the bracket does not hold after {max_expand} widenings: at v0 = "
                 f"{_plain(np.where(lo_bad, lo, np.nan))} m/s the API already detaches and at "
                 f"v0 = {_plain(np.where(hi_bad, hi, np.nan))} m/s it still stays "
-                "(NaN: that end holds)")
+                "(None: that end holds)")
         lo, hi = (np.where(lo_bad, 0.5 * lo, np.where(hi_bad, hi, lo)),
                   np.where(lo_bad, lo, np.where(hi_bad, 2.0 * hi, hi)))
     return lo, hi, sims
 
 
-def _round(scene, integrator, lo, hi, tol, points, used):
+def _round(scene, integrator, lo, hi, goal, points, used):
     """One multisection round: K speeds in every open bracket as one batch.
 
     Returns the new brackets, the mask of outcomes that went back (a speed above the
@@ -126,55 +195,224 @@ def _round(scene, integrator, lo, hi, tol, points, used):
     new_hi = np.where(first < points, np.take_along_axis(speeds, take, 0)[0], hi)
     below = np.clip(first - 1, 0, points - 1)[None]
     new_lo = np.where(first > 0, np.take_along_axis(speeds, below, 0)[0], lo)
-    converged = hi - lo <= tol
+    converged = hi - lo <= goal
     return (np.where(converged, lo, new_lo), np.where(converged, hi, new_hi), back, speeds)
 
 
-def find_escape_velocity(scene: Scene, integrator=None, tol: float = 0.01,
-                         method: str = "multisection", points: int = 8, bracket=None,
-                         max_expand: int = 8) -> EscapeResult:
-    """Escape velocity of ``scene`` (its ``v0`` is ignored) to within ``tol`` (m/s).
+@attrs.define
+class _Tally:
+    """Runs, rounds and the non-monotonic outcomes met, over all levels."""
+
+    simulations: int = 0
+    rounds: int = 0
+    monotonic: Any = None
+    flips: list = attrs.field(factory=list)
+
+
+def _narrow(scene, integrator, lo, hi, goal_fn, points, max_expand, tally, index, used):
+    """Hold, then narrow each bracket to its goal (``goal_fn(mid)``, m/s); returns (lo, hi)."""
+    lo, hi, sims = _hold_bracket(scene, integrator, lo, hi, max_expand, used)
+    tally.simulations += sims
+    for _ in range(MAX_ROUNDS):
+        goal = np.maximum(goal_fn(0.5 * (lo + hi)), RESOLUTION_ULPS * np.spacing(hi))
+        if not np.any(hi - lo > goal):
+            return lo, hi
+        lo, hi, back, speeds = _round(scene, integrator, lo, hi, goal, points, used)
+        tally.simulations += points * lo.size
+        tally.rounds += 1
+        if back.any():
+            for idx in np.argwhere(back):
+                tally.flips.append((int(index[idx[1]]), float(speeds[tuple(idx)])))
+            tally.monotonic[index] &= ~back.any(axis=0)
+    raise RuntimeError(f"the search did not narrow its brackets in {MAX_ROUNDS} rounds")
+
+
+def _targets(mid, accuracy, tol):
+    return np.full_like(mid, tol) if tol is not None else accuracy * mid
+
+
+def _flat(scene):
+    """(the scene as a 1-D batch, its batch shape)."""
+    shape = scene.batch_shape()
+    if shape == ():
+        return scene, shape
+    return scene.select(np.arange(math.prod(shape))), shape
+
+
+def _check(accuracy, tol, method, points):
+    if tol is not None:
+        tol = float(v.require_positive("tol", tol))
+    else:
+        accuracy = float(v.require_positive("accuracy", accuracy))
+        v.check_value("accuracy", accuracy, accuracy < 0.5, "in (0, 0.5) (a relative error)")
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
+    if method == "bisection":
+        points = 1
+    if not isinstance(points, int) or isinstance(points, bool) or points < 1:
+        raise ValueError(f"points must be a whole number >= 1, got {points!r}")
+    return (None if tol is not None else accuracy), tol, points
+
+
+def _start_bracket(scene, shape, bracket):
+    lo, hi = _default_bracket(scene) if bracket is None else bracket
+    n = max(math.prod(shape), 1)
+    lo = np.broadcast_to(v.require_positive("bracket low", lo), shape).reshape(-1).astype(float)
+    hi = np.broadcast_to(v.require_positive("bracket high", hi), shape).reshape(-1).astype(float)
+    if np.any(lo >= hi):
+        raise ValueError(f"bracket must have low < high, got [{_plain(lo)}, {_plain(hi)}]")
+    return lo[:n], hi[:n]
+
+
+def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None = DEFAULT_ACCURACY,
+                         tol: float | None = None, method: str = "multisection",
+                         points: int = 8, bracket=None, max_expand: int = 8, levels: int = 4,
+                         estimate: bool = True) -> EscapeResult:
+    """Escape velocity of ``scene`` (its ``v0`` is ignored) with its error estimate.
 
     Parameters
     ----------
     scene : Scene
         May be a sweep: array-valued fields of batch shape S give S searches, all
         run together.
-    integrator : FixedStep or EventDriven, default FixedStep()
-    tol : float
-        Final bracket width (m/s); the paper's accuracy 0.01 by default.
+    integrator : stepper, default FixedStep() (dt="auto")
+    accuracy : float
+        The relative error to reach (default 0.005 of v_e), bracket and
+        discretisation together.
+    tol : float, optional
+        An absolute target (m/s) instead of ``accuracy``.
     method : {"multisection", "bisection"}
     points : int
         Speeds per bracket per round for multisection (K).
     bracket : (low, high), optional
         Initial bracket (m/s); default [v/4, 2v] around Eq. 24.
+    levels : int
+        The most refinements of the integrator after level 0.
+    estimate : bool
+        False: level 0 only, no discretisation estimate (the paper's procedure).
     """
-    integrator = integrator or FixedStep()
-    tol = float(v.require_positive("tol", tol))
-    if method not in METHODS:
-        raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
-    if method == "bisection":
-        points = 1
-    if not isinstance(points, int) or points < 1:
-        raise ValueError(f"points must be a whole number >= 1, got {points!r}")
-    shape = scene.batch_shape()
-    lo, hi = _default_bracket(scene) if bracket is None else bracket
-    lo = np.broadcast_to(v.require_positive("bracket low", lo), shape).astype(float)
-    hi = np.broadcast_to(v.require_positive("bracket high", hi), shape).astype(float)
-    if np.any(lo >= hi):
-        raise ValueError(f"bracket must have low < high, got [{_plain(lo)}, {_plain(hi)}]")
-    used: dict = {}  # the integrator's settings as run (dt chosen by "auto", its limit)
-    lo, hi, sims = _hold_bracket(scene, integrator, lo, hi, max_expand, used)
-    monotonic = np.ones(shape, bool)
-    flips: list = []
-    rounds = 0
-    while np.any(hi - lo > tol):
-        lo, hi, back, speeds = _round(scene, integrator, lo, hi, tol, points, used)
-        sims += points * math.prod(shape)
-        rounds += 1
-        if back.any():
-            for idx in np.argwhere(back):
-                flips.append((tuple(int(i) for i in idx[1:]), float(speeds[tuple(idx)])))
-            monotonic &= ~back.any(axis=0)
-    return EscapeResult(0.5 * (lo + hi), lo, hi, sims, rounds, monotonic, flips, method,
-                        points, tol, used)
+    accuracy, tol, points = _check(accuracy, tol, method, points)
+    flat, shape = _flat(scene)
+    lo, hi = _start_bracket(scene, shape, bracket)
+    n = lo.size
+    base = integrator or FixedStep()
+    resolve = getattr(base, "resolved", None)  # a stepper of the contract (rule 9), or any
+    integ = resolve(attrs.evolve(flat, v0=hi if shape else float(hi[0])).model()) \
+        if resolve else base
+    tally = _Tally(monotonic=np.ones(n, bool))
+    run = _Searcher(flat, shape, points, max_expand, tally, accuracy, tol)
+    lo, hi = run.level(integ, lo, hi, np.arange(n), 0.5)
+    return run.finish(integ, lo, hi, levels if estimate else 0, method)
+
+
+class _Searcher:
+    """The level loop of one search (a 1-D batch of n members)."""
+
+    def __init__(self, flat, shape, points, max_expand, tally, accuracy, tol):
+        self.flat, self.shape, self.points, self.max_expand = flat, shape, points, max_expand
+        self.tally, self.accuracy, self.tol = tally, accuracy, tol
+        self.levels: list = []
+
+    def _scene(self, index):
+        n = max(math.prod(self.shape), 1)
+        if not self.shape:
+            return self.flat
+        return self.flat if len(index) == n else self.flat.select(index)
+
+    def level(self, integ, lo, hi, index, share):
+        """Narrow the members at ``index`` with ``integ`` to ``share`` of their target."""
+        used: dict = {}
+        sims0 = self.tally.simulations
+        goal_fn = lambda mid: share * _targets(mid, self.accuracy, self.tol)  # noqa: E731
+        scene = self._scene(index)
+        lo_i, hi_i = (lo, hi) if scene.batch_shape() else (float(lo[0]), float(hi[0]))
+        lo_i, hi_i = _narrow(scene, integ, np.atleast_1d(lo_i), np.atleast_1d(hi_i), goal_fn,
+                             self.points, self.max_expand, self.tally, index, used)
+        full_lo = np.full(max(math.prod(self.shape), 1), np.nan)
+        full_hi = full_lo.copy()
+        full_lo[index], full_hi[index] = lo_i, hi_i
+        self.levels.append(Level({**integ.settings(), **used}, full_lo, full_hi,
+                                 self.tally.simulations - sims0))
+        return lo_i, hi_i
+
+    def finish(self, integ, lo, hi, max_levels, method) -> EscapeResult:
+        n = lo.size
+        best_lo, best_hi = lo.copy(), hi.copy()
+        disc = np.full(n, np.nan)
+        settings = [self.levels[-1].settings] * n
+        notes: list = []
+        open_ = np.ones(n, bool)
+        for k in range(max_levels):
+            finer = integ.refined() if hasattr(integ, "refined") else None
+            if finer is None:
+                notes.append(f"{integ.settings()} cannot be refined further")
+                break
+            idx = np.flatnonzero(open_)
+            width = best_hi[idx] - best_lo[idx]
+            prev_mid = 0.5 * (best_lo[idx] + best_hi[idx])
+            new_lo, new_hi = self.level(finer, best_lo[idx] - width, best_hi[idx] + width, idx,
+                                        0.25 * 0.5 ** k)
+            disc[idx] = _grid_convergence_index(0.5 * (new_lo + new_hi) - prev_mid, integ)
+            best_lo[idx], best_hi[idx] = new_lo, new_hi
+            for i in idx:
+                settings[i] = self.levels[-1].settings
+            integ = finer
+            total = 0.5 * (best_hi - best_lo) + disc
+            open_ = ~(total <= _targets(0.5 * (best_lo + best_hi), self.accuracy, self.tol))
+            if not open_.any():
+                break
+        return self._result(best_lo, best_hi, disc, settings, notes, method)
+
+    def _result(self, lo, hi, disc, settings, notes, method) -> EscapeResult:
+        mid = 0.5 * (lo + hi)
+        bracket = 0.5 * (hi - lo)
+        total = bracket + np.nan_to_num(disc, nan=0.0)
+        target = _targets(mid, self.accuracy, self.tol)
+        met = (total <= target) & ~np.isnan(disc)
+        if not met.all():
+            worst = int(np.argmax(np.where(met, -np.inf, total / target)))
+            notes = [*notes, _unmet_note(worst, mid, total, target, disc, settings, self.shape)]
+
+        def shaped(a):
+            return a.reshape(self.shape) if self.shape else a[0]
+
+        return EscapeResult(
+            shaped(mid), shaped(lo), shaped(hi), shaped(total),
+            {"bracket": shaped(bracket), "discretisation": shaped(disc)}, shaped(target),
+            shaped(met), self.levels, self.tally.simulations, self.tally.rounds,
+            shaped(self.tally.monotonic), self.tally.flips, method, self.points,
+            self.accuracy, self.tol, settings[0] if not self.shape else _common(settings),
+            notes)
+
+
+def _grid_convergence_index(change, integ):
+    """Discretisation error of the finer of two settings from their change (Roache's GCI)."""
+    ratio = float(getattr(integ, "refinement_ratio", 2.0))
+    return SAFETY_FACTOR * np.abs(change) / (ratio**ORDER - 1.0)
+
+
+def _common(settings: list) -> dict:
+    """The settings of a sweep's members: those they share, and per-member lists of the rest."""
+    keys = settings[0].keys()
+    out = {}
+    for key in keys:
+        values = [s.get(key) for s in settings]
+        out[key] = values[0] if all(x == values[0] for x in values) else values
+    return out
+
+
+def _unmet_note(i, mid, total, target, disc, settings, shape) -> str:
+    where = f" (member {np.unravel_index(i, shape)})" if shape else ""
+    if np.isnan(disc[i]):
+        return (f"the discretisation error was not estimated{where} (estimate=False, or the "
+                f"integrator cannot be refined): only the bracket's half-width "
+                f"{total[i]:.3g} m/s is known")
+    return (f"the error estimate {total[i]:.3g} m/s{where} misses the target {target[i]:.3g} m/s "
+            f"after refining to {_setting_text(settings[i])}: the result still changes by "
+            f"{disc[i]:.3g} m/s per refinement; refine further (levels=) or accept the estimate")
+
+
+def _setting_text(settings: dict) -> str:
+    if "dt" in settings:
+        return f"dt = {settings['dt']:.3g} s"
+    return f"{settings.get('method', '')} rtol = {settings.get('rtol')}"

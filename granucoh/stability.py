@@ -65,8 +65,8 @@ class StabilityReport:
 
     @property
     def critical_time_step(self) -> float:
-        """The smallest limit over all modes (s)."""
-        return min(m.critical_time_step for m in self.modes)
+        """The smallest limit over all modes (s); infinite without any mode."""
+        return min((m.critical_time_step for m in self.modes), default=math.inf)
 
     @property
     def limiting_mode(self) -> Mode:
@@ -132,7 +132,7 @@ def stability(model) -> StabilityReport:
     modes = []
     for c in system.contacts:
         delta = overlaps.get(c.role)
-        if delta is None:
+        if delta is None or not _worst(delta) > 0:
             continue
-        modes.extend(_modes_of(system, c, _worst(delta)))
+        modes.extend(m for m in _modes_of(system, c, _worst(delta)) if m.stiffness > 0)
     return StabilityReport(tuple(modes))

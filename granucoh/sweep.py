@@ -2,7 +2,8 @@
 
 A scene file describes one scene, its search, and optionally a grid to sweep::
 
-    [scene]                 # kind, law, bond, theta_deg, contact, rolling, gravity
+    [scene]                 # kind, law, bond, theta_deg, contact, rolling, gravity,
+                            #   conventions ("paper", "lammps", "liggghts")
     kind = "wall"
     law = "sjkr"
     bond = 500
@@ -11,7 +12,8 @@ A scene file describes one scene, its search, and optionally a grid to sweep::
     restitution = 0.8       #   restitution, static_friction, rolling_friction
     [particles]             # api_radius, carrier_radius (m)
     [search]                # integrator ("verlet"/"ivp"), dt (s or "auto"), method, rtol,
-    tol = 0.01              #   tol (m/s), search ("multisection"/"bisection"), points
+    accuracy = 0.005        #   accuracy (relative) or tol (m/s), search, points, levels,
+                            #   estimate (false: no discretisation estimate)
     [sweep]                 # lists: every combination is one point
     bond = [500, 5000]
     restitution = [0.6, 0.8, 1.0]
@@ -44,12 +46,12 @@ __all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "sol
            "SWEEPABLE", "COLUMNS"]
 
 _SCENE = {"kind": str, "law": str, "bond": float, "theta_deg": float, "contact": str,
-          "rolling": str, "gravity": bool}
+          "rolling": str, "gravity": bool, "conventions": str}
 _MATERIAL = {"density": float, "youngs_modulus": float, "poisson_ratio": float,
              "restitution": float, "static_friction": float, "rolling_friction": float}
 _PARTICLES = {"api_radius": float, "carrier_radius": float}
 _SEARCH = {"integrator": str, "dt": (float, str), "method": str, "rtol": float, "tol": float,
-           "search": str, "points": int}
+           "accuracy": float, "search": str, "points": int, "levels": int, "estimate": bool}
 SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "contact": str, "rolling": str,
              "restitution": float,
              "static_friction": float, "rolling_friction": float, "api_radius": float,
@@ -57,18 +59,21 @@ SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "contact": str, "rol
 _TABLES = {"scene": _SCENE, "material": _MATERIAL, "particles": _PARTICLES, "search": _SEARCH}
 
 #: CSV columns: the full parameter set of a point, then its result.
-COLUMNS = ("kind", "law", "bond", "theta_deg", "contact", "rolling", "gravity", "restitution",
-           "static_friction", "rolling_friction", "density", "youngs_modulus", "poisson_ratio",
-           "api_radius", "carrier_radius", "integrator", "dt", "method", "rtol", "tol", "search",
-           "points", "escape_velocity", "bracket_low", "bracket_high", "simulations", "monotonic")
+COLUMNS = ("kind", "law", "bond", "theta_deg", "contact", "rolling", "gravity", "conventions",
+           "restitution", "static_friction", "rolling_friction", "density", "youngs_modulus",
+           "poisson_ratio", "api_radius", "carrier_radius", "integrator", "dt", "method", "rtol",
+           "accuracy", "tol", "search", "points", "levels", "estimate", "escape_velocity",
+           "error_estimate", "error_bracket", "error_discretisation", "target", "met",
+           "bracket_low", "bracket_high", "dt_used", "simulations", "monotonic")
 
 _DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0,
              "contact": "hertz_mindlin", "rolling": "cdt",
              "gravity": False, "density": 1500.0, "youngs_modulus": 5e6, "poisson_ratio": 0.2,
              "restitution": 1.0, "static_friction": 0.45, "rolling_friction": 0.3,
-             "api_radius": 5e-6, "carrier_radius": 100e-6, "integrator": "verlet", "dt": 6e-7,
-             "method": "DOP853", "rtol": 1e-8, "tol": 0.01, "search": "multisection",
-             "points": 8}
+             "api_radius": 5e-6, "carrier_radius": 100e-6, "integrator": "verlet",
+             "dt": "auto", "method": "DOP853", "rtol": 1e-8, "accuracy": 0.005, "tol": None,
+             "search": "multisection", "points": 8, "levels": 4, "estimate": True,
+             "conventions": "paper"}
 
 
 def _typed(table: str, key: str, value: Any, kind) -> Any:
@@ -159,10 +164,18 @@ def load_scene_file(path) -> SceneFile:
 
 def _check_point(spec: SceneFile, point: dict) -> None:
     """Build the point's scene and integrator once, so a bad value fails at load time."""
-    from .api import make_integrator
+    from .conventions import get
 
     _scene(point, spec.law_options)
-    make_integrator(point["integrator"], point["dt"], point["method"], point["rtol"])
+    _integrator(point)
+    get(point["conventions"])
+
+
+def _integrator(point: dict):
+    from .api import make_integrator
+
+    dt = None if point["dt"] == "auto" else point["dt"]
+    return make_integrator(point["integrator"], dt, point["method"], point["rtol"])
 
 
 def _scene(point: dict, law_options: dict):
@@ -171,25 +184,32 @@ def _scene(point: dict, law_options: dict):
 
     material = Material(density=point["density"], youngs_modulus=point["youngs_modulus"],
                         poisson_ratio=point["poisson_ratio"])
-    return make_scene(point["kind"], point["law"], point["bond"], 1.0, point["theta_deg"],
-                      point["rolling"], point["restitution"], point["static_friction"],
-                      point["rolling_friction"], point["api_radius"], point["carrier_radius"],
-                      material, point["gravity"], point["contact"], **law_options)
+    return make_scene(scene=point["kind"], law=point["law"], bond=point["bond"],
+                      theta_deg=point["theta_deg"], rolling=point["rolling"],
+                      restitution=point["restitution"], friction=point["static_friction"],
+                      rolling_friction=point["rolling_friction"],
+                      api_radius=point["api_radius"], carrier_radius=point["carrier_radius"],
+                      material=material, gravity=point["gravity"], contact=point["contact"],
+                      conventions=point["conventions"], law_options=law_options)
 
 
 def solve_point(point: dict, law_options: dict) -> dict:
-    """One point of a sweep: its escape velocity (a top-level function, so it pickles)."""
-    from .api import make_integrator
+    """One point of a sweep: its escape velocity and error (a top-level function, so it
+    pickles)."""
     from .escape import find_escape_velocity
 
-    scene = _scene(point, law_options)
-    integ = make_integrator(point["integrator"], point["dt"], point["method"], point["rtol"])
-    res = find_escape_velocity(scene, integ, tol=point["tol"], method=point["search"],
-                               points=point["points"])
+    res = find_escape_velocity(_scene(point, law_options), _integrator(point),
+                               accuracy=point["accuracy"], tol=point["tol"],
+                               method=point["search"], points=point["points"],
+                               levels=point["levels"], estimate=point["estimate"])
     row = {k: point[k] for k in COLUMNS if k in point}
-    row.update(escape_velocity=float(res.escape_velocity), bracket_low=float(res.low),
-               bracket_high=float(res.high), simulations=res.simulations,
-               monotonic=bool(res.monotonic))
+    row.update(escape_velocity=float(res.escape_velocity),
+               error_estimate=float(res.error_estimate),
+               error_bracket=float(res.error_parts["bracket"]),
+               error_discretisation=float(res.error_parts["discretisation"]),
+               target=float(res.target), met=bool(res.met), bracket_low=float(res.low),
+               bracket_high=float(res.high), dt_used=res.integrator.get("dt", ""),
+               simulations=res.simulations, monotonic=bool(res.monotonic))
     return row
 
 

@@ -30,11 +30,13 @@ def test_rolling_comes_to_rest_without_chattering():
 def test_treatment_moves_the_escape_velocity_less_than_the_search_accuracy():
     scene = Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]), rolling="cdt")
     tol = 0.002
-    treated = find_escape_velocity(scene, FixedStep(dt=3e-7, cdt="stick"), tol=tol)
-    bare = find_escape_velocity(scene, FixedStep(dt=3e-8, cdt="bare"), tol=tol)  # dt -> 0
+    treated = find_escape_velocity(scene, FixedStep(dt=3e-7, cdt="stick"), tol=tol,
+                                   estimate=False)
+    bare = find_escape_velocity(scene, FixedStep(dt=3e-8, cdt="bare"), tol=tol,
+                                estimate=False)  # dt -> 0
     np.testing.assert_allclose(treated.escape_velocity, bare.escape_velocity, atol=tol)
     # while the bare law at the same dt is off by more than that at Bo = 5000
-    coarse = find_escape_velocity(scene, FixedStep(dt=3e-7, cdt="bare"), tol=tol)
+    coarse = find_escape_velocity(scene, FixedStep(dt=3e-7, cdt="bare"), tol=tol, estimate=False)
     assert abs(coarse.escape_velocity[1] - treated.escape_velocity[1]) > tol
 
 

@@ -1,6 +1,7 @@
 """The CLI: JSON shapes, agreement with the Python API, one-line errors with status 2."""
 
 import json
+import re
 from pathlib import Path
 import shutil
 import subprocess
@@ -166,7 +167,11 @@ def test_escape_json_reproduces_table_3_first_row(capsys):
     assert round(r["escape_velocity"], 2) == 0.15  # Table 3, Bo = 500
     lo, hi = r["bracket"]
     assert lo < r["escape_velocity"] < hi and hi - lo <= 0.01
-    assert r["integrator"] == "verlet" and r["dt"] == 6e-7 and r["simulations"] > 0
+    assert r["integrator"] == "verlet" and r["simulations"] > 0
+    # dt "auto": below the stability limit, and refined until the error meets 0.5 %
+    assert r["dt"] < r["critical_time_step"] and r["met"] is True
+    assert r["error_estimate"] <= 0.005 * r["escape_velocity"]
+    assert r["levels"][0]["dt"] == pytest.approx(2 * r["levels"][-1]["dt"], rel=1e-12)
     assert r["inputs"]["rolling_friction"] == 0.3 and r["granucoh_version"] == granucoh.version()
     again = run_json(capsys, "escape", "--scene", "wall", "--law", "sjkr", "--bond", "500")
     assert again == r  # deterministic
@@ -176,7 +181,10 @@ def test_escape_ivp_and_bisection(capsys):
     r = run_json(capsys, "escape", "--scene", "impulsive", "--law", "sjkr", "--bond", "500",
                  "--theta", "90", "--integrator", "ivp", "--method", "RK45", "--rtol", "1e-7",
                  "--tol", "1e-4", "--search", "bisection")
-    assert r["integrator"] == "ivp" and r["rtol"] == 1e-7 and r["method"] == "RK45"
+    assert r["integrator"] == "ivp" and r["method"] == "RK45"
+    # the given rtol starts the search; the result names the finest one used
+    assert r["levels"][0]["rtol"] == 1e-7 and r["rtol"] == 1e-8
+    assert r["tolerance"] == 1e-4 and r["error_estimate"] <= 1e-4
     assert r["search"] == "bisection" and r["points"] == 1
     law = granucoh.Sjkr.from_bond(500, granucoh.paper_pair())
     v_sp = granucoh.south_pole_escape_velocity(law, granucoh.paper_pair())
@@ -193,7 +201,8 @@ def test_simulate_writes_histories(capsys, tmp_path):
     assert rows[0].startswith("t,api_x,carrier_x") and len(rows) > 10
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     code, out, _ = run(capsys, "escape", "--law", "sjkr", "--bond", "500")
-    assert code == 0 and "escape velocity 0.15" in out
+    value, error = map(float, re.search(r"v_e = ([\d.]+) ± ([\d.]+) m/s", out).groups())
+    assert code == 0 and round(value, 2) == 0.15 and 0 < error < 0.005 * value  # with its error
 
 
 @pytest.mark.parametrize("name,files", [("table2", ["table2.png"]), ("fig7", ["fig7.png"]),

@@ -23,7 +23,11 @@ def test_liggghts_sjkr(radii, pair):
     area = abs(math.pi / 4 * ((d - ri - rj) * (d + ri - rj) * (d - ri + rj) * (d + ri + rj)) / d**2)
     theirs = k_liggghts * area
     ours = converters.sjkr_from_liggghts(k_liggghts).cohesive_force(delta, pair)
-    assert ours == pytest.approx(theirs, rel=2e-4)  # exact to O(delta / R*)
+    assert ours == pytest.approx(theirs, rel=1e-12)  # the lens law: exact
+    first_order = converters.sjkr_from_liggghts(k_liggghts, exact=False)
+    assert first_order.area == "hertz"
+    assert first_order.cohesive_force(delta, pair) == pytest.approx(theirs, rel=2e-4)  # O(delta/R*)
+    assert abs(first_order.cohesive_force(delta, pair) - theirs) > 1e-5 * theirs
 
 
 def test_liggghts_sjkr2(pair):

@@ -138,7 +138,7 @@ def test_fig5_equatorial_api_orbits_at_ten_sevenths():
 def test_impulsive_south_pole_matches_eq17():
     s = paper("impulsive", v0=1.0, theta=math.pi / 2)
     v_sp = analytic.south_pole_escape_velocity(s.cohesion, s.api_carrier_pair())
-    r = find_escape_velocity(s, EventDriven(rtol=1e-8), tol=2e-3 * v_sp,
+    r = find_escape_velocity(s, EventDriven(rtol=1e-8), estimate=False, tol=2e-3 * v_sp,
                              bracket=(0.8 * v_sp, 1.25 * v_sp), points=4)
     assert r.escape_velocity == pytest.approx(v_sp, rel=0.01)
 
@@ -149,9 +149,10 @@ def test_integrators_agree_on_table_3():
     tol = 0.01
     for rolling in ("cdt", "none"):
         s = paper("wall", bond=bonds, rolling=rolling)
-        fixed = find_escape_velocity(s, FixedStep(dt=3e-7), tol=tol)
+        fixed = find_escape_velocity(s, FixedStep(dt=3e-7), estimate=False, tol=tol)
         # start the adaptive search from the fixed-step bracket, widened by 2 tol
-        ivp = find_escape_velocity(s, EventDriven(rtol=1e-7, method="RK45"), tol=tol,
+        ivp = find_escape_velocity(s, EventDriven(rtol=1e-7, method="RK45"),
+                                   estimate=False, tol=tol,
                                    bracket=(fixed.low - 2 * tol, fixed.high + 2 * tol), points=4)
         np.testing.assert_allclose(ivp.escape_velocity, fixed.escape_velocity, atol=tol)
         assert fixed.monotonic.all() and ivp.monotonic.all()
@@ -165,8 +166,8 @@ def test_integrators_agree_where_the_normal_force_drops_during_slip(theta_deg):
     s = paper("impulsive", v0=1.0, theta=math.radians(theta_deg))
     eq24 = float(analytic.escape_velocity(s.cohesion, s.api_carrier_pair(), math.radians(theta_deg)))
     for integ in (FixedStep(dt=1e-7), EventDriven(rtol=1e-8)):
-        r = find_escape_velocity(s, integ, tol=2e-4 * eq24, bracket=(0.9 * eq24, 1.1 * eq24),
-                                 points=4)
+        r = find_escape_velocity(s, integ, estimate=False, tol=2e-4 * eq24,
+                                 bracket=(0.9 * eq24, 1.1 * eq24), points=4)
         assert r.escape_velocity == pytest.approx(eq24, rel=1e-3)
         run = integ.run(attrs.evolve(s, v0=0.99 * eq24).model(), record=True)
         assert run.trajectory.energy["tangential"][-1] >= 0.0
@@ -187,12 +188,12 @@ def test_stop_rule_and_outcome():
     stays = FixedStep().run(paper("wall", v0=0.1).model())
     assert not stays.detached and stays.reason == "watch" and np.isnan(stays.detach_time)
     assert stays.end_time == pytest.approx(stays.leave_time + stays.characteristic_time,
-                                           abs=FixedStep().dt)
+                                           abs=stays.integrator["dt"])
     goes = FixedStep().run(paper("wall", v0=0.3).model())
     assert goes.detached and goes.reason == "detached" and goes.detach_time <= goes.end_time
     # a longer watch does not change the escape velocity (the API is not re-captured)
-    base = find_escape_velocity(paper("wall"), tol=0.002)
-    longer = find_escape_velocity(paper("wall", watch=4.0), tol=0.002)
+    base = find_escape_velocity(paper("wall"), estimate=False, tol=0.002)
+    longer = find_escape_velocity(paper("wall", watch=4.0), estimate=False, tol=0.002)
     assert longer.escape_velocity == base.escape_velocity
 
 
@@ -235,7 +236,7 @@ def test_divergence_is_reported(monkeypatch):
     monkeypatch.setattr(System, "assemble", poisoned)
     with pytest.raises(NumericalError, match=r"non-finite state at t = 2\.4e-06 s \(step 4, "
                                              r"dt = 6e-07 s\) in batch element\(s\) \[\[1\]\]"):
-        FixedStep().run(paper("wall", v0=np.array([0.1, 0.2, 0.3])).model())
+        FixedStep(dt=6e-7).run(paper("wall", v0=np.array([0.1, 0.2, 0.3])).model())
 
 
 # --- the search on synthetic outcomes ------------------------------------------------------
@@ -340,7 +341,7 @@ def test_fig3_trends_lower_restitution_and_higher_friction_hold_the_api():
     e = np.array([0.6, 0.8, 1.0])[:, None]
     mu = np.array([0.1, 0.9])[None, :]
     r = find_escape_velocity(paper("wall", restitution=e, static_friction=mu), FixedStep(dt=3e-7),
-                             tol=0.002)
+                             estimate=False, tol=0.002)
     assert r.escape_velocity.shape == (3, 2)
     assert np.all(np.diff(r.escape_velocity, axis=0) < 0)  # rising e: lower escape velocity
     assert np.all(r.escape_velocity[:, 1] > r.escape_velocity[:, 0])  # higher friction: higher

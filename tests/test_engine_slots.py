@@ -107,8 +107,9 @@ def test_a_stiffer_contact_law_shortens_the_impact_in_both_integrators(planar):
 
 
 def test_a_stiffer_contact_law_moves_the_escape_velocity():
-    plain = find_escape_velocity(_wall(), FixedStep(dt=1e-7), tol=0.001)
-    stiff = find_escape_velocity(_wall(DoubleHertz()), FixedStep(dt=1e-7), tol=0.001)
+    plain = find_escape_velocity(_wall(), FixedStep(dt=1e-7), estimate=False, tol=0.001)
+    stiff = find_escape_velocity(_wall(DoubleHertz()), FixedStep(dt=1e-7), estimate=False,
+                                 tol=0.001)
     assert abs(float(stiff.escape_velocity) - float(plain.escape_velocity)) > 0.005
     # the contact model solved the new equilibrium: the API starts at rest on the stiffer law
     model = _wall(DoubleHertz()).model().system.contact("bond").model
@@ -190,7 +191,8 @@ def test_a_new_scene_is_one_module(drop):
     assert np.max(tr.overlap["api-carrier"]) > 1.05 * d_e  # the API presses into the carrier
     e = tr.energy["total"]
     assert np.max(np.abs(e - e[0])) <= 1e-6 * e[0]  # e = 1, no friction: energy conserved
-    found = find_escape_velocity(scene, FixedStep(dt=1e-7), tol=0.002, bracket=(0.05, 2.0))
+    found = find_escape_velocity(scene, FixedStep(dt=1e-7), estimate=False, tol=0.002,
+                                 bracket=(0.05, 2.0))
     v_e = float(found.escape_velocity)
     flung = FixedStep(dt=1e-7, record_every=1).run(attrs.evolve(scene, v0=1.1 * v_e).model())
     assert flung.detached

@@ -110,5 +110,5 @@ def test_bad_types_and_options():
         Pair(Particle.api(), 1.0)
     with pytest.raises(TypeError, match="material"):
         Wall(material=3)
-    with pytest.raises(ValueError, match="cap_force must be one of 'contact', 'net', 'pulloff_shifted'"):
+    with pytest.raises(ValueError, match="cap_force must be one of 'paper', 'contact', 'net', 'pulloff_shifted'"):
         HertzMindlin(cap_force="total")

@@ -75,8 +75,8 @@ def test_the_plugin_law_runs_in_both_integrators(dmt_installed):
                                  points=4)
         assert r.escape_velocity == pytest.approx(v_sp, rel=0.01)  # Eq. 17 for DMT
     wall = Scene.paper("wall", "dmt", 500.0)
-    a = find_escape_velocity(wall, FixedStep(dt=3e-7), tol=0.005)
-    b = find_escape_velocity(wall, EventDriven(rtol=1e-7), tol=0.005,
+    a = find_escape_velocity(wall, FixedStep(dt=3e-7), estimate=False, tol=0.005)
+    b = find_escape_velocity(wall, EventDriven(rtol=1e-7), estimate=False, tol=0.005,
                              bracket=(a.low - 0.01, a.high + 0.01), points=4)
     assert abs(float(a.escape_velocity) - float(b.escape_velocity)) <= 0.005
 
@@ -121,14 +121,15 @@ def test_epsd_parts_written_out(both_installed):
 def test_epsd_runs_in_both_integrators_and_sits_between_none_and_cdt(both_installed):
     scene = Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]), rolling="epsd")
     assert scene.model().state_size == 13 + 3  # one spring torque per contact
-    fixed = find_escape_velocity(scene, FixedStep(dt=1e-7), tol=0.002)
-    ivp = find_escape_velocity(scene, EventDriven(rtol=1e-8), tol=0.002,
+    fixed = find_escape_velocity(scene, FixedStep(dt=1e-7), estimate=False, tol=0.002)
+    ivp = find_escape_velocity(scene, EventDriven(rtol=1e-8), estimate=False, tol=0.002,
                                bracket=(fixed.low - 0.01, fixed.high + 0.01), points=4)
     np.testing.assert_allclose(ivp.escape_velocity, fixed.escape_velocity, atol=0.002)
     free = find_escape_velocity(Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]),
-                                            rolling="none"), FixedStep(dt=1e-7), tol=0.002)
+                                            rolling="none"), FixedStep(dt=1e-7),
+                                estimate=False, tol=0.002)
     cdt = find_escape_velocity(Scene.paper("wall", "sjkr", np.array([500.0, 5000.0])),
-                               FixedStep(dt=1e-7), tol=0.002)
+                               FixedStep(dt=1e-7), estimate=False, tol=0.002)
     assert free.escape_velocity[1] < fixed.escape_velocity[1] <= cdt.escape_velocity[1] + 0.002
     run = EventDriven(rtol=1e-9).run(Scene.paper("wall", "sjkr", 500.0, v0=0.1,
                                                  rolling="epsd").model(), record=True)

@@ -19,7 +19,8 @@ def test_limit_of_the_api_tangential_mode_written_out():
     assert (mode.contact, mode.kind) == ("api-carrier", "tangential")
     pair = granucoh.paper_pair()
     d_e = scene.cohesion.equilibrium_overlap(pair)
-    s_t = 8 * pair.effective_shear_modulus * math.sqrt(pair.effective_radius * d_e)  # Eq. 5
+    # at twice the equilibrium overlap, as far as the bond's overlap swings in a wall impact
+    s_t = 8 * pair.effective_shear_modulus * math.sqrt(pair.effective_radius * 2 * d_e)  # Eq. 5
     api, carrier = pair.first, pair.second
     # contact-point mass: 1/m_t = 1/m1 + R1^2/I1 + 1/m2 + R2^2/I2 (2m/7 for one free sphere)
     m_t = 1 / (1 / api.mass + api.radius**2 / api.moment_of_inertia
@@ -47,22 +48,27 @@ def _energy_error(factor):
 
 
 def test_verlet_breaks_where_the_limit_says():
-    below, above = _energy_error(0.9), _energy_error(1.1)
+    """The limit is planned at twice the equilibrium overlap (the swing of a wall impact);
+    this run stays near the equilibrium, where the true limit is 2^(1/4) = 1.19 times
+    higher: stable below the planned limit, unstable beyond the true one."""
+    below, above = _energy_error(0.9), _energy_error(1.3)
     assert below < 0.1 and above > 10.0 and above > 100 * below
 
 
 def test_time_step_above_the_limit_is_reported():
     unstable = Scene.paper("wall", "sjkr", 50_000.0, v0=1.0).model()
-    with pytest.warns(StabilityWarning, match=r"dt = 6e-07 s is 1.2\d x the stability limit "
-                                              r"4.9e-07 s set by the api-carrier tangential mode"):
-        FixedStep().run(unstable)
-    with pytest.raises(ValueError, match="use dt <= 4.9e-07 s"):
-        FixedStep(on_unstable="raise").run(unstable)
+    limit = stability(unstable).critical_time_step
+    with pytest.warns(StabilityWarning, match=rf"dt = 6e-07 s is {6e-7 / limit:.2f} x the "
+                                              rf"stability limit {limit:.3g} s set by the "
+                                              r"api-carrier tangential mode"):
+        FixedStep(dt=6e-7).run(unstable)
+    with pytest.raises(ValueError, match=f"use dt <= {limit:.3g} s"):
+        FixedStep(dt=6e-7, on_unstable="raise").run(unstable)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        FixedStep().run(Scene.paper("wall", "sjkr", 500.0, v0=0.1).model())  # inside: silent
+        FixedStep().run(Scene.paper("wall", "sjkr", 500.0, v0=0.1).model())  # auto: silent
     result = FixedStep(dt=3e-7).run(unstable)
-    assert result.integrator["critical_time_step"] == pytest.approx(4.9e-7, rel=0.01)
+    assert result.integrator["critical_time_step"] == pytest.approx(limit, rel=1e-12)
 
 
 def test_energy_growth_of_an_undamped_frictionless_run_is_reported():
@@ -83,9 +89,16 @@ def test_energy_growth_of_an_undamped_frictionless_run_is_reported():
 def test_auto_time_step():
     low = Scene.paper("wall", "sjkr", 500.0, v0=0.1).model()
     high = Scene.paper("wall", "sjkr", 50_000.0, v0=1.0).model()
-    assert FixedStep(dt="auto").run(low).integrator["dt"] == 6e-7  # the paper's, inside
-    r = FixedStep(dt="auto").run(high)  # no StabilityWarning (warnings are errors in tests)
-    assert r.integrator["dt"] == pytest.approx(0.6 * stability(high).critical_time_step)
-    assert r.integrator["dt_setting"] == "auto"
+    # at the equator the detachment sets no limit: 0.6 of the stability limit
+    for model in (low, high):
+        r = FixedStep(dt="auto").run(model)  # no StabilityWarning (warnings are errors here)
+        assert r.integrator["dt"] == pytest.approx(0.6 * stability(model).critical_time_step)
+        assert r.integrator["dt_setting"] == "auto"
+    # off the equator 8 steps over the travel to the break point at the normal speed
+    pole = Scene.paper("impulsive", "jkr", 500.0, v0=0.016, theta=math.pi / 2).model()
+    pair = granucoh.paper_pair()
+    law = pole.scene.cohesion
+    travel = law.equilibrium_overlap(pair) - law.break_overlap(pair)
+    assert FixedStep().run(pole).integrator["dt"] == pytest.approx(travel / (8 * 0.016))
     with pytest.raises(ValueError, match="dt must be a time in s .* or 'auto', got 'fast'"):
         FixedStep(dt="fast")

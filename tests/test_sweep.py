@@ -14,6 +14,7 @@ kind = "impulsive"
 [search]
 search = "bisection"
 tol = 0.002
+estimate = false
 dt = "auto"
 [sweep]
 theta_deg = [0, 10, 20, 30, 40, 50, 60, 70, 80, 90]

@@ -36,7 +36,8 @@ of ``scipy.integrate.OdeSolver``:
    depends on the scene fixed, e.g. ``dt="auto"`` turned into a number, so that
    all runs of one search level use one setting) and ``refined() -> Stepper``
    (one refinement finer: half the time step, a tenth of rtol), or ``None``
-   where it cannot refine further.
+   where it cannot refine further, and ``refinement_ratio`` (2 for dt / 2, 10
+   for rtol / 10; the search's grid-convergence index divides by it minus one).
 
 Pass an instance of your own stepper wherever granucoh takes an integrator.
 """
@@ -97,6 +98,16 @@ class Stepper(abc.ABC):
 
     def wants_record(self) -> bool:
         return False
+
+    @classmethod
+    def from_options(cls, **options) -> Stepper:
+        """The stepper from the command line's options (``dt``, ``method``, ``rtol``,
+        ``atol``), taking those it has."""
+        return cls()
+
+    def recording(self) -> Stepper:
+        """The same stepper, recording every step (for ``simulate``)."""
+        return self
 
     def resolved(self, model) -> Stepper:
         return self

@@ -81,6 +81,7 @@ class EventDriven(Stepper):
 
     name = "ivp"
     batched = False
+    refinement_ratio = 10.0  # refined(): rtol / 10
 
     def __attrs_post_init__(self) -> None:
         if self.atol is not None:
@@ -89,6 +90,10 @@ class EventDriven(Stepper):
     def settings(self) -> dict:
         return {"integrator": self.name, "method": self.method, "rtol": self.rtol,
                 "atol": self.rtol if self.atol is None else self.atol}
+
+    @classmethod
+    def from_options(cls, method="DOP853", rtol=1e-8, atol=None, **options) -> EventDriven:
+        return cls(method=method, rtol=rtol, atol=atol)
 
     def refined(self) -> EventDriven | None:
         """A tenth of rtol (and of atol); ``None`` below 1e-13, where double precision ends."""

@@ -45,8 +45,12 @@ __all__ = ["FixedStep", "PAPER_TIME_STEP"]
 
 PAPER_TIME_STEP = 6.0e-7  # s, Sec. 3.1
 
-#: dt = "auto": the paper's step where it is converged, else this share of the limit.
+#: dt = "auto": this share of the stability limit ...
 AUTO_FRACTION = 0.6
+#: ... and at least this many steps over the detaching contact's travel to its break point
+#: at the speed of the run (the search plans at twice the expected escape velocity, so ~16
+#: steps at escape: the JKR, SJKR and VDW south poles then err by 0.05-0.15 %).
+DETACH_STEPS = 8
 
 
 def _time_step(value):
@@ -64,6 +68,20 @@ def _time_step_ok(instance, attribute, value):
 def _record_every(instance, attribute, value):
     if value is not None and (not isinstance(value, int) or value < 1):
         raise ValueError(f"record_every must be a whole number >= 1 or None, got {value!r}")
+
+
+def auto_time_step(model, limit) -> float:
+    """The step ``dt="auto"`` takes: AUTO_FRACTION of the stability limit, and no more than
+    1/DETACH_STEPS of the time the detaching contact takes from rest to its break point at
+    the scene's detachment speed (the energy balance of a fast detachment needs it
+    resolved: the JKR south pole at Bo = 500 covers its ~10 nm at 8 mm/s)."""
+    dt = AUTO_FRACTION * limit
+    travel, speed = model.scales.detach_travel, model.scales.detach_speed
+    if travel is not None and speed is not None:
+        speed = float(np.max(speed))
+        if speed > 0:
+            dt = min(dt, float(np.min(travel)) / (DETACH_STEPS * speed))
+    return dt
 
 
 class _Data:
@@ -90,9 +108,11 @@ class FixedStep(Stepper):
     """Velocity Verlet with a fixed time step ``dt`` (s), batched.
 
     ``record_every`` (steps) keeps a trajectory; ``max_steps`` bounds a run.
-    ``dt="auto"`` takes min(6e-7 s, 0.6 x the scene's stability limit): the
-    work-precision study (benchmarks/) shows the paper's step converged wherever
-    it is inside the limit, and 0.6 of the limit converged where it is not.
+    ``dt="auto"`` (default) takes 0.6 of the scene's stability limit (every contact the
+    scene can form, at the overlap where it is stiffest) and no more than 1/8 of the
+    time the detaching contact takes to its break point (:func:`auto_time_step`); the
+    escape-velocity search then checks the result against half the step. The paper's
+    step is ``dt=6e-7``.
     A ``dt`` above the scene's stability limit (:func:`granucoh.stability.stability`)
     gives a :class:`~granucoh.stability.StabilityWarning` (``on_unstable="warn"``,
     default), a ``ValueError`` (``"raise"``) or nothing (``"ignore"``): above the
@@ -100,8 +120,7 @@ class FixedStep(Stepper):
     can be wrong without any sign of divergence.
     """
 
-    dt: float | str = attrs.field(default=PAPER_TIME_STEP, converter=_time_step,
-                                  validator=_time_step_ok)
+    dt: float | str = attrs.field(default="auto", converter=_time_step, validator=_time_step_ok)
     record_every: int | None = attrs.field(default=None, validator=_record_every)
     max_steps: int = attrs.field(default=5_000_000)
     cdt: str = attrs.field(default="stick", validator=v.one_of(*TREATMENTS))
@@ -109,6 +128,7 @@ class FixedStep(Stepper):
 
     name = "verlet"
     batched = True
+    refinement_ratio = 2.0  # refined(): dt / 2
 
     def settings(self) -> dict:
         return {"integrator": self.name, "dt": self.dt, "cdt": self.cdt}
@@ -120,7 +140,7 @@ class FixedStep(Stepper):
         """(dt, critical time step) for ``model``; warns or raises if dt exceeds the limit."""
         report = stability(model)
         limit = report.critical_time_step
-        dt = min(PAPER_TIME_STEP, AUTO_FRACTION * limit) if self.dt == "auto" else self.dt
+        dt = auto_time_step(model, limit) if self.dt == "auto" else self.dt
         if dt > limit and self.on_unstable != "ignore":
             message = (report.describe(dt) + f"; use dt <= {limit:.3g} s or dt='auto' "
                        "(results above the limit can be wrong without diverging)")
@@ -128,6 +148,13 @@ class FixedStep(Stepper):
                 raise ValueError(message)
             warnings.warn(message, StabilityWarning, stacklevel=4)
         return dt, limit
+
+    @classmethod
+    def from_options(cls, dt=None, **options) -> FixedStep:
+        return cls() if dt is None else cls(dt=dt)
+
+    def recording(self) -> FixedStep:
+        return attrs.evolve(self, record_every=self.record_every or 1)
 
     def resolved(self, model) -> FixedStep:
         """This stepper with ``dt="auto"`` replaced by the step it chooses for ``model``."""

@@ -146,7 +146,9 @@ class ContactLaw(Law):
     8. :meth:`coulomb_normal_force` (concrete, override to change it) — the
        normal force (N, >= 0) that the Coulomb cap mu_s |F| and the rolling
        torque use. Default: the paper's, |elastic + damping| of this law alone
-       (Eq. 4 without cohesion).
+       (Eq. 4 without cohesion); with a cohesive normal law that keeps a bonded
+       contact (JKR, ``cohesive_normal``), Thornton & Yin's |F_net + 2 F_P|, so
+       the bonded neck keeps its friction in tension.
     9. ``elastic_model`` (class attribute) — ``"hertz"`` if 2 is Hertz's
        4/3 E* sqrt(R*) delta^1.5 (the elastic law that cohesive normal laws
        such as JKR contain and that the cohesion laws' closed forms assume);
@@ -194,14 +196,21 @@ class ContactLaw(Law):
                                        contact_radius=None):
         """Viscous coefficient c_t (kg/s) of the tangential dashpot."""
 
-    def coulomb_normal_force(self, elastic, damping, net_elastic, pull_off):
+    def coulomb_normal_force(self, elastic, damping, net_elastic, pull_off,
+                             cohesive_normal=False):
         """|F| of the Coulomb cap and the rolling torque (N).
 
         ``elastic`` is this law's elastic force (2), ``damping`` the normal
         damping force, ``net_elastic`` the whole conservative normal force
-        (cohesion included) and ``pull_off`` the cohesion law's pull-off force
-        (0 without one). The paper's choice: |elastic + damping|.
+        (cohesion included), ``pull_off`` the cohesion law's pull-off force
+        (0 without one) and ``cohesive_normal`` True where a cohesive normal law
+        (JKR) gives the normal force and keeps a bonded contact in tension.
+        The paper's choice, |elastic + damping| (Eq. 4), or Thornton & Yin's
+        |net_elastic + 2 pull_off| for a cohesive normal law (the paper's DEM has
+        none; C. Thornton and K. K. Yin, Powder Technol. 65, 1991, 153-166).
         """
+        if cohesive_normal:
+            return np.abs(net_elastic + 2.0 * pull_off)
         return np.abs(elastic + damping)
 
 

@@ -18,8 +18,16 @@ transport are :class:`granucoh.laws.slots.MindlinSpring`.
 Which normal force the Coulomb cap (and the CDT rolling torque) uses is a
 modelling choice, made explicit by ``cap_force``:
 
-``"contact"`` (default, the paper's)
-    |F_n| of Eq. 4, the Hertz repulsion plus damping, without cohesion.
+``"paper"`` (default)
+    The paper's Eq. 4, ``"contact"``, with the contact law and an additive
+    cohesion law (SJKR, VDW: the paper's DEM). With a cohesive normal law that
+    keeps a bonded contact (JKR, which the paper's DEM does not use) Thornton &
+    Yin's |F_JKR + 2 F_P| (Powder Technol. 65, 1991; LAMMPS ``Fncrit`` too): the
+    bonded neck keeps its friction in tension, where the Hertz force is zero,
+    and the cap is continuous through zero overlap.
+``"contact"``
+    |F_n| of Eq. 4, the Hertz repulsion plus damping, without cohesion (under
+    JKR: the Hertz force at sqrt(R* delta), zero in tension; for comparison).
 ``"net"``
     |net normal force|, cohesion included.
 ``"pulloff_shifted"``
@@ -42,7 +50,7 @@ from ..materials import Pair
 from .base import ContactLaw, Parameter
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
-CAP_FORCES = ("contact", "net", "pulloff_shifted")
+CAP_FORCES = ("paper", "contact", "net", "pulloff_shifted")
 
 
 def damping_ratio(restitution):
@@ -59,7 +67,7 @@ class HertzMindlin(ContactLaw):
     convention_options: ClassVar[dict] = {"cap_force": "cap_force"}
     parameters: ClassVar[tuple[Parameter, ...]] = ()
 
-    cap_force: str = attrs.field(default="contact", validator=v.one_of(*CAP_FORCES))
+    cap_force: str = attrs.field(default="paper", validator=v.one_of(*CAP_FORCES))
 
     def options(self) -> dict:
         return {"cap_force": self.cap_force}
@@ -97,8 +105,12 @@ class HertzMindlin(ContactLaw):
         s_t = self.tangential_stiffness(overlap, pair, contact_radius)
         return 2.0 * SQRT_5_6 * damping_ratio(restitution) * np.sqrt(s_t * pair.effective_mass)
 
-    def coulomb_normal_force(self, elastic, damping, net_elastic, pull_off):
-        if self.cap_force == "contact":  # the paper: Eq. 4 without cohesion
+    def coulomb_normal_force(self, elastic, damping, net_elastic, pull_off,
+                             cohesive_normal=False):
+        if self.cap_force == "paper":  # Eq. 4, or Thornton & Yin under JKR
+            return super().coulomb_normal_force(elastic, damping, net_elastic, pull_off,
+                                                cohesive_normal)
+        if self.cap_force == "contact":  # Eq. 4 without cohesion
             return np.abs(elastic + damping)
         if self.cap_force == "net":
             return np.abs(net_elastic + damping)

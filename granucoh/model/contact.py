@@ -195,7 +195,8 @@ class ContactModel:
         damping = (self.contact.normal_damping_coefficient(g.overlap, self.pair,
                                                            self.pair.restitution, radius)
                    * g.rate if self.damped else 0.0)
-        cap = self.contact.coulomb_normal_force(elastic, damping, net, self.normal.pull_off())
+        cap = self.contact.coulomb_normal_force(elastic, damping, net, self.normal.pull_off(),
+                                                cohesive_normal=self.normal.bonded_contact)
         return radius, net, damping, cap, elastic
 
     def _rolling_normal(self, cap, elastic):

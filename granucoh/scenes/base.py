@@ -54,7 +54,10 @@ class Scales:
     ``spin``, ``torque`` the natural scales of positions, velocities, angular
     velocities and rolling torques; ``overlaps`` the overlap (m) at which
     each contact (by role) is stiffest in this scene, for the stability
-    limit (None: the contact is not expected to form).
+    limit (None: the contact is not expected to form); ``detach_travel`` the overlap
+    the detaching contact covers from rest to its break point (m) and ``detach_speed``
+    the speed it covers it at (m/s; None or 0: no constraint), from which the fixed
+    step takes the time step that resolves the detachment.
     """
 
     time: Any
@@ -64,6 +67,8 @@ class Scales:
     spin: float
     torque: float
     overlaps: dict[str, Any]
+    detach_travel: Any = None
+    detach_speed: Any = None
 
 
 @attrs.frozen(eq=False)

@@ -39,5 +39,7 @@ def build(scene) -> Model:
     period = normal_period(bond.model, d_e, scene.api.mass, scene.api.radius / scene.v0)
     scales = Scales(time=np.broadcast_to(period, system.batch_shape).astype(float),
                     period=period, length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0, spin=scene.v0 / scene.api.radius,
-                    torque=scene.torque_scale(), overlaps={"bond": d_e})
+                    torque=scene.torque_scale(), overlaps={"bond": 2.0 * d_e},
+                    detach_travel=d_e - bond.model.normal.break_overlap(),
+                    detach_speed=scene.v0 * np.sin(scene.theta))
     return Model(scene, system, state, StopRule("bond", None, scene.watch or WATCH), scales)

@@ -51,6 +51,17 @@ def contacts(scene, bodies):
                          scene.api_wall_pair(), wall_coh))
 
 
+def _api_wall_overlap(scene, gap, squeeze):
+    """The API–wall overlap to plan the time step for: the Hertz overlap of the API meeting
+    the wall at v0, where the API's gap to the wall at t = 0 is within reach of the
+    carrier's compression into the wall (1.5 times it, with margin); else the contact is not
+    expected to form before the API detaches (None)."""
+    reach = np.asarray(gap) <= 1.5 * np.asarray(squeeze)
+    if not np.any(reach):
+        return None
+    return np.where(reach, hertz_max_overlap(scene.api_wall_pair(), scene.v0), 0.0)
+
+
 def build(scene) -> Model:
     sp = space_of(scene)
     bodies = standard_bodies(scene)
@@ -67,11 +78,15 @@ def build(scene) -> Model:
     state = make_state(system, [api, carrier], [vel, vel], bonded=("bond",))
     pair, wall_pair = scene.api_carrier_pair(), scene.carrier_wall_pair()
     tau = hertz_impact_time(wall_pair, scene.v0)
+    squeeze = hertz_max_overlap(wall_pair, scene.v0)
     scales = Scales(
         time=np.broadcast_to(tau, system.batch_shape).astype(float),
-        period=normal_period(bond, d_e, pair.effective_mass, tau), length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0,
-        spin=scene.v0 / ra, torque=scene.torque_scale(),
-        overlaps={"bond": d_e, "carrier_wall": hertz_max_overlap(wall_pair, scene.v0),
-                  "api_wall": None})
+        period=normal_period(bond, d_e, pair.effective_mass, tau),
+        length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0, spin=scene.v0 / ra,
+        torque=scene.torque_scale(),
+        overlaps={"bond": 2.0 * d_e, "carrier_wall": squeeze,
+                  "api_wall": _api_wall_overlap(scene, z - ra, squeeze)},
+        detach_travel=d_e - bond.normal.break_overlap(),
+        detach_speed=scene.v0 * np.sin(scene.theta))
     stop = StopRule("bond", "carrier_wall", scene.watch or WATCH, TIMEOUT)
     return Model(scene, system, state, stop, scales)
