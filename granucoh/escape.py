@@ -9,9 +9,11 @@ per round. Bisection is multisection with K = 1.
 **Every escape velocity carries its error.** The search runs in *levels*: level 0
 with the integrator's setting (the fixed step's ``dt="auto"`` resolved for the
 scene), each next level one refinement finer (half the time step, a tenth of
-rtol), started from the previous bracket widened by its width and narrowed to
-half of it. The reported value is the finest level's bracket midpoint, and its
-error estimate is the sum of
+rtol), started from the previous bracket widened by its width. Level 0 narrows
+its brackets to a width of 0.2 of the target, level k to 0.1 x 0.5^(k-1) of it,
+so that the brackets' own widths do not dominate the change between levels.
+The reported value is the finest level's bracket midpoint, and its error
+estimate is the sum of
 
 * ``bracket``: the half-width of that bracket, and
 * ``discretisation``: Roache's grid-convergence index for two settings,
@@ -67,6 +69,11 @@ MAX_ROUNDS = 200
 SAFETY_FACTOR = 3.0
 #: Assumed order of convergence of v_e in the integrator's setting (see the module notes).
 ORDER = 1.0
+#: Bracket widths, as fractions of the target: level 0, and level k >= 1 (times 0.5^(k-1)).
+#: Narrow enough that the brackets' own widths do not dominate the change between levels,
+#: which the grid-convergence index multiplies by SAFETY_FACTOR.
+FIRST_SHARE = 0.2
+REFINED_SHARE = 0.1
 
 
 class BracketError(RuntimeError):
@@ -301,7 +308,7 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
         if resolve else base
     tally = _Tally(monotonic=np.ones(n, bool))
     run = _Searcher(flat, shape, points, max_expand, tally, accuracy, tol)
-    lo, hi = run.level(integ, lo, hi, np.arange(n), 0.5)
+    lo, hi = run.level(integ, lo, hi, np.arange(n), FIRST_SHARE)
     return run.finish(integ, lo, hi, levels if estimate else 0, method)
 
 
@@ -351,7 +358,7 @@ class _Searcher:
             width = best_hi[idx] - best_lo[idx]
             prev_mid = 0.5 * (best_lo[idx] + best_hi[idx])
             new_lo, new_hi = self.level(finer, best_lo[idx] - width, best_hi[idx] + width, idx,
-                                        0.25 * 0.5 ** k)
+                                        REFINED_SHARE * 0.5 ** k)
             disc[idx] = _grid_convergence_index(0.5 * (new_lo + new_hi) - prev_mid, integ)
             best_lo[idx], best_hi[idx] = new_lo, new_hi
             for i in idx:

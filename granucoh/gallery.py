@@ -60,20 +60,25 @@ def table2(out: Path):
 
 
 def table3(out: Path):
+    from .cli import with_error
+
     rows = []
     for rolling in ("cdt", "none"):
         paper = reproduce.TABLE3_PAPER[rolling]
-        at_paper = reproduce.table3(FixedStep(on_unstable="ignore"), rolling=rolling)
-        converged = reproduce.table3(FixedStep(dt=3e-7), tol=0.002, rolling=rolling)
+        # the paper's procedure: its dt (above the stability limit at high Bo), 0.01 m/s
+        at_paper = reproduce.table3(FixedStep(dt=6e-7, on_unstable="ignore"), rolling=rolling,
+                                    tol=0.01, estimate=False)
+        ours = reproduce.table3(rolling=rolling)  # the defaults: dt "auto", 0.5 %, estimated
         for i, bo in enumerate(reproduce.TABLE3_BONDS):
             rows.append([f"{bo:,.0f}", "RF" if rolling == "cdt" else "no RF",
                          "–" if paper[i] is None else f"{paper[i]:.2f}",
                          f"{at_paper['escape_velocity'][i]:.3f}",
-                         f"{converged['escape_velocity'][i]:.3f}"])
+                         with_error(ours["escape_velocity"][i], ours["error_estimate"][i],
+                                    unit="").strip()])
     return [_table_png(out / "table3.png", "Table 3: escape velocity (m/s), wall scene, SJKR",
-                       ["Bo", "rolling", "paper", "ours, dt = 6e-7 s", "ours, converged"], rows,
+                       ["Bo", "rolling", "paper", "ours, dt = 6e-7 s", "ours, default"], rows,
                        "dt = 6e-7 s is above the stability limit at Bo = 33,520 and 50,000; "
-                       "converged: dt = 3e-7 s, bracket 0.002 m/s")]
+                       "default: dt auto, refined until the error estimate is within 0.5 %")]
 
 
 def table4(out: Path):
@@ -107,10 +112,11 @@ def fig3(out: Path, restitution=(0.5, 0.6, 0.7, 0.8, 0.9, 1.0), friction=(0.1, 0
     e = np.array(restitution)[:, None]
     mu = np.array(friction)[None, :]
     scene = Scene.paper("wall", "sjkr", 500.0, restitution=e, static_friction=mu)
-    res = find_escape_velocity(scene, FixedStep(dt=3e-7), tol=0.002)
+    res = find_escape_velocity(scene)  # defaults: dt "auto", 0.5 %, with error bars
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for j, m in enumerate(friction):
-        ax.plot(restitution, res.escape_velocity[:, j], "o-", label=f"μ_s = {m:g}")
+        ax.errorbar(restitution, res.escape_velocity[:, j], yerr=res.error_estimate[:, j],
+                    fmt="o-", capsize=3, label=f"μ_s = {m:g}")
     ax.set_xlabel("coefficient of restitution e (all contacts)")
     ax.set_ylabel("escape velocity (m/s)")
     ax.set_title("Fig. 3: SJKR, Bo = 500, RF (μ_s values ours: not given in the paper)",

@@ -26,16 +26,19 @@ TABLE3_BONDS = (500.0, 5000.0, 33_520.0, 50_000.0)
 TABLE3_PAPER = {"cdt": (0.15, 0.57, 1.81, 2.33), "none": (0.15, 0.54, None, 1.77)}
 
 
-def table3(integrator, tol: float = 0.01, rolling: str = "cdt", **search) -> dict:
-    """All four Table 3 escape velocities for one integrator setting, as one sweep."""
+def table3(integrator=None, rolling: str = "cdt", **search) -> dict:
+    """All four Table 3 escape velocities for one integrator setting, as one sweep, with
+    their error estimates; ``search``: options of :func:`find_escape_velocity` (default:
+    accuracy 0.5 % with the error estimate)."""
     scene = Scene.paper("wall", "sjkr", np.array(TABLE3_BONDS), rolling=rolling)
     t0 = time.perf_counter()
-    res = find_escape_velocity(scene, integrator, tol=tol, **search)
+    res = find_escape_velocity(scene, integrator, **search)
     return {"rolling": rolling, "bond": list(TABLE3_BONDS),
             "escape_velocity": res.escape_velocity.tolist(), "low": res.low.tolist(),
-            "high": res.high.tolist(), "monotonic": res.monotonic.tolist(),
+            "high": res.high.tolist(), "error_estimate": res.error_estimate.tolist(),
+            "met": res.met.tolist(), "monotonic": res.monotonic.tolist(),
             "simulations": res.simulations, "seconds": time.perf_counter() - t0,
-            "settings": integrator.settings(), "paper": list(TABLE3_PAPER[rolling])}
+            "settings": res.integrator, "paper": list(TABLE3_PAPER[rolling])}
 
 
 def fig8(n_angles: int = 9, bond: float = 500.0, rolling: str = "cdt", rel_tol: float = 1e-3,
