@@ -303,7 +303,17 @@ def _print_escape(result: dict) -> None:
         print(f"  warning: {note}")
     if not result["monotonic"]:
         print(f"  warning: detachment is not monotonic in v0; a higher speed stayed at "
-              f"{', '.join(f'{v:.4f}' for _, v in result['flips'])} m/s")
+              f"{_speeds_text([v for _, v in result['flips']])} m/s")
+
+
+def _speeds_text(speeds: list, most: int = 6) -> str:
+    """Speeds with as many digits as it takes to tell them apart (at most ``most`` of them)."""
+    shown = sorted(set(speeds))[:most]
+    digits = 4
+    while digits < 17 and len({f"{v:.{digits}g}" for v in shown}) < len(shown):
+        digits += 1
+    more = f" and {len(set(speeds)) - most} more" if len(set(speeds)) > most else ""
+    return ", ".join(f"{v:.{digits}g}" for v in shown) + more
 
 
 def _print_simulate(result: dict) -> None:

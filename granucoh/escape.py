@@ -357,7 +357,9 @@ class _Searcher:
             idx = np.flatnonzero(open_)
             width = best_hi[idx] - best_lo[idx]
             prev_mid = 0.5 * (best_lo[idx] + best_hi[idx])
-            new_lo, new_hi = self.level(finer, best_lo[idx] - width, best_hi[idx] + width, idx,
+            # widened by its width, but never below half its low end (v0 stays > 0)
+            start_lo = np.maximum(best_lo[idx] - width, 0.5 * best_lo[idx])
+            new_lo, new_hi = self.level(finer, start_lo, best_hi[idx] + width, idx,
                                         REFINED_SHARE * 0.5 ** k)
             disc[idx] = _grid_convergence_index(0.5 * (new_lo + new_hi) - prev_mid, integ)
             best_lo[idx], best_hi[idx] = new_lo, new_hi
@@ -414,6 +416,12 @@ def _unmet_note(i, mid, total, target, disc, settings, shape) -> str:
         return (f"the discretisation error was not estimated{where} (estimate=False, or the "
                 f"integrator cannot be refined): only the bracket's half-width "
                 f"{total[i]:.3g} m/s is known")
+    floor = RESOLUTION_ULPS * np.spacing(mid[i])
+    if target[i] < floor:
+        return (f"the target {target[i]:.3g} m/s{where} is below what a search in double "
+                f"precision can resolve ({RESOLUTION_ULPS} units in the last place of v_e, "
+                f"{floor:.2g} m/s): error estimate {total[i]:.3g} m/s after refining to "
+                f"{_setting_text(settings[i])}")
     return (f"the error estimate {total[i]:.3g} m/s{where} misses the target {target[i]:.3g} m/s "
             f"after refining to {_setting_text(settings[i])}: the result still changes by "
             f"{disc[i]:.3g} m/s per refinement; refine further (levels=) or accept the estimate")

@@ -117,3 +117,19 @@ def test_the_references_are_current():
     r = find_escape_velocity(scene_of(CASES["wall jkr"]["spec"]), FixedStep(),
                              accuracy=REFERENCE["accuracy"], levels=8)
     np.testing.assert_allclose(r.escape_velocity, v_ref, atol=float(np.max(err_ref)))
+
+
+def test_a_huge_tolerance_keeps_the_search_at_positive_speeds():
+    """Widening the bracket before a refined level must not reach v0 <= 0."""
+    result = find_escape_velocity(Scene.paper(law="sjkr", bond=500.0), FixedStep(dt=6e-7),
+                                  tol=1e300, levels=1)
+    assert result.low > 0 and result.met
+    assert all(np.all(np.asarray(level.low) > 0) for level in result.levels)
+
+
+def test_a_target_below_double_precision_says_so():
+    result = find_escape_velocity(Scene.paper(law="sjkr", bond=500.0), FixedStep(dt=6e-7),
+                                  tol=1e-20, levels=1)
+    assert not result.met
+    assert any("double precision" in note for note in result.notes)
+    assert result.high - result.low <= 1e-12

@@ -17,27 +17,12 @@ from granucoh.laws import ContactLaw, HertzMindlin, Jkr, RollingResistance, Sjkr
 from granucoh.materials import Pair, Particle
 from granucoh.model import ContactBuildError, ContactModel
 from granucoh.scene import Scene
+from stiff_hertz import StiffHertz
 
 PACKAGE = pathlib.Path(granucoh.__file__).parent
 
 
 # --- laws a plugin author writes -----------------------------------------------------
-
-
-@attrs.frozen
-class DoubleHertz(HertzMindlin):
-    """Hertz–Mindlin with twice the elastic force (a stiffer material, consistently)."""
-
-    name: ClassVar[str] = "double_hertz"
-
-    def elastic_normal_force(self, overlap, pair, contact_radius=None):
-        return 2.0 * super().elastic_normal_force(overlap, pair, contact_radius)
-
-    def elastic_potential(self, overlap, pair, contact_radius=None):
-        return 2.0 * super().elastic_potential(overlap, pair, contact_radius)
-
-    def normal_stiffness(self, overlap, pair, contact_radius=None):
-        return 2.0 * super().normal_stiffness(overlap, pair, contact_radius)
 
 
 @attrs.frozen
@@ -99,7 +84,7 @@ def _wall(contact=None, rolling=None, **kw):
 def test_a_stiffer_contact_law_shortens_the_impact_in_both_integrators(planar):
     """Doubling the elastic force (E -> 2E in the contact law) shortens the Hertz impact by
     2^(-2/5) (duration ~ (m^2 / (R E^2 v))^(1/5)) — in both integrators, planar and 3-D."""
-    plain, stiff = _wall(v0=0.05, planar=planar), _wall(DoubleHertz(), v0=0.05, planar=planar)
+    plain, stiff = _wall(v0=0.05, planar=planar), _wall(StiffHertz(), v0=0.05, planar=planar)
     for integ in (FixedStep(dt=2e-8), EventDriven(rtol=1e-8)):
         a, b = integ.run(plain.model()), integ.run(stiff.model())
         assert not a.detached and not b.detached
@@ -108,11 +93,11 @@ def test_a_stiffer_contact_law_shortens_the_impact_in_both_integrators(planar):
 
 def test_a_stiffer_contact_law_moves_the_escape_velocity():
     plain = find_escape_velocity(_wall(), FixedStep(dt=1e-7), estimate=False, tol=0.001)
-    stiff = find_escape_velocity(_wall(DoubleHertz()), FixedStep(dt=1e-7), estimate=False,
+    stiff = find_escape_velocity(_wall(StiffHertz()), FixedStep(dt=1e-7), estimate=False,
                                  tol=0.001)
     assert abs(float(stiff.escape_velocity) - float(plain.escape_velocity)) > 0.005
     # the contact model solved the new equilibrium: the API starts at rest on the stiffer law
-    model = _wall(DoubleHertz()).model().system.contact("bond").model
+    model = _wall(StiffHertz()).model().system.contact("bond").model
     d_e = model.equilibrium_overlap()
     assert d_e < Sjkr.from_bond(500.0, granucoh.paper_pair()).equilibrium_overlap(
         granucoh.paper_pair())

@@ -12,6 +12,8 @@ from granucoh import plugins
 from granucoh.laws import Sjkr
 from granucoh.laws import _builtin
 
+from stiff_hertz import StiffHertz
+
 
 class FakeEntryPoint:
     """What importlib.metadata gives: a name, a distribution and load()."""
@@ -129,22 +131,6 @@ def test_a_plugin_law_is_usable_by_name_through_the_api(monkeypatch):
     assert math.isfinite(v) and v > 0
     names = [law["name"] for law in granucoh.law_catalogue()["laws"]]
     assert "doubled" in names
-
-
-@attrs.frozen
-class StiffHertz(granucoh.HertzMindlin):
-    """A plugin contact law: Hertz–Mindlin with twice the elastic force."""
-
-    name: ClassVar[str] = "stiff_hertz"
-
-    def elastic_normal_force(self, overlap, pair, contact_radius=None):
-        return 2.0 * super().elastic_normal_force(overlap, pair, contact_radius)
-
-    def elastic_potential(self, overlap, pair, contact_radius=None):
-        return 2.0 * super().elastic_potential(overlap, pair, contact_radius)
-
-    def normal_stiffness(self, overlap, pair, contact_radius=None):
-        return 2.0 * super().normal_stiffness(overlap, pair, contact_radius)
 
 
 @attrs.frozen
