@@ -303,9 +303,13 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
     lo, hi = _start_bracket(scene, shape, bracket)
     n = lo.size
     base = integrator or FixedStep()
+    model = attrs.evolve(flat, v0=hi if shape else float(hi[0])).model()
+    if model.stop.detach is None:
+        raise ValueError(f"scene {scene.kind!r} has no detachment to search for (its stop rule "
+                         "names no bond that can break); use `simulate` for it, or a scene "
+                         "with an API bond such as 'wall' or 'impulsive'")
     resolve = getattr(base, "resolved", None)  # a stepper of the contract (rule 9), or any
-    integ = resolve(attrs.evolve(flat, v0=hi if shape else float(hi[0])).model()) \
-        if resolve else base
+    integ = resolve(model) if resolve else base
     tally = _Tally(monotonic=np.ones(n, bool))
     run = _Searcher(flat, shape, points, max_expand, tally, accuracy, tol)
     lo, hi = run.level(integ, lo, hi, np.arange(n), FIRST_SHARE)
