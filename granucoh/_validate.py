@@ -86,6 +86,15 @@ def positive(instance: Any, attribute: Any, value: Any) -> None:
     check_value(attribute.name, value, _finite_compare(value, lambda x: x > 0), "finite and > 0")
 
 
+def positive_or_infinite(instance: Any, attribute: Any, value: Any) -> None:
+    """attrs validator: > 0, +inf allowed (a rigid body's modulus)."""
+    if isinstance(value, float):
+        ok = value > 0  # False for NaN
+    else:
+        ok = _all(np.asarray(value) > 0)
+    check_value(attribute.name, value, ok, "> 0 (inf: rigid)")
+
+
 def non_negative(instance: Any, attribute: Any, value: Any) -> None:
     """attrs validator: finite and >= 0."""
     check_value(attribute.name, value, _finite_compare(value, lambda x: x >= 0),

@@ -16,7 +16,7 @@ import numpy as np
 from . import analytic
 from .bond import reference_force
 from .laws.base import CohesionLaw
-from .materials import STANDARD_GRAVITY, Material, Pair, Particle
+from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
 from .plugins import available_laws, get_law, registry
 
 __all__ = [
@@ -41,11 +41,52 @@ def version() -> str:
         return "0+unknown"
 
 
+#: The bodies of a scene that take a material, and the keys a body's material may set.
+BODIES = ("api", "carrier", "wall")
+BODY_KEYS = ("density", "youngs_modulus", "poisson_ratio")
+
+
+def body_materials(material: Material | None = None, materials: dict | None = None) -> dict:
+    """Each body's material: ``material`` (default the paper's Table 1, shared by all
+    three bodies) with that body's own values from ``materials``, ``{body: {key: value}}``
+    (bodies :data:`BODIES`, keys :data:`BODY_KEYS`; ``youngs_modulus = inf`` for a rigid
+    wall) or ``{body: Material}``."""
+    base = material or Material()
+    given = materials or {}
+    if not isinstance(given, dict):
+        raise ValueError(f"materials must be a dict {{body: {{key: value}}}}, got {given!r}")
+    unknown = sorted(set(given) - set(BODIES))
+    if unknown:
+        raise ValueError(f"materials: unknown body {unknown[0]!r}; bodies are "
+                         f"{', '.join(BODIES)}")
+    out = {}
+    for body in BODIES:
+        own = given.get(body) or {}
+        if isinstance(own, Material):
+            out[body] = own
+            continue
+        bad = sorted(set(own) - set(BODY_KEYS))
+        if bad:
+            raise ValueError(f"materials.{body}: unknown key {bad[0]!r}; expected one of "
+                             f"{', '.join(BODY_KEYS)}")
+        if body == "wall" and "density" in own:
+            raise ValueError("materials.wall: density does not apply to the wall (it does not "
+                             "move); set youngs_modulus and poisson_ratio")
+        try:
+            out[body] = attrs.evolve(base, **own)
+            if body != "wall":
+                Particle(1.0, out[body])  # a particle's own checks (a finite E)
+        except ValueError as exc:
+            raise ValueError(f"materials.{body}: {exc}") from None
+    return out
+
+
 def paper_pair(api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
-               material: Material | None = None) -> Pair:
-    """API–carrier pair with the paper's Table 1 material (radii in m)."""
-    mat = material or Material()
-    return Pair(Particle(api_radius, mat), Particle(carrier_radius, mat))
+               material: Material | None = None, materials: dict | None = None) -> Pair:
+    """API–carrier pair with the paper's Table 1 material (radii in m), or each body's own
+    (:func:`body_materials`)."""
+    mats = body_materials(material, materials)
+    return Pair(Particle(api_radius, mats["api"]), Particle(carrier_radius, mats["carrier"]))
 
 
 def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
@@ -81,9 +122,24 @@ def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], **extra:
         "api_radius": pair.first.radius,
         "carrier_radius": pair.second.radius,
         "material": attrs.asdict(pair.first.material),
+        "materials": {"api": _bulk(pair.first.material), "carrier": _bulk(pair.second.material),
+                      **extra.pop("wall_material", {})},
+        "bond_pair": bond_pair(pair),
         "gravity": STANDARD_GRAVITY,
         **extra,
     })
+
+
+def _bulk(m: Material) -> dict:
+    return {k: getattr(m, k) for k in BODY_KEYS}
+
+
+def bond_pair(pair: Pair) -> dict:
+    """What the Bond number is defined on (Eqs. 13-15): the API–carrier pair's E*, R* and
+    the API's weight, whatever the wall is made of."""
+    return {"pair": "api_carrier", "effective_modulus": pair.effective_modulus,
+            "effective_radius": pair.effective_radius, "api_weight": pair.lightest_mass
+            * STANDARD_GRAVITY}
 
 
 def law_catalogue() -> dict[str, Any]:
@@ -121,7 +177,7 @@ _SHORT_NAMES = {
 def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: float = 5.0e-6,
                         carrier_radius: float = 100.0e-6, material: Material | None = None,
                         contact: str = "hertz_mindlin", conventions: str = "paper",
-                        **options: Any) -> dict[str, Any]:
+                        materials: dict | None = None, **options: Any) -> dict[str, Any]:
     """Cohesion-law parameters from a Bond number (Eqs. 13–15, A38–A47; Tables 2 and 4).
 
     Returns
@@ -135,7 +191,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
         ``inputs`` and ``granucoh_version``.
     """
     _closed_form_contact(contact)
-    pair = paper_pair(api_radius, carrier_radius, material)
+    pair = paper_pair(api_radius, carrier_radius, material, materials)
     obj = cohesion_law(law, bond, pair, conventions, **options)
     coefficients = obj.parameter_values()
     result: dict[str, Any] = {
@@ -166,7 +222,8 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
                     theta_deg: Iterable[float] = (0.0, 90.0), api_radius: float = 5.0e-6,
                     carrier_radius: float = 100.0e-6, material: Material | None = None,
                     path: str = "paper", contact: str = "hertz_mindlin",
-                    conventions: str = "paper", **options: Any) -> dict[str, Any]:
+                    conventions: str = "paper", materials: dict | None = None,
+                    **options: Any) -> dict[str, Any]:
     """Analytical escape velocity at the given angles (Eq. 24 = A54), in m/s.
 
     ``theta_deg`` in degrees, 0 (equator) to 90 (south pole); ``path`` is
@@ -177,7 +234,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
     if theta.size == 0 or not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
         raise ValueError(f"theta must be in [0, 90] degrees, got {theta.tolist()}")
     _closed_form_contact(contact)
-    pair = paper_pair(api_radius, carrier_radius, material)
+    pair = paper_pair(api_radius, carrier_radius, material, materials)
     obj = cohesion_law(law, bond, pair, conventions, **options)
     ve = analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
     return _plain({
@@ -200,6 +257,7 @@ SCENE_DEFAULTS = {
     "contact": "hertz_mindlin", "rolling": "cdt", "restitution": None, "friction": None,
     "rolling_friction": None, "api_radius": 5.0e-6, "carrier_radius": 100.0e-6,
     "material": None, "gravity": False, "conventions": "paper", "law_options": None,
+    "materials": None, "pairs": None,
 }
 #: The integrator part: name, the fixed step's dt (None: "auto"), solve_ivp's method and rtol.
 INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8}
@@ -226,10 +284,11 @@ def make_scene(**spec: Any):
     theta = np.asarray(s["theta_deg"], dtype=float)
     if not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
         raise ValueError(f"theta must be in [0, 90] degrees, got {_plain(theta)}")
-    mat = s["material"] or Material()
+    mats = body_materials(s["material"], s["materials"])
     return Scene.paper(s["scene"], s["law"], s["bond"], v0=s["v0"], theta=np.radians(theta),
-                       rolling=s["rolling"], api=Particle(s["api_radius"], mat),
-                       carrier=Particle(s["carrier_radius"], mat),
+                       rolling=s["rolling"], api=Particle(s["api_radius"], mats["api"]),
+                       carrier=Particle(s["carrier_radius"], mats["carrier"]),
+                       wall=Wall(mats["wall"]), pair_coefficients=s["pairs"],
                        restitution=s["restitution"], static_friction=s["friction"],
                        rolling_friction=s["rolling_friction"], gravity=s["gravity"],
                        contact=s["contact"], conventions=s["conventions"],
@@ -250,13 +309,18 @@ def make_integrator(integrator: str = "verlet", dt: float | None = None, method:
 
 def _scene_inputs(sc, s: dict) -> dict:
     pair = sc.api_carrier_pair()
+    pairs = {name: {k: getattr(getattr(sc, f"{name}_pair")(), k)
+                    for k in ("restitution", "static_friction", "rolling_friction")}
+             for name in ("api_carrier", "carrier_wall", "api_wall")}
     return _inputs(s["law"], s["bond"], pair, {**sc.cohesion.options(),
                                                 **(s["law_options"] or {})},
                    scene=s["scene"], theta_deg=s["theta_deg"], contact=s["contact"],
                    contact_options=sc.contact.options(), rolling=s["rolling"],
                    restitution=pair.restitution, static_friction=pair.static_friction,
                    rolling_friction=pair.rolling_friction, gravity=s["gravity"],
-                   conventions=sc.conventions.as_dict())
+                   conventions=sc.conventions.as_dict(), pairs=pairs,
+                   wall_material={"wall": {k: getattr(sc.wall.material, k)
+                                           for k in ("youngs_modulus", "poisson_ratio")}})
 
 
 def escape(**options: Any) -> dict[str, Any]:

@@ -63,6 +63,11 @@ def _add_pair_options(p: argparse.ArgumentParser) -> None:
                    default=5e6, metavar="PA", help="Young's modulus in Pa (default 5e6)")
     p.add_argument("--poisson-ratio", type=_number("--poisson-ratio"), default=0.2,
                    metavar="NU", help="Poisson ratio, in (-1, 0.5) (default 0.2)")
+    p.add_argument("--material", action="append", type=_assignment("--material"), default=[],
+                   metavar="BODY:KEY=VALUE",
+                   help="one body's own material, repeatable: BODY api, carrier or wall; KEY "
+                        "density, youngs_modulus (inf: a rigid wall) or poisson_ratio; e.g. "
+                        "wall:youngs_modulus=2e11 (the three flags above set every body)")
     p.add_argument("--contact", default="hertz_mindlin", metavar="NAME",
                    help="contact law (normal, damping and tangential slots; see `granucoh "
                         "laws`), default hertz_mindlin")
@@ -78,6 +83,34 @@ def _add_pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--hamaker", type=_number("--hamaker", positive=True), metavar="J",
                    help="vdw only: fix the Hamaker constant (J); z_in then follows from it")
     p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _assignment(name: str):
+    """``WHO:KEY=VALUE`` with a numeric value (``inf`` allowed) -> (who, key, value)."""
+    def parse(text: str) -> tuple:
+        who, sep, rest = text.partition(":")
+        key, eq, value = rest.partition("=")
+        if not (sep and eq and who and key):
+            raise argparse.ArgumentTypeError(f"expected WHO:KEY=VALUE, got {text[:80]!r}")
+        try:
+            number = float(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"{who}:{key}: expected a number, got {value[:40]!r}") from None
+        if math.isnan(number) or number == -math.inf:
+            raise argparse.ArgumentTypeError(f"{who}:{key}: must be a number, got {value!r}")
+        return who.strip(), key.strip(), number
+
+    parse.__name__ = name
+    return parse
+
+
+def _nested(items: list) -> dict:
+    """[(who, key, value), ...] -> {who: {key: value}} (the last of repeated keys wins)."""
+    out: dict = {}
+    for who, key, value in items:
+        out.setdefault(who, {})[key] = value
+    return out
 
 
 def _time_step(text: str):
@@ -123,6 +156,12 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
                    help="static friction coefficient of every contact, >= 0 (default 0.45)")
     p.add_argument("--rolling-friction", type=_number("--rolling-friction"), metavar="MU_R",
                    help="rolling friction coefficient of every contact, >= 0 (default 0.30)")
+    p.add_argument("--pair", action="append", type=_assignment("--pair"), default=[],
+                   metavar="PAIR:KEY=VALUE",
+                   help="one contact pair's own coefficient, repeatable: PAIR api_carrier, "
+                        "carrier_wall or api_wall; KEY restitution, static_friction or "
+                        "rolling_friction; e.g. carrier_wall:static_friction=0.3 (wins over "
+                        "the three flags above)")
     p.add_argument("--gravity", action="store_true", help="gravity on (off in the paper)")
     p.add_argument("--integrator", choices=("verlet", "ivp"), default="verlet",
                    help="fixed-step velocity Verlet (default) or adaptive solve_ivp with events")
@@ -141,7 +180,8 @@ def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
                 rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
                 method=ns.method, rtol=ns.rtol, api_radius=ns.api_radius,
                 carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity,
-                contact=ns.contact, conventions=ns.conventions, law_options=_law_options(ns))
+                contact=ns.contact, conventions=ns.conventions, law_options=_law_options(ns),
+                materials=_nested(ns.material), pairs=_nested(ns.pair))
 
 
 def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
@@ -246,6 +286,10 @@ def _print_params(result: dict) -> None:
     for key, value in result.items():
         if key not in skip:
             print(f"  {key:20s} {value:.6g} {units.get(key, '')}")
+    b = result["inputs"]["bond_pair"]
+    print(f"  Bo is defined on the API-carrier pair (Eqs. 13-15): E* = {b['effective_modulus']:.6g} "
+          f"Pa, R* = {b['effective_radius']:.6g} m, API weight {b['api_weight']:.6g} N; the "
+          "wall's material does not enter it")
 
 
 def _print_analytic(result: dict) -> None:
@@ -339,6 +383,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif ns.command == "params":
             result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
                                              _material(ns), ns.contact, ns.conventions,
+                                             materials=_nested(ns.material),
                                              **_law_options(ns))
             show = _print_params
         elif ns.command == "sweep":
@@ -366,7 +411,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                          ns.carrier_radius, _material(ns), path=ns.path,
                                          contact=ns.contact, conventions=ns.conventions,
-                                         **_law_options(ns))
+                                         materials=_nested(ns.material), **_law_options(ns))
             show = _print_analytic
     except ValueError as exc:
         print(f"granucoh: error: {exc}", file=sys.stderr)

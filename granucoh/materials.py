@@ -39,7 +39,8 @@ class Material:
     density : float
         Mass density (kg/m^3), > 0. Paper Table 1: 1500.
     youngs_modulus : float
-        Young's modulus E (Pa), > 0. Paper Table 1: 5 MPa.
+        Young's modulus E (Pa), > 0. Paper Table 1: 5 MPa. ``math.inf`` is a rigid
+        body: allowed for a wall only (a contact needs one deformable body).
     poisson_ratio : float
         Poisson ratio nu (-), in (-1, 0.5). Paper Table 1: 0.20.
     restitution : float
@@ -52,7 +53,8 @@ class Material:
     """
 
     density: float = attrs.field(default=1500.0, converter=v.as_float, validator=v.positive)
-    youngs_modulus: float = attrs.field(default=5.0e6, converter=v.as_float, validator=v.positive)
+    youngs_modulus: float = attrs.field(default=5.0e6, converter=v.as_float,
+                                        validator=v.positive_or_infinite)
     poisson_ratio: float = attrs.field(
         default=0.20, converter=v.as_float, validator=v.in_open_interval(-1.0, 0.5)
     )
@@ -89,6 +91,12 @@ class Particle:
         factory=Material, validator=attrs.validators.instance_of(Material)
     )
 
+    def __attrs_post_init__(self) -> None:
+        e = np.asarray(self.material.youngs_modulus)
+        v.check_value("youngs_modulus", self.material.youngs_modulus, bool(np.all(np.isfinite(e))),
+                      "finite and > 0 for a particle (a rigid body, E = inf, is allowed for "
+                      "the wall only)")
+
     @property
     def mass(self) -> float:
         """m = 4/3 pi R^3 rho (kg)."""
@@ -117,7 +125,9 @@ class Particle:
 
 @attrs.frozen
 class Wall:
-    """A flat, immovable wall: infinite radius and mass."""
+    """A flat, immovable wall: infinite radius and mass. Its material's E and nu enter
+    the contacts' E* and G*; ``Material(youngs_modulus=math.inf)`` is a rigid wall (E*,
+    G* then the particle's alone). Its density does not enter anything."""
 
     material: Material = attrs.field(
         factory=Material, validator=attrs.validators.instance_of(Material)

@@ -55,7 +55,7 @@ from .conventions import PAPER, Conventions
 from .conventions import get as conventions_get
 from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
 
-__all__ = ["Scene", "scene_kinds"]
+__all__ = ["Scene", "scene_kinds", "PAIR_NAMES", "PAIR_COEFFICIENTS"]
 
 
 def scene_kinds() -> list[str]:
@@ -69,6 +69,41 @@ def _convention_defaults(law_cls, conventions: Conventions) -> dict:
     """The options a law class takes from the conventions (``Law.convention_options``)."""
     return {option: getattr(conventions, key)
             for option, key in getattr(law_cls, "convention_options", {}).items()}
+
+
+#: The contact pairs of a scene, by name, and the coefficients each may set on its own.
+PAIR_NAMES = ("api_carrier", "carrier_wall", "api_wall")
+PAIR_COEFFICIENTS = ("restitution", "static_friction", "rolling_friction")
+
+
+def _pair_coefficients(value) -> dict:
+    """``{pair: {coefficient: value}}``, checked: known pairs and coefficients, values in
+    the coefficient's range (through Material's validators); empty entries dropped."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ValueError(f"pair_coefficients must be a dict {{pair: {{coefficient: value}}}}, "
+                         f"got {value!r}")
+    out = {}
+    for pair, coefficients in value.items():
+        if pair not in PAIR_NAMES:
+            raise ValueError(f"unknown contact pair {pair!r}; pairs are "
+                             f"{', '.join(PAIR_NAMES)}")
+        if not isinstance(coefficients, dict):
+            raise ValueError(f"{pair} contact: expected a dict of coefficients, "
+                             f"got {coefficients!r}")
+        unknown = sorted(set(coefficients) - set(PAIR_COEFFICIENTS))
+        if unknown:
+            raise ValueError(f"{pair} contact: unknown coefficient {unknown[0]!r}; "
+                             f"expected one of {', '.join(PAIR_COEFFICIENTS)}")
+        given = {k: v.as_float(x) for k, x in coefficients.items() if x is not None}
+        try:
+            attrs.evolve(Material(), **given)
+        except ValueError as exc:
+            raise ValueError(f"{pair} contact: {exc}") from None
+        if given:
+            out[pair] = given
+    return out
 
 
 def _kind(instance, attribute, value):
@@ -109,6 +144,11 @@ class Scene:
     restitution, static_friction, rolling_friction : float or array, optional
         Override the coefficients of every contact (the paper changes all PP
         and PW values together, Sec. 3.3); default: from the materials.
+    pair_coefficients : dict, optional
+        Coefficients of one contact pair, ``{"carrier_wall": {"static_friction":
+        0.3}, ...}`` (pairs :data:`PAIR_NAMES`, coefficients
+        :data:`PAIR_COEFFICIENTS`); they win over the all-at-once values above,
+        which win over the materials'.
     gravity : bool
         Gravity -g along z on the free bodies (off, as in the paper).
     wall_cohesion : bool
@@ -146,6 +186,8 @@ class Scene:
     restitution: Any = attrs.field(default=None)
     static_friction: Any = attrs.field(default=None)
     rolling_friction: Any = attrs.field(default=None)
+    pair_coefficients: dict = attrs.field(factory=dict, converter=_pair_coefficients,
+                                          kw_only=True)
     gravity: bool = attrs.field(default=False, validator=attrs.validators.instance_of(bool))
     wall_cohesion: bool = attrs.field(default=False,
                                       validator=attrs.validators.instance_of(bool))
@@ -184,15 +226,23 @@ class Scene:
         return scale or 1.0
 
     # --- pairs --------------------------------------------------------------
-    def _pair(self, first, second) -> Pair:
-        return Pair(first, second, restitution=self.restitution,
-                    static_friction=self.static_friction, rolling_friction=self.rolling_friction)
+    def coefficients(self, pair: str) -> dict:
+        """The coefficients given for one pair: its own, else the all-at-once ones (None:
+        from the materials)."""
+        own = self.pair_coefficients.get(pair, {})
+        return {k: own.get(k, getattr(self, k)) for k in PAIR_COEFFICIENTS}
 
     @functools.cached_property
     def _pairs(self) -> dict:
-        return {"api_carrier": self._pair(self.api, self.carrier),
-                "carrier_wall": self._pair(self.carrier, self.wall),
-                "api_wall": self._pair(self.api, self.wall)}
+        bodies = {"api_carrier": (self.api, self.carrier),
+                  "carrier_wall": (self.carrier, self.wall), "api_wall": (self.api, self.wall)}
+        out = {}
+        for name, (first, second) in bodies.items():
+            try:
+                out[name] = Pair(first, second, **self.coefficients(name))
+            except ValueError as exc:
+                raise ValueError(f"{name} contact: {exc}") from None
+        return out
 
     def api_carrier_pair(self) -> Pair:
         return self._pairs["api_carrier"]
@@ -218,9 +268,8 @@ class Scene:
         if isinstance(contact, str):
             contact_cls = get_law("contact", contact)
             kwargs["contact"] = contact_cls(**_convention_defaults(contact_cls, conv))
-        pair = Pair(api, carrier, restitution=kwargs.get("restitution"),
-                    static_friction=kwargs.get("static_friction"),
-                    rolling_friction=kwargs.get("rolling_friction"))
+        own = _pair_coefficients(kwargs.get("pair_coefficients")).get("api_carrier", {})
+        pair = Pair(api, carrier, **{k: own.get(k, kwargs.get(k)) for k in PAIR_COEFFICIENTS})
         cohesion = law_cls.from_bond(bond, pair, **law_options)
         return cls(kind, cohesion, v0, theta, api=api, carrier=carrier,
                    rolling=rolling if isinstance(rolling, RollingResistance)
@@ -249,7 +298,9 @@ class Scene:
             api=Particle(fn(self.api.radius), material(self.api.material)),
             carrier=Particle(fn(self.carrier.radius), material(self.carrier.material)),
             wall=Wall(material(self.wall.material)), restitution=fn(self.restitution),
-            static_friction=fn(self.static_friction), rolling_friction=fn(self.rolling_friction))
+            static_friction=fn(self.static_friction), rolling_friction=fn(self.rolling_friction),
+            pair_coefficients={pair: {k: fn(x) for k, x in given.items()}
+                               for pair, given in self.pair_coefficients.items()})
 
     def element(self, index: tuple) -> Scene:
         """The single scene at ``index`` of this batch (every array field indexed)."""
@@ -281,6 +332,8 @@ class Scene:
         """Every field _mapped maps, as a flat list (for the batch shape)."""
         out = [self.v0, self.theta, self.restitution, self.static_friction,
                self.rolling_friction, self.api.radius, self.carrier.radius]
+        for given in self.pair_coefficients.values():
+            out.extend(given.values())
         for obj in (self.cohesion, self.contact, self.rolling):
             out.extend(obj.parameter_values().values())
         for m in (self.api.material, self.carrier.material, self.wall.material):

@@ -10,6 +10,11 @@ A scene file describes one scene, its search, and optionally a grid to sweep::
     [law_options]           # passed to the law's from_bond (e.g. break_at = "pull_off_force")
     [material]              # Table 1 overrides: density, youngs_modulus, poisson_ratio,
     restitution = 0.8       #   restitution, static_friction, rolling_friction
+    [materials.wall]        # one body's own material (api, carrier: density,
+    youngs_modulus = 2e11   #   youngs_modulus, poisson_ratio; wall: youngs_modulus
+    poisson_ratio = 0.3     #   (inf: rigid), poisson_ratio); wins over [material]
+    [contacts.carrier_wall] # one pair's own coefficients (api_carrier, carrier_wall,
+    static_friction = 0.3   #   api_wall: restitution, static_friction, rolling_friction)
     [particles]             # api_radius, carrier_radius (m)
     [search]                # integrator ("verlet"/"ivp"), dt (s or "auto"), method, rtol,
     accuracy = 0.005        #   accuracy (relative) or tol (m/s), search, points, levels,
@@ -19,7 +24,9 @@ A scene file describes one scene, its search, and optionally a grid to sweep::
     restitution = [0.6, 0.8, 1.0]
 
 Sweepable keys: ``bond``, ``theta_deg``, ``law``, ``contact``, ``rolling``, ``restitution``,
-``static_friction``, ``rolling_friction``, ``api_radius``, ``carrier_radius``.
+``static_friction``, ``rolling_friction``, ``api_radius``, ``carrier_radius``, and every key
+of the ``[materials.*]`` and ``[contacts.*]`` tables, written as a nested table in
+``[sweep]`` (``materials.wall.youngs_modulus = [5e6, 2e9, 2e11]``).
 A bad file gets a ``ValueError`` naming the table and key, the value and what
 was expected.
 
@@ -57,11 +64,22 @@ SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "contact": str, "rol
              "static_friction": float, "rolling_friction": float, "api_radius": float,
              "carrier_radius": float}
 _TABLES = {"scene": _SCENE, "material": _MATERIAL, "particles": _PARTICLES, "search": _SEARCH}
+_BODIES = {"api": ("density", "youngs_modulus", "poisson_ratio"),
+           "carrier": ("density", "youngs_modulus", "poisson_ratio"),
+           "wall": ("youngs_modulus", "poisson_ratio")}
+_PAIRS = ("api_carrier", "carrier_wall", "api_wall")
+_COEFFICIENTS = ("restitution", "static_friction", "rolling_friction")
+#: Tables of tables: [materials.BODY] and [contacts.PAIR]; each key is a point key
+#: "materials.wall.youngs_modulus", "contacts.carrier_wall.static_friction" (None: not set).
+_NESTED = {"materials": _BODIES, "contacts": {pair: _COEFFICIENTS for pair in _PAIRS}}
+NESTED_KEYS = tuple(f"{table}.{who}.{key}" for table, spec in _NESTED.items()
+                    for who, keys in spec.items() for key in keys)
+SWEEPABLE.update({key: float for key in NESTED_KEYS})
 
 #: CSV columns: the full parameter set of a point, then its result.
 COLUMNS = ("kind", "law", "bond", "theta_deg", "contact", "rolling", "gravity", "conventions",
            "restitution", "static_friction", "rolling_friction", "density", "youngs_modulus",
-           "poisson_ratio", "api_radius", "carrier_radius", "integrator", "dt", "method", "rtol",
+           "poisson_ratio", "api_radius", "carrier_radius", *NESTED_KEYS, "integrator", "dt", "method", "rtol",
            "accuracy", "tol", "search", "points", "levels", "estimate", "escape_velocity",
            "error_estimate", "error_bracket", "error_discretisation", "target", "met",
            "bracket_low", "bracket_high", "dt_used", "simulations", "monotonic")
@@ -73,7 +91,7 @@ _DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0,
              "api_radius": 5e-6, "carrier_radius": 100e-6, "integrator": "verlet",
              "dt": "auto", "method": "DOP853", "rtol": 1e-8, "accuracy": 0.005, "tol": None,
              "search": "multisection", "points": 8, "levels": 4, "estimate": True,
-             "conventions": "paper"}
+             "conventions": "paper", **{key: None for key in NESTED_KEYS}}
 
 
 def _typed(table: str, key: str, value: Any, kind) -> Any:
@@ -114,10 +132,10 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source}: not valid TOML: {exc}") from None
-    unknown = set(data) - set(_TABLES) - {"law_options", "sweep"}
+    unknown = set(data) - set(_TABLES) - set(_NESTED) - {"law_options", "sweep"}
     if unknown:
         raise ValueError(f"{source}: unknown table(s) {sorted(unknown)}; expected "
-                         f"{sorted([*_TABLES, 'law_options', 'sweep'])}")
+                         f"{sorted([*_TABLES, *_NESTED, 'law_options', 'sweep'])}")
     base = dict(_DEFAULTS)
     for table, spec in _TABLES.items():
         section = data.get(table, {})
@@ -127,13 +145,14 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
             if key not in spec:
                 raise ValueError(f"[{table}] {key}: unknown key; expected one of {sorted(spec)}")
             base[key] = _typed(table, key, value, spec[key])
+    base.update(_nested_tables(data, source))
     if isinstance(base["dt"], str) and base["dt"] != "auto":
         raise ValueError(f"[search] dt = {base['dt']!r}: expected a time in s or 'auto'")
     law_options = data.get("law_options", {})
     if not isinstance(law_options, dict):
         raise ValueError(f"{source}: [law_options] must be a table, got {law_options!r}")
     grid = {}
-    for key, values in data.get("sweep", {}).items():
+    for key, values in _flatten(data.get("sweep", {})).items():
         if key not in SWEEPABLE:
             raise ValueError(f"[sweep] {key}: cannot be swept; sweepable keys are "
                              f"{sorted(SWEEPABLE)}")
@@ -150,6 +169,39 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
             except ValueError as exc:
                 raise ValueError(f"[sweep] {key} = {value!r}: {exc}") from None
     return spec
+
+
+def _nested_tables(data: dict, source: str) -> dict:
+    """[materials.BODY] and [contacts.PAIR] as point keys, checked."""
+    out = {}
+    for table, spec in _NESTED.items():
+        section = data.get(table, {})
+        if not isinstance(section, dict):
+            raise ValueError(f"{source}: [{table}] must be a table, got {section!r}")
+        for who, entries in section.items():
+            if who not in spec:
+                raise ValueError(f"[{table}.{who}]: unknown {table[:-1]}; expected one of "
+                                 f"{sorted(spec)}")
+            if not isinstance(entries, dict):
+                raise ValueError(f"[{table}.{who}] must be a table, got {entries!r}")
+            for key, value in entries.items():
+                if key not in spec[who]:
+                    raise ValueError(f"[{table}.{who}] {key}: unknown key; expected one of "
+                                     f"{sorted(spec[who])}")
+                out[f"{table}.{who}.{key}"] = _typed(f"{table}.{who}", key, value, float)
+    return out
+
+
+def _flatten(table: dict, prefix: str = "") -> dict:
+    """Nested TOML tables as dotted keys: {"materials": {"wall": {"E": [..]}}} ->
+    {"materials.wall.E": [..]}."""
+    out = {}
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out.update(_flatten(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = value
+    return out
 
 
 def load_scene_file(path) -> SceneFile:
@@ -184,7 +236,13 @@ def _scene(point: dict, law_options: dict):
 
     material = Material(density=point["density"], youngs_modulus=point["youngs_modulus"],
                         poisson_ratio=point["poisson_ratio"])
+    nested: dict = {"materials": {}, "contacts": {}}
+    for key in NESTED_KEYS:
+        if point.get(key) is not None:
+            table, who, name = key.split(".")
+            nested[table].setdefault(who, {})[name] = point[key]
     return make_scene(scene=point["kind"], law=point["law"], bond=point["bond"],
+                      materials=nested["materials"], pairs=nested["contacts"],
                       theta_deg=point["theta_deg"], rolling=point["rolling"],
                       restitution=point["restitution"], friction=point["static_friction"],
                       rolling_friction=point["rolling_friction"],

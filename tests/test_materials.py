@@ -49,7 +49,8 @@ def test_wall_is_the_limit_of_a_large_heavy_particle(scale):
 BAD_MATERIAL = [
     ("density", 0.0, "> 0"), ("density", -1.0, "> 0"), ("density", math.nan, "finite"),
     ("density", math.inf, "finite"), ("youngs_modulus", 0.0, "> 0"),
-    ("youngs_modulus", math.inf, "finite"), ("poisson_ratio", 0.5, "(-1, 0.5)"),
+    ("youngs_modulus", math.nan, "> 0"), ("youngs_modulus", -math.inf, "> 0"),
+    ("poisson_ratio", 0.5, "(-1, 0.5)"),
     ("poisson_ratio", -1.0, "(-1, 0.5)"), ("poisson_ratio", math.nan, "(-1, 0.5)"),
     ("restitution", 0.0, "(0, 1]"), ("restitution", 1.01, "(0, 1]"),
     ("static_friction", -0.1, ">= 0"), ("rolling_friction", -1e-9, ">= 0"),
