@@ -20,7 +20,7 @@ from .integrators import FixedStep
 from .laws.jkr import Jkr, reduced_force, reduced_overlap
 from .laws.sjkr import Sjkr
 from .laws.vdw import Vdw
-from .materials import Pair, Particle
+from .materials import Material, Pair, Particle, Wall
 from .scene import Scene
 
 plt = figures.plt
@@ -233,10 +233,54 @@ def figs4_5(out: Path):
     return [figures.plot_fig4(runs, out / "fig4.png"), figures.plot_fig5(stays, out / "fig5.png")]
 
 
+#: Wall moduli (Pa) of the wall-material figure, and materials to mark on it.
+WALL_MODULI = np.geomspace(5e6, 2e11, 10)
+WALL_MARKS = {"lactose (the paper's wall)": (5e6, 5e6), "plastics: PP, ABS": (1.5e9, 2.3e9),
+              "steel": (2e11, 2e11)}
+
+
+def wall_modulus(out: Path, bonds=(500.0, 5000.0), moduli=WALL_MODULI):
+    """Beyond the paper: escape velocity against the wall's Young's modulus (wall scene,
+    SJKR, RF, API at the equator), relative to the paper's identical-material wall: DEM at
+    the defaults with error bars, a rigid wall (E = inf) as the limit, and Eq. 24, which has
+    no wall in it."""
+    e_wall = np.append(np.asarray(moduli, float), math.inf)[:, None]
+    bond = np.asarray(bonds, float)[None, :]
+    scene = Scene.paper("wall", "sjkr", bond, wall=Wall(Material(youngs_modulus=e_wall)))
+    res = find_escape_velocity(scene)
+    pair = scene.api_carrier_pair()
+    fig, ax = plt.subplots(figsize=(7.0, 4.6))
+    handles = []
+    for j, bo in enumerate(bonds):
+        ve, err = res.escape_velocity[:, j], res.error_estimate[:, j]
+        ref = ve[0]  # the paper's wall: the carrier's material
+        v_eq = float(analytic.equatorial_escape_velocity(Sjkr.from_bond(bo, pair), pair))
+        line = ax.errorbar(e_wall[:-1, 0], ve[:-1] / ref, yerr=err[:-1] / ref, fmt="o-",
+                           capsize=3, label=f"DEM, Bo = {bo:,.0f}: {ref:.4f} m/s on lactose, "
+                                            f"{ve[-1]:.4f} m/s on a rigid wall")
+        ax.axhline(ve[-1] / ref, color=line[0].get_color(), ls=":", lw=1)
+        handles += [line, ax.plot([], [], " ", label=f"    Eq. 24 (equator), Bo = {bo:,.0f}: "
+                                                     f"{v_eq:.4f} m/s for every wall")[0]]
+    handles.append(ax.axhline(1.0, color="0.3", ls="--", lw=1,
+                              label="Eq. 24: no wall in the model (ratio 1)"))
+    for name, (lo, hi) in WALL_MARKS.items():
+        ax.axvspan(lo / 1.08, hi * 1.08, color="0.85", zorder=0)
+        ax.annotate(name, (math.sqrt(lo * hi), 0.5), xycoords=("data", "axes fraction"),
+                    rotation=90, fontsize=7, ha="center", va="center", color="0.3")
+    ax.set_xscale("log")
+    ax.set_xlabel("wall Young's modulus (Pa); API and carrier 5 MPa; ν = 0.2 for all")
+    ax.set_ylabel("v_e / v_e on the paper's wall")
+    ax.set_title("Wall material (beyond the paper): wall scene, SJKR, RF, API at the equator;"
+                 " dotted: rigid wall", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(handles=handles, fontsize=7, loc="upper right")
+    return [figures._save(fig, out / "wall_modulus.png")]
+
+
 FIGURES: dict[str, Callable[[Path], list]] = {
     "table2": table2, "table3": table3, "table4": table4, "fig2": fig2, "fig3": fig3,
     "fig4": figs4_5, "fig7": fig7, "fig8": fig8, "fig9": fig9, "fig10": fig10,
-    "fig11": fig11, "figA2": figA2, "figA4": figA4,
+    "fig11": fig11, "figA2": figA2, "figA4": figA4, "wall_modulus": wall_modulus,
 }
 
 

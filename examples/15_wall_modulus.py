@@ -1,0 +1,16 @@
+"""Regenerate the wall-material figure (beyond the paper) as PNG (granucoh.gallery; same as
+`granucoh figure wall_modulus`).
+
+Writes into the directory given as the first argument (default examples/figures/).
+"""
+
+import sys
+from pathlib import Path
+
+from granucoh.gallery import make
+
+OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
+
+if __name__ == "__main__":
+    for path in make("wall_modulus", OUT):
+        print(path)
