@@ -33,6 +33,7 @@ from pathlib import Path
 from granucoh.api import make_scene
 from granucoh.escape import find_escape_velocity
 from granucoh.integrators import FixedStep
+from granucoh.scenes.base import hertz_impact_time
 
 DT = 2e-8
 
@@ -74,6 +75,8 @@ def deck(scene, v0: float, dt: float, steps: int) -> str:
         raise ValueError("the deck assumes one material for API, carrier and wall")
     if scene.api_carrier_pair().restitution != 1.0:
         raise ValueError("the deck has no damping: LAMMPS 2021 has no restitution-based model")
+    if scene.pair_coefficients or scene.rolling.name != "none":
+        raise ValueError("the deck has one friction for every contact and no rolling resistance")
     rc, ra = carrier.radius, api.radius
     d_e = scene.cohesion.equilibrium_overlap(scene.api_carrier_pair())
     dist = rc + ra - d_e
@@ -101,9 +104,14 @@ def detached(scene, v0: float, dt: float, steps: int, workdir: Path) -> bool:
     return int(last[0]) < steps
 
 
+def run_steps(scene, v0: float, dt: float) -> int:
+    """Four Hertz impact times of the carrier on the wall at v0: the detachment happens
+    during the impact, and the run halts there."""
+    return int(4 * hertz_impact_time(scene.carrier_wall_pair(), v0) / dt)
+
+
 def lammps_escape(scene, lo: float, hi: float, dt: float, rel: float = 2e-4) -> tuple:
-    tau = 3.2e-5 * (1.0 / lo) ** 0.2  # about the carrier's Hertz impact time, generous
-    steps = int(4 * tau / dt)
+    steps = run_steps(scene, lo, dt)
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp)
         if detached(scene, lo, dt, steps, work) or not detached(scene, hi, dt, steps, work):

@@ -16,7 +16,8 @@ import numpy as np
 from . import analytic
 from .bond import reference_force
 from .laws.base import CohesionLaw
-from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
+from .materials import (BODY_KEYS, PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY, Material,
+                        Pair, Particle, Wall)
 from .plugins import available_laws, get_law, registry
 
 __all__ = [
@@ -41,37 +42,35 @@ def version() -> str:
         return "0+unknown"
 
 
-#: The bodies of a scene that take a material, and the keys a body's material may set.
-BODIES = ("api", "carrier", "wall")
-BODY_KEYS = ("density", "youngs_modulus", "poisson_ratio")
-
-
 def body_materials(material: Material | None = None, materials: dict | None = None) -> dict:
     """Each body's material: ``material`` (default the paper's Table 1, shared by all
     three bodies) with that body's own values from ``materials``, ``{body: {key: value}}``
-    (bodies :data:`BODIES`, keys :data:`BODY_KEYS`; ``youngs_modulus = inf`` for a rigid
-    wall) or ``{body: Material}``."""
+    (bodies and keys :data:`granucoh.materials.BODY_KEYS`; ``youngs_modulus = inf`` for a
+    rigid wall) or ``{body: Material}``."""
     base = material or Material()
     given = materials or {}
     if not isinstance(given, dict):
         raise ValueError(f"materials must be a dict {{body: {{key: value}}}}, got {given!r}")
-    unknown = sorted(set(given) - set(BODIES))
+    unknown = sorted(set(given) - set(BODY_KEYS))
     if unknown:
         raise ValueError(f"materials: unknown body {unknown[0]!r}; bodies are "
-                         f"{', '.join(BODIES)}")
+                         f"{', '.join(BODY_KEYS)}")
     out = {}
-    for body in BODIES:
+    for body, keys in BODY_KEYS.items():
         own = given.get(body) or {}
         if isinstance(own, Material):
             out[body] = own
             continue
-        bad = sorted(set(own) - set(BODY_KEYS))
-        if bad:
-            raise ValueError(f"materials.{body}: unknown key {bad[0]!r}; expected one of "
-                             f"{', '.join(BODY_KEYS)}")
+        if not isinstance(own, dict):
+            raise ValueError(f"materials.{body} must be a dict {{key: value}} or a Material, "
+                             f"got {own!r}")
         if body == "wall" and "density" in own:
             raise ValueError("materials.wall: density does not apply to the wall (it does not "
                              "move); set youngs_modulus and poisson_ratio")
+        bad = sorted(set(own) - set(keys))
+        if bad:
+            raise ValueError(f"materials.{body}: unknown key {bad[0]!r}; expected one of "
+                             f"{', '.join(keys)}")
         try:
             out[body] = attrs.evolve(base, **own)
             if body != "wall":
@@ -121,7 +120,7 @@ def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], **extra:
         "bond": bond,
         "api_radius": pair.first.radius,
         "carrier_radius": pair.second.radius,
-        "material": attrs.asdict(pair.first.material),
+        "material": attrs.asdict(extra.pop("material", None) or pair.first.material),
         "materials": {"api": _bulk(pair.first.material), "carrier": _bulk(pair.second.material),
                       **extra.pop("wall_material", {})},
         "bond_pair": bond_pair(pair),
@@ -130,16 +129,16 @@ def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], **extra:
     })
 
 
-def _bulk(m: Material) -> dict:
-    return {k: getattr(m, k) for k in BODY_KEYS}
+def _bulk(m: Material, body: str = "api") -> dict:
+    return {k: getattr(m, k) for k in BODY_KEYS[body]}
 
 
 def bond_pair(pair: Pair) -> dict:
     """What the Bond number is defined on (Eqs. 13-15): the API–carrier pair's E*, R* and
     the API's weight, whatever the wall is made of."""
     return {"pair": "api_carrier", "effective_modulus": pair.effective_modulus,
-            "effective_radius": pair.effective_radius, "api_weight": pair.lightest_mass
-            * STANDARD_GRAVITY}
+            "effective_radius": pair.effective_radius,
+            "api_weight": pair.first.mass * STANDARD_GRAVITY}
 
 
 def law_catalogue() -> dict[str, Any]:
@@ -214,7 +213,8 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
     for p in type(obj).parameters:
         units[p.name] = units[_SHORT_NAMES.get(p.name, p.name)] = p.unit
     result["units"] = units
-    result["inputs"] = _inputs(law, bond, pair, {**obj.options(), **options})
+    result["inputs"] = _inputs(law, bond, pair, {**obj.options(), **options},
+                               material=material or Material())
     return _plain(result)
 
 
@@ -246,7 +246,8 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
         "equatorial_escape_velocity": analytic.equatorial_escape_velocity(obj, pair, path),
         "south_pole_escape_velocity": analytic.south_pole_escape_velocity(obj, pair),
         "units": {"theta_deg": "deg", "escape_velocity": "m/s"},
-        "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path),
+        "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path,
+                          material=material or Material()),
     })
 
 
@@ -309,18 +310,18 @@ def make_integrator(integrator: str = "verlet", dt: float | None = None, method:
 
 def _scene_inputs(sc, s: dict) -> dict:
     pair = sc.api_carrier_pair()
-    pairs = {name: {k: getattr(getattr(sc, f"{name}_pair")(), k)
-                    for k in ("restitution", "static_friction", "rolling_friction")}
-             for name in ("api_carrier", "carrier_wall", "api_wall")}
+    pairs = {name: {k: getattr(getattr(sc, f"{name}_pair")(), k) for k in PAIR_COEFFICIENTS}
+             for name in PAIR_NAMES}
     return _inputs(s["law"], s["bond"], pair, {**sc.cohesion.options(),
                                                 **(s["law_options"] or {})},
                    scene=s["scene"], theta_deg=s["theta_deg"], contact=s["contact"],
                    contact_options=sc.contact.options(), rolling=s["rolling"],
-                   restitution=pair.restitution, static_friction=pair.static_friction,
-                   rolling_friction=pair.rolling_friction, gravity=s["gravity"],
+                   # as given: every contact at once (None: from the materials)
+                   restitution=sc.restitution, static_friction=sc.static_friction,
+                   rolling_friction=sc.rolling_friction, gravity=s["gravity"],
                    conventions=sc.conventions.as_dict(), pairs=pairs,
-                   wall_material={"wall": {k: getattr(sc.wall.material, k)
-                                           for k in ("youngs_modulus", "poisson_ratio")}})
+                   material=s["material"] or Material(),
+                   wall_material={"wall": _bulk(sc.wall.material, "wall")})
 
 
 def escape(**options: Any) -> dict[str, Any]:

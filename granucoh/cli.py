@@ -97,9 +97,12 @@ def _assignment(name: str):
         except ValueError:
             raise argparse.ArgumentTypeError(
                 f"{who}:{key}: expected a number, got {value[:40]!r}") from None
-        if math.isnan(number) or number == -math.inf:
+        if math.isnan(number):
             raise argparse.ArgumentTypeError(f"{who}:{key}: must be a number, got {value!r}")
-        return who.strip(), key.strip(), number
+        if math.isinf(number) and value.strip().lstrip("+-").lower() not in ("inf", "infinity"):
+            raise argparse.ArgumentTypeError(
+                f"{who}:{key}: {value[:40]!r} overflows a double (write inf for a rigid wall)")
+        return who.strip(), key.strip(), number  # the range is the validators' to check
 
     parse.__name__ = name
     return parse
@@ -373,6 +376,29 @@ def _one_line_warning(message, category, filename, lineno, file=None, line=None)
     print(f"granucoh: warning: {message}", file=sys.stderr)
 
 
+def _strict_json(value: Any) -> Any:
+    """Standard JSON has no Infinity or NaN: inf (a rigid wall) as the string "inf", NaN
+    (not estimated) as null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, dict):
+        return {k: _strict_json(x) for k, x in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict_json(x) for x in value]
+    return value
+
+
+def _no_wall(ns: argparse.Namespace) -> dict:
+    """--material for params and analytic: the API and carrier only (the wall enters neither
+    the Bond number nor Eq. 24)."""
+    materials = _nested(ns.material)
+    if "wall" in materials:
+        raise ValueError(f"--material wall:...: the wall does not enter `{ns.command}` (the "
+                         "Bond number and Eq. 24 are defined on the API-carrier pair); use it "
+                         "with escape, simulate or a scene file")
+    return materials
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     warnings.showwarning = _one_line_warning
     parser = build_parser()
@@ -383,8 +409,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         elif ns.command == "params":
             result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
                                              _material(ns), ns.contact, ns.conventions,
-                                             materials=_nested(ns.material),
-                                             **_law_options(ns))
+                                             materials=_no_wall(ns), **_law_options(ns))
             show = _print_params
         elif ns.command == "sweep":
             from .sweep import load_scene_file, run_sweep
@@ -411,14 +436,14 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                          ns.carrier_radius, _material(ns), path=ns.path,
                                          contact=ns.contact, conventions=ns.conventions,
-                                         materials=_nested(ns.material), **_law_options(ns))
+                                         materials=_no_wall(ns), **_law_options(ns))
             show = _print_analytic
     except ValueError as exc:
         print(f"granucoh: error: {exc}", file=sys.stderr)
         return 2
     try:
         if ns.json:
-            json.dump(result, sys.stdout, indent=2)
+            json.dump(_strict_json(result), sys.stdout, indent=2, allow_nan=False)
             print()
         else:
             show(result)

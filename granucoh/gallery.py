@@ -234,7 +234,7 @@ def figs4_5(out: Path):
 
 
 #: Wall moduli (Pa) of the wall-material figure, and materials to mark on it.
-WALL_MODULI = np.geomspace(5e6, 2e11, 10)
+WALL_MODULI = np.geomspace(5e6, 2e11, 10)[1:]
 WALL_MARKS = {"lactose (the paper's wall)": (5e6, 5e6), "plastics: PP, ABS": (1.5e9, 2.3e9),
               "steel": (2e11, 2e11)}
 
@@ -244,7 +244,8 @@ def wall_modulus(out: Path, bonds=(500.0, 5000.0), moduli=WALL_MODULI):
     SJKR, RF, API at the equator), relative to the paper's identical-material wall: DEM at
     the defaults with error bars, a rigid wall (E = inf) as the limit, and Eq. 24, which has
     no wall in it."""
-    e_wall = np.append(np.asarray(moduli, float), math.inf)[:, None]
+    paper_wall = Material().youngs_modulus  # the carrier's: the reference row
+    e_wall = np.concatenate([[paper_wall], np.asarray(moduli, float), [math.inf]])[:, None]
     bond = np.asarray(bonds, float)[None, :]
     scene = Scene.paper("wall", "sjkr", bond, wall=Wall(Material(youngs_modulus=e_wall)))
     res = find_escape_velocity(scene)

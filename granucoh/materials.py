@@ -24,10 +24,19 @@ import numpy as np
 
 from . import _validate as v
 
-__all__ = ["Material", "Particle", "Wall", "Pair", "STANDARD_GRAVITY"]
+__all__ = ["Material", "Particle", "Wall", "Pair", "STANDARD_GRAVITY", "BODY_KEYS", "PAIR_NAMES",
+           "PAIR_COEFFICIENTS"]
 
 #: Gravitational acceleration used by the Bond number, Eq. 14 / A38 (m/s^2).
 STANDARD_GRAVITY = 9.81
+#: The bodies of a scene that take a material, and the keys one body's material may set
+#: (the wall: no density, it does not move).
+BODY_KEYS = {"api": ("density", "youngs_modulus", "poisson_ratio"),
+             "carrier": ("density", "youngs_modulus", "poisson_ratio"),
+             "wall": ("youngs_modulus", "poisson_ratio")}
+#: The contact pairs of a scene by name, and the coefficients one pair may set on its own.
+PAIR_NAMES = ("api_carrier", "carrier_wall", "api_wall")
+PAIR_COEFFICIENTS = ("restitution", "static_friction", "rolling_friction")
 
 
 @attrs.frozen
@@ -179,7 +188,7 @@ class Pair:
         m1, m2 = self.first.material, self.second.material
         resolved = {
             name: _coefficient(name, getattr(self, name), m1, m2)
-            for name in ("restitution", "static_friction", "rolling_friction")
+            for name in PAIR_COEFFICIENTS
         }
         attrs.evolve(Material(), **resolved)  # raises ValueError naming the parameter
         for name, value in resolved.items():

@@ -53,7 +53,8 @@ from .laws.hertz_mindlin import HertzMindlin
 from .laws.rolling import ConstantDirectionalTorque
 from .conventions import PAPER, Conventions
 from .conventions import get as conventions_get
-from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
+from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY, Material, Pair,
+                        Particle, Wall)
 
 __all__ = ["Scene", "scene_kinds", "PAIR_NAMES", "PAIR_COEFFICIENTS"]
 
@@ -69,11 +70,6 @@ def _convention_defaults(law_cls, conventions: Conventions) -> dict:
     """The options a law class takes from the conventions (``Law.convention_options``)."""
     return {option: getattr(conventions, key)
             for option, key in getattr(law_cls, "convention_options", {}).items()}
-
-
-#: The contact pairs of a scene, by name, and the coefficients each may set on its own.
-PAIR_NAMES = ("api_carrier", "carrier_wall", "api_wall")
-PAIR_COEFFICIENTS = ("restitution", "static_friction", "rolling_friction")
 
 
 def _pair_coefficients(value) -> dict:
@@ -96,14 +92,30 @@ def _pair_coefficients(value) -> dict:
         if unknown:
             raise ValueError(f"{pair} contact: unknown coefficient {unknown[0]!r}; "
                              f"expected one of {', '.join(PAIR_COEFFICIENTS)}")
-        given = {k: v.as_float(x) for k, x in coefficients.items() if x is not None}
         try:
+            given = {k: v.as_float(x) for k, x in coefficients.items() if x is not None}
             attrs.evolve(Material(), **given)
         except ValueError as exc:
             raise ValueError(f"{pair} contact: {exc}") from None
         if given:
             out[pair] = given
     return out
+
+
+def _resolved(pair: str, own: dict, shared: dict) -> dict:
+    """One pair's coefficients: its own values, else the all-at-once ones (None: from the
+    materials)."""
+    mine = own.get(pair, {})
+    return {k: mine.get(k, shared.get(k)) for k in PAIR_COEFFICIENTS}
+
+
+def _pair_of(name: str, first, second, coefficients: dict) -> Pair:
+    try:
+        return Pair(first, second, **coefficients)
+    except ValueError as exc:
+        raise ValueError(f"{name} contact: {exc}".replace(
+            "pass Pair(..., ", f"give the pair's own value (pairs={{{name!r}: {{...}}}} or "
+            "--pair) or one for every contact (")) from None
 
 
 def _kind(instance, attribute, value):
@@ -137,6 +149,8 @@ class Scene:
     api, carrier : Particle
         Defaults: the paper's Table 1 particles.
     wall : Wall
+        Its material may differ from the particles'; ``youngs_modulus=math.inf`` is a
+        rigid wall.
     contact : ContactLaw
         Default Hertz–Mindlin with the paper's Coulomb-cap force.
     rolling : RollingResistance
@@ -229,20 +243,15 @@ class Scene:
     def coefficients(self, pair: str) -> dict:
         """The coefficients given for one pair: its own, else the all-at-once ones (None:
         from the materials)."""
-        own = self.pair_coefficients.get(pair, {})
-        return {k: own.get(k, getattr(self, k)) for k in PAIR_COEFFICIENTS}
+        return _resolved(pair, self.pair_coefficients,
+                         {k: getattr(self, k) for k in PAIR_COEFFICIENTS})
 
     @functools.cached_property
     def _pairs(self) -> dict:
         bodies = {"api_carrier": (self.api, self.carrier),
                   "carrier_wall": (self.carrier, self.wall), "api_wall": (self.api, self.wall)}
-        out = {}
-        for name, (first, second) in bodies.items():
-            try:
-                out[name] = Pair(first, second, **self.coefficients(name))
-            except ValueError as exc:
-                raise ValueError(f"{name} contact: {exc}") from None
-        return out
+        return {name: _pair_of(name, first, second, self.coefficients(name))
+                for name, (first, second) in bodies.items()}
 
     def api_carrier_pair(self) -> Pair:
         return self._pairs["api_carrier"]
@@ -268,8 +277,8 @@ class Scene:
         if isinstance(contact, str):
             contact_cls = get_law("contact", contact)
             kwargs["contact"] = contact_cls(**_convention_defaults(contact_cls, conv))
-        own = _pair_coefficients(kwargs.get("pair_coefficients")).get("api_carrier", {})
-        pair = Pair(api, carrier, **{k: own.get(k, kwargs.get(k)) for k in PAIR_COEFFICIENTS})
+        pair = _pair_of("api_carrier", api, carrier, _resolved(
+            "api_carrier", _pair_coefficients(kwargs.get("pair_coefficients")), kwargs))
         cohesion = law_cls.from_bond(bond, pair, **law_options)
         return cls(kind, cohesion, v0, theta, api=api, carrier=carrier,
                    rolling=rolling if isinstance(rolling, RollingResistance)

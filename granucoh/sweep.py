@@ -49,6 +49,8 @@ from typing import Any, Iterable
 
 import attrs
 
+from .materials import BODY_KEYS, PAIR_COEFFICIENTS, PAIR_NAMES
+
 __all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "solve_point",
            "SWEEPABLE", "COLUMNS"]
 
@@ -64,14 +66,9 @@ SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "contact": str, "rol
              "static_friction": float, "rolling_friction": float, "api_radius": float,
              "carrier_radius": float}
 _TABLES = {"scene": _SCENE, "material": _MATERIAL, "particles": _PARTICLES, "search": _SEARCH}
-_BODIES = {"api": ("density", "youngs_modulus", "poisson_ratio"),
-           "carrier": ("density", "youngs_modulus", "poisson_ratio"),
-           "wall": ("youngs_modulus", "poisson_ratio")}
-_PAIRS = ("api_carrier", "carrier_wall", "api_wall")
-_COEFFICIENTS = ("restitution", "static_friction", "rolling_friction")
 #: Tables of tables: [materials.BODY] and [contacts.PAIR]; each key is a point key
 #: "materials.wall.youngs_modulus", "contacts.carrier_wall.static_friction" (None: not set).
-_NESTED = {"materials": _BODIES, "contacts": {pair: _COEFFICIENTS for pair in _PAIRS}}
+_NESTED = {"materials": BODY_KEYS, "contacts": {pair: PAIR_COEFFICIENTS for pair in PAIR_NAMES}}
 NESTED_KEYS = tuple(f"{table}.{who}.{key}" for table, spec in _NESTED.items()
                     for who, keys in spec.items() for key in keys)
 SWEEPABLE.update({key: float for key in NESTED_KEYS})
@@ -161,7 +158,12 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
         grid[key] = tuple(_typed("sweep", key, v, SWEEPABLE[key]) for v in values)
     spec = SceneFile(base, dict(law_options), grid, source)
     first = spec.points()[0]
-    _check_point(spec, first)
+    try:
+        _check_point(spec, first)
+    except ValueError as exc:
+        where = ", ".join(f"{k} = {first[k]!r}" for k in sorted(grid))
+        raise ValueError(f"{exc} (the first point of [sweep]: {where})" if grid else str(exc)) \
+            from None
     for key, values in grid.items():  # every value once, so a bad one fails now, not mid-sweep
         for value in values:
             try:
@@ -189,7 +191,27 @@ def _nested_tables(data: dict, source: str) -> dict:
                     raise ValueError(f"[{table}.{who}] {key}: unknown key; expected one of "
                                      f"{sorted(spec[who])}")
                 out[f"{table}.{who}.{key}"] = _typed(f"{table}.{who}", key, value, float)
+    try:
+        _nested_args(out)
+    except ValueError as exc:
+        raise ValueError(f"{source}: [materials.*] / [contacts.*]: {exc}") from None
     return out
+
+
+def _nested_args(point: dict) -> dict:
+    """The point's per-body and per-pair keys as make_scene's ``materials`` and ``pairs``,
+    checked."""
+    from .api import body_materials
+    from .scene import _pair_coefficients
+
+    nested: dict = {"materials": {}, "contacts": {}}
+    for key in NESTED_KEYS:
+        if point.get(key) is not None:
+            table, who, name = key.split(".")
+            nested[table].setdefault(who, {})[name] = point[key]
+    body_materials(None, nested["materials"])
+    _pair_coefficients(nested["contacts"])
+    return {"materials": nested["materials"], "pairs": nested["contacts"]}
 
 
 def _flatten(table: dict, prefix: str = "") -> dict:
@@ -236,13 +258,8 @@ def _scene(point: dict, law_options: dict):
 
     material = Material(density=point["density"], youngs_modulus=point["youngs_modulus"],
                         poisson_ratio=point["poisson_ratio"])
-    nested: dict = {"materials": {}, "contacts": {}}
-    for key in NESTED_KEYS:
-        if point.get(key) is not None:
-            table, who, name = key.split(".")
-            nested[table].setdefault(who, {})[name] = point[key]
     return make_scene(scene=point["kind"], law=point["law"], bond=point["bond"],
-                      materials=nested["materials"], pairs=nested["contacts"],
+                      **_nested_args(point),
                       theta_deg=point["theta_deg"], rolling=point["rolling"],
                       restitution=point["restitution"], friction=point["static_friction"],
                       rolling_friction=point["rolling_friction"],
@@ -272,13 +289,18 @@ def solve_point(point: dict, law_options: dict) -> dict:
 
 
 def _key(row: dict, keys: Iterable[str]) -> tuple:
-    return tuple(repr(_typed("sweep", k, _parse(row[k], SWEEPABLE[k]), SWEEPABLE[k]))
-                 for k in keys)
+    def typed(k):
+        value = _parse(row[k], SWEEPABLE[k])
+        return None if value is None else _typed("sweep", k, value, SWEEPABLE[k])
+
+    return tuple(repr(typed(k)) for k in keys)
 
 
 def _parse(text, kind):
     if not isinstance(text, str):
         return text
+    if text == "":  # a per-body or per-pair column that was not set
+        return None
     return float(text) if kind is float else text
 
 
@@ -288,8 +310,9 @@ def _done(out: Path, keys: list[str]) -> set:
     with out.open(newline="") as fh:
         reader = csv.DictReader(fh)
         if tuple(reader.fieldnames or ()) != COLUMNS:
-            raise ValueError(f"{out}: exists with other columns than a granucoh sweep's; "
-                             "remove it or write elsewhere")
+            raise ValueError(f"{out}: exists with other columns than this granucoh's sweep "
+                             "writes (another program, or an older granucoh); remove it or "
+                             "write elsewhere")
         return {_key(row, keys) for row in reader}
 
 

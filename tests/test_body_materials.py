@@ -129,18 +129,163 @@ def test_cli_material_and_pair_options(capsys):
         rel=1e-15)
     assert main(["params", "--law", "sjkr", "--bond", "500"]) == 0
     assert "defined on the API-carrier pair" in capsys.readouterr().out
+    assert main(["params", "--law", "sjkr", "--bond", "500", "--material",
+                 "wall:youngs_modulus=1e9"]) == 2
+    assert "the wall does not enter `params`" in capsys.readouterr().err
+
+
+def test_cli_json_of_a_rigid_wall_is_standard_json(capsys):
+    assert main(["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0.1", "--dt", "3e-7",
+                 "--out", "/dev/null", "--material", "wall:youngs_modulus=inf", "--json"]) == 0
+    text = capsys.readouterr().out
+    assert "Infinity" not in text and "NaN" not in text
+    r = json.loads(text, parse_constant=lambda c: pytest.fail(f"non-standard JSON {c}"))
+    assert r["inputs"]["materials"]["wall"]["youngs_modulus"] == "inf"
 
 
 def test_scene_file_tables_and_sweep():
+    from granucoh.sweep import _scene
+
     spec = parse_scene_file(
         '[materials.wall]\npoisson_ratio = 0.3\n[contacts.carrier_wall]\n'
         'static_friction = 0.2\n[sweep]\nmaterials.wall.youngs_modulus = [5e6, inf]\n')
     points = spec.points()
     assert [p["materials.wall.youngs_modulus"] for p in points] == [5e6, math.inf]
     assert all(p["contacts.carrier_wall.static_friction"] == 0.2 for p in points)
+    rigid = _scene(points[1], {})
+    assert rigid.wall.material.youngs_modulus == math.inf
+    assert rigid.wall.material.poisson_ratio == 0.3
+    assert rigid.carrier_wall_pair().static_friction == 0.2
+    assert rigid.api_carrier_pair().static_friction == 0.45
     for text, message in [("[materials.floor]\nyoungs_modulus = 1\n", "unknown material"),
                           ("[materials.wall]\ndensity = 1\n", r"\[materials.wall\] density"),
                           ("[contacts.api_wall]\nfriction = 1\n", "unknown key"),
                           ("[contacts.api_wall]\nrestitution = 2.0\n", "restitution must be")]:
         with pytest.raises(ValueError, match=message):
             parse_scene_file(text)
+
+
+# --- Chung & Ooi (2011): a sphere striking a rigid plane obliquely -----------------------
+
+ALUMINA = Material(density=4000.0, youngs_modulus=3.8e11, poisson_ratio=0.23, restitution=0.98,
+                   static_friction=0.092, rolling_friction=0.0)
+
+
+def _oblique(angles_deg, integrator=None):
+    import oblique_sphere
+    from granucoh import scenes
+    from granucoh.laws import NoRollingResistance, Sjkr
+    from granucoh.scene import Scene
+
+    scenes.register(oblique_sphere, replace=True)
+    sphere = Particle(2.5e-3, ALUMINA)
+    rigid = Wall(attrs_evolve(ALUMINA, youngs_modulus=math.inf))
+    scene = Scene("oblique_sphere", Sjkr(0.0), v0=3.9, theta=np.radians(angles_deg),
+                  api=sphere, carrier=sphere, wall=rigid, rolling=NoRollingResistance())
+    # dt "auto" is 0.6 of the stability limit: 3 steps per contact here; 200 for accuracy
+    run = (integrator or FixedStep(dt=3e-8, record_every=50)).run(scene.model(), record=True)
+    assert np.all(run.reason == "watch")  # every member left the wall
+    tr = run.trajectory  # free flight after the contact: the last sample is the rebound
+    return tr.vx[-1, :, 0], tr.vz[-1, :, 0], tr.omega[-1, :, 0]
+
+
+def attrs_evolve(obj, **changes):
+    import attrs
+
+    return attrs.evolve(obj, **changes)
+
+
+def _mindlin_reference(angles_deg, steps=40_000):
+    """An independent integration of the same contact, from Eqs. 4-5 as written (not from
+    granucoh's code): a sphere on a rigid plane, Hertz normal force with the Tsuji-type
+    dashpot, a Mindlin spring 8 G* a with Coulomb sliding at mu_s |F_n| (spring rescaled to
+    the limit while sliding), symplectic Euler at 40,000 steps per contact."""
+    m_ = ALUMINA
+    r = 2.5e-3
+    mass = 4 / 3 * math.pi * r**3 * m_.density
+    inertia = 0.4 * mass * r**2
+    e_star = m_.youngs_modulus / (1 - m_.poisson_ratio**2)
+    g_star = m_.youngs_modulus / (2 * (2 - m_.poisson_ratio) * (1 + m_.poisson_ratio))
+    ln_e = math.log(m_.restitution)
+    beta = -ln_e / math.sqrt(ln_e**2 + math.pi**2)
+    a_ = np.radians(angles_deg)
+    u, vz = 3.9 * np.sin(a_), -3.9 * np.cos(a_)
+    delta, xi, w = np.zeros_like(u), np.zeros_like(u), np.zeros_like(u)
+    dt = 3.2e-6 / steps * 2.0  # the impact lasts about 6e-6 s
+    done = np.zeros(u.shape, bool)
+    for _ in range(2 * steps):
+        a = np.sqrt(r * np.maximum(delta, 0.0))
+        s_n, s_t = 2 * e_star * a, 8 * g_star * a
+        f_n = np.where(delta > 0, 4 / 3 * e_star * a * delta
+                       + 2 * math.sqrt(5 / 6) * beta * np.sqrt(s_n * mass) * (-vz), 0.0)
+        v_c = u - w * r  # slip velocity of the contact point
+        xi = np.where(delta > 0, xi + v_c * dt, 0.0)
+        limit = m_.static_friction * np.abs(f_n)
+        stick = s_t * np.abs(xi) <= limit
+        c_t = 2 * math.sqrt(5 / 6) * beta * np.sqrt(s_t * mass)
+        xi = np.where(stick, xi, np.sign(xi) * limit / np.where(s_t > 0, s_t, 1.0))
+        f_t = np.where(stick, -s_t * xi - c_t * v_c, -np.sign(xi) * limit)
+        f_t = np.where(delta > 0, f_t, 0.0)
+        vz = np.where(done, vz, vz + f_n / mass * dt)
+        u = np.where(done, u, u + f_t / mass * dt)
+        w = np.where(done, w, w - r * f_t / inertia * dt)
+        delta = delta - vz * dt
+        done |= (delta < 0) & (vz > 0)
+    return u, vz, w
+
+
+def test_chung_ooi_oblique_impact_on_a_rigid_plane():
+    """Chung & Ooi's incident-angle benchmark. Above tan(alpha) = 7/2 mu (1 + e) the sphere
+    slides throughout: rigid-body Coulomb impact gives v_t' = v_t - mu (1 + e) v_n and
+    R w' = 5/2 mu (1 + e) v_n exactly, whatever the contact's stiffness (e from the run's
+    own rebound). Below it the Mindlin spring sticks and tangential compliance decides
+    (Maw, Barber & Fawcett 1976): checked at every angle against an independent
+    integration of Eqs. 4-5."""
+    angles = np.array([2.0, 5.0, 20.0, 40.0, 60.0, 80.0])
+    vx, vz, w = _oblique(angles)
+    a = np.radians(angles)
+    vt, vn = 3.9 * np.sin(a), 3.9 * np.cos(a)
+    e_n = vz / vn
+    assert e_n == pytest.approx(0.98, rel=0.01)  # the damping gives e, within 1 %
+    mu, r = 0.092, 2.5e-3
+    sliding = np.tan(a) > 3.5 * mu * (1 + e_n)
+    assert sliding.tolist() == [False, False, False, True, True, True]
+    e_t = vx / vt
+    rigid_et = 1 - mu * (1 + e_n) / np.tan(a)
+    rigid_w = 2.5 * mu * (1 + e_n) * vn / r  # spin about +y: rolling towards +x
+    assert e_t[sliding] == pytest.approx(rigid_et[sliding], rel=0.01)
+    assert w[sliding] == pytest.approx(rigid_w[sliding], rel=0.01)
+    u_ref, vz_ref, w_ref = _mindlin_reference(angles)
+    assert vz == pytest.approx(vz_ref, rel=0.005)
+    assert vx == pytest.approx(u_ref, rel=0.02, abs=0.002 * 3.9)
+    assert w == pytest.approx(w_ref, rel=0.02, abs=0.002 * 3.9 / r)
+
+
+def test_sweep_resumes_with_inf_and_unset_per_body_columns(tmp_path):
+    """A finished point with a rigid wall is found again; a row written before a per-body
+    key was swept (its column empty) is not taken for a point of the new grid."""
+    from granucoh.sweep import COLUMNS, _done, _key
+
+    out = tmp_path / "s.csv"
+    spec = parse_scene_file("[sweep]\nmaterials.wall.youngs_modulus = [5e6, inf]\n")
+    keys = sorted(spec.grid)
+    rows = [{k: "" for k in COLUMNS} for _ in range(2)]
+    rows[0]["materials.wall.youngs_modulus"] = "inf"  # as csv writes float("inf")
+    import csv
+
+    with out.open("w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=COLUMNS)
+        w.writeheader()
+        w.writerows(rows)
+    done = _done(out, keys)
+    found = [_key(p, keys) in done for p in spec.points()]
+    assert found == [False, True]
+
+
+def test_example_scene_files_parse():
+    from pathlib import Path
+
+    files = sorted((Path(__file__).parents[1] / "examples" / "scenes").glob("*.toml"))
+    assert len(files) >= 2
+    for path in files:
+        assert parse_scene_file(path.read_text(), str(path)).points()

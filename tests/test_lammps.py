@@ -22,7 +22,7 @@ _SPEC.loader.exec_module(lammps_jkr)
 
 
 def _lammps_detaches(scene, v0):
-    steps = int(4 * 3.2e-5 * v0 ** -0.2 / lammps_jkr.DT)
+    steps = lammps_jkr.run_steps(scene, v0, lammps_jkr.DT)
     with tempfile.TemporaryDirectory() as tmp:
         return lammps_jkr.detached(scene, v0, lammps_jkr.DT, steps, Path(tmp))
 
