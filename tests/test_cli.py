@@ -179,7 +179,9 @@ def test_escape_json_reproduces_table_3_first_row(capsys):
     assert r["dt"] < r["critical_time_step"] and r["met"] is True
     assert r["error_estimate"] <= 0.005 * r["escape_velocity"]
     assert r["levels"][0]["dt"] == pytest.approx(2 * r["levels"][-1]["dt"], rel=1e-12)
-    assert r["inputs"]["rolling_friction"] == 0.3 and r["granucoh_version"] == granucoh.version()
+    assert r["inputs"]["pairs"]["api_carrier"]["rolling_friction"] == 0.3
+    assert r["inputs"]["rolling_friction"] is None  # as given: none for every contact at once
+    assert r["granucoh_version"] == granucoh.version()
     again = run_json(capsys, "escape", "--scene", "wall", "--law", "sjkr", "--bond", "500")
     assert again == r  # deterministic
 
