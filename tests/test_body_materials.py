@@ -234,23 +234,42 @@ def _mindlin_reference(angles_deg, steps=40_000):
     return u, vz, w
 
 
+#: Chung & Ooi (2011), incident-angle test, alumina: the published curves (their theory and
+#: DEM), digitised from the paper's figures as distributed with Kratos DEMApplication
+#: (test_examples/basic_benchmarks/paper_data/benchmark4_graph1.dat and _graph2.dat).
+#: (incident angle deg, tangential restitution v_t'/v_t) and (deg, |spin| rad/s).
+PUBLISHED_ET = [(5.168, 0.9481), (10.158, 0.6870), (14.990, 0.6244), (20.059, 0.6161),
+                (25.050, 0.6343), (30.119, 0.6837), (35.030, 0.7372), (40.020, 0.7809),
+                (50.0, 0.8451), (59.980, 0.8929), (69.960, 0.9316), (80.020, 0.9662),
+                (85.010, 0.9827)]
+PUBLISHED_SPIN = [(4.951, 19.27), (10.079, 213.00), (14.970, 377.83), (19.941, 510.55),
+                  (24.911, 599.39), (29.961, 616.51), (34.931, 582.26), (39.980, 544.80),
+                  (50.0, 457.03), (60.020, 357.49), (69.961, 246.18), (80.059, 126.30),
+                  (85.030, 63.15)]
+
+
 def test_chung_ooi_oblique_impact_on_a_rigid_plane():
-    """Chung & Ooi's incident-angle benchmark. Above tan(alpha) = 7/2 mu (1 + e) the sphere
-    slides throughout: rigid-body Coulomb impact gives v_t' = v_t - mu (1 + e) v_n and
-    R w' = 5/2 mu (1 + e) v_n exactly, whatever the contact's stiffness (e from the run's
-    own rebound). Below it the Mindlin spring sticks and tangential compliance decides
-    (Maw, Barber & Fawcett 1976): checked at every angle against an independent
-    integration of Eqs. 4-5."""
-    angles = np.array([2.0, 5.0, 20.0, 40.0, 60.0, 80.0])
+    """Chung & Ooi's incident-angle benchmark (their Test No. 4). Published curves: e_t
+    within 2 % at every angle, the spin within 4 % (or 6 rad/s, 1 % of its range, where it
+    is small). Above tan(alpha) = 7/2 mu (1 + e) the sphere slides throughout, and rigid-body
+    Coulomb impact, v_t' = v_t - mu (1 + e) v_n and R w' = 5/2 mu (1 + e) v_n, is exact
+    whatever the contact's stiffness (e from the run's own rebound). Below it tangential
+    compliance decides (Maw, Barber & Fawcett 1976); every angle is also checked against an
+    independent integration of Eqs. 4-5."""
+    et_angles = np.array([a for a, _ in PUBLISHED_ET])
+    spin_angles = np.array([a for a, _ in PUBLISHED_SPIN])
+    angles = np.concatenate([et_angles, spin_angles])
     vx, vz, w = _oblique(angles)
     a = np.radians(angles)
     vt, vn = 3.9 * np.sin(a), 3.9 * np.cos(a)
+    e_t, n = vx / vt, len(et_angles)
+    assert e_t[:n] == pytest.approx([v for _, v in PUBLISHED_ET], rel=0.02)
+    assert w[n:] == pytest.approx([v for _, v in PUBLISHED_SPIN], rel=0.04, abs=6.0)
     e_n = vz / vn
     assert e_n == pytest.approx(0.98, rel=0.01)  # the damping gives e, within 1 %
     mu, r = 0.092, 2.5e-3
-    sliding = np.tan(a) > 3.5 * mu * (1 + e_n)
-    assert sliding.tolist() == [False, False, False, True, True, True]
-    e_t = vx / vt
+    sliding = np.tan(a) > 3.5 * mu * (1 + e_n) * 1.1  # clear of the transition
+    assert sliding.sum() >= 12 and (~sliding).sum() >= 12
     rigid_et = 1 - mu * (1 + e_n) / np.tan(a)
     rigid_w = 2.5 * mu * (1 + e_n) * vn / r  # spin about +y: rolling towards +x
     assert e_t[sliding] == pytest.approx(rigid_et[sliding], rel=0.01)
