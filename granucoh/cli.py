@@ -252,6 +252,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed scheduler, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--yes", action="store_true",
+                   help="run a sweep of more points than the limit without asking")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
     from .gallery import FIGURES
@@ -399,48 +401,121 @@ def _no_wall(ns: argparse.Namespace) -> dict:
     return materials
 
 
+#: Exit statuses: 0 an answer, 2 a usage error (bad value, impossible combination,
+#: unwritable output), 3 the computation could not give a trustworthy answer, 130 Ctrl-C.
+EXIT_USAGE, EXIT_COMPUTATION, EXIT_INTERRUPTED = 2, 3, 130
+MESSAGE_LIMIT = 600  # characters of an error message; a longer one is shortened
+
+
+def _shorten(text: str, limit: int = MESSAGE_LIMIT) -> str:
+    """One line, at most ``limit`` characters (a 20,000-character bad value is not echoed)."""
+    line = " ".join(str(text).split())
+    return line if len(line) <= limit else line[: limit - 30] + f" ... ({len(line)} chars)"
+
+
+def _writable_file(option: str, path: str | None) -> None:
+    """Check an output file can be written, before any computation."""
+    if path is None or path == os.devnull:
+        return
+    p = os.path.abspath(path)
+    parent = os.path.dirname(p)
+    name = os.path.basename(p)
+    if os.path.isdir(p):
+        raise ValueError(f"{option} {_shorten(path, 120)!r} is a folder; give a file name")
+    if not os.path.isdir(parent):
+        raise ValueError(f"{option} {_shorten(path, 120)!r}: folder {_shorten(parent, 120)!r} "
+                         "does not exist")
+    if not os.access(parent, os.W_OK) or (os.path.exists(p) and not os.access(p, os.W_OK)):
+        raise ValueError(f"{option} {_shorten(path, 120)!r}: not writable")
+    limit = os.pathconf(parent, "PC_NAME_MAX") if hasattr(os, "pathconf") else 255
+    if len(name.encode()) > limit:
+        raise ValueError(f"{option}: file name of {len(name)} characters is longer than this "
+                         f"file system allows ({limit})")
+
+
+def _writable_folder(option: str, path: str) -> None:
+    p = os.path.abspath(path)
+    if os.path.exists(p) and not os.path.isdir(p):
+        raise ValueError(f"{option} {_shorten(path, 120)!r} is a file, not a folder")
+    existing = p
+    while not os.path.exists(existing):
+        existing = os.path.dirname(existing)
+    if not os.access(existing, os.W_OK):
+        raise ValueError(f"{option} {_shorten(path, 120)!r}: {existing!r} is not writable")
+
+
+def _check_outputs(ns: argparse.Namespace) -> None:
+    if ns.command == "simulate":
+        _writable_file("--out", ns.out)
+        _writable_file("--plot", ns.plot)
+    elif ns.command == "sweep":
+        _writable_file("--out", ns.out)
+    elif ns.command == "figure":
+        _writable_folder("--out", ns.out)
+
+
+def _run(ns: argparse.Namespace):
+    """The command's result and how to print it."""
+    if ns.command == "laws":
+        return api.law_catalogue(), _print_laws
+    if ns.command == "params":
+        return api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
+                                       _material(ns), ns.contact, ns.conventions,
+                                       materials=_no_wall(ns), **_law_options(ns)), _print_params
+    if ns.command == "sweep":
+        from .sweep import load_scene_file, run_sweep
+
+        spec = load_scene_file(ns.file)
+        return {"granucoh_version": api.version(), "file": ns.file,
+                **run_sweep(spec, ns.out, ns.workers, ns.scheduler, not ns.no_progress,
+                            confirm=ns.yes)}, _print_sweep
+    if ns.command == "figure":
+        from .gallery import make
+
+        return {"granucoh_version": api.version(), "figure": ns.name,
+                "files": make(ns.name, ns.out)}, _print_files
+    if ns.command == "escape":
+        return api.escape(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol, search=ns.search,
+                          points=ns.points, levels=ns.levels,
+                          estimate=not ns.no_estimate), _print_escape
+    if ns.command == "simulate":
+        return api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot), _print_simulate
+    return api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
+                               ns.carrier_radius, _material(ns), path=ns.path,
+                               contact=ns.contact, conventions=ns.conventions,
+                               materials=_no_wall(ns), **_law_options(ns)), _print_analytic
+
+
+def _fail(status: int, text: str) -> int:
+    print(f"granucoh: {text}", file=sys.stderr)
+    return status
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    """The command line; returns the exit status (:data:`EXIT_USAGE` and friends)."""
+    from .errors import NumericalError
+    from .escape import BracketError
+
     warnings.showwarning = _one_line_warning
     parser = build_parser()
-    ns = parser.parse_args(argv)
     try:
-        if ns.command == "laws":
-            result, show = api.law_catalogue(), _print_laws
-        elif ns.command == "params":
-            result = api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
-                                             _material(ns), ns.contact, ns.conventions,
-                                             materials=_no_wall(ns), **_law_options(ns))
-            show = _print_params
-        elif ns.command == "sweep":
-            from .sweep import load_scene_file, run_sweep
-
-            spec = load_scene_file(ns.file)
-            result = {"granucoh_version": api.version(), "file": ns.file,
-                      **run_sweep(spec, ns.out, ns.workers, ns.scheduler, not ns.no_progress)}
-            show = _print_sweep
-        elif ns.command == "figure":
-            from .gallery import make
-
-            result = {"granucoh_version": api.version(), "figure": ns.name,
-                      "files": make(ns.name, ns.out)}
-            show = _print_files
-        elif ns.command == "escape":
-            result = api.escape(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol,
-                                search=ns.search, points=ns.points, levels=ns.levels,
-                                estimate=not ns.no_estimate)
-            show = _print_escape
-        elif ns.command == "simulate":
-            result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot)
-            show = _print_simulate
-        else:
-            result = api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
-                                         ns.carrier_radius, _material(ns), path=ns.path,
-                                         contact=ns.contact, conventions=ns.conventions,
-                                         materials=_no_wall(ns), **_law_options(ns))
-            show = _print_analytic
+        ns = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help, --version (0) or a usage error (2)
+        return exc.code if isinstance(exc.code, int) else EXIT_USAGE
+    try:
+        _check_outputs(ns)
+        result, show = _run(ns)
+    except KeyboardInterrupt:
+        return _fail(EXIT_INTERRUPTED, "interrupted; everything finished so far is written")
+    except (NumericalError, BracketError, FloatingPointError, OverflowError,
+            ZeroDivisionError) as exc:
+        return _fail(EXIT_COMPUTATION, "cannot give a trustworthy answer: "
+                     + _shorten(f"{exc}" or type(exc).__name__))
+    except OSError as exc:
+        where = f" {exc.filename!r}" if exc.filename else ""
+        return _fail(EXIT_USAGE, _shorten(f"error: cannot use{where}: {exc.strerror or exc}"))
     except ValueError as exc:
-        print(f"granucoh: error: {exc}", file=sys.stderr)
-        return 2
+        return _fail(EXIT_USAGE, "error: " + _shorten(exc))
     try:
         if ns.json:
             json.dump(_strict_json(result), sys.stdout, indent=2, allow_nan=False)

@@ -40,8 +40,13 @@ run in this process, in ``workers`` local processes, or on a Dask cluster
 from __future__ import annotations
 
 import csv
+import hashlib
+import io
 import itertools
+import json
 import os
+import sys
+import time
 import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -74,9 +79,10 @@ NESTED_KEYS = tuple(f"{table}.{who}.{key}" for table, spec in _NESTED.items()
 SWEEPABLE.update({key: float for key in NESTED_KEYS})
 
 #: CSV columns: the full parameter set of a point, then its result.
-COLUMNS = ("kind", "law", "bond", "theta_deg", "contact", "rolling", "gravity", "conventions",
-           "restitution", "static_friction", "rolling_friction", "density", "youngs_modulus",
-           "poisson_ratio", "api_radius", "carrier_radius", *NESTED_KEYS, "integrator", "dt", "method", "rtol",
+COLUMNS = ("key", "granucoh_version", "kind", "law", "bond", "theta_deg", "contact", "rolling",
+           "gravity", "conventions", "restitution", "static_friction", "rolling_friction",
+           "density", "youngs_modulus", "poisson_ratio", "api_radius", "carrier_radius",
+           *NESTED_KEYS, "integrator", "dt", "method", "rtol",
            "accuracy", "tol", "search", "points", "levels", "estimate", "escape_velocity",
            "error_estimate", "error_bracket", "error_discretisation", "target", "met",
            "bracket_low", "bracket_high", "dt_used", "simulations", "monotonic")
@@ -268,9 +274,24 @@ def _scene(point: dict, law_options: dict):
                       conventions=point["conventions"], law_options=law_options)
 
 
+#: A sweep of more points than this needs ``confirm=True`` (``--yes``).
+MAX_POINTS = 10_000
+
+
+def point_key(point: dict, law_options: dict) -> str:
+    """A digest of everything that decides a point's result: every resolved parameter of
+    the point, the law options and granucoh's version. A row is reused only under it."""
+    from . import __version__
+
+    text = json.dumps({"point": point, "law_options": law_options, "version": __version__},
+                      sort_keys=True, default=repr)
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
 def solve_point(point: dict, law_options: dict) -> dict:
     """One point of a sweep: its escape velocity and error (a top-level function, so it
     pickles)."""
+    from . import __version__
     from .escape import find_escape_velocity
 
     res = find_escape_velocity(_scene(point, law_options), _integrator(point),
@@ -278,7 +299,8 @@ def solve_point(point: dict, law_options: dict) -> dict:
                                method=point["search"], points=point["points"],
                                levels=point["levels"], estimate=point["estimate"])
     row = {k: point[k] for k in COLUMNS if k in point}
-    row.update(escape_velocity=float(res.escape_velocity),
+    row.update(key=point_key(point, law_options), granucoh_version=__version__,
+               escape_velocity=float(res.escape_velocity),
                error_estimate=float(res.error_estimate),
                error_bracket=float(res.error_parts["bracket"]),
                error_discretisation=float(res.error_parts["discretisation"]),
@@ -288,104 +310,142 @@ def solve_point(point: dict, law_options: dict) -> dict:
     return row
 
 
-def _key(row: dict, keys: Iterable[str]) -> tuple:
-    def typed(k):
-        value = _parse(row[k], SWEEPABLE[k])
-        return None if value is None else _typed("sweep", k, value, SWEEPABLE[k])
-
-    return tuple(repr(typed(k)) for k in keys)
-
-
-def _parse(text, kind):
-    if not isinstance(text, str):
-        return text
-    if text == "":  # a per-body or per-pair column that was not set
-        return None
-    return float(text) if kind is float else text
-
-
-def _done(out: Path, keys: list[str]) -> set:
+def _done(out: Path, wanted: set) -> set:
+    """The keys of the finished rows in ``out``. A torn last row (a run killed while
+    writing) is cut off, to be computed again; rows of other settings are refused."""
     if not out.exists() or out.stat().st_size == 0:
         return set()
-    with out.open(newline="") as fh:
-        reader = csv.DictReader(fh)
-        if tuple(reader.fieldnames or ()) != COLUMNS:
-            raise ValueError(f"{out}: exists with other columns than this granucoh's sweep "
-                             "writes (another program, or an older granucoh); remove it or "
-                             "write elsewhere")
-        return {_key(row, keys) for row in reader}
+    raw = out.read_bytes()
+    end = raw.rfind(b"\n") + 1
+    text = raw[:end].decode(errors="replace")
+    rows = list(csv.reader(text.splitlines()))
+    if not rows or tuple(rows[0]) != COLUMNS:
+        raise ValueError(f"{out}: exists with other columns than this granucoh's sweep "
+                         "writes (another program, or an older granucoh); remove it or "
+                         "write elsewhere")
+    good = [r for r in rows[1:] if len(r) == len(COLUMNS)]
+    if end < len(raw) or len(good) < len(rows) - 1:
+        with out.open("w", newline="") as fh:  # keep the complete rows only
+            writer = csv.writer(fh)
+            writer.writerows([rows[0], *good])
+        print(f"granucoh: note: {out}: dropped a torn last row; it is computed again",
+              file=sys.stderr)
+    keys = {r[0] for r in good}
+    stale = keys - wanted
+    if stale:
+        raise ValueError(f"{out}: {len(stale)} of its {len(keys)} rows were computed with other "
+                         "settings than this scene file gives (other values, law options or "
+                         "granucoh version); write to another --out, or remove the file")
+    return keys
+
+
+def _estimate_note(n_todo: int, seconds_first: float) -> str:
+    return (f"sweep: {n_todo} points to compute, about {n_todo * seconds_first:.0f} s at the "
+            f"first point's pace ({seconds_first:.2g} s)")
 
 
 def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = None,
-              progress: bool = True) -> dict:
+              progress: bool = True, confirm: bool = False) -> dict:
     """Run every point of ``spec`` not yet in ``out`` (CSV); returns a summary.
+
+    Rows are written in the grid's order whatever the worker count, each as one
+    flushed line under a key of its full parameter set (:func:`point_key`), so a
+    rerun reuses exactly the finished rows and a file of other settings is refused.
 
     Parameters
     ----------
     workers : int
-        Local processes (1: this process).
+        Local processes (1: this process); at most the points to compute and the
+        machine's cores (said on standard error when fewer are used).
     scheduler : str, optional
         Address of a Dask distributed scheduler (``tcp://host:port``); needs the
         ``dask`` extra (``pip install "granucoh[dask]"``).
     progress : bool
         A progress bar on standard error.
+    confirm : bool
+        Allow more than :data:`MAX_POINTS` points.
     """
     from tqdm import tqdm
 
     if not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
     out = Path(out)
-    keys = sorted(spec.grid)
     points = spec.points()
-    done = _done(out, keys)
-    todo = [p for p in points if _key(p, keys) not in done]
+    if len(points) > MAX_POINTS and not confirm:
+        raise ValueError(f"the sweep has {len(points):,} points, more than {MAX_POINTS:,}; "
+                         "pass --yes (confirm=True) to run it, or make the grid smaller")
+    keys = [point_key(p, spec.law_options) for p in points]
+    done = _done(out, set(keys))
+    todo = [(i, p) for i, (p, k) in enumerate(zip(points, keys)) if k not in done]
+    workers = _workers(workers, len(todo))
     new_file = not out.exists() or out.stat().st_size == 0
     bar = tqdm(total=len(points), initial=len(points) - len(todo), disable=not progress,
                desc="sweep", unit="point", dynamic_ncols=True)
     with out.open("a", newline="") as fh:
-        rows = _RowWriter(fh, bar, header=new_file)
+        rows = _RowWriter(fh, bar, header=new_file, order=[i for i, _ in todo])
         try:
             if scheduler is not None:
                 _run_dask(scheduler, todo, spec.law_options, rows.record)
             elif workers > 1 and todo:
                 _run_processes(workers, todo, spec.law_options, rows.record)
             else:
-                for p in todo:
-                    rows.record(solve_point(p, spec.law_options))
+                for n, (i, p) in enumerate(todo):
+                    start = time.perf_counter()
+                    rows.record(i, solve_point(p, spec.law_options))
+                    if n == 0 and len(todo) > 1:
+                        print(_estimate_note(len(todo), time.perf_counter() - start),
+                              file=sys.stderr)
         finally:
             bar.close()
     return {"points": len(points), "skipped": len(points) - len(todo), "computed": rows.written,
             "out": str(out)}
 
 
-class _RowWriter:
-    """Writes each finished point as one CSV row, flushed to disk, and counts them."""
+def _workers(asked: int, n_todo: int) -> int:
+    cores = os.cpu_count() or 1
+    used = max(1, min(asked, n_todo, cores))
+    if used < asked:
+        print(f"granucoh: note: {used} worker(s), not {asked}: {n_todo} point(s) to compute "
+              f"on {cores} core(s)", file=sys.stderr)
+    return used
 
-    def __init__(self, fh, bar, header: bool):
+
+class _RowWriter:
+    """Writes finished points as CSV rows in the grid's order (a point that finishes early
+    waits for the ones before it), each flushed to disk, and counts them."""
+
+    def __init__(self, fh, bar, header: bool, order: list):
         self.fh, self.bar, self.written = fh, bar, 0
+        self.order, self.next, self.waiting = order, 0, {}
         self.writer = csv.DictWriter(fh, fieldnames=COLUMNS)
         if header:
             self.writer.writeheader()
             fh.flush()
 
-    def record(self, row) -> None:
-        self.writer.writerow(row)
-        self.fh.flush()
-        os.fsync(self.fh.fileno())
-        self.written += 1
+    def record(self, index: int, row: dict) -> None:
+        self.waiting[index] = row
         self.bar.update(1)
+        while self.next < len(self.order) and self.order[self.next] in self.waiting:
+            line = io.StringIO()
+            csv.DictWriter(line, fieldnames=COLUMNS).writerow(
+                self.waiting.pop(self.order[self.next]))
+            self.fh.write(line.getvalue())  # one write per row: a kill tears at most one
+            self.fh.flush()
+            os.fsync(self.fh.fileno())
+            self.written += 1
+            self.next += 1
 
 
 def _run_processes(workers: int, todo: list, law_options: dict, record) -> None:
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = [pool.submit(solve_point, p, law_options) for p in todo]
-        try:
-            for fut in as_completed(futures):
-                record(fut.result())
-        except BaseException:
-            for fut in futures:
-                fut.cancel()
-            raise
+    pool = ProcessPoolExecutor(max_workers=workers)
+    futures = {pool.submit(solve_point, p, law_options): i for i, p in todo}
+    try:
+        for fut in as_completed(futures):
+            record(futures[fut], fut.result())
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
 
 
 def _run_dask(address: str, todo: list, law_options: dict, record) -> None:
@@ -393,12 +453,15 @@ def _run_dask(address: str, todo: list, law_options: dict, record) -> None:
         from dask.distributed import Client, as_completed as dask_completed
     except ImportError:
         raise ValueError("scheduler needs dask.distributed: pip install \"granucoh[dask]\"") from None
-    with Client(address, timeout="10s") as client:
-        futures = [client.submit(solve_point, p, law_options, pure=False) for p in todo]
+    try:
+        client = Client(address, timeout="10s")
+    except OSError as exc:
+        raise ValueError(f"scheduler {address!r} cannot be reached: {exc}") from None
+    with client:
+        futures = {client.submit(solve_point, p, law_options, pure=False): i for i, p in todo}
         try:
-            for fut in dask_completed(futures):
-                record(fut.result())
+            for fut in dask_completed(list(futures)):
+                record(futures[fut], fut.result())
         except BaseException:
-            client.cancel(futures)
+            client.cancel(list(futures))
             raise
-

@@ -280,25 +280,17 @@ def test_chung_ooi_oblique_impact_on_a_rigid_plane():
     assert w == pytest.approx(w_ref, rel=0.02, abs=0.002 * 3.9 / r)
 
 
-def test_sweep_resumes_with_inf_and_unset_per_body_columns(tmp_path):
-    """A finished point with a rigid wall is found again; a row written before a per-body
-    key was swept (its column empty) is not taken for a point of the new grid."""
-    from granucoh.sweep import COLUMNS, _done, _key
+def test_sweep_resumes_with_a_rigid_wall(tmp_path):
+    """A finished point with a rigid wall (inf in the CSV) is found again on a rerun."""
+    from granucoh.sweep import run_sweep
 
+    text = ("[search]\ndt = 3e-7\ntol = 0.005\nestimate = false\n"
+            "[sweep]\nmaterials.wall.youngs_modulus = [5e6, inf]\n")
     out = tmp_path / "s.csv"
-    spec = parse_scene_file("[sweep]\nmaterials.wall.youngs_modulus = [5e6, inf]\n")
-    keys = sorted(spec.grid)
-    rows = [{k: "" for k in COLUMNS} for _ in range(2)]
-    rows[0]["materials.wall.youngs_modulus"] = "inf"  # as csv writes float("inf")
-    import csv
-
-    with out.open("w", newline="") as fh:
-        w = csv.DictWriter(fh, fieldnames=COLUMNS)
-        w.writeheader()
-        w.writerows(rows)
-    done = _done(out, keys)
-    found = [_key(p, keys) in done for p in spec.points()]
-    assert found == [False, True]
+    first = run_sweep(parse_scene_file(text), out, progress=False)
+    again = run_sweep(parse_scene_file(text), out, progress=False)
+    assert (first["computed"], again["computed"], again["skipped"]) == (2, 0, 2)
+    assert "inf" in out.read_text()
 
 
 def test_example_scene_files_parse():

@@ -32,10 +32,15 @@ def by_point(table):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
+def reference_file(tmp_path_factory):
     out = tmp_path_factory.mktemp("ref") / "all.csv"
     sweep.run_sweep(sweep.parse_scene_file(GRID), out, progress=False)
-    return by_point(rows(out))
+    return out
+
+
+@pytest.fixture(scope="module")
+def reference(reference_file):
+    return by_point(rows(reference_file))
 
 
 def test_a_100_point_sweep_survives_an_interruption(tmp_path, monkeypatch, reference, capsys):
@@ -64,11 +69,69 @@ def test_a_100_point_sweep_survives_an_interruption(tmp_path, monkeypatch, refer
     assert table[0]["kind"] == "impulsive" and table[0]["rolling_friction"] == "0.3"
 
 
-def test_local_processes_give_the_same_rows(tmp_path, reference):
+def test_local_processes_give_the_same_file(tmp_path, reference, reference_file):
     out = tmp_path / "parallel.csv"
     summary = sweep.run_sweep(sweep.parse_scene_file(GRID), out, workers=2, progress=False)
     assert summary["computed"] == 100
     assert by_point(rows(out)) == reference
+    assert out.read_bytes() == reference_file.read_bytes()  # same rows, same order
+
+
+SMALL = GRID.replace("[0, 10, 20, 30, 40, 50, 60, 70, 80, 90]", "[0, 90]").replace(
+    "[300, 500, 1000, 2000, 4000, 8000, 16000, 32000, 50000, 64000]", "[500]")
+
+
+def test_rows_of_other_settings_are_refused_not_reused(tmp_path):
+    out = tmp_path / "s.csv"
+    sweep.run_sweep(sweep.parse_scene_file(SMALL), out, progress=False)
+    changed = SMALL.replace('kind = "impulsive"', 'kind = "impulsive"\nrolling = "none"')
+    with pytest.raises(ValueError, match="computed with other settings"):
+        sweep.run_sweep(sweep.parse_scene_file(changed), out, progress=False)
+    assert len(rows(out)) == 2  # nothing mixed in
+
+
+def test_a_torn_last_row_is_computed_again(tmp_path, capsys):
+    out = tmp_path / "s.csv"
+    sweep.run_sweep(sweep.parse_scene_file(SMALL), out, progress=False)
+    whole = out.read_bytes()
+    out.write_bytes(whole[: whole.rstrip(b"\n").rfind(b"\n") + 40])  # killed mid-row
+    summary = sweep.run_sweep(sweep.parse_scene_file(SMALL), out, progress=False)
+    assert summary["computed"] == 1 and "torn last row" in capsys.readouterr().err
+    assert out.read_bytes() == whole
+
+
+def test_workers_never_exceed_the_points(capsys):
+    assert sweep._workers(32, 2) <= 2 and "not 32" in capsys.readouterr().err
+
+
+def test_a_huge_grid_needs_yes(tmp_path):
+    huge = GRID.replace("[300, 500, 1000, 2000, 4000, 8000, 16000, 32000, 50000, 64000]",
+                        str(list(range(300, 300 + 1001))))
+    with pytest.raises(ValueError, match="pass --yes"):
+        sweep.run_sweep(sweep.parse_scene_file(huge), tmp_path / "h.csv", progress=False)
+
+
+def test_ctrl_c_on_a_running_sweep(tmp_path):
+    """SIGINT to a running `granucoh sweep`: status 130, one line, finished rows kept."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    scene, out = tmp_path / "g.toml", tmp_path / "g.csv"
+    scene.write_text(GRID)
+    proc = subprocess.Popen([sys.executable, "-m", "granucoh", "sweep", str(scene), "--out",
+                             str(out), "--no-progress"], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 60
+    while time.time() < deadline and (not out.exists() or out.read_text().count("\n") < 3):
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 130
+    assert err.strip().splitlines()[-1] == ("granucoh: interrupted; everything finished so far "
+                                            "is written")
+    assert "Traceback" not in err
+    assert 2 <= len(rows(out)) < 100
 
 
 def test_dask_local_cluster(tmp_path, reference):
