@@ -224,7 +224,5 @@ def test_figure_command_writes_pngs(capsys, tmp_path, name, files):
 
 
 def test_figure_command_bad_name(capsys):
-    with pytest.raises(SystemExit) as info:
-        main(["figure", "fig99"])
-    assert info.value.code == 2
+    assert main(["figure", "fig99"]) == 2  # main returns the status, never raises
     assert "invalid choice: 'fig99'" in capsys.readouterr().err
