@@ -95,6 +95,18 @@ def positive_or_infinite(instance: Any, attribute: Any, value: Any) -> None:
     check_value(attribute.name, value, ok, "> 0 (inf: rigid)")
 
 
+def in_range(lo: float, hi: float, unit: str = "", why: str = ""):
+    """attrs validator: finite, in [lo, hi] (the range a quantity makes sense in, and in
+    which every derived quantity stays a normal double)."""
+    text = f"in [{lo:g}, {hi:g}]" + (f" {unit}" if unit else "") + (f" ({why})" if why else "")
+
+    def _check(instance: Any, attribute: Any, value: Any) -> None:
+        check_value(attribute.name, value, _finite_compare(value, lambda x: (x >= lo) & (x <= hi)),
+                    text)
+
+    return _check
+
+
 def non_negative(instance: Any, attribute: Any, value: Any) -> None:
     """attrs validator: finite and >= 0."""
     check_value(attribute.name, value, _finite_compare(value, lambda x: x >= 0),

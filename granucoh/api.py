@@ -74,7 +74,7 @@ def body_materials(material: Material | None = None, materials: dict | None = No
         try:
             out[body] = attrs.evolve(base, **own)
             if body != "wall":
-                Particle(1.0, out[body])  # a particle's own checks (a finite E)
+                Particle(1e-4, out[body])  # a particle's own checks (a finite E)
         except ValueError as exc:
             raise ValueError(f"materials.{body}: {exc}") from None
     return out

@@ -13,15 +13,26 @@ contact force F_c (A46–A47).
 
 from __future__ import annotations
 
+import numpy as np
+
 from . import _validate as v
 from .materials import STANDARD_GRAVITY, Pair
 
 __all__ = ["reference_force", "bond_number", "check_bond"]
 
 
+#: Admissible Bond numbers: from a hundredth of the API's weight to 1e9 times it (the
+#: paper's are 500 to 50,000); outside, the laws' derived quantities leave double range.
+BOND_RANGE = (1e-2, 1e9)
+
+
 def check_bond(bond):
-    """Validate a Bond number: finite and > 0."""
-    return v.require_positive("bond", bond)
+    """Validate a Bond number: in :data:`BOND_RANGE`."""
+    b = v.require_positive("bond", bond)
+    v.check_value("bond", bond, bool(np.all((np.asarray(b) >= BOND_RANGE[0])
+                                            & (np.asarray(b) <= BOND_RANGE[1]))),
+                  f"in [{BOND_RANGE[0]:g}, {BOND_RANGE[1]:g}]")
+    return b
 
 
 def reference_force(bond, pair: Pair):

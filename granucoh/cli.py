@@ -16,7 +16,11 @@ import warnings
 from typing import Any, Sequence
 
 from . import api
-from .materials import Material
+from .bond import BOND_RANGE
+from .materials import PHYSICAL_RANGES, Material
+
+RADIUS_RANGE, DENSITY_RANGE, MODULUS_RANGE = (PHYSICAL_RANGES[k] for k in (
+    "radius", "density", "youngs_modulus"))
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,21 +31,27 @@ class _Parser(argparse.ArgumentParser):
         self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
     def error(self, message: str) -> None:  # one line, status 2
-        self.exit(2, f"granucoh: error: {message}\n")
+        self.exit(2, f"granucoh: error: {_shorten(message)}\n")
 
 
-def _number(name: str, *, positive: bool = False, non_negative: bool = False):
+def _number(name: str, *, positive: bool = False, non_negative: bool = False,
+            within: tuple | None = None, unit: str = ""):
     def parse(text: str) -> float:
+        shown = text if len(text) <= 40 else text[:40] + "..."
         try:
             value = float(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"must be a number, got {shown!r}") from None
         if not math.isfinite(value):
-            raise argparse.ArgumentTypeError(f"must be finite, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be finite, got {shown!r}")
         if positive and value <= 0:
-            raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be > 0, got {shown!r}")
         if non_negative and value < 0:
-            raise argparse.ArgumentTypeError(f"must be >= 0, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be >= 0, got {shown!r}")
+        if within is not None and not within[0] <= value <= within[1]:
+            raise argparse.ArgumentTypeError(
+                f"must be in [{within[0]:g}, {within[1]:g}]{' ' + unit if unit else ''}, "
+                f"got {shown!r}")
         return value
 
     parse.__name__ = name  # argparse shows this name in its messages
@@ -51,16 +61,25 @@ def _number(name: str, *, positive: bool = False, non_negative: bool = False):
 def _add_pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--law", required=True, metavar="NAME",
                    help="cohesion law (see `granucoh laws`), e.g. sjkr, jkr, vdw")
-    p.add_argument("--bond", required=True, type=_number("--bond", positive=True), metavar="BO",
-                   help="Bond number: adhesion force / API weight (Eq. 14)")
-    p.add_argument("--api-radius", type=_number("--api-radius", positive=True), default=5e-6,
-                   metavar="M", help="API radius in m (default 5e-6, Table 1)")
-    p.add_argument("--carrier-radius", type=_number("--carrier-radius", positive=True),
-                   default=100e-6, metavar="M", help="carrier radius in m (default 1e-4)")
-    p.add_argument("--density", type=_number("--density", positive=True), default=1500.0,
-                   metavar="KG_M3", help="particle density in kg/m^3 (default 1500)")
-    p.add_argument("--youngs-modulus", type=_number("--youngs-modulus", positive=True),
-                   default=5e6, metavar="PA", help="Young's modulus in Pa (default 5e6)")
+    p.add_argument("--bond", required=True, type=_number("--bond", within=BOND_RANGE),
+                   metavar="BO", help="Bond number: adhesion force / API weight (Eq. 14), in "
+                                      f"[{BOND_RANGE[0]:g}, {BOND_RANGE[1]:g}]")
+    p.add_argument("--api-radius", type=_number("--api-radius", within=RADIUS_RANGE, unit="m"),
+                   default=5e-6, metavar="M",
+                   help=f"API radius in m, in [{RADIUS_RANGE[0]:g}, {RADIUS_RANGE[1]:g}] "
+                        "(default 5e-6, Table 1)")
+    p.add_argument("--carrier-radius", default=100e-6, metavar="M",
+                   type=_number("--carrier-radius", within=RADIUS_RANGE, unit="m"),
+                   help=f"carrier radius in m, in [{RADIUS_RANGE[0]:g}, {RADIUS_RANGE[1]:g}] "
+                        "(default 1e-4)")
+    p.add_argument("--density", type=_number("--density", within=DENSITY_RANGE, unit="kg/m^3"),
+                   default=1500.0, metavar="KG_M3",
+                   help=f"particle density in kg/m^3, in [{DENSITY_RANGE[0]:g}, "
+                        f"{DENSITY_RANGE[1]:g}] (default 1500)")
+    p.add_argument("--youngs-modulus", default=5e6, metavar="PA",
+                   type=_number("--youngs-modulus", within=MODULUS_RANGE, unit="Pa"),
+                   help=f"Young's modulus in Pa, in [{MODULUS_RANGE[0]:g}, {MODULUS_RANGE[1]:g}]"
+                        " (default 5e6)")
     p.add_argument("--poisson-ratio", type=_number("--poisson-ratio"), default=0.2,
                    metavar="NU", help="Poisson ratio, in (-1, 0.5) (default 0.2)")
     p.add_argument("--material", action="append", type=_assignment("--material"), default=[],
@@ -173,8 +192,8 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
                         "the stability limit and 8 steps over the detachment")
     p.add_argument("--method", choices=("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF"),
                    default="DOP853", help="ivp method (default DOP853)")
-    p.add_argument("--rtol", type=_number("--rtol", positive=True), default=1e-8, metavar="R",
-                   help="ivp relative tolerance (default 1e-8)")
+    p.add_argument("--rtol", type=_number("--rtol", within=(1e-13, 0.1)), default=1e-8,
+                   metavar="R", help="ivp relative tolerance, in [1e-13, 0.1] (default 1e-8)")
 
 
 def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
@@ -237,8 +256,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="one DEM run, its histories to CSV and a plot (Figs. 4-5)")
     _add_pair_options(p)
     _add_dem_options(p)
-    p.add_argument("--v0", required=True, type=_number("--v0", positive=True),
-                   metavar="MPS", help="impact speed in m/s")
+    p.add_argument("--v0", required=True, type=_number("--v0", within=(1e-6, 1e3), unit="m/s"),
+                   metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]")
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="write the time histories here (CSV, SI units)")
     p.add_argument("--plot", metavar="FILE.png", help="also plot them here")

@@ -29,6 +29,16 @@ __all__ = ["Material", "Particle", "Wall", "Pair", "STANDARD_GRAVITY", "BODY_KEY
 
 #: Gravitational acceleration used by the Bond number, Eq. 14 / A38 (m/s^2).
 STANDARD_GRAVITY = 9.81
+#: Admissible ranges (SI) of the value objects: wide (a 1 km sphere stands in for a wall),
+#: but narrow enough that no derived quantity (mass, stiffness, time scale) overflows or
+#: underflows a double. The command line asks for physical sense too (PHYSICAL_RANGES).
+RADIUS_RANGE = (1e-9, 1e6)
+DENSITY_RANGE = (1e-3, 1e13)
+MODULUS_RANGE = (1.0, 1e15)
+#: What the command line and scene files accept: particles from 10 nm to 1 cm of any real
+#: solid (aerogel to osmium), moduli from soft gels to diamond.
+PHYSICAL_RANGES = {"radius": (1e-8, 1e-2), "density": (10.0, 1e5),
+                   "youngs_modulus": (1e3, 1.2e12)}
 #: The bodies of a scene that take a material, and the keys one body's material may set
 #: (the wall: no density, it does not move).
 BODY_KEYS = {"api": ("density", "youngs_modulus", "poisson_ratio"),
@@ -39,6 +49,14 @@ PAIR_NAMES = ("api_carrier", "carrier_wall", "api_wall")
 PAIR_COEFFICIENTS = ("restitution", "static_friction", "rolling_friction")
 
 
+def _modulus_range(instance, attribute, value):
+    """E in MODULUS_RANGE, or inf (a rigid wall)."""
+    e = np.asarray(value, dtype=float)
+    ok = bool(np.all(np.isinf(e) | ((e >= MODULUS_RANGE[0]) & (e <= MODULUS_RANGE[1]))))
+    v.check_value(attribute.name, value, ok,
+                  f"in [{MODULUS_RANGE[0]:g}, {MODULUS_RANGE[1]:g}] Pa, or inf for a rigid wall")
+
+
 @attrs.frozen
 class Material:
     """Bulk and surface properties of a solid.
@@ -46,9 +64,9 @@ class Material:
     Parameters
     ----------
     density : float
-        Mass density (kg/m^3), > 0. Paper Table 1: 1500.
+        Mass density (kg/m^3), in [1e-3, 1e13]. Paper Table 1: 1500.
     youngs_modulus : float
-        Young's modulus E (Pa), > 0. Paper Table 1: 5 MPa. ``math.inf`` is a rigid
+        Young's modulus E (Pa), in [1, 1e15]. Paper Table 1: 5 MPa. ``math.inf`` is a rigid
         body: allowed for a wall only (a contact needs one deformable body).
     poisson_ratio : float
         Poisson ratio nu (-), in (-1, 0.5). Paper Table 1: 0.20.
@@ -61,9 +79,10 @@ class Material:
         Paper: 0.30.
     """
 
-    density: float = attrs.field(default=1500.0, converter=v.as_float, validator=v.positive)
+    density: float = attrs.field(default=1500.0, converter=v.as_float,
+                                 validator=v.in_range(*DENSITY_RANGE, "kg/m^3"))
     youngs_modulus: float = attrs.field(default=5.0e6, converter=v.as_float,
-                                        validator=v.positive_or_infinite)
+                                        validator=[v.positive_or_infinite, _modulus_range])
     poisson_ratio: float = attrs.field(
         default=0.20, converter=v.as_float, validator=v.in_open_interval(-1.0, 0.5)
     )
@@ -90,12 +109,13 @@ class Particle:
     Parameters
     ----------
     radius : float
-        Radius R (m), finite and > 0.
+        Radius R (m), in [1e-9, 1e6].
     material : Material
         Its material (default: paper Table 1).
     """
 
-    radius: float = attrs.field(converter=v.as_float, validator=v.positive)
+    radius: float = attrs.field(converter=v.as_float,
+                                validator=v.in_range(*RADIUS_RANGE, "m"))
     material: Material = attrs.field(
         factory=Material, validator=attrs.validators.instance_of(Material)
     )

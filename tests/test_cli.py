@@ -74,12 +74,12 @@ def test_text_output(capsys):
 
 
 BAD = [
-    (["params", "--law", "sjkr", "--bond", "-5"], "--bond: must be > 0, got '-5'"),
+    (["params", "--law", "sjkr", "--bond", "-5"], "--bond: must be in [0.01, 1e+09], got '-5'"),
     (["params", "--law", "sjkr", "--bond", "abc"], "--bond: must be a number, got 'abc'"),
     (["params", "--law", "sjkr", "--bond", "inf"], "--bond: must be finite"),
     (["params", "--law", "sjkr"], "the following arguments are required: --bond"),
     (["params", "--law", "dmt", "--bond", "5"], "unknown cohesion law 'dmt'"),
-    (["params", "--law", "sjkr", "--bond", "5", "--api-radius", "0"], "--api-radius: must be > 0"),
+    (["params", "--law", "sjkr", "--bond", "5", "--api-radius", "0"], "--api-radius: must be in [1e-08, 0.01] m"),
     (["params", "--law", "sjkr", "--bond", "5", "--poisson-ratio", "0.5"],
      "poisson_ratio must be in the open interval (-1, 0.5), got 0.5"),
     (["params", "--law", "sjkr", "--bond", "5", "--jkr-break", "pull_off_force"],
@@ -94,8 +94,8 @@ BAD = [
     (["analytic", "--law", "sjkr", "--bond", "5", "--path", "x"], "invalid choice: 'x'"),
     (["frobnicate"], "invalid choice: 'frobnicate'"),
     (["params", "--law", "sjkr", "--bond", "5", "--carrier-radius", "-1e-4"],
-     "--carrier-radius: must be > 0"),
-    (["params", "--law", "sjkr", "--bond", "5", "--density", "0"], "--density: must be > 0"),
+     "--carrier-radius: must be in [1e-08, 0.01] m"),
+    (["params", "--law", "sjkr", "--bond", "5", "--density", "0"], "--density: must be in [10, 100000] kg/m^3"),
     (["params", "--law", "sjkr", "--bond", "5", "--youngs-modulus", "nan"],
      "--youngs-modulus: must be finite"),
     (["params", "--law", "sjkr", "--bond", "5", "--poisson-ratio", "x"],
@@ -131,7 +131,7 @@ BAD = [
     (["escape", "--law", "sjkr", "--bond", "500", "--integrator", "euler"],
      "invalid choice: 'euler'"),
     (["escape", "--law", "sjkr", "--bond", "500", "--integrator", "ivp", "--rtol", "0.5"],
-     "rtol must be in (0, 0.1], got 0.5"),
+     "--rtol: must be in [1e-13, 0.1], got '0.5'"),
     (["escape", "--law", "sjkr", "--bond", "500", "--method", "Euler"], "invalid choice: 'Euler'"),
     (["escape", "--law", "sjkr", "--bond", "500", "--scene", "orbit"], "invalid choice: 'orbit'"),
     (["escape", "--law", "sjkr", "--bond", "500", "--scene", "slide", "--gravity"],
@@ -144,7 +144,7 @@ BAD = [
     (["simulate", "--law", "sjkr", "--bond", "500", "--out", "x.csv"],
      "the following arguments are required: --v0"),
     (["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0", "--out", "x.csv"],
-     "--v0: must be > 0"),
+     "--v0: must be in [1e-06, 1000] m/s"),
 ]
 
 

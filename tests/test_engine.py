@@ -72,7 +72,7 @@ def test_bad_integrator_input():
         FixedStep(cdt="smooth")
     with pytest.raises(ValueError, match="method must be one of"):
         EventDriven(method="Euler")
-    with pytest.raises(ValueError, match=r"rtol must be in \(0, 0.1\]"):
+    with pytest.raises(ValueError, match=r"rtol must be in \[1e-13, 0.1\]"):
         EventDriven(rtol=0.5)
     with pytest.raises(ValueError, match="atol must be finite and > 0"):
         EventDriven(atol=-1.0)

@@ -47,8 +47,9 @@ def test_wall_is_the_limit_of_a_large_heavy_particle(scale):
 
 
 BAD_MATERIAL = [
-    ("density", 0.0, "> 0"), ("density", -1.0, "> 0"), ("density", math.nan, "finite"),
-    ("density", math.inf, "finite"), ("youngs_modulus", 0.0, "> 0"),
+    ("density", 0.0, "in [0.001, 1e+13]"), ("density", -1.0, "in [0.001, 1e+13]"),
+    ("density", math.nan, "in [0.001, 1e+13]"), ("density", math.inf, "in [0.001, 1e+13]"),
+    ("density", 1e300, "kg/m^3"), ("youngs_modulus", 5e-324, "or inf for a rigid wall"), ("youngs_modulus", 0.0, "> 0"),
     ("youngs_modulus", math.nan, "> 0"), ("youngs_modulus", -math.inf, "> 0"),
     ("poisson_ratio", 0.5, "(-1, 0.5)"),
     ("poisson_ratio", -1.0, "(-1, 0.5)"), ("poisson_ratio", math.nan, "(-1, 0.5)"),
@@ -68,7 +69,7 @@ def test_bad_material_raises_naming_parameter_value_and_range(name, value, allow
 
 @pytest.mark.parametrize("radius", [0.0, -1e-6, math.nan, math.inf])
 def test_bad_radius(radius):
-    with pytest.raises(ValueError, match=r"radius must be finite and > 0, got"):
+    with pytest.raises(ValueError, match=r"radius must be in \[1e-09, 1e\+06\] m, got"):
         Particle(radius)
 
 
@@ -100,7 +101,7 @@ def test_array_valued_radius_broadcasts():
     radii = np.array([1e-6, 5e-6, 1e-5])
     p = Pair(Particle(radii), Particle.carrier())
     assert p.effective_radius.shape == (3,)
-    with pytest.raises(ValueError, match=r"radius must be finite and > 0, got array"):
+    with pytest.raises(ValueError, match=r"radius must be in \[1e-09, 1e\+06\] m, got array"):
         Particle(np.array([1e-6, -1.0]))
 
 

@@ -72,7 +72,8 @@ class EventDriven(Stepper):
 
     method: str = attrs.field(default="DOP853", validator=v.one_of(*METHODS))
     rtol: float = attrs.field(default=1e-8, converter=v.as_float,
-                              validator=v.in_half_open_interval(0.0, 0.1))
+                              validator=v.in_range(1e-13, 0.1, why="solve_ivp cannot resolve "
+                                                   "below about 100 machine epsilons"))
     atol: float | None = attrs.field(default=None)
     max_step_fraction: float = attrs.field(default=0.05, converter=v.as_float,
                                            validator=v.in_half_open_interval(0.0, 1.0))

@@ -141,6 +141,13 @@ class FixedStep(Stepper):
         report = stability(model)
         limit = report.critical_time_step
         dt = auto_time_step(model, limit) if self.dt == "auto" else self.dt
+        span = float(np.max(model.scales.time)) * (model.stop.watch
+                                                   + (1.0 if model.stop.watch_after else 0.0))
+        if span / dt > self.max_steps:  # refused before any work, not after hours of it
+            raise ValueError(f"dt = {dt:g} s needs about {span / dt:.2g} steps for one run "
+                             f"({span:.3g} s of the scene's time), more than max_steps = "
+                             f"{self.max_steps:,}: use a larger dt (the stability limit is "
+                             f"{limit:.3g} s) or raise max_steps")
         if dt > limit and self.on_unstable != "ignore":
             message = (report.describe(dt) + f"; use dt <= {limit:.3g} s or dt='auto' "
                        "(results above the limit can be wrong without diverging)")
