@@ -6,11 +6,14 @@ that module implements the hook :func:`granucoh_register_laws`, returning a
 list of law classes. granucoh's own laws are registered by its own entry
 point ``builtin = "granucoh.laws._builtin"``.
 
-A plugin that fails to import, breaks the hook's signature or returns
-something that is not a law is *reported* (name, distribution, reason) in
-:attr:`Registry.errors`; the other laws keep working. Two laws of the same
-kind and name are an error, never a silent override: the name becomes
-unusable and :func:`get_law` says which distributions clash.
+A plugin that fails to import (or exits while importing), breaks the hook's
+signature, raises in it, or returns something that is not a law (or a law
+whose parameter metadata cannot be shown) is *reported* (name, distribution,
+reason) in :attr:`Registry.errors`; the other laws keep working. A plugin law
+cannot take a built-in's name: it is refused, naming both distributions,
+unless the user lists the plugin's distribution in ``GRANUCOH_ALLOW_OVERRIDE``.
+Two plugins with the same kind and name are an error, never a silent override:
+the name becomes unusable and :func:`get_law` says which distributions clash.
 
 Set ``GRANUCOH_DISABLE_PLUGINS=1`` to load only granucoh's own laws (useful
 in tests, so stray installed plugins cannot change results).
@@ -44,6 +47,14 @@ __all__ = [
 
 PROJECT = "granucoh"
 ENTRY_POINT_GROUP = "granucoh"
+#: Distributions (comma-separated) allowed to replace a built-in law of the same name.
+OVERRIDE_VARIABLE = "GRANUCOH_ALLOW_OVERRIDE"
+
+
+def _is_own(distribution: str) -> bool:
+    """granucoh itself (installed, or run from a source tree), not a plugin such as
+    granucoh-dmt."""
+    return distribution == PROJECT or distribution.startswith(PROJECT + " (")
 
 hookspec = pluggy.HookspecMarker(PROJECT)
 hookimpl = pluggy.HookimplMarker(PROJECT)
@@ -121,6 +132,10 @@ class Registry:
 
     def add(self, entry: LawEntry) -> None:
         key = (entry.kind, entry.name)
+        first = self.laws.get(key)
+        if first is not None and _is_own(first.distribution) and not _is_own(entry.distribution):
+            self._take_builtin_name(key, first, entry)
+            return
         if key in self.clashes:
             self.clashes[key].append(entry)
         elif key in self.laws:
@@ -135,6 +150,18 @@ class Registry:
             + ", ".join(repr(e.distribution) for e in self.clashes[key] if e is not entry)
             + "; the name is unusable until one is uninstalled",
         ))
+
+    def _take_builtin_name(self, key, builtin: LawEntry, entry: LawEntry) -> None:
+        """A plugin law with a built-in's name: refused, unless the user names its
+        distribution in GRANUCOH_ALLOW_OVERRIDE (then it replaces the built-in)."""
+        allowed = {d.strip() for d in os.environ.get(OVERRIDE_VARIABLE, "").split(",")}
+        if entry.distribution in allowed:
+            self.laws[key] = entry
+            return
+        self.errors.append(PluginError(entry.plugin, entry.distribution, (
+            f"{entry.kind} law name {entry.name!r} is granucoh's built-in (distribution "
+            f"{builtin.distribution!r}); the plugin's law is not registered. To let "
+            f"{entry.distribution!r} replace it, set {OVERRIDE_VARIABLE}={entry.distribution}")))
 
     def get(self, kind: str, name: str) -> type:
         if kind not in KINDS:
@@ -152,6 +179,11 @@ class Registry:
         return sorted(n for k, n in self.laws if k == kind)
 
 
+def _short(exc: BaseException, limit: int = 300) -> str:
+    text = " ".join(str(exc).split())
+    return text if len(text) <= limit else text[:limit] + "..."
+
+
 def _validate_law(obj: Any) -> str | None:
     """Why ``obj`` is not a usable law class, or None if it is."""
     if not (inspect.isclass(obj) and issubclass(obj, Law)):
@@ -164,6 +196,13 @@ def _validate_law(obj: Any) -> str | None:
         return f"law class {obj.__qualname__} has kind {kind!r}; expected one of {KINDS}"
     if not isinstance(name, str) or not name.isidentifier():
         return f"law class {obj.__qualname__} has name {name!r}; expected an identifier"
+    try:  # its parameter metadata, as `granucoh laws` shows it
+        import json
+
+        json.dumps(obj.describe())
+    except Exception as exc:
+        return (f"law class {obj.__qualname__} has malformed parameter metadata "
+                f"({type(exc).__name__}: {_short(exc)})")
     return None
 
 
@@ -208,8 +247,11 @@ def _candidates(entry_points, reg: Registry) -> list[tuple[str, str, Any]]:
         dist = ep.dist.name if getattr(ep, "dist", None) is not None else "<unknown>"
         try:
             candidates.append((ep.name, dist, ep.load()))
-        except Exception as exc:  # a broken plugin must not take the others down
-            reg.errors.append(PluginError(ep.name, dist, f"failed to import: {type(exc).__name__}: {exc}"))
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # a broken plugin (even one calling sys.exit) must not
+            reg.errors.append(PluginError(  # take the others down
+                ep.name, dist, f"failed to import: {type(exc).__name__}: {_short(exc)}"))
     # Running from a source tree that was never installed (or installed before a
     # built-in module got its entry point): register the built-ins the way the
     # entry point would, under a distribution name that says so.
@@ -217,7 +259,7 @@ def _candidates(entry_points, reg: Registry) -> list[tuple[str, str, Any]]:
     from .scenes import _builtin as _builtin_scenes
 
     loaded = [obj for _, _, obj in candidates]
-    failed_own = any(e.distribution == PROJECT for e in reg.errors)
+    failed_own = any(_is_own(e.distribution) for e in reg.errors)
     for name, module in (("builtin", _builtin), ("builtin_scenes", _builtin_scenes)):
         if not failed_own and not any(obj is module for obj in loaded):
             candidates.append((name, PROJECT + " (not installed)", module))
@@ -245,15 +287,17 @@ def _collect(pm, hook: str, sources: dict, reg: Registry, check, add) -> None:
     """Call one registration hook of every plugin, granucoh's own first (so that a plugin
     cannot take a built-in scene's name); check and add what each returns."""
     impls = sorted(getattr(pm.hook, hook).get_hookimpls(),
-                   key=lambda i: not sources.get(i.plugin_name, "").startswith(PROJECT))
+                   key=lambda i: not _is_own(sources.get(i.plugin_name, "")))
     for impl in impls:
         plugin_name = impl.plugin_name.split(":", 1)[-1]
         dist = sources.get(impl.plugin_name, "<unknown>")
         try:
             result = impl.function()
-        except Exception as exc:
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:
             reg.errors.append(PluginError(plugin_name, dist,
-                                          f"{hook} raised {type(exc).__name__}: {exc}"))
+                                          f"{hook} raised {type(exc).__name__}: {_short(exc)}"))
             continue
         if not isinstance(result, (list, tuple)):
             reg.errors.append(PluginError(plugin_name, dist,

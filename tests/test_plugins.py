@@ -5,6 +5,7 @@ import types
 from typing import ClassVar
 
 import attrs
+import numpy as np
 import pytest
 
 import granucoh
@@ -22,7 +23,7 @@ class FakeEntryPoint:
         self.name, self.dist, self._target = name, types.SimpleNamespace(name=dist), target
 
     def load(self):
-        if isinstance(self._target, Exception):
+        if isinstance(self._target, BaseException):
             raise self._target
         return self._target
 
@@ -96,20 +97,60 @@ def test_unknown_hook_name_is_reported():
     assert ("cohesion", "sjkr") in reg.laws  # built-ins still registered
 
 
-def test_duplicate_names_are_an_error_not_an_override():
-    @attrs.frozen
-    class Impostor(Sjkr):
-        name: ClassVar[str] = "sjkr"
+@attrs.frozen
+class Impostor(Sjkr):
+    name: ClassVar[str] = "sjkr"
 
+
+def test_a_plugin_cannot_take_a_builtin_name(monkeypatch):
+    monkeypatch.delenv(plugins.OVERRIDE_VARIABLE, raising=False)
+    reg = plugins.load_registry(entry_points=[
+        FakeEntryPoint("impostor", "granucoh-impostor", _plugin(Impostor)),
+        FakeEntryPoint("builtin", "granucoh", _builtin),
+    ])
+    assert reg.get("cohesion", "sjkr") is Sjkr  # the README's first command keeps its meaning
+    (err,) = [e for e in reg.errors if e.plugin == "impostor"]
+    assert "'granucoh'" in err.reason and "GRANUCOH_ALLOW_OVERRIDE=granucoh-impostor" in err.reason
+    monkeypatch.setenv(plugins.OVERRIDE_VARIABLE, "granucoh-impostor")
     reg = plugins.load_registry(entry_points=[
         FakeEntryPoint("builtin", "granucoh", _builtin),
         FakeEntryPoint("impostor", "granucoh-impostor", _plugin(Impostor)),
     ])
-    with pytest.raises(ValueError, match=r"'sjkr' is registered more than once \(by 'granucoh', 'granucoh-impostor'\)"):
-        reg.get("cohesion", "sjkr")
-    assert any(e.plugin == "impostor" and "also registered by 'granucoh'" in e.reason
-               for e in reg.errors)
+    assert reg.get("cohesion", "sjkr") is Impostor and reg.errors == []
+
+
+def test_two_plugins_with_one_name_are_an_error_not_an_override():
+    @attrs.frozen
+    class Other(Doubled):
+        pass
+
+    reg = plugins.load_registry(entry_points=[
+        FakeEntryPoint("builtin", "granucoh", _builtin),
+        FakeEntryPoint("a", "granucoh-a", _plugin(Doubled)),
+        FakeEntryPoint("b", "granucoh-b", _plugin(Other)),
+    ])
+    with pytest.raises(ValueError, match=r"'doubled' is registered more than once \(by 'granucoh-a', 'granucoh-b'\)"):
+        reg.get("cohesion", "doubled")
     assert reg.get("cohesion", "jkr") is granucoh.Jkr
+
+
+def test_a_plugin_that_exits_or_has_malformed_metadata_is_isolated():
+    @attrs.frozen
+    class BadMeta(Doubled):
+        name: ClassVar[str] = "badmeta"
+        parameters: ClassVar = (object(),)  # not LawParameter records
+
+    eps = [FakeEntryPoint("builtin", "granucoh", _builtin),
+           FakeEntryPoint("exits", "granucoh-exits", SystemExit(1)),
+           FakeEntryPoint("hookexit", "granucoh-hookexit", _plugin(raises=SystemExit(2))),
+           FakeEntryPoint("meta", "granucoh-meta", _plugin(BadMeta)),
+           FakeEntryPoint("good", "granucoh-doubled", _plugin(Doubled))]
+    reg = plugins.load_registry(entry_points=eps)
+    reasons = {e.plugin: e.reason for e in reg.errors}
+    assert reasons["exits"].startswith("failed to import: SystemExit")
+    assert "raised SystemExit" in reasons["hookexit"]
+    assert "malformed parameter metadata" in reasons["meta"]
+    assert reg.get("cohesion", "doubled") is Doubled and reg.get("cohesion", "sjkr") is Sjkr
 
 
 def test_unknown_law_and_kind():
@@ -182,3 +223,26 @@ def test_every_slot_is_selectable_by_name_in_every_command(monkeypatch, capsys, 
     assert main(["analytic", "--law", "sjkr", "--bond", "500", "--contact", "stiff_hertz"]) == 0
     assert main(["params", "--law", "sjkr", "--bond", "500", "--contact", "nope"]) == 2
     assert "unknown contact law 'nope'" in capsys.readouterr().err
+
+
+@attrs.frozen
+class Poisoned(Sjkr):
+    """A broken plugin law: NaN attraction once the overlap falls below half equilibrium."""
+
+    name: ClassVar[str] = "poisoned"
+
+    def cohesive_force(self, overlap, pair):
+        f = super().cohesive_force(overlap, pair)
+        return np.where(np.asarray(overlap) < 0.5 * self.equilibrium_overlap(pair), np.nan, f)
+
+
+def test_a_law_giving_nan_stops_the_run_naming_it():
+    from granucoh.errors import NumericalError
+    from granucoh.integrators import FixedStep
+    from granucoh.scene import Scene
+
+    law = Poisoned.from_bond(500.0, granucoh.paper_pair())
+    scene = Scene("wall", law, v0=2.0)
+    with pytest.raises(NumericalError, match=r"api-carrier contact's force is not finite at "
+                                             r"overlap .* cohesion 'poisoned'"):
+        FixedStep(dt=2e-7).run(scene.model())

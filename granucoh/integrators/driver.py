@@ -46,6 +46,31 @@ def _setting(settings: dict) -> str:
     return f", dt = {settings['dt']:g} s" if "dt" in settings else ""
 
 
+def _blame(system, state) -> str:
+    """Which contact's laws give a non-finite force at the state's positions (velocities
+    and spins taken as zero), and at which overlap; '' if none does (a divergence)."""
+    calm = state.replace(velocity=np.zeros_like(state.velocity),
+                         spin=np.zeros_like(state.spin))
+    try:
+        with np.errstate(all="ignore"):
+            evaluation = system.assemble(calm, 0.0)
+    except Exception:  # the diagnosis must not hide the failure it diagnoses
+        return ""
+    for c, (g, f) in zip(system.contacts, evaluation.contacts):
+        if f is None:
+            continue
+        bad = ~np.isfinite(np.asarray(f.fn, dtype=float))
+        if np.any(bad):
+            overlap = np.asarray(g.overlap, dtype=float)
+            at = float(overlap[bad][0]) if overlap.ndim else float(overlap)
+            model = c.model
+            laws = ", ".join(f"{kind} {law.name!r}" for kind, law in (
+                ("contact", model.contact), ("cohesion", model.cohesion)) if law is not None)
+            return (f"the {c.label} contact's force is not finite at overlap {at:.6g} m "
+                    f"(laws: {laws})")
+    return ""
+
+
 class Outcome:
     """The stop rule applied step by step, vectorised over the batch."""
 
@@ -175,10 +200,11 @@ class Watchdog:
             bad &= ~outcome.done if finished is None else ~outcome.done | finished
             if not bad.any():  # a member that has finished may fly off: it no longer counts
                 return
+            blame = _blame(self.system, st)
             raise NumericalError(
                 f"non-finite state at t = {carry.t:.6g} s (step {carry.steps}"
-                f"{_setting(carry.settings)}){_elements(np.argwhere(bad))}: the integration "
-                "diverged")
+                f"{_setting(carry.settings)}){_elements(np.argwhere(bad))}: "
+                + (blame or "the integration diverged"))
         if self.conservative and (carry.steps % 64 == 0 or finished is not None):
             running = ~outcome.done if finished is None else ~outcome.done | finished
             grown = np.abs(sum(self.energy(carry).values()) - self.e0) > 0.5 * self.scale
