@@ -169,7 +169,8 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
                    help="wall impact (Table 3), impulsive API velocity with the carrier fixed "
                         "(Fig. 8), or another registered scene (`granucoh laws`)")
     p.add_argument("--theta", type=_number("--theta"), default=0.0, metavar="DEG",
-                   help="API angle in degrees: 0 = equator (default), 90 = south pole")
+                   help="API angle in degrees, in [0, 90]: 0 = equator (default), 90 = south "
+                        "pole")
     p.add_argument("--rolling", default="cdt", metavar="NAME",
                    help="rolling resistance law: cdt (default) or none, or a plugin's")
     p.add_argument("--restitution", type=_number("--restitution"), metavar="E",
@@ -188,8 +189,9 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--integrator", choices=("verlet", "ivp"), default="verlet",
                    help="fixed-step velocity Verlet (default) or adaptive solve_ivp with events")
     p.add_argument("--dt", type=_time_step, metavar="S",
-                   help="verlet time step in s (the paper's: 6e-7), default 'auto': 0.6 of "
-                        "the stability limit and 8 steps over the detachment")
+                   help="verlet time step in s, > 0 and at most 5e6 steps per run (the "
+                        "paper's: 6e-7), default 'auto': 0.6 of the stability limit and 8 "
+                        "steps over the detachment")
     p.add_argument("--method", choices=("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF"),
                    default="DOP853", help="ivp method (default DOP853)")
     p.add_argument("--rtol", type=_number("--rtol", within=(1e-13, 0.1)), default=1e-8,
@@ -220,10 +222,10 @@ def _material(ns: argparse.Namespace) -> Material:
 def _add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--accuracy", type=_number("--accuracy", positive=True),
                    default=0.005, metavar="REL",
-                   help="relative error to reach, bracket and discretisation together "
-                        "(default 0.005: 0.5 %% of v_e)")
+                   help="relative error to reach, bracket and discretisation together, "
+                        "in (0, 0.5) (default 0.005: 0.5 %% of v_e)")
     p.add_argument("--tol", type=_number("--tol", positive=True), metavar="MPS",
-                   help="an absolute error target in m/s instead of --accuracy")
+                   help="an absolute error target in m/s (> 0) instead of --accuracy")
     p.add_argument("--levels", type=_count("--levels"), default=4, metavar="N",
                    help="the most refinements of dt (or rtol) the search may add (default 4)")
     p.add_argument("--no-estimate", action="store_true",

@@ -378,6 +378,9 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
     done = _done(out, set(keys))
     todo = [(i, p) for i, (p, k) in enumerate(zip(points, keys)) if k not in done]
     workers = _workers(workers, len(todo))
+    if progress or len(todo) > 1:
+        print(f"sweep: {len(points)} points, {len(todo)} to compute, "
+              f"{len(points) - len(todo)} already in {out}", file=sys.stderr)
     new_file = not out.exists() or out.stat().st_size == 0
     bar = tqdm(total=len(points), initial=len(points) - len(todo), disable=not progress,
                desc="sweep", unit="point", dynamic_ncols=True)
@@ -454,7 +457,7 @@ def _run_dask(address: str, todo: list, law_options: dict, record) -> None:
     except ImportError:
         raise ValueError("scheduler needs dask.distributed: pip install \"granucoh[dask]\"") from None
     try:
-        client = Client(address, timeout="10s")
+        client = Client(address, timeout="3s")
     except OSError as exc:
         raise ValueError(f"scheduler {address!r} cannot be reached: {exc}") from None
     with client:

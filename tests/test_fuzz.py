@@ -1,0 +1,146 @@
+"""Fuzzing the command line: any command line and any scene file is answered or refused in
+one line, with status 0, 2, 3 or 130, never a traceback, and never after a long run.
+
+Hypothesis builds command lines from every command and option, with values from the whole
+float range (NaN, inf, subnormals, huge), text, unicode, long strings and paths, and scene
+files with missing, extra and mistyped keys and grids of any size. Each runs in-process
+through ``granucoh.cli.main``. The default profile is fast (120 command lines, 60 scene
+files); ``pytest --run-slow -m slow tests/test_fuzz.py`` runs 2000 of each.
+"""
+
+import contextlib
+import io
+import time
+import warnings
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from granucoh.cli import MESSAGE_LIMIT, main
+
+BUDGET = 30.0  # s: a bad input is refused before any work; a good one is a quick search
+
+NUMBERS = st.one_of(
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.sampled_from(["nan", "inf", "-inf", "5e-324", "1e308", "-0", "0", "1e-300", "1e300",
+                     "-1", "0.5", "1", "2", "90", "1e-7", "6e-7", "1e-20"]),
+    st.integers(-10**30, 10**30).map(str),
+)
+TEXT = st.one_of(st.text(max_size=20), st.text(min_size=2000, max_size=2500),
+                 st.sampled_from(["", " ", "-", "--", "é", "∞", "\x00", "sjkr", "jkr", "a:b=c",
+                                  "wall:youngs_modulus=inf", "carrier_wall:static_friction=-1",
+                                  "api:density=1e400"]))
+PATHS = st.sampled_from(["/nonexistent/folder/x.csv", "/", "/proc/version", ".", "x" * 300,
+                         "/dev/full", "{tmp}/ok.csv", "{tmp}", "{tmp}/sub/x.png"])
+VALUES = st.one_of(NUMBERS, TEXT, PATHS)
+
+COMMON = ["--law", "--bond", "--api-radius", "--carrier-radius", "--density", "--youngs-modulus",
+          "--poisson-ratio", "--material", "--contact", "--conventions", "--jkr-break", "--z-in",
+          "--z-out", "--hamaker", "--bogus"]
+DEM = ["--scene", "--theta", "--rolling", "--restitution", "--friction", "--rolling-friction",
+       "--pair", "--integrator", "--dt", "--method", "--rtol"]
+SEARCH = ["--accuracy", "--tol", "--levels", "--search", "--points"]
+FAST_SEARCH = ["--dt", "6e-7", "--no-estimate", "--tol", "0.05", "--points", "2"]
+COMMANDS = {
+    "laws": ([], ["--bogus", "--json"]),
+    "params": (["--law", "sjkr", "--bond", "500"], COMMON),
+    "analytic": (["--law", "sjkr", "--bond", "500"], COMMON + ["--theta", "--path"]),
+    "escape": (["--law", "sjkr", "--bond", "500", *FAST_SEARCH], COMMON + DEM + SEARCH),
+    "simulate": (["--law", "sjkr", "--bond", "500", "--v0", "0.2", "--dt", "3e-7", "--out",
+                  "{tmp}/run.csv"], COMMON + DEM + ["--v0", "--out", "--plot"]),
+    "figure": (["table4", "--out", "{tmp}/figs"], ["--out", "--bogus"]),
+}
+
+
+def run(argv, tmp):
+    argv = [a.replace("{tmp}", str(tmp)) for a in argv]
+    out, err = io.StringIO(), io.StringIO()
+    start = time.perf_counter()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
+            warnings.catch_warnings():
+        warnings.simplefilter("default")  # as on the command line: printed, not raised
+        status = main(argv)
+    return status, err.getvalue(), time.perf_counter() - start
+
+
+def check(status, err, seconds):
+    assert status in (0, 2, 3, 130), (status, err)
+    assert "Traceback" not in err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert all(line.startswith("granucoh: ") or line.startswith("sweep:") for line in lines), err
+    failures = [line for line in lines if not line.startswith(("granucoh: warning",
+                                                               "granucoh: note", "sweep:"))]
+    if status:
+        assert len(failures) == 1, err  # one line
+        assert len(failures[0]) <= MESSAGE_LIMIT + 40
+    assert seconds < BUDGET
+
+
+def command_lines():
+    def build(command, extra):
+        base, options = COMMANDS[command]
+        return st.lists(st.tuples(st.sampled_from(options), VALUES), max_size=3).map(
+            lambda pairs: [command, *base, *[x for pair in pairs for x in pair], *extra])
+
+    return st.sampled_from(sorted(COMMANDS)).flatmap(
+        lambda c: build(c, []) | build(c, ["--json"]))
+
+
+def _fuzz_cli(argv, tmp_path):
+    check(*run(argv, tmp_path))
+
+
+@settings(max_examples=120, deadline=None, suppress_health_check=list(HealthCheck))
+@given(argv=command_lines())
+def test_any_command_line_is_answered_or_refused_in_one_line(argv, tmp_path_factory):
+    _fuzz_cli(argv, tmp_path_factory.mktemp("fuzz"))
+
+
+SCENE_KEYS = {"scene": ["kind", "law", "bond", "theta_deg", "contact", "rolling", "gravity",
+                        "conventions", "bogus"],
+              "material": ["density", "youngs_modulus", "poisson_ratio", "restitution",
+                           "static_friction", "rolling_friction"],
+              "particles": ["api_radius", "carrier_radius"],
+              "search": ["integrator", "dt", "method", "rtol", "tol", "accuracy", "search",
+                         "points", "levels", "estimate"],
+              "materials.wall": ["youngs_modulus", "poisson_ratio", "density"],
+              "contacts.api_wall": ["restitution", "static_friction"],
+              "sweep": ["bond", "theta_deg", "law", "restitution", "bogus",
+                        "materials.wall.youngs_modulus"],
+              "bogus": ["x"]}
+TOML_VALUES = st.one_of(
+    st.sampled_from(["1", "0", "-1", "500", "nan", "inf", "-inf", "1e308", "5e-324", "true",
+                     '"sjkr"', '"wall"', '"auto"', '"x"', '""', "[]", "[1, 2]", "[500, 5000]",
+                     '["a"]', "{}", "[[1]]", "1e-20", "0.5"]),
+    st.text(max_size=10).map(lambda t: '"' + t.replace("\\", "").replace('"', "") + '"'),
+    st.integers(1, 400).map(lambda n: str(list(range(300, 300 + n)))),
+)
+
+
+def scene_files():
+    table = st.sampled_from(sorted(SCENE_KEYS)).flatmap(
+        lambda t: st.lists(st.tuples(st.sampled_from(SCENE_KEYS[t]), TOML_VALUES),
+                           max_size=3, unique_by=lambda kv: kv[0]).map(
+            lambda kvs: f"[{t}]\n" + "".join(f"{k} = {val}\n" for k, val in kvs)))
+    return st.lists(table, max_size=4, unique_by=lambda text: text.split("]")[0]).map(
+        lambda tables: "[search]\ndt = 6e-7\ntol = 0.05\nestimate = false\npoints = 2\n"
+        + "".join(t for t in tables if not t.startswith("[search]")) if tables else "")
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
+@given(text=scene_files())
+def test_any_scene_file_is_answered_or_refused_in_one_line(text, tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("scene")
+    path = tmp / "s.toml"
+    path.write_text(text)
+    status, err, seconds = run(["sweep", str(path), "--out", str(tmp / "o.csv"),
+                                "--no-progress"], tmp)
+    check(status, err, seconds)
+
+
+@pytest.mark.slow
+@settings(max_examples=2000, deadline=None, suppress_health_check=list(HealthCheck))
+@given(argv=command_lines())
+def test_fuzz_command_lines_long(argv, tmp_path_factory):
+    _fuzz_cli(argv, tmp_path_factory.mktemp("fuzz"))
