@@ -97,6 +97,37 @@ _DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0,
              "conventions": "paper", **{key: None for key in NESTED_KEYS}}
 
 
+def _physical(key: str) -> tuple | None:
+    """The physical range of a scene-file key (as on the command line), if it has one."""
+    from .bond import BOND_RANGE
+    from .materials import PHYSICAL_RANGES
+
+    name = key.rsplit(".", 1)[-1]
+    if name in ("api_radius", "carrier_radius"):
+        return PHYSICAL_RANGES["radius"] + ("m",)
+    if name in ("density", "youngs_modulus"):
+        unit = {"density": "kg/m^3", "youngs_modulus": "Pa"}[name]
+        return PHYSICAL_RANGES[name] + (unit,)
+    if name == "bond":
+        return BOND_RANGE + ("",)
+    return None
+
+
+def _in_range(table: str, key: str, value: Any) -> Any:
+    limits = _physical(key)
+    if limits is None or not isinstance(value, float):
+        return value
+    lo, hi, unit = limits
+    rigid_wall = key == "materials.wall.youngs_modulus" or (table == "materials.wall"
+                                                            and key == "youngs_modulus")
+    if rigid_wall and value == float("inf"):
+        return value
+    if not lo <= value <= hi:
+        raise ValueError(f"[{table}] {key} = {value!r}: must be in [{lo:g}, {hi:g}]"
+                         + (f" {unit}" if unit else "") + (" or inf" if rigid_wall else ""))
+    return value
+
+
 def _typed(table: str, key: str, value: Any, kind) -> Any:
     kinds = kind if isinstance(kind, tuple) else (kind,)
     for k in kinds:
@@ -147,7 +178,7 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
         for key, value in section.items():
             if key not in spec:
                 raise ValueError(f"[{table}] {key}: unknown key; expected one of {sorted(spec)}")
-            base[key] = _typed(table, key, value, spec[key])
+            base[key] = _in_range(table, key, _typed(table, key, value, spec[key]))
     base.update(_nested_tables(data, source))
     if isinstance(base["dt"], str) and base["dt"] != "auto":
         raise ValueError(f"[search] dt = {base['dt']!r}: expected a time in s or 'auto'")
@@ -161,7 +192,8 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
                              f"{sorted(SWEEPABLE)}")
         if not isinstance(values, list) or not values:
             raise ValueError(f"[sweep] {key} = {values!r}: expected a non-empty list")
-        grid[key] = tuple(_typed("sweep", key, v, SWEEPABLE[key]) for v in values)
+        grid[key] = tuple(_in_range("sweep", key, _typed("sweep", key, v, SWEEPABLE[key]))
+                          for v in values)
     spec = SceneFile(base, dict(law_options), grid, source)
     first = spec.points()[0]
     try:
@@ -196,7 +228,8 @@ def _nested_tables(data: dict, source: str) -> dict:
                 if key not in spec[who]:
                     raise ValueError(f"[{table}.{who}] {key}: unknown key; expected one of "
                                      f"{sorted(spec[who])}")
-                out[f"{table}.{who}.{key}"] = _typed(f"{table}.{who}", key, value, float)
+                out[f"{table}.{who}.{key}"] = _in_range(
+                    f"{table}.{who}", key, _typed(f"{table}.{who}", key, value, float))
     try:
         _nested_args(out)
     except ValueError as exc:

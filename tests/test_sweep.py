@@ -170,6 +170,9 @@ def test_cli_sweep(tmp_path, capsys):
     ("[scene]\nlaw = 'dmtx'\n", "unknown cohesion law 'dmtx'"),
     ("[sweep]\ntheta_deg = [0, 120]\n",
      "[sweep] theta_deg = 120.0: theta must be in [0, 90] degrees, got 120.0"),
+    ("[particles]\napi_radius = 1.0\n", "[particles] api_radius = 1.0: must be in [1e-08, 0.01] m"),
+    ("[sweep]\nbond = [500, 1e12]\n", "[sweep] bond = 1000000000000.0: must be in [0.01, 1e+09]"),
+    ("[materials.api]\nyoungs_modulus = inf\n", "[materials.api] youngs_modulus = inf: must be"),
 ])
 def test_bad_scene_files(text, message):
     with pytest.raises(ValueError) as info:
