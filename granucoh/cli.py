@@ -277,7 +277,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run a sweep of more points than the limit without asking")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
-    from .gallery import FIGURES
+    from .gallery_names import NAMES as FIGURES  # matplotlib only when a figure is drawn
 
     p = sub.add_parser("figure", help="regenerate a table or figure of the paper as PNG")
     p.add_argument("name", choices=[*FIGURES, "all"], help="which one, or all")

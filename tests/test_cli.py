@@ -226,3 +226,27 @@ def test_figure_command_writes_pngs(capsys, tmp_path, name, files):
 def test_figure_command_bad_name(capsys):
     assert main(["figure", "fig99"]) == 2  # main returns the status, never raises
     assert "invalid choice: 'fig99'" in capsys.readouterr().err
+
+
+def test_figure_names_without_matplotlib_match_the_gallery():
+    from granucoh.gallery import FIGURES
+    from granucoh.gallery_names import NAMES
+
+    assert NAMES == tuple(FIGURES)
+
+
+def test_import_and_the_quick_commands_load_neither_matplotlib_nor_scipy_integrate():
+    """Start-up: matplotlib only to draw, scipy.integrate only for the event-driven
+    integrator (a fresh interpreter, so other tests' imports do not count)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from granucoh.cli import main; import io, contextlib; "
+            "f = io.StringIO(); contextlib.redirect_stdout(f).__enter__(); "
+            "main(['laws']); main(['params', '--law', 'sjkr', '--bond', '500']); "
+            "main(['analytic', '--law', 'sjkr', '--bond', '500']); "
+            "sys.stderr.write(' '.join(m for m in ('matplotlib', 'scipy.integrate', 'dask') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True)
+    assert out.stderr.strip() == ""
