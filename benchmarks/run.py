@@ -147,6 +147,40 @@ def profile():
              "share": v[2] / total} for k, v in rows]
 
 
+STARTUP_COMMANDS = {"laws": ["laws"], "params": ["params", "--law", "sjkr", "--bond", "500"],
+                    "analytic": ["analytic", "--law", "sjkr", "--bond", "500"],
+                    "escape": ["escape", "--law", "sjkr", "--bond", "500"]}
+
+
+def startup(repeat=5):
+    """Process start to exit of each command (best of ``repeat``), the `import granucoh`
+    time by ``python -X importtime``, and for escape the part that is not the search."""
+    import re
+    import subprocess
+    import sys
+
+    out = {}
+    for name, args in STARTUP_COMMANDS.items():
+        times = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            subprocess.run([sys.executable, "-m", "granucoh", *args], check=True,
+                           capture_output=True)
+            times.append(time.perf_counter() - t0)
+        out[name] = min(times)
+    t0 = time.perf_counter()
+    find_escape_velocity(Scene.paper("wall", "sjkr", 500.0))  # the search alone, in-process
+    out["escape_search_in_process"] = time.perf_counter() - t0
+    out["escape_overhead"] = out["escape"] - out["escape_search_in_process"]
+    trace = subprocess.run([sys.executable, "-X", "importtime", "-c", "import granucoh"],
+                           capture_output=True, text=True).stderr
+    cumulative = {m.group(2).strip(): int(m.group(1)) * 1e-6 for m in re.finditer(
+        r"import time:\s+\d+ \|\s+(\d+) \|(.*)", trace)}
+    out["import_granucoh"] = cumulative.get("granucoh")
+    out["import_numpy"] = cumulative.get("numpy")
+    return out
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true")
@@ -162,6 +196,7 @@ def main(argv=None):
         "search_seconds": search_times(1),
         "planar_vs_3d": planar_vs_3d(ns.repeat),
         "profile": profile(),
+        "startup_seconds": startup(ns.repeat),
     }
     if ns.json:
         print(json.dumps(result, indent=1))
@@ -183,6 +218,11 @@ def main(argv=None):
     for name, r in result["planar_vs_3d"].items():
         print(f"  {name:16s} state {r['state_size']:2d} numbers, {r['seconds_per_run'] * 1e3:8.3f} ms "
               "per scene run")
+    su = result["startup_seconds"]
+    print("start-up, process start to exit (best of repeats): " + ", ".join(
+        f"{k} {su[k]:.2f} s" for k in STARTUP_COMMANDS)
+        + f"; escape beyond its search {su['escape_overhead']:.2f} s; import granucoh "
+          f"{su['import_granucoh']:.3f} s (numpy {su['import_numpy']:.3f} s)")
     print("where the fixed-step time goes (batch 1024):")
     for row in result["profile"]:
         print(f"  {row['share']:5.1%}  {row['function']}")

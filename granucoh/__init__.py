@@ -25,8 +25,6 @@ from .api import (
     version,
 )
 from .bond import bond_number, reference_force
-from .escape import BracketError, EscapeResult, find_escape_velocity
-from .integrators import EventDriven, FixedStep, NumericalError, RunResult, Trajectory
 from .laws import (
     CohesionLaw,
     ConstantDirectionalTorque,
@@ -40,10 +38,27 @@ from .laws import (
 )
 from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
 from .plugins import available_laws, get_law, hookimpl, reset_registry
-from .scene import Scene
-from .stability import StabilityWarning, stability
-
+from .stability import StabilityWarning, stability  # light; eager so the function, not the
+#                                                   # submodule, is granucoh.stability
 __version__ = version()
+
+#: The DEM engine's names, imported on first use so that the quick commands (laws, params,
+#: analytic) start without it: name -> module.
+_LAZY = {"BracketError": "escape", "EscapeResult": "escape", "find_escape_velocity": "escape",
+         "EventDriven": "integrators", "FixedStep": "integrators",
+         "NumericalError": "integrators", "RunResult": "integrators",
+         "Trajectory": "integrators", "Scene": "scene"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        module = importlib.import_module(f".{_LAZY[name]}", __name__)
+        value = getattr(module, name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'granucoh' has no attribute {name!r}")
 
 __all__ = [
     "BracketError",

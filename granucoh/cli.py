@@ -507,6 +507,14 @@ def _run(ns: argparse.Namespace):
                                materials=_no_wall(ns), **_law_options(ns)), _print_analytic
 
 
+def _computation_errors() -> tuple:
+    """What means "no trustworthy answer" (exit 3); imported only when an error is met."""
+    from .errors import NumericalError
+    from .escape import BracketError
+
+    return (NumericalError, BracketError, FloatingPointError, OverflowError, ZeroDivisionError)
+
+
 def _fail(status: int, text: str) -> int:
     print(f"granucoh: {text}", file=sys.stderr)
     return status
@@ -514,9 +522,6 @@ def _fail(status: int, text: str) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """The command line; returns the exit status (:data:`EXIT_USAGE` and friends)."""
-    from .errors import NumericalError
-    from .escape import BracketError
-
     warnings.showwarning = _one_line_warning
     parser = build_parser()
     try:
@@ -528,8 +533,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         result, show = _run(ns)
     except KeyboardInterrupt:
         return _fail(EXIT_INTERRUPTED, "interrupted; everything finished so far is written")
-    except (NumericalError, BracketError, FloatingPointError, OverflowError,
-            ZeroDivisionError) as exc:
+    except _computation_errors() as exc:  # evaluated only when something is raised
         return _fail(EXIT_COMPUTATION, "cannot give a trustworthy answer: "
                      + _shorten(f"{exc}" or type(exc).__name__))
     except OSError as exc:
