@@ -3,7 +3,7 @@
 Defaults are the paper's Table 1 (lactose-like API and carrier, identical
 materials for API, carrier and wall). SI units throughout.
 
-Equivalent properties of a contact (DESIGN.md; Di Renzo & Di Maio 2004)::
+Equivalent properties of a contact (docs/physics.md; Di Renzo & Di Maio 2004)::
 
     1/R* = 1/R1 + 1/R2
     1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2
@@ -214,7 +214,7 @@ class Pair:
         for name, value in resolved.items():
             object.__setattr__(self, name, v.as_float(value))
 
-    # --- equivalent properties (DESIGN.md) -------------------------------
+    # --- equivalent properties (docs/physics.md) -------------------------------
     @property
     def is_wall(self) -> bool:
         return isinstance(self.second, Wall)

@@ -16,7 +16,7 @@ def test_defaults_are_table_1():
 
 
 def test_identical_materials_give_paper_equivalent_modulus(pair):
-    # DESIGN.md: E* = E / (2 (1 - nu^2)) for identical materials
+    # docs/physics.md: E* = E / (2 (1 - nu^2)) for identical materials
     assert pair.effective_modulus == pytest.approx(5e6 / (2 * (1 - 0.2**2)), rel=1e-15)
     assert pair.effective_radius == pytest.approx(5e-6 * 100e-6 / 105e-6, rel=1e-15)
     g = 5e6 / (2 * 1.2)

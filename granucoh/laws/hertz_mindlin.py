@@ -54,7 +54,7 @@ CAP_FORCES = ("paper", "contact", "net", "pulloff_shifted")
 
 
 def damping_ratio(restitution):
-    """beta = -ln e / sqrt(ln^2 e + pi^2) (-), 0 for e = 1 (DESIGN.md)."""
+    """beta = -ln e / sqrt(ln^2 e + pi^2) (-), 0 for e = 1 (docs/physics.md)."""
     ln_e = np.log(restitution)
     return -ln_e / np.sqrt(ln_e**2 + math.pi**2)
 
