@@ -295,3 +295,13 @@ def test_dropping_finished_members_changes_no_number(monkeypatch):
         a, b = getattr(compacted, key), getattr(full, key)
         assert np.array_equal(a, b) if key == "reason" else np.array_equal(
             np.nan_to_num(a), np.nan_to_num(b)), key
+
+
+def test_docs_refer_only_to_files_in_the_repository():
+    """The conventions the code cites live in docs/ (no DESIGN.md or ../shared outside it)."""
+    root = PACKAGE.parent
+    files = [*PACKAGE.rglob("*.py"), *(root / "docs").glob("*.md"), root / "README.md"]
+    for path in files:
+        text = path.read_text()
+        assert "DESIGN.md" not in text and "../shared" not in text, path
+    assert (root / "docs" / "physics.md").exists() and (root / "docs" / "architecture.md").exists()
