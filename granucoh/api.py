@@ -95,9 +95,11 @@ def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
     from .conventions import get
     from .scene import _convention_defaults
 
+    from .laws.base import check_options
+
     cls = get_law("cohesion", name)
     return cls.from_bond(bond, pair, **{**_convention_defaults(cls, get(conventions)),
-                                        **options})
+                                        **check_options(cls, options)})
 
 
 def _plain(value: Any) -> Any:

@@ -93,6 +93,11 @@ def _add_pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--conventions", choices=("paper", "lammps", "liggghts"), default="paper",
                    help="what differs between codes, switched at once: JKR break point, "
                         "Coulomb-cap and rolling force, SJKR area (default paper; README)")
+    p.add_argument("--law-option", action="append", default=[], metavar="[SLOT.]KEY=VALUE",
+                   help="an option of a law, repeatable: of the cohesion law (KEY=VALUE, e.g. "
+                        "break_at=pull_off_force), or of the contact or rolling law "
+                        "(contact.cap_force=contact, rolling.stiffness_factor=2); checked "
+                        "against the law's declared options (`granucoh laws`)")
     p.add_argument("--jkr-break", choices=("max_separation", "pull_off_force"),
                    help="jkr only: break at point C (paper, default) or at the force minimum (LAMMPS)")
     p.add_argument("--z-in", type=_number("--z-in", positive=True), metavar="M",
@@ -209,9 +214,34 @@ def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
 
 
 def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
-    given = {"break_at": ns.jkr_break, "inner_cutoff": ns.z_in,
-             "outer_cutoff": ns.z_out, "hamaker_constant": ns.hamaker}
-    return {k: v for k, v in given.items() if v is not None}
+    """--law-option entries (cohesion keys at the top, contact./rolling. ones nested) with
+    the old flags as aliases of the cohesion law's options."""
+    aliases = {"break_at": ns.jkr_break, "inner_cutoff": ns.z_in,
+               "outer_cutoff": ns.z_out, "hamaker_constant": ns.hamaker}
+    out: dict[str, Any] = {k: v for k, v in aliases.items() if v is not None}
+    for text in ns.law_option:
+        key, eq, value = text.partition("=")
+        if not eq or not key.strip():
+            raise ValueError(f"--law-option: expected [SLOT.]KEY=VALUE, got {_shorten(text, 80)!r}")
+        slot, dot, name = key.strip().rpartition(".")
+        if dot and slot not in ("contact", "rolling", "cohesion"):
+            raise ValueError(f"--law-option {_shorten(key, 60)!r}: the slot must be contact, "
+                             "rolling or cohesion")
+        if slot in ("contact", "rolling"):
+            out.setdefault(slot, {})[name] = value
+        else:
+            out[name] = value
+    return out
+
+
+def _cohesion_options(ns: argparse.Namespace) -> dict[str, Any]:
+    """Law options for params and analytic, which build the cohesion law only."""
+    options = _law_options(ns)
+    for slot in ("contact", "rolling"):
+        if slot in options:
+            raise ValueError(f"--law-option {slot}.*: `{ns.command}` uses no {slot} law; "
+                             "give cohesion options only")
+    return options
 
 
 def _material(ns: argparse.Namespace) -> Material:
@@ -293,11 +323,23 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _option_text(o: dict) -> str:
+    if o.get("choices"):
+        allowed = "|".join(o["choices"])
+    elif o.get("low") is not None or o.get("high") is not None:
+        allowed = f"{o['type']} in [{o.get('low', '')}, {o.get('high', '')}] {o['unit']}"
+    else:
+        allowed = f"{o['type']} [{o['unit']}]"
+    return f"{o['name']}={allowed}"
+
+
 def _print_laws(result: dict) -> None:
     for law in result["laws"]:
         params = ", ".join(f"{p['name']} [{p['unit']}]" for p in law["parameters"]) or "-"
         print(f"{law['kind']:9s} {law['name']:15s} {law['distribution']:20s} {params}")
         print(f"{'':9s} {law['summary']}")
+        if law.get("options"):
+            print(f"{'':9s} options: " + "; ".join(_option_text(o) for o in law["options"]))
     for scene in result.get("scenes", []):
         print(f"{'scene':9s} {scene['name']:15s} {scene['distribution']:20s} -")
         print(f"{'':9s} {scene['summary']}")
@@ -482,7 +524,7 @@ def _run(ns: argparse.Namespace):
     if ns.command == "params":
         return api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
                                        _material(ns), ns.contact, ns.conventions,
-                                       materials=_no_wall(ns), **_law_options(ns)), _print_params
+                                       materials=_no_wall(ns), **_cohesion_options(ns)), _print_params
     if ns.command == "sweep":
         from .sweep import load_scene_file, run_sweep
 
@@ -504,7 +546,7 @@ def _run(ns: argparse.Namespace):
     return api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                ns.carrier_radius, _material(ns), path=ns.path,
                                contact=ns.contact, conventions=ns.conventions,
-                               materials=_no_wall(ns), **_law_options(ns)), _print_analytic
+                               materials=_no_wall(ns), **_cohesion_options(ns)), _print_analytic
 
 
 def _computation_errors() -> tuple:

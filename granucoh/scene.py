@@ -48,7 +48,8 @@ import attrs
 import numpy as np
 
 from . import _validate as v
-from .laws.base import CohesionLaw, ContactLaw, RollingResistance
+from .laws.base import (CohesionLaw, ContactLaw, RollingResistance, check_options,
+                        coefficient_options)
 from .laws.hertz_mindlin import HertzMindlin
 from .laws.rolling import ConstantDirectionalTorque
 from .conventions import PAPER, Conventions
@@ -100,6 +101,13 @@ def _pair_coefficients(value) -> dict:
         if given:
             out[pair] = given
     return out
+
+
+def _slot_options(cls, options) -> dict:
+    """A contact or rolling law's options (declared options and its coefficients), checked."""
+    if options is not None and not isinstance(options, dict):
+        raise ValueError(f"{cls.kind} options must be a table of KEY = VALUE, got {options!r}")
+    return check_options(cls, options or {}, coefficient_options(cls))
 
 
 def _resolved(pair: str, own: dict, shared: dict) -> dict:
@@ -272,17 +280,27 @@ class Scene:
         api, carrier = kwargs.pop("api", Particle.api()), kwargs.pop("carrier", Particle.carrier())
         conv = conventions_get(kwargs.setdefault("conventions", PAPER))
         law_cls = get_law("cohesion", law)
-        law_options = {**_convention_defaults(law_cls, conv), **kwargs.pop("law_options", {})}
+        given = dict(kwargs.pop("law_options", None) or {})
+        slot_options = {slot: given.pop(slot) for slot in ("contact", "rolling") if slot in given}
+        law_options = {**_convention_defaults(law_cls, conv), **check_options(law_cls, given)}
         contact = kwargs.get("contact", "hertz_mindlin")
         if isinstance(contact, str):
             contact_cls = get_law("contact", contact)
-            kwargs["contact"] = contact_cls(**_convention_defaults(contact_cls, conv))
+            kwargs["contact"] = contact_cls(**{
+                **_convention_defaults(contact_cls, conv),
+                **_slot_options(contact_cls, slot_options.get("contact"))})
+        elif slot_options.get("contact"):
+            raise ValueError("contact options need the contact law by name, not an object")
         pair = _pair_of("api_carrier", api, carrier, _resolved(
             "api_carrier", _pair_coefficients(kwargs.get("pair_coefficients")), kwargs))
         cohesion = law_cls.from_bond(bond, pair, **law_options)
-        return cls(kind, cohesion, v0, theta, api=api, carrier=carrier,
-                   rolling=rolling if isinstance(rolling, RollingResistance)
-                   else get_law("rolling", rolling)(), **kwargs)
+        if isinstance(rolling, str):
+            rolling_cls = get_law("rolling", rolling)
+            rolling = rolling_cls(**_slot_options(rolling_cls, slot_options.get("rolling")))
+        elif slot_options.get("rolling"):
+            raise ValueError("rolling options need the rolling law by name, not an object")
+        return cls(kind, cohesion, v0, theta, api=api, carrier=carrier, rolling=rolling,
+                   **kwargs)
 
     def model(self):
         """The built scene (:class:`granucoh.scenes.Model`): system, initial state, stop rule

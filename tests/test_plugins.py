@@ -246,3 +246,59 @@ def test_a_law_giving_nan_stops_the_run_naming_it():
     with pytest.raises(NumericalError, match=r"api-carrier contact's force is not finite at "
                                              r"overlap .* cohesion 'poisoned'"):
         FixedStep(dt=2e-7).run(scene.model())
+
+
+@attrs.frozen
+class Scaled(Sjkr):
+    """A plugin law with an option of its own: SJKR with k times a declared factor."""
+
+    name: ClassVar[str] = "scaled"
+    option_specs: ClassVar[tuple] = (
+        granucoh.laws.Option("factor", "float", "-", "multiplies k", low=0.1, high=10.0),)
+
+    @classmethod
+    def from_bond(cls, bond, pair, factor=1.0, **options):
+        base = Sjkr.from_bond(bond, pair, **options)
+        return cls(base.cohesion_energy_density * factor)
+
+
+def test_a_plugin_laws_options_work_from_every_interface(monkeypatch, capsys, tmp_path):
+    import json
+
+    from granucoh import sweep
+    from granucoh.cli import main
+
+    reg = plugins.load_registry(entry_points=[
+        FakeEntryPoint("builtin", "granucoh", _builtin),
+        FakeEntryPoint("scaled", "granucoh-scaled", _plugin(Scaled)),
+    ])
+    monkeypatch.setattr(plugins, "_REGISTRY", reg)
+    base = granucoh.cohesion_parameters("scaled", 500)["k"]
+    assert main(["params", "--law", "scaled", "--bond", "500", "--law-option", "factor=2",
+                 "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["k"] == pytest.approx(2 * base, rel=1e-14)
+    assert main(["params", "--law", "scaled", "--bond", "500", "--law-option",
+                 "factor=20"]) == 2
+    assert "option factor must be in [0.1, 10]" in capsys.readouterr().err
+    assert main(["laws"]) == 0
+    assert "options: factor=float in [0.1, 10.0] -" in capsys.readouterr().out
+    spec = sweep.parse_scene_file('[scene]\nlaw = "scaled"\n[law_options]\nfactor = 3.0\n')
+    assert sweep._scene(spec.points()[0], spec.law_options).cohesion.cohesion_energy_density \
+        == pytest.approx(3 * base, rel=1e-14)
+    with pytest.raises(ValueError, match="has no option 'facter'"):
+        sweep.parse_scene_file('[scene]\nlaw = "scaled"\n[law_options]\nfacter = 3.0\n')
+
+
+def test_old_flags_are_aliases_of_law_options(capsys):
+    import json
+
+    from granucoh.cli import main
+
+    runs = []
+    for args in (["--jkr-break", "pull_off_force"], ["--law-option", "break_at=pull_off_force"]):
+        assert main(["params", "--law", "jkr", "--bond", "500", *args, "--json"]) == 0
+        runs.append(json.loads(capsys.readouterr().out))
+    assert runs[0]["break_overlap"] == runs[1]["break_overlap"]
+    assert runs[0]["break_overlap"] != granucoh.cohesion_parameters("jkr", 500)["break_overlap"]
+    scene = granucoh.Scene.paper(law="jkr", law_options={"contact": {"cap_force": "contact"}})
+    assert scene.contact.cap_force == "contact"

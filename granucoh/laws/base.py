@@ -34,6 +34,7 @@ gap is ``z = -delta``.
 from __future__ import annotations
 
 import abc
+import math
 from typing import Any, ClassVar
 
 import attrs
@@ -43,6 +44,9 @@ from ..materials import Pair
 
 __all__ = [
     "Parameter",
+    "Option",
+    "check_options",
+    "coefficient_options",
     "Law",
     "ContactLaw",
     "CohesionLaw",
@@ -67,6 +71,77 @@ class Parameter:
     description: str
 
 
+@attrs.frozen
+class Option:
+    """A setting of a law that is not a coefficient from the Bond number: its name, type
+    (``"float"``, ``"int"``, ``"str"`` or ``"bool"``), SI unit, meaning, and what it may be
+    (``choices``, or a closed range ``low``..``high``). Values given as text (the command
+    line, ``--law-option KEY=VALUE``) are converted by :meth:`parse`."""
+
+    name: str
+    type: str = attrs.field(validator=attrs.validators.in_(("float", "int", "str", "bool")))
+    unit: str = "-"
+    description: str = ""
+    choices: tuple = ()
+    low: float | None = None
+    high: float | None = None
+
+    def parse(self, law: str, value: Any) -> Any:
+        """``value`` checked and converted to this option's type; ValueError names the law,
+        the option, the value and what is allowed."""
+        where = f"{law} option {self.name}"
+        text = value if isinstance(value, str) else None
+        if self.type == "str":
+            result = value
+            if not isinstance(result, str):
+                raise ValueError(f"{where}: expected text, got {value!r}")
+        elif self.type == "bool":
+            if isinstance(value, bool):
+                result = value
+            elif text is not None and text.lower() in ("true", "false", "1", "0", "yes", "no"):
+                result = text.lower() in ("true", "1", "yes")
+            else:
+                raise ValueError(f"{where}: expected true or false, got {value!r}")
+        else:
+            try:
+                result = (int if self.type == "int" else float)(value)
+            except (TypeError, ValueError, OverflowError):
+                raise ValueError(f"{where}: expected a number ({self.unit}), got "
+                                 f"{str(value)[:40]!r}") from None
+            if isinstance(value, bool) or not math.isfinite(result):
+                raise ValueError(f"{where}: expected a finite number, got {value!r}")
+        if self.choices and result not in self.choices:
+            raise ValueError(f"{where} must be one of {', '.join(map(repr, self.choices))}, "
+                             f"got {result!r}")
+        low = -math.inf if self.low is None else self.low
+        high = math.inf if self.high is None else self.high
+        if self.type in ("float", "int") and not low <= result <= high:
+            raise ValueError(f"{where} must be in [{low:g}, {high:g}] {self.unit}, got {result!r}")
+        return result
+
+
+def check_options(cls, options: dict, settable: tuple = ()) -> dict:
+    """``options`` for law class ``cls``, each checked against the law's declared
+    :attr:`Law.option_specs` (and, for contact and rolling laws, its coefficients, which are
+    numbers in their units): unknown names, wrong types and values out of range fail here,
+    naming the law."""
+    specs = {o.name: o for o in (*cls.option_specs, *settable)}
+    out = {}
+    for key, value in (options or {}).items():
+        if key not in specs:
+            known = ", ".join(sorted(specs)) or "none"
+            raise ValueError(f"{cls.kind} law {cls.name!r} has no option {key!r}; its "
+                             f"options: {known}")
+        out[key] = specs[key].parse(f"{cls.kind} law {cls.name!r}", value)
+    return out
+
+
+def coefficient_options(cls) -> tuple:
+    """A contact or rolling law's coefficients as settable float options (any real value
+    the law's own validators accept)."""
+    return tuple(Option(p.name, "float", p.unit, p.description) for p in cls.parameters)
+
+
 class Law(abc.ABC):
     """Common base: a registered law has a kind, a unique name and parameters.
 
@@ -86,6 +161,9 @@ class Law(abc.ABC):
     #: {law option: conventions field} the law takes its default from
     #: (:mod:`granucoh.conventions`), when built by name.
     convention_options: ClassVar[dict[str, str]] = {}
+    #: the law's options (:class:`Option`): set by name from every interface
+    #: (``--law-option``, ``[law_options]``), checked against these declarations.
+    option_specs: ClassVar[tuple] = ()
 
     def parameter_values(self) -> dict[str, Any]:
         """The law's coefficients as ``{name: value}`` (SI units)."""
@@ -108,6 +186,7 @@ class Law(abc.ABC):
             "name": cls.name,
             "summary": doc[0] if doc else "",
             "parameters": [attrs.asdict(p) for p in cls.parameters],
+            "options": [attrs.asdict(o) for o in cls.option_specs],
         }
 
 

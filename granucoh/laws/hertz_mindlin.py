@@ -47,7 +47,7 @@ import numpy as np
 
 from .. import _validate as v
 from ..materials import Pair
-from .base import ContactLaw, Parameter
+from .base import ContactLaw, Option, Parameter
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
 CAP_FORCES = ("paper", "contact", "net", "pulloff_shifted")
@@ -65,6 +65,9 @@ class HertzMindlin(ContactLaw):
 
     name: ClassVar[str] = "hertz_mindlin"
     convention_options: ClassVar[dict] = {"cap_force": "cap_force"}
+    option_specs: ClassVar[tuple] = (
+        Option("cap_force", "str", "-", "normal force of the Coulomb cap and rolling torque",
+               choices=CAP_FORCES),)
     parameters: ClassVar[tuple[Parameter, ...]] = ()
 
     cap_force: str = attrs.field(default="paper", validator=v.one_of(*CAP_FORCES))

@@ -37,7 +37,7 @@ import numpy as np
 from .. import _validate as v
 from ..bond import reference_force
 from ..materials import Pair
-from .base import CohesionLaw, Parameter
+from .base import CohesionLaw, Option, Parameter
 
 BREAK_POINTS = {
     "max_separation": 6.0 ** (-2.0 / 3.0),  # point C, Eq. A31
@@ -97,6 +97,9 @@ class Jkr(CohesionLaw):
     #: :meth:`contact_radius`), in tension too: friction and rolling act.
     bonded_contact: ClassVar[bool] = True
     convention_options: ClassVar[dict] = {"break_at": "jkr_break"}
+    option_specs: ClassVar[tuple] = (
+        Option("break_at", "str", "-", "where the bond breaks: point C (paper) or the force "
+               "minimum (LAMMPS)", choices=tuple(BREAK_POINTS)),)
     parameters: ClassVar[tuple[Parameter, ...]] = (
         Parameter("surface_energy", "J/m^2",
                   "gamma of Eqs. 7-8, per surface (work of adhesion = 2 gamma); "

@@ -32,7 +32,7 @@ import numpy as np
 from .. import _validate as v
 from ..bond import reference_force
 from ..materials import Pair
-from .base import AdditiveCohesionLaw, Parameter, hertz_force
+from .base import AdditiveCohesionLaw, Option, Parameter, hertz_force
 
 AREAS = ("hertz", "lens")
 
@@ -69,6 +69,9 @@ class Sjkr(AdditiveCohesionLaw):
 
     name: ClassVar[str] = "sjkr"
     convention_options: ClassVar[dict] = {"area": "sjkr_area"}
+    option_specs: ClassVar[tuple] = (
+        Option("area", "str", "-", "contact area: pi R* delta (paper) or the lens area "
+               "(LIGGGHTS sjkr)", choices=AREAS),)
     parameters: ClassVar[tuple[Parameter, ...]] = (
         Parameter("cohesion_energy_density", "J/m^3",
                   "k of Eq. 9: attraction per unit Hertzian contact area pi R* delta"),

@@ -28,7 +28,7 @@ import numpy as np
 from .. import _validate as v
 from ..bond import reference_force
 from ..materials import Pair
-from .base import AdditiveCohesionLaw, Parameter
+from .base import AdditiveCohesionLaw, Option, Parameter
 
 #: Paper Table 4 cut-offs (m).
 DEFAULT_INNER_CUTOFF = 0.4e-9
@@ -51,6 +51,14 @@ class Vdw(AdditiveCohesionLaw):
         Parameter("hamaker_constant", "J", "A of Eq. 12"),
         Parameter("inner_cutoff", "m", "z_in of Eq. 12; below it the attraction is constant"),
         Parameter("outer_cutoff", "m", "z_out of Eq. 12; beyond it there is no attraction"),
+    )
+
+    option_specs: ClassVar[tuple] = (
+        Option("inner_cutoff", "float", "m", "z_in (default 0.4 nm); A follows from it",
+               low=1e-12, high=1e-7),
+        Option("outer_cutoff", "float", "m", "z_out (default 6 nm)", low=1e-12, high=1e-6),
+        Option("hamaker_constant", "float", "J", "fix A instead of z_in", low=1e-25,
+               high=1e-15),
     )
 
     hamaker_constant: float = attrs.field(converter=v.as_float, validator=v.non_negative)
