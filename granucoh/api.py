@@ -326,7 +326,7 @@ def _scene_inputs(sc, s: dict) -> dict:
                    wall_material={"wall": _bulk(sc.wall.material, "wall")})
 
 
-def escape(**options: Any) -> dict[str, Any]:
+def escape(progress=None, **options: Any) -> dict[str, Any]:
     """Escape velocity by DEM (Sec. 3.2) with its error estimate: ``escape_velocity``,
     ``error_estimate``, ``error_parts``, ``bracket``, ``met``, ``levels``, ...
 
@@ -341,7 +341,7 @@ def escape(**options: Any) -> dict[str, Any]:
     integ = make_integrator(**i)
     res = find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
                                method=q["search"], points=q["points"], levels=q["levels"],
-                               estimate=q["estimate"])
+                               estimate=q["estimate"], progress=progress)
     out = {"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
            "bond": s["bond"], "theta_deg": s["theta_deg"], "contact": s["contact"],
            "rolling": s["rolling"], "conventions": sc.conventions.name, **res.as_dict()}
@@ -351,7 +351,8 @@ def escape(**options: Any) -> dict[str, Any]:
     return _plain(out)
 
 
-def simulate(out: str | None = None, plot: str | None = None, **options: Any) -> dict[str, Any]:
+def simulate(out: str | None = None, plot: str | None = None, progress=None,
+             **options: Any) -> dict[str, Any]:
     """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``);
     keyword options as :func:`escape`'s scene and integrator parts, ``v0`` the impact speed."""
     s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
@@ -359,7 +360,7 @@ def simulate(out: str | None = None, plot: str | None = None, **options: Any) ->
     integ = make_integrator(**i)
     integ = integ.recording() if hasattr(integ, "recording") else integ
     model = sc.model()
-    res = integ.run(model, record=True)
+    res = integ.run(model, record=True, progress=progress)
     if out is not None:
         res.trajectory.to_csv(out)
     if plot is not None:

@@ -249,6 +249,22 @@ def _material(ns: argparse.Namespace) -> Material:
                     poisson_ratio=ns.poisson_ratio)
 
 
+def _add_progress_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--no-progress", action="store_true",
+                   help="no progress bar (there is none either when standard error is not a "
+                        "terminal)")
+
+
+def _bar(ns: argparse.Namespace, desc: str, unit: str, total: int | None = None):
+    """A progress bar on standard error, or None (--no-progress, or not a terminal)."""
+    if getattr(ns, "no_progress", False) or not sys.stderr.isatty():
+        return None
+    from tqdm import tqdm
+
+    return tqdm(desc=desc, unit=unit, total=total, file=sys.stderr, dynamic_ncols=True,
+                leave=False)
+
+
 def _add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--accuracy", type=_number("--accuracy", positive=True),
                    default=0.005, metavar="REL",
@@ -283,6 +299,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_pair_options(p)
     _add_dem_options(p)
     _add_search_options(p)
+    _add_progress_option(p)
 
     p = sub.add_parser("simulate",
                        help="one DEM run, its histories to CSV and a plot (Figs. 4-5)")
@@ -293,6 +310,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="write the time histories here (CSV, SI units)")
     p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
+    _add_progress_option(p)
 
     p = sub.add_parser("sweep", help="escape velocity over a grid of parameters (scene file)")
     p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
@@ -312,6 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("figure", help="regenerate a table or figure of the paper as PNG")
     p.add_argument("name", choices=[*FIGURES, "all"], help="which one, or all")
     p.add_argument("--out", default=".", metavar="DIR", help="directory for the PNGs (default .)")
+    _add_progress_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
     p = sub.add_parser("analytic", help="analytical escape velocity (Eq. 24)")
@@ -530,23 +549,54 @@ def _run(ns: argparse.Namespace):
 
         spec = load_scene_file(ns.file)
         return {"granucoh_version": api.version(), "file": ns.file,
-                **run_sweep(spec, ns.out, ns.workers, ns.scheduler, not ns.no_progress,
+                **run_sweep(spec, ns.out, ns.workers, ns.scheduler,
+                            not ns.no_progress and sys.stderr.isatty(),
                             confirm=ns.yes)}, _print_sweep
     if ns.command == "figure":
-        from .gallery import make
+        from .gallery import FIGURES, make
 
+        bar = _bar(ns, "figure", "figure", len(FIGURES) if ns.name == "all" else 1)
+        with _closing(bar):
+            files = make(ns.name, ns.out, progress=None if bar is None else (lambda name: (
+                bar.set_postfix_str(name), bar.update(1))))
         return {"granucoh_version": api.version(), "figure": ns.name,
-                "files": make(ns.name, ns.out)}, _print_files
+                "files": files}, _print_files
     if ns.command == "escape":
-        return api.escape(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol, search=ns.search,
-                          points=ns.points, levels=ns.levels,
-                          estimate=not ns.no_estimate), _print_escape
+        bar = _bar(ns, "escape", "run")
+        with _closing(bar):
+            result = api.escape(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol,
+                                search=ns.search, points=ns.points, levels=ns.levels,
+                                estimate=not ns.no_estimate, progress=None if bar is None else (
+                                    lambda tally: (bar.set_postfix(rounds=tally.rounds),
+                                                   bar.update(tally.simulations - bar.n))))
+        return result, _print_escape
     if ns.command == "simulate":
-        return api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot), _print_simulate
+        bar = _bar(ns, "simulate", "step")
+        with _closing(bar):
+            result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot,
+                                  progress=None if bar is None else (lambda t, steps: (
+                                      bar.set_postfix_str(f"t = {t:.3g} s"),
+                                      bar.update(steps - bar.n))))
+        return result, _print_simulate
     return api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                ns.carrier_radius, _material(ns), path=ns.path,
                                contact=ns.contact, conventions=ns.conventions,
                                materials=_no_wall(ns), **_cohesion_options(ns)), _print_analytic
+
+
+class _closing:
+    """Close a progress bar (or nothing) when the command ends, however it ends."""
+
+    def __init__(self, bar):
+        self.bar = bar
+
+    def __enter__(self):
+        return self.bar
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.close()
+        return False
 
 
 def _computation_errors() -> tuple:

@@ -214,19 +214,25 @@ class _Tally:
     rounds: int = 0
     monotonic: Any = None
     flips: list = attrs.field(factory=list)
+    progress: Any = None  # called with the tally after every batch of runs
+
+    def ran(self, simulations: int, rounds: int = 0) -> None:
+        self.simulations += simulations
+        self.rounds += rounds
+        if self.progress is not None:
+            self.progress(self)
 
 
 def _narrow(scene, integrator, lo, hi, goal_fn, points, max_expand, tally, index, used):
     """Hold, then narrow each bracket to its goal (``goal_fn(mid)``, m/s); returns (lo, hi)."""
     lo, hi, sims = _hold_bracket(scene, integrator, lo, hi, max_expand, used)
-    tally.simulations += sims
+    tally.ran(sims)
     for _ in range(MAX_ROUNDS):
         goal = np.maximum(goal_fn(0.5 * (lo + hi)), RESOLUTION_ULPS * np.spacing(hi))
         if not np.any(hi - lo > goal):
             return lo, hi
         lo, hi, back, speeds = _round(scene, integrator, lo, hi, goal, points, used)
-        tally.simulations += points * lo.size
-        tally.rounds += 1
+        tally.ran(points * lo.size, 1)
         if back.any():
             for idx in np.argwhere(back):
                 tally.flips.append((int(index[idx[1]]), float(speeds[tuple(idx)])))
@@ -274,7 +280,7 @@ def _start_bracket(scene, shape, bracket):
 def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None = DEFAULT_ACCURACY,
                          tol: float | None = None, method: str = "multisection",
                          points: int = 8, bracket=None, max_expand: int = 8, levels: int = 4,
-                         estimate: bool = True) -> EscapeResult:
+                         estimate: bool = True, progress=None) -> EscapeResult:
     """Escape velocity of ``scene`` (its ``v0`` is ignored) with its error estimate.
 
     Parameters
@@ -297,6 +303,9 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
         The most refinements of the integrator after level 0.
     estimate : bool
         False: level 0 only, no discretisation estimate (the paper's procedure).
+    progress : callable, optional
+        Called after every batch of runs with an object carrying ``simulations`` and
+        ``rounds`` so far (the command line draws a progress bar with it).
     """
     accuracy, tol, points = _check(accuracy, tol, method, points)
     flat, shape = _flat(scene)
@@ -310,7 +319,7 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
                          "with an API bond such as 'wall' or 'impulsive'")
     resolve = getattr(base, "resolved", None)  # a stepper of the contract (rule 9), or any
     integ = resolve(model) if resolve else base
-    tally = _Tally(monotonic=np.ones(n, bool))
+    tally = _Tally(monotonic=np.ones(n, bool), progress=progress)
     run = _Searcher(flat, shape, points, max_expand, tally, accuracy, tol)
     lo, hi = run.level(integ, lo, hi, np.arange(n), FIRST_SHARE)
     return run.finish(integ, lo, hi, levels if estimate else 0, method)

@@ -285,13 +285,19 @@ FIGURES: dict[str, Callable[[Path], list]] = {
 }
 
 
-def make(name: str, out) -> list[str]:
-    """Write figure ``name`` (a key of FIGURES, or "all") into directory ``out``; the PNG paths."""
+def make(name: str, out, progress=None) -> list[str]:
+    """Write figure ``name`` (a key of FIGURES, or "all") into directory ``out``; the PNG
+    paths. ``progress(name)`` is called after each figure."""
     names = list(FIGURES) if name == "all" else [name]
     for n in names:
         if n not in FIGURES:
             raise ValueError(f"figure must be one of {', '.join(FIGURES)} or 'all', got {name!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    return [str(p) for n in names for p in FIGURES[n](out)]
+    paths = []
+    for n in names:
+        paths.extend(str(p) for p in FIGURES[n](out))
+        if progress is not None:
+            progress(n)
+    return paths
 

@@ -5,6 +5,7 @@ import re
 from pathlib import Path
 import shutil
 import subprocess
+import sys
 import sysconfig
 
 import pytest
@@ -250,3 +251,21 @@ def test_import_and_the_quick_commands_load_neither_matplotlib_nor_scipy_integra
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          check=True)
     assert out.stderr.strip() == ""
+
+
+def test_progress_bars_on_a_terminal_only(capsys, monkeypatch, tmp_path):
+    args = ["escape", "--law", "sjkr", "--bond", "500", "--dt", "3e-7", "--no-estimate",
+            "--tol", "0.005"]
+    assert main(args) == 0
+    assert "run/s" not in capsys.readouterr().err  # not a terminal: no bar
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    assert main(args) == 0
+    err = capsys.readouterr().err
+    assert "escape" in err and "rounds=" in err  # the bar, on standard error
+    assert main([*args, "--no-progress"]) == 0
+    assert "rounds=" not in capsys.readouterr().err
+    assert main(["figure", "table4", "--out", str(tmp_path)]) == 0
+    assert "figure" in capsys.readouterr().err
+    assert main(["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0.1", "--dt", "1e-8",
+                 "--out", str(tmp_path / "r.csv")]) == 0
+    assert "step" in capsys.readouterr().err

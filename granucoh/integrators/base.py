@@ -90,11 +90,12 @@ class Stepper(abc.ABC):
     def settings(self) -> dict[str, Any]:
         """The stepper's settings as configured."""
 
-    def run(self, model, record: bool | None = None):
-        """Run ``model`` to its stop rule with the shared driver (a RunResult)."""
+    def run(self, model, record: bool | None = None, progress=None):
+        """Run ``model`` to its stop rule with the shared driver (a RunResult);
+        ``progress(t, steps)`` is called every 1000 steps."""
         from .driver import run
 
-        return run(self, model, self.wants_record() if record is None else record)
+        return run(self, model, self.wants_record() if record is None else record, progress)
 
     def wants_record(self) -> bool:
         return False

@@ -298,7 +298,7 @@ def _compact(stepper, model, carry, outcome, members):
     return model, carry, outcome.take(keep, carry)
 
 
-def _run_batch(stepper, model, record: bool):
+def _run_batch(stepper, model, record: bool, progress=None):
     carry = stepper.start(model, record)
     outcome = Outcome(model, carry)
     watchdog = Watchdog(model, carry)
@@ -317,6 +317,8 @@ def _run_batch(stepper, model, record: bool):
                 f"{stepper.name} run exceeded max_steps={max_steps} at t = {carry.t:.6g} s"
                 + (f" (dt = {dt:g} s)" if dt else "") + "; raise max_steps or check the stop rule")
         carry = stepper.step(model, carry, outcome.t_limit())
+        if progress is not None and carry.steps % 1000 == 0:
+            progress(carry.t, carry.steps)
         finished = outcome.update(carry)
         watchdog.check(carry, outcome, finished)
         if record:
@@ -336,12 +338,13 @@ def _run_batch(stepper, model, record: bool):
                      carry.evaluations or carry.steps, trajectory)
 
 
-def run(stepper, model, record: bool = False) -> RunResult:
-    """Run ``model`` (a built scene) with ``stepper`` until every member has stopped."""
+def run(stepper, model, record: bool = False, progress=None) -> RunResult:
+    """Run ``model`` (a built scene) with ``stepper`` until every member has stopped;
+    ``progress(t, steps)``, if given, is called every 1000 steps."""
     shape = model.batch_shape
     if stepper.batched or shape == ():
-        return _run_batch(stepper, model, record)
-    results = [_run_batch(stepper, model.scene.element(index).model(), record)
+        return _run_batch(stepper, model, record, progress)
+    results = [_run_batch(stepper, model.scene.element(index).model(), record, progress)
                for index in np.ndindex(*shape)]
 
     def gather(key):
