@@ -305,3 +305,8 @@ def test_docs_refer_only_to_files_in_the_repository():
         text = path.read_text()
         assert "DESIGN.md" not in text and "../shared" not in text, path
     assert (root / "docs" / "physics.md").exists() and (root / "docs" / "architecture.md").exists()
+    # .ci/run takes the install and test commands from the README's first sh block
+    block = (root / "README.md").read_text().split("```sh\n", 1)[1].split("```", 1)[0]
+    install, tests = block.strip().splitlines()
+    assert 'pip install ".[test]"' in install and "granucoh escape" in install
+    assert tests == "python -m pytest"
