@@ -54,11 +54,13 @@ COMMANDS = {
 
 
 def run(argv, tmp):
+    """One command line, in ``tmp`` as working directory (a relative --out such as "é" or
+    "nan" must land there, not in the repository)."""
     argv = [a.replace("{tmp}", str(tmp)) for a in argv]
     out, err = io.StringIO(), io.StringIO()
     start = time.perf_counter()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
-            warnings.catch_warnings():
+            warnings.catch_warnings(), contextlib.chdir(tmp):
         warnings.simplefilter("default")  # as on the command line: printed, not raised
         status = main(argv)
     return status, err.getvalue(), time.perf_counter() - start
