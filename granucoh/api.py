@@ -260,7 +260,7 @@ SCENE_DEFAULTS = {
     "contact": "hertz_mindlin", "rolling": "cdt", "restitution": None, "friction": None,
     "rolling_friction": None, "api_radius": 5.0e-6, "carrier_radius": 100.0e-6,
     "material": None, "gravity": False, "conventions": "paper", "law_options": None,
-    "materials": None, "pairs": None,
+    "materials": None, "pairs": None, "alpha_deg": 0.0, "phi_deg": 0.0, "spin": (0.0, 0.0, 0.0),
 }
 #: The integrator part: name, the fixed step's dt (None: "auto"), solve_ivp's method and rtol.
 INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8}
@@ -287,11 +287,16 @@ def make_scene(**spec: Any):
     theta = np.asarray(s["theta_deg"], dtype=float)
     if not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
         raise ValueError(f"theta must be in [0, 90] degrees, got {_plain(theta)}")
+    alpha = np.asarray(s["alpha_deg"], dtype=float)
+    if not np.all(np.isfinite(alpha)) or np.any((alpha < 0) | (alpha > 89)):
+        raise ValueError(f"alpha must be in [0, 89] degrees (0 a normal impact), got "
+                         f"{_plain(alpha)}")
     mats = body_materials(s["material"], s["materials"])
     return Scene.paper(s["scene"], s["law"], s["bond"], v0=s["v0"], theta=np.radians(theta),
                        rolling=s["rolling"], api=Particle(s["api_radius"], mats["api"]),
                        carrier=Particle(s["carrier_radius"], mats["carrier"]),
                        wall=Wall(mats["wall"]), pair_coefficients=s["pairs"],
+                       alpha=np.radians(alpha), phi=np.radians(s["phi_deg"]), spin=s["spin"],
                        restitution=s["restitution"], static_friction=s["friction"],
                        rolling_friction=s["rolling_friction"], gravity=s["gravity"],
                        contact=s["contact"], conventions=s["conventions"],
@@ -316,7 +321,8 @@ def _scene_inputs(sc, s: dict) -> dict:
              for name in PAIR_NAMES}
     return _inputs(s["law"], s["bond"], pair, {**sc.cohesion.options(),
                                                 **(s["law_options"] or {})},
-                   scene=s["scene"], theta_deg=s["theta_deg"], contact=s["contact"],
+                   scene=s["scene"], theta_deg=s["theta_deg"], alpha_deg=s["alpha_deg"],
+                   phi_deg=s["phi_deg"], spin=list(sc.spin), contact=s["contact"],
                    contact_options=sc.contact.options(), rolling=s["rolling"],
                    # as given: every contact at once (None: from the materials)
                    restitution=sc.restitution, static_friction=sc.static_friction,

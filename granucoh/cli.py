@@ -140,6 +140,18 @@ def _nested(items: list) -> dict:
     return out
 
 
+def _vector(name: str):
+    def parse(text: str) -> tuple:
+        parts = text.split(",")
+        if len(parts) != 3:
+            raise argparse.ArgumentTypeError(f"expected three numbers WX,WY,WZ, got "
+                                             f"{text[:60]!r}")
+        return tuple(_number(name)(p.strip()) for p in parts)
+
+    parse.__name__ = name
+    return parse
+
+
 def _time_step(text: str):
     if text == "auto":
         return text
@@ -176,6 +188,16 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--theta", type=_number("--theta"), default=0.0, metavar="DEG",
                    help="API angle in degrees, in [0, 90]: 0 = equator (default), 90 = south "
                         "pole")
+    p.add_argument("--alpha", type=_number("--alpha", within=(0.0, 89.0), unit="deg"),
+                   default=0.0, metavar="DEG",
+                   help="oblique scene: impact angle from the wall normal, in [0, 89] (0 the "
+                        "paper's normal impact)")
+    p.add_argument("--phi", type=_number("--phi"), default=0.0, metavar="DEG",
+                   help="oblique scene: the API's azimuth, 0 in the plane of incidence on the "
+                        "side the carrier slides towards, 180 the trailing side")
+    p.add_argument("--spin", type=_vector("--spin"), default=(0.0, 0.0, 0.0), metavar="WX,WY,WZ",
+                   help="oblique scene: the carrier's initial angular velocity in rad/s (the "
+                        "API co-rotating); y is normal to the plane of incidence")
     p.add_argument("--rolling", default="cdt", metavar="NAME",
                    help="rolling resistance law: cdt (default) or none, or a plugin's")
     p.add_argument("--restitution", type=_number("--restitution"), metavar="E",
@@ -205,6 +227,7 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
 
 def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
     return dict(scene=ns.scene, law=ns.law, bond=ns.bond, theta_deg=ns.theta,
+                alpha_deg=ns.alpha, phi_deg=ns.phi, spin=ns.spin,
                 rolling=ns.rolling, restitution=ns.restitution, friction=ns.friction,
                 rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
                 method=ns.method, rtol=ns.rtol, api_radius=ns.api_radius,

@@ -126,6 +126,19 @@ def _pair_of(name: str, first, second, coefficients: dict) -> Pair:
             "--pair) or one for every contact (")) from None
 
 
+def _spin(value) -> tuple:
+    """The carrier's initial angular velocity (wx, wy, wz) in rad/s, finite."""
+    try:
+        parts = tuple(v.as_float(x) for x in value)
+    except TypeError:
+        raise ValueError(f"spin must be three numbers (wx, wy, wz) in rad/s, got {value!r}") \
+            from None
+    if len(parts) != 3 or not all(np.all(np.isfinite(p)) for p in parts):
+        raise ValueError(f"spin must be three finite numbers (wx, wy, wz) in rad/s, got "
+                         f"{value!r}")
+    return parts
+
+
 def _kind(instance, attribute, value):
     from . import scenes
 
@@ -183,6 +196,11 @@ class Scene:
         the equilibrium overlap; slide: tau = t_PR = 2 v0 / (7 mu_s g), Eq. A7,
         the time to pure rolling). Defaults: 1.0 (wall), 3.0 (impulsive),
         2.0 (slide).
+    alpha, phi, spin : the oblique scene's (:mod:`granucoh.scenes.oblique`)
+        Impact angle from the wall normal (rad, 0 normal, below 89 deg), the API's azimuth
+        (rad, 0 in the plane of incidence on the side the carrier slides towards) and the
+        carrier's initial angular velocity (wx, wy, wz) in rad/s, the API co-rotating.
+        The other scenes ignore them.
     planar : bool
         True (default): the reduced planar model (x, z, one rotation per body).
         False: full 3-D (three positions, velocities and angular velocities per
@@ -214,6 +232,11 @@ class Scene:
     wall_cohesion: bool = attrs.field(default=False,
                                       validator=attrs.validators.instance_of(bool))
     watch: float | None = attrs.field(default=None)
+    alpha: float = attrs.field(default=0.0, converter=v.as_float, validator=v.in_range(
+        0.0, math.radians(89.0), "rad", "0 normal impact; below grazing"), kw_only=True)
+    phi: float = attrs.field(default=0.0, converter=v.as_float, validator=v.finite,
+                             kw_only=True)
+    spin: tuple = attrs.field(default=(0.0, 0.0, 0.0), converter=_spin, kw_only=True)
     planar: bool = attrs.field(default=True, validator=attrs.validators.instance_of(bool),
                                kw_only=True)
     conventions: Conventions = attrs.field(default=PAPER, converter=conventions_get,
@@ -322,6 +345,7 @@ class Scene:
         return attrs.evolve(
             self, cohesion=law(self.cohesion), contact=law(self.contact),
             rolling=law(self.rolling), v0=fn(self.v0), theta=fn(self.theta),
+            alpha=fn(self.alpha), phi=fn(self.phi), spin=tuple(fn(c) for c in self.spin),
             api=Particle(fn(self.api.radius), material(self.api.material)),
             carrier=Particle(fn(self.carrier.radius), material(self.carrier.material)),
             wall=Wall(material(self.wall.material)), restitution=fn(self.restitution),
@@ -357,7 +381,8 @@ class Scene:
 
     def _array_values(self) -> list:
         """Every field _mapped maps, as a flat list (for the batch shape)."""
-        out = [self.v0, self.theta, self.restitution, self.static_friction,
+        out = [self.v0, self.theta, self.alpha, self.phi, *self.spin, self.restitution,
+               self.static_friction,
                self.rolling_friction, self.api.radius, self.carrier.radius]
         for given in self.pair_coefficients.values():
             out.extend(given.values())

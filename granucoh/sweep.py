@@ -3,7 +3,8 @@
 A scene file describes one scene, its search, and optionally a grid to sweep::
 
     [scene]                 # kind, law, bond, theta_deg, contact, rolling, gravity,
-                            #   conventions ("paper", "lammps", "liggghts")
+                            #   conventions ("paper", "lammps", "liggghts"), alpha_deg and
+                            #   phi_deg (the oblique scene's)
     kind = "wall"
     law = "sjkr"
     bond = 500
@@ -60,13 +61,15 @@ __all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "sol
            "SWEEPABLE", "COLUMNS"]
 
 _SCENE = {"kind": str, "law": str, "bond": float, "theta_deg": float, "contact": str,
-          "rolling": str, "gravity": bool, "conventions": str}
+          "rolling": str, "gravity": bool, "conventions": str, "alpha_deg": float,
+          "phi_deg": float}
 _MATERIAL = {"density": float, "youngs_modulus": float, "poisson_ratio": float,
              "restitution": float, "static_friction": float, "rolling_friction": float}
 _PARTICLES = {"api_radius": float, "carrier_radius": float}
 _SEARCH = {"integrator": str, "dt": (float, str), "method": str, "rtol": float, "tol": float,
            "accuracy": float, "search": str, "points": int, "levels": int, "estimate": bool}
-SWEEPABLE = {"bond": float, "theta_deg": float, "law": str, "contact": str, "rolling": str,
+SWEEPABLE = {"bond": float, "theta_deg": float, "alpha_deg": float, "phi_deg": float,
+             "law": str, "contact": str, "rolling": str,
              "restitution": float,
              "static_friction": float, "rolling_friction": float, "api_radius": float,
              "carrier_radius": float}
@@ -79,7 +82,8 @@ NESTED_KEYS = tuple(f"{table}.{who}.{key}" for table, spec in _NESTED.items()
 SWEEPABLE.update({key: float for key in NESTED_KEYS})
 
 #: CSV columns: the full parameter set of a point, then its result.
-COLUMNS = ("key", "granucoh_version", "kind", "law", "bond", "theta_deg", "contact", "rolling",
+COLUMNS = ("key", "granucoh_version", "kind", "law", "bond", "theta_deg", "alpha_deg", "phi_deg",
+           "contact", "rolling",
            "gravity", "conventions", "restitution", "static_friction", "rolling_friction",
            "density", "youngs_modulus", "poisson_ratio", "api_radius", "carrier_radius",
            *NESTED_KEYS, "integrator", "dt", "method", "rtol",
@@ -87,7 +91,8 @@ COLUMNS = ("key", "granucoh_version", "kind", "law", "bond", "theta_deg", "conta
            "error_estimate", "error_bracket", "error_discretisation", "target", "met",
            "bracket_low", "bracket_high", "dt_used", "simulations", "monotonic")
 
-_DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0,
+_DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0, "alpha_deg": 0.0,
+             "phi_deg": 0.0,
              "contact": "hertz_mindlin", "rolling": "cdt",
              "gravity": False, "density": 1500.0, "youngs_modulus": 5e6, "poisson_ratio": 0.2,
              "restitution": 1.0, "static_friction": 0.45, "rolling_friction": 0.3,
@@ -298,6 +303,7 @@ def _scene(point: dict, law_options: dict):
     material = Material(density=point["density"], youngs_modulus=point["youngs_modulus"],
                         poisson_ratio=point["poisson_ratio"])
     return make_scene(scene=point["kind"], law=point["law"], bond=point["bond"],
+                      alpha_deg=point["alpha_deg"], phi_deg=point["phi_deg"],
                       **_nested_args(point),
                       theta_deg=point["theta_deg"], rolling=point["rolling"],
                       restitution=point["restitution"], friction=point["static_friction"],

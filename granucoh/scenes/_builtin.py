@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from ..plugins import hookimpl
-from . import impulsive, slide, wall
+from . import impulsive, oblique, slide, wall
 
 
 @hookimpl
 def granucoh_register_scenes():
-    return [wall, impulsive, slide]
+    return [wall, impulsive, slide, oblique]
