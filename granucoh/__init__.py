@@ -50,7 +50,15 @@ _LAZY = {"BracketError": "escape", "EscapeResult": "escape", "find_escape_veloci
          "Trajectory": "integrators", "Scene": "scene"}
 
 
+_SUBMODULES = ("escape", "integrators", "scene", "scenes", "sweep", "model", "gallery",
+               "figures", "reproduce", "mixture", "testing", "conventions", "errors")
+
+
 def __getattr__(name: str):
+    if name in _SUBMODULES:  # granucoh.escape etc., as before the names became lazy
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
     if name in _LAZY:
         import importlib
 

@@ -88,6 +88,13 @@ def paper_pair(api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
     return Pair(Particle(api_radius, mats["api"]), Particle(carrier_radius, mats["carrier"]))
 
 
+def _parsed_options(name: str, options: dict) -> dict:
+    """A cohesion law's options checked and converted (as recorded in ``inputs``)."""
+    from .laws.base import check_options
+
+    return check_options(get_law("cohesion", name), options)
+
+
 def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
                  **options: Any) -> CohesionLaw:
     """The registered cohesion law ``name`` built from Bond number ``bond`` for ``pair``,
@@ -178,7 +185,8 @@ _SHORT_NAMES = {
 def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: float = 5.0e-6,
                         carrier_radius: float = 100.0e-6, material: Material | None = None,
                         contact: str = "hertz_mindlin", conventions: str = "paper",
-                        materials: dict | None = None, **options: Any) -> dict[str, Any]:
+                        materials: dict | None = None, law_options: dict | None = None,
+                        **options: Any) -> dict[str, Any]:
     """Cohesion-law parameters from a Bond number (Eqs. 13–15, A38–A47; Tables 2 and 4).
 
     Returns
@@ -193,6 +201,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
     """
     _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material, materials)
+    options = _parsed_options(law, {**(law_options or {}), **options})
     obj = cohesion_law(law, bond, pair, conventions, **options)
     coefficients = obj.parameter_values()
     result: dict[str, Any] = {
@@ -225,7 +234,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
                     carrier_radius: float = 100.0e-6, material: Material | None = None,
                     path: str = "paper", contact: str = "hertz_mindlin",
                     conventions: str = "paper", materials: dict | None = None,
-                    **options: Any) -> dict[str, Any]:
+                    law_options: dict | None = None, **options: Any) -> dict[str, Any]:
     """Analytical escape velocity at the given angles (Eq. 24 = A54), in m/s.
 
     ``theta_deg`` in degrees, 0 (equator) to 90 (south pole); ``path`` is
@@ -237,6 +246,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
         raise ValueError(f"theta must be in [0, 90] degrees, got {theta.tolist()}")
     _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material, materials)
+    options = _parsed_options(law, {**(law_options or {}), **options})
     obj = cohesion_law(law, bond, pair, conventions, **options)
     ve = analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
     return _plain({
@@ -319,8 +329,9 @@ def _scene_inputs(sc, s: dict) -> dict:
     pair = sc.api_carrier_pair()
     pairs = {name: {k: getattr(getattr(sc, f"{name}_pair")(), k) for k in PAIR_COEFFICIENTS}
              for name in PAIR_NAMES}
-    return _inputs(s["law"], s["bond"], pair, {**sc.cohesion.options(),
-                                                **(s["law_options"] or {})},
+    law_options = {**sc.cohesion.options(), "contact": sc.contact.options(),
+                   "rolling": sc.rolling.options()}
+    return _inputs(s["law"], s["bond"], pair, law_options,
                    scene=s["scene"], theta_deg=s["theta_deg"], alpha_deg=s["alpha_deg"],
                    phi_deg=s["phi_deg"], spin=list(sc.spin), contact=s["contact"],
                    contact_options=sc.contact.options(), rolling=s["rolling"],

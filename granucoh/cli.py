@@ -161,14 +161,17 @@ def _time_step(text: str):
 _time_step.__name__ = "--dt"
 
 
-def _count(name: str):
+def _count(name: str, most: int | None = None):
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be a whole number, got {text!r}") from None
+            raise argparse.ArgumentTypeError(f"must be a whole number, got {text[:40]!r}") \
+                from None
         if value < 1:
             raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+        if most is not None and value > most:
+            raise argparse.ArgumentTypeError(f"must be in [1, {most}], got {text[:40]!r}")
         return value
 
     parse.__name__ = name
@@ -295,7 +298,7 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
                         "in (0, 0.5) (default 0.005: 0.5 %% of v_e)")
     p.add_argument("--tol", type=_number("--tol", positive=True), metavar="MPS",
                    help="an absolute error target in m/s (> 0) instead of --accuracy")
-    p.add_argument("--levels", type=_count("--levels"), default=4, metavar="N",
+    p.add_argument("--levels", type=_count("--levels", 40), default=4, metavar="N",
                    help="the most refinements of dt (or rtol) the search may add (default 4)")
     p.add_argument("--no-estimate", action="store_true",
                    help="one search at the given setting, without estimating the "
@@ -303,7 +306,7 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--search", choices=("multisection", "bisection"),
                    default="multisection",
                    help="bisection (the paper's) or batched multisection (default)")
-    p.add_argument("--points", type=_count("--points"), default=8, metavar="K",
+    p.add_argument("--points", type=_count("--points", 1024), default=8, metavar="K",
                    help="multisection: speeds per bracket per round (default 8)")
 
 
@@ -339,7 +342,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
     p.add_argument("--out", required=True, metavar="FILE.csv",
                    help="results, one row per point; points already in it are skipped")
-    p.add_argument("--workers", type=_count("--workers"), default=1, metavar="N",
+    p.add_argument("--workers", type=_count("--workers", 1024), default=1, metavar="N",
                    help="local processes (default 1)")
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed scheduler, e.g. tcp://127.0.0.1:8786")
@@ -530,12 +533,27 @@ def _writable_file(option: str, path: str | None) -> None:
     if not os.path.isdir(parent):
         raise ValueError(f"{option} {_shorten(path, 120)!r}: folder {_shorten(parent, 120)!r} "
                          "does not exist")
-    if not os.access(parent, os.W_OK) or (os.path.exists(p) and not os.access(p, os.W_OK)):
+    if not _can_create_in(parent) or (os.path.exists(p) and not os.access(p, os.W_OK)):
         raise ValueError(f"{option} {_shorten(path, 120)!r}: not writable")
     limit = os.pathconf(parent, "PC_NAME_MAX") if hasattr(os, "pathconf") else 255
-    if len(name.encode()) > limit:
+    if len(os.fsencode(name)) > limit:
         raise ValueError(f"{option}: file name of {len(name)} characters is longer than this "
                          f"file system allows ({limit})")
+
+
+def _can_create_in(folder: str) -> bool:
+    """A file can really be made there (os.access says yes to root even on /proc)."""
+    import tempfile
+
+    try:
+        with tempfile.TemporaryFile(dir=folder):
+            return True
+    except OSError:
+        return False
+
+
+PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif", ".tiff",
+                 ".webp")
 
 
 def _writable_folder(option: str, path: str) -> None:
@@ -545,7 +563,7 @@ def _writable_folder(option: str, path: str) -> None:
     existing = p
     while not os.path.exists(existing):
         existing = os.path.dirname(existing)
-    if not os.access(existing, os.W_OK):
+    if not _can_create_in(existing):
         raise ValueError(f"{option} {_shorten(path, 120)!r}: {existing!r} is not writable")
 
 
@@ -553,6 +571,9 @@ def _check_outputs(ns: argparse.Namespace) -> None:
     if ns.command == "simulate":
         _writable_file("--out", ns.out)
         _writable_file("--plot", ns.plot)
+        if ns.plot is not None and os.path.splitext(ns.plot)[1].lower() not in PLOT_SUFFIXES:
+            raise ValueError(f"--plot {_shorten(ns.plot, 120)!r}: the file name must end in "
+                             f"one of {', '.join(PLOT_SUFFIXES)}")
     elif ns.command == "sweep":
         _writable_file("--out", ns.out)
     elif ns.command == "figure":
@@ -566,7 +587,8 @@ def _run(ns: argparse.Namespace):
     if ns.command == "params":
         return api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
                                        _material(ns), ns.contact, ns.conventions,
-                                       materials=_no_wall(ns), **_cohesion_options(ns)), _print_params
+                                       materials=_no_wall(ns),
+                                       law_options=_cohesion_options(ns)), _print_params
     if ns.command == "sweep":
         from .sweep import load_scene_file, run_sweep
 
@@ -604,7 +626,8 @@ def _run(ns: argparse.Namespace):
     return api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
                                ns.carrier_radius, _material(ns), path=ns.path,
                                contact=ns.contact, conventions=ns.conventions,
-                               materials=_no_wall(ns), **_cohesion_options(ns)), _print_analytic
+                               materials=_no_wall(ns),
+                               law_options=_cohesion_options(ns)), _print_analytic
 
 
 class _closing:
@@ -656,6 +679,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return _fail(EXIT_USAGE, _shorten(f"error: cannot use{where}: {exc.strerror or exc}"))
     except ValueError as exc:
         return _fail(EXIT_USAGE, "error: " + _shorten(exc))
+    except Exception as exc:  # a bug of granucoh's (or a plugin's): one line, not a traceback
+        return _fail(EXIT_COMPUTATION, _shorten(f"internal error, please report: "
+                                                f"{type(exc).__name__}: {exc}"))
     try:
         if ns.json:
             json.dump(_strict_json(result), sys.stdout, indent=2, allow_nan=False)

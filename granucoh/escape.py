@@ -54,7 +54,7 @@ import numpy as np
 
 from . import _validate as v
 from .analytic import escape_velocity as analytic_escape_velocity
-from .integrators.fixed_step import FixedStep
+from .integrators.fixed_step import FixedStep, StepBudgetError
 from .scene import Scene
 
 __all__ = ["EscapeResult", "Level", "BracketError", "find_escape_velocity", "METHODS",
@@ -65,6 +65,8 @@ DEFAULT_ACCURACY = 0.005
 #: The bracket is not narrowed below this many units of the last place of v_e.
 RESOLUTION_ULPS = 64
 MAX_ROUNDS = 200
+#: The most speeds per bracket per round (multisection's K).
+MAX_POINTS = 1024
 #: Roache's safety factor of the two-grid convergence index (see the module notes).
 SAFETY_FACTOR = 3.0
 #: Assumed order of convergence of v_e in the integrator's setting (see the module notes).
@@ -262,8 +264,8 @@ def _check(accuracy, tol, method, points):
         raise ValueError(f"method must be one of {', '.join(map(repr, METHODS))}, got {method!r}")
     if method == "bisection":
         points = 1
-    if not isinstance(points, int) or isinstance(points, bool) or points < 1:
-        raise ValueError(f"points must be a whole number >= 1, got {points!r}")
+    if not isinstance(points, int) or isinstance(points, bool) or not 1 <= points <= MAX_POINTS:
+        raise ValueError(f"points must be a whole number in [1, {MAX_POINTS}], got {points!r}")
     return (None if tol is not None else accuracy), tol, points
 
 
@@ -372,8 +374,12 @@ class _Searcher:
             prev_mid = 0.5 * (best_lo[idx] + best_hi[idx])
             # widened by its width, but never below half its low end (v0 stays > 0)
             start_lo = np.maximum(best_lo[idx] - width, 0.5 * best_lo[idx])
-            new_lo, new_hi = self.level(finer, start_lo, best_hi[idx] + width, idx,
-                                        REFINED_SHARE * 0.5 ** k)
+            try:
+                new_lo, new_hi = self.level(finer, start_lo, best_hi[idx] + width, idx,
+                                            REFINED_SHARE * 0.5 ** k)
+            except StepBudgetError as exc:  # a finer level would exceed the step budget
+                notes.append(f"refinement stopped at {_setting_text(integ.settings())}: {exc}")
+                break
             disc[idx] = _grid_convergence_index(0.5 * (new_lo + new_hi) - prev_mid, integ)
             best_lo[idx], best_hi[idx] = new_lo, new_hi
             for i in idx:

@@ -304,6 +304,7 @@ class Scene:
         conv = conventions_get(kwargs.setdefault("conventions", PAPER))
         law_cls = get_law("cohesion", law)
         given = dict(kwargs.pop("law_options", None) or {})
+        given.update(given.pop("cohesion", None) or {})  # "cohesion.KEY" = "KEY"
         slot_options = {slot: given.pop(slot) for slot in ("contact", "rolling") if slot in given}
         law_options = {**_convention_defaults(law_cls, conv), **check_options(law_cls, given)}
         contact = kwargs.get("contact", "hertz_mindlin")

@@ -45,6 +45,7 @@ import hashlib
 import io
 import itertools
 import json
+import math
 import os
 import sys
 import time
@@ -164,6 +165,14 @@ class SceneFile:
         return [{**self.base, **dict(zip(keys, combo))}
                 for combo in itertools.product(*(self.grid[k] for k in keys))]
 
+    def count(self) -> int:
+        """How many points the grid has (without building them)."""
+        return math.prod(len(v) for v in self.grid.values())
+
+    def first(self) -> dict[str, Any]:
+        """The grid's first point."""
+        return {**self.base, **{k: v[0] for k, v in self.grid.items()}}
+
 
 def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
     """Parse and validate a scene file's TOML text."""
@@ -200,7 +209,7 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
         grid[key] = tuple(_in_range("sweep", key, _typed("sweep", key, v, SWEEPABLE[key]))
                           for v in values)
     spec = SceneFile(base, dict(law_options), grid, source)
-    first = spec.points()[0]
+    first = spec.first()
     try:
         _check_point(spec, first)
     except ValueError as exc:
@@ -213,6 +222,13 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
                 _check_point(spec, {**first, key: value})
             except ValueError as exc:
                 raise ValueError(f"[sweep] {key} = {value!r}: {exc}") from None
+    if 1 < spec.count() <= CHECK_ALL_POINTS:  # and every combination, where that is cheap
+        for point in spec.points():
+            try:
+                _check_point(spec, point)
+            except ValueError as exc:
+                where = ", ".join(f"{k} = {point[k]!r}" for k in sorted(grid))
+                raise ValueError(f"[sweep] the point {where}: {exc}") from None
     return spec
 
 
@@ -273,6 +289,9 @@ def _flatten(table: dict, prefix: str = "") -> dict:
 def load_scene_file(path) -> SceneFile:
     """Read and validate a scene file (TOML)."""
     p = Path(path)
+    if p.exists() and (not p.is_file() or p.stat().st_size > MAX_FILE_BYTES):
+        raise ValueError(f"scene file {str(p)[:200]!r} is not a regular file of at most "
+                         f"{MAX_FILE_BYTES:,} bytes")
     try:
         text = p.read_text()
     except OSError as exc:
@@ -315,6 +334,10 @@ def _scene(point: dict, law_options: dict):
 
 #: A sweep of more points than this needs ``confirm=True`` (``--yes``).
 MAX_POINTS = 10_000
+#: Scene files of up to this many points have every point checked when they are read.
+CHECK_ALL_POINTS = 1000
+#: The largest scene file read (bytes).
+MAX_FILE_BYTES = 1_000_000
 
 
 def point_key(point: dict, law_options: dict) -> str:
@@ -322,9 +345,31 @@ def point_key(point: dict, law_options: dict) -> str:
     the point, the law options and granucoh's version. A row is reused only under it."""
     from . import __version__
 
-    text = json.dumps({"point": point, "law_options": law_options, "version": __version__},
-                      sort_keys=True, default=repr)
+    text = json.dumps({"point": point, "law_options": law_options, "version": __version__,
+                       "laws": _provenance(point)}, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def _provenance(point: dict) -> dict:
+    """Which distribution (and version) provides each law and the scene a point uses, so a
+    row computed with another implementation of the same name is never reused."""
+    import importlib.metadata
+
+    from .plugins import registry
+
+    reg = registry()
+    out = {}
+    for kind, key in (("cohesion", "law"), ("contact", "contact"), ("rolling", "rolling")):
+        entry = reg.laws.get((kind, point.get(key)))
+        if entry is not None:
+            dist = entry.distribution
+            try:
+                version = importlib.metadata.version(dist)
+            except importlib.metadata.PackageNotFoundError:
+                version = "?"
+            out[kind] = [dist, version, f"{entry.cls.__module__}.{entry.cls.__qualname__}"]
+    out["scene"] = reg.scene_sources.get(point.get("kind"), "?")
+    return out
 
 
 def solve_point(point: dict, law_options: dict) -> dict:
@@ -364,9 +409,10 @@ def _done(out: Path, wanted: set) -> set:
                          "write elsewhere")
     good = [r for r in rows[1:] if len(r) == len(COLUMNS)]
     if end < len(raw) or len(good) < len(rows) - 1:
-        with out.open("w", newline="") as fh:  # keep the complete rows only
-            writer = csv.writer(fh)
-            writer.writerows([rows[0], *good])
+        part = out.with_name(out.name + ".part")  # keep the complete rows only, atomically
+        with part.open("w", newline="") as fh:
+            csv.writer(fh).writerows([rows[0], *good])
+        os.replace(part, out)
         print(f"granucoh: note: {out}: dropped a torn last row; it is computed again",
               file=sys.stderr)
     keys = {r[0] for r in good}
@@ -409,10 +455,10 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
     if not isinstance(workers, int) or workers < 1:
         raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
     out = Path(out)
-    points = spec.points()
-    if len(points) > MAX_POINTS and not confirm:
-        raise ValueError(f"the sweep has {len(points):,} points, more than {MAX_POINTS:,}; "
+    if spec.count() > MAX_POINTS and not confirm:
+        raise ValueError(f"the sweep has {spec.count():,} points, more than {MAX_POINTS:,}; "
                          "pass --yes (confirm=True) to run it, or make the grid smaller")
+    points = spec.points()
     keys = [point_key(p, spec.law_options) for p in points]
     done = _done(out, set(keys))
     todo = [(i, p) for i, (p, k) in enumerate(zip(points, keys)) if k not in done]
@@ -438,6 +484,7 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
                         print(_estimate_note(len(todo), time.perf_counter() - start),
                               file=sys.stderr)
         finally:
+            rows.flush_waiting()  # rows finished out of order are kept, whatever ended the run
             bar.close()
     return {"points": len(points), "skipped": len(points) - len(todo), "computed": rows.written,
             "out": str(out)}
@@ -468,14 +515,22 @@ class _RowWriter:
         self.waiting[index] = row
         self.bar.update(1)
         while self.next < len(self.order) and self.order[self.next] in self.waiting:
-            line = io.StringIO()
-            csv.DictWriter(line, fieldnames=COLUMNS).writerow(
-                self.waiting.pop(self.order[self.next]))
-            self.fh.write(line.getvalue())  # one write per row: a kill tears at most one
-            self.fh.flush()
-            os.fsync(self.fh.fileno())
-            self.written += 1
+            self._write(self.waiting.pop(self.order[self.next]))
             self.next += 1
+
+    def flush_waiting(self) -> None:
+        """Write the rows still waiting for an earlier point (a run that ends early keeps
+        them; a rerun finds them by key)."""
+        for index in sorted(self.waiting, key=self.order.index):
+            self._write(self.waiting.pop(index))
+
+    def _write(self, row: dict) -> None:
+        line = io.StringIO()
+        csv.DictWriter(line, fieldnames=COLUMNS).writerow(row)
+        self.fh.write(line.getvalue())  # one write per row: a kill tears at most one
+        self.fh.flush()
+        os.fsync(self.fh.fileno())
+        self.written += 1
 
 
 def _run_processes(workers: int, todo: list, law_options: dict, record) -> None:

@@ -133,3 +133,10 @@ def test_a_target_below_double_precision_says_so():
     assert not result.met
     assert any("double precision" in note for note in result.notes)
     assert result.high - result.low <= 1e-12
+
+
+def test_refining_beyond_the_step_budget_stops_and_says_so():
+    result = find_escape_velocity(Scene.paper(law="sjkr", bond=500.0),
+                                  FixedStep(dt=6.1e-8, max_steps=2000), tol=1e-6, levels=4)
+    assert len(result.levels) == 1 and not result.met
+    assert any("refinement stopped" in note and "max_steps" in note for note in result.notes)

@@ -10,6 +10,7 @@ files); ``pytest --run-slow -m slow tests/test_fuzz.py`` runs 2000 of each.
 
 import contextlib
 import io
+import signal
 import time
 import warnings
 
@@ -30,14 +31,18 @@ NUMBERS = st.one_of(
 TEXT = st.one_of(st.text(max_size=20), st.text(min_size=2000, max_size=2500),
                  st.sampled_from(["", " ", "-", "--", "é", "∞", "\x00", "sjkr", "jkr", "a:b=c",
                                   "wall:youngs_modulus=inf", "carrier_wall:static_friction=-1",
-                                  "api:density=1e400"]))
+                                  "api:density=1e400", "law=1", "bond=2", "path=x",
+                                  "break_at=pull_off_force", "area=lens", "inner_cutoff=nan",
+                                  "contact.cap_force=net", "contact.cap_force=", "rolling.x=1",
+                                  "cohesion.area=hertz", "hamaker_constant=1e-19", "=",
+                                  "a.b.c=1"]))
 PATHS = st.sampled_from(["/nonexistent/folder/x.csv", "/", "/proc/version", ".", "x" * 300,
                          "/dev/full", "{tmp}/ok.csv", "{tmp}", "{tmp}/sub/x.png"])
 VALUES = st.one_of(NUMBERS, TEXT, PATHS)
 
 COMMON = ["--law", "--bond", "--api-radius", "--carrier-radius", "--density", "--youngs-modulus",
           "--poisson-ratio", "--material", "--contact", "--conventions", "--jkr-break", "--z-in",
-          "--z-out", "--hamaker", "--bogus"]
+          "--z-out", "--hamaker", "--bogus", "--law-option", "--law-option"]
 DEM = ["--scene", "--theta", "--rolling", "--restitution", "--friction", "--rolling-friction",
        "--pair", "--integrator", "--dt", "--method", "--rtol"]
 SEARCH = ["--accuracy", "--tol", "--levels", "--search", "--points"]
@@ -53,16 +58,27 @@ COMMANDS = {
 }
 
 
+def _too_long(signum, frame):
+    raise TimeoutError(f"a command line ran longer than {BUDGET} s")
+
+
 def run(argv, tmp):
     """One command line, in ``tmp`` as working directory (a relative --out such as "é" or
-    "nan" must land there, not in the repository)."""
+    "nan" must land there, not in the repository), stopped after BUDGET seconds."""
     argv = [a.replace("{tmp}", str(tmp)) for a in argv]
     out, err = io.StringIO(), io.StringIO()
     start = time.perf_counter()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
             warnings.catch_warnings(), contextlib.chdir(tmp):
         warnings.simplefilter("default")  # as on the command line: printed, not raised
-        status = main(argv)
+        old = signal.signal(signal.SIGALRM, _too_long)
+        signal.alarm(int(BUDGET))
+        try:
+            status = main(argv)
+        finally:
+            signal.alarm(0)
+            signal.signal(signal.SIGALRM, old)
+    assert "internal error" not in err.getvalue(), err.getvalue()
     return status, err.getvalue(), time.perf_counter() - start
 
 
@@ -110,6 +126,9 @@ SCENE_KEYS = {"scene": ["kind", "law", "bond", "theta_deg", "contact", "rolling"
               "contacts.api_wall": ["restitution", "static_friction"],
               "sweep": ["bond", "theta_deg", "law", "restitution", "bogus",
                         "materials.wall.youngs_modulus"],
+              "law_options": ["break_at", "area", "inner_cutoff", "bogus"],
+              "law_options.contact": ["cap_force", "bogus"],
+              "law_options.rolling": ["stiffness_factor"],
               "bogus": ["x"]}
 TOML_VALUES = st.one_of(
     st.sampled_from(["1", "0", "-1", "500", "nan", "inf", "-inf", "1e308", "5e-324", "true",
@@ -120,14 +139,23 @@ TOML_VALUES = st.one_of(
 )
 
 
+FAST = {"dt": "6e-7", "tol": "0.05", "estimate": "false", "points": "2"}
+
+
+def _toml(tables: dict) -> str:
+    """The tables as TOML, the fuzzed [search] keys over a fast search's."""
+    tables = {"search": {**FAST}, **tables} if "search" not in tables else \
+        {**tables, "search": {**FAST, **tables["search"]}}
+    return "".join(f"[{name}]\n" + "".join(f"{k} = {val}\n" for k, val in kvs.items())
+                   for name, kvs in tables.items())
+
+
 def scene_files():
     table = st.sampled_from(sorted(SCENE_KEYS)).flatmap(
-        lambda t: st.lists(st.tuples(st.sampled_from(SCENE_KEYS[t]), TOML_VALUES),
-                           max_size=3, unique_by=lambda kv: kv[0]).map(
-            lambda kvs: f"[{t}]\n" + "".join(f"{k} = {val}\n" for k, val in kvs)))
-    return st.lists(table, max_size=4, unique_by=lambda text: text.split("]")[0]).map(
-        lambda tables: "[search]\ndt = 6e-7\ntol = 0.05\nestimate = false\npoints = 2\n"
-        + "".join(t for t in tables if not t.startswith("[search]")) if tables else "")
+        lambda t: st.dictionaries(st.sampled_from(SCENE_KEYS[t]), TOML_VALUES,
+                                  max_size=3).map(lambda kvs: (t, kvs)))
+    return st.lists(table, max_size=4, unique_by=lambda tk: tk[0]).map(
+        lambda tables: _toml(dict(tables)))
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))

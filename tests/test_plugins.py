@@ -302,3 +302,16 @@ def test_old_flags_are_aliases_of_law_options(capsys):
     assert runs[0]["break_overlap"] != granucoh.cohesion_parameters("jkr", 500)["break_overlap"]
     scene = granucoh.Scene.paper(law="jkr", law_options={"contact": {"cap_force": "contact"}})
     assert scene.contact.cap_force == "contact"
+
+
+def test_option_values_are_converted_strictly():
+    from granucoh.laws import Option
+
+    n = Option("n", "int", "-", "a count", low=1, high=10)
+    assert n.parse("law", "3") == 3
+    with pytest.raises(ValueError, match="expected a whole number"):
+        n.parse("law", 2.7)
+    flag = Option("on", "bool")
+    assert flag.parse("law", 1) is True and flag.parse("law", "false") is False
+    with pytest.raises(ValueError, match="expected true or false"):
+        flag.parse("law", 2)

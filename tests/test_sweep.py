@@ -187,3 +187,74 @@ def test_unreadable_file_and_foreign_csv(tmp_path, capsys):
     foreign.write_text("a,b\n1,2\n")
     with pytest.raises(ValueError, match="exists with other columns"):
         sweep.run_sweep(sweep.parse_scene_file(GRID), foreign, progress=False)
+
+
+def test_rows_finished_out_of_order_are_kept_when_a_run_ends_early(tmp_path):
+    """Workers finish points out of grid order; rows waiting for an earlier point are
+    written when the run ends, however it ends (a rerun finds them by key)."""
+    class Bar:
+        def update(self, n):
+            pass
+
+    path = tmp_path / "rows.csv"
+    with path.open("w", newline="") as fh:
+        writer = sweep._RowWriter(fh, Bar(), header=False, order=[0, 1, 2])
+        writer.record(2, {"key": "c"})
+        writer.record(1, {"key": "b"})
+        assert writer.written == 0  # waiting for point 0
+        writer.flush_waiting()
+    assert writer.written == 2
+    assert [line.split(",")[0] for line in path.read_text().splitlines()] == ["b", "c"]
+
+
+def test_a_huge_grid_is_refused_without_building_it(tmp_path):
+    import time
+
+    keys = ["bond", "theta_deg", "restitution", "static_friction", "rolling_friction"]
+    values = {"bond": [500 + i for i in range(60)], "theta_deg": [i * 0.5 for i in range(60)],
+              "restitution": [0.4 + 0.01 * i for i in range(60)],
+              "static_friction": [0.01 * i for i in range(60)],
+              "rolling_friction": [0.01 * i for i in range(60)]}
+    text = "[sweep]\n" + "".join(f"{k} = {values[k]}\n" for k in keys)
+    start = time.perf_counter()
+    spec = sweep.parse_scene_file(text)
+    assert spec.count() == 60**5
+    with pytest.raises(ValueError, match="more than 10,000"):
+        sweep.run_sweep(spec, tmp_path / "h.csv", progress=False)
+    assert time.perf_counter() - start < 30
+
+
+def test_the_row_key_names_the_law_implementation(monkeypatch):
+    import attrs
+    from typing import ClassVar
+
+    from granucoh import plugins
+    from granucoh.laws import Sjkr
+    from granucoh.laws import _builtin
+
+    point = sweep.parse_scene_file("").first()
+    before = sweep.point_key(point, {})
+
+    @attrs.frozen
+    class Other(Sjkr):
+        name: ClassVar[str] = "sjkr"
+
+    class EP:
+        def __init__(self, name, dist, target):
+            self.name, self.dist, self.target = name, type("D", (), {"name": dist})(), target
+
+        def load(self):
+            return self.target
+
+    mod = type("M", (), {})()
+
+    @plugins.hookimpl
+    def granucoh_register_laws():
+        return [Other]
+
+    mod.granucoh_register_laws = granucoh_register_laws
+    monkeypatch.setenv(plugins.OVERRIDE_VARIABLE, "granucoh-other")
+    reg = plugins.load_registry(entry_points=[EP("builtin", "granucoh", _builtin),
+                                              EP("other", "granucoh-other", mod)])
+    monkeypatch.setattr(plugins, "_REGISTRY", reg)
+    assert sweep.point_key(point, {}) != before

@@ -103,6 +103,10 @@ def _status(evaluation):
     return overlap, active, bonded
 
 
+class StepBudgetError(ValueError):
+    """A run would need more than ``max_steps`` steps (refused before it starts)."""
+
+
 @attrs.frozen
 class FixedStep(Stepper):
     """Velocity Verlet with a fixed time step ``dt`` (s), batched.
@@ -144,7 +148,7 @@ class FixedStep(Stepper):
         span = float(np.max(model.scales.time)) * (model.stop.watch
                                                    + (1.0 if model.stop.watch_after else 0.0))
         if span / dt > self.max_steps:  # refused before any work, not after hours of it
-            raise ValueError(f"dt = {dt:g} s needs about {span / dt:.2g} steps for one run "
+            raise StepBudgetError(f"dt = {dt:g} s needs about {span / dt:.2g} steps for one run "
                              f"({span:.3g} s of the scene's time), more than max_steps = "
                              f"{self.max_steps:,}: use a larger dt (the stability limit is "
                              f"{limit:.3g} s) or raise max_steps")

@@ -98,6 +98,8 @@ class Option:
         elif self.type == "bool":
             if isinstance(value, bool):
                 result = value
+            elif isinstance(value, int) and value in (0, 1):
+                result = bool(value)
             elif text is not None and text.lower() in ("true", "false", "1", "0", "yes", "no"):
                 result = text.lower() in ("true", "1", "yes")
             else:
@@ -110,6 +112,8 @@ class Option:
                                  f"{str(value)[:40]!r}") from None
             if isinstance(value, bool) or not math.isfinite(result):
                 raise ValueError(f"{where}: expected a finite number, got {value!r}")
+            if self.type == "int" and float(value) != result:
+                raise ValueError(f"{where}: expected a whole number, got {value!r}")
         if self.choices and result not in self.choices:
             raise ValueError(f"{where} must be one of {', '.join(map(repr, self.choices))}, "
                              f"got {result!r}")
