@@ -292,7 +292,7 @@ def test_search_bad_input():
         find_escape_velocity(s, tol=0.0)
     with pytest.raises(ValueError, match="bracket must have low < high"):
         find_escape_velocity(s, bracket=(1.0, 0.5))
-    with pytest.raises(ValueError, match="points must be a whole number >= 1"):
+    with pytest.raises(ValueError, match=r"points must be a whole number in \[1, 1024\]"):
         find_escape_velocity(s, points=0)
 
 
