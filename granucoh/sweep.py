@@ -41,6 +41,7 @@ run in this process, in ``workers`` local processes, or on a Dask cluster
 from __future__ import annotations
 
 import csv
+import functools
 import hashlib
 import io
 import itertools
@@ -251,26 +252,25 @@ def _nested_tables(data: dict, source: str) -> dict:
                                      f"{sorted(spec[who])}")
                 out[f"{table}.{who}.{key}"] = _in_range(
                     f"{table}.{who}", key, _typed(f"{table}.{who}", key, value, float))
-    try:
-        _nested_args(out)
+    from .api import body_materials
+    from .scene import _pair_coefficients
+
+    nested = _nested_args(out)
+    try:  # here, once, so that the message names the tables (make_scene checks them again)
+        body_materials(None, nested["materials"])
+        _pair_coefficients(nested["pairs"])
     except ValueError as exc:
         raise ValueError(f"{source}: [materials.*] / [contacts.*]: {exc}") from None
     return out
 
 
 def _nested_args(point: dict) -> dict:
-    """The point's per-body and per-pair keys as make_scene's ``materials`` and ``pairs``,
-    checked."""
-    from .api import body_materials
-    from .scene import _pair_coefficients
-
+    """The point's per-body and per-pair keys as make_scene's ``materials`` and ``pairs``."""
     nested: dict = {"materials": {}, "contacts": {}}
     for key in NESTED_KEYS:
         if point.get(key) is not None:
             table, who, name = key.split(".")
             nested[table].setdefault(who, {})[name] = point[key]
-    body_materials(None, nested["materials"])
-    _pair_coefficients(nested["contacts"])
     return {"materials": nested["materials"], "pairs": nested["contacts"]}
 
 
@@ -353,8 +353,6 @@ def point_key(point: dict, law_options: dict) -> str:
 def _provenance(point: dict) -> dict:
     """Which distribution (and version) provides each law and the scene a point uses, so a
     row computed with another implementation of the same name is never reused."""
-    import importlib.metadata
-
     from .plugins import registry
 
     reg = registry()
@@ -362,14 +360,21 @@ def _provenance(point: dict) -> dict:
     for kind, key in (("cohesion", "law"), ("contact", "contact"), ("rolling", "rolling")):
         entry = reg.laws.get((kind, point.get(key)))
         if entry is not None:
-            dist = entry.distribution
-            try:
-                version = importlib.metadata.version(dist)
-            except importlib.metadata.PackageNotFoundError:
-                version = "?"
-            out[kind] = [dist, version, f"{entry.cls.__module__}.{entry.cls.__qualname__}"]
+            out[kind] = [entry.distribution, _version(entry.distribution),
+                         f"{entry.cls.__module__}.{entry.cls.__qualname__}"]
     out["scene"] = reg.scene_sources.get(point.get("kind"), "?")
     return out
+
+
+@functools.lru_cache(maxsize=None)
+def _version(distribution: str) -> str:
+    """An installed distribution's version, looked up once per process ("?" if none)."""
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version(distribution)
+    except importlib.metadata.PackageNotFoundError:
+        return "?"
 
 
 def solve_point(point: dict, law_options: dict) -> dict:
@@ -506,6 +511,7 @@ class _RowWriter:
     def __init__(self, fh, bar, header: bool, order: list):
         self.fh, self.bar, self.written = fh, bar, 0
         self.order, self.next, self.waiting = order, 0, {}
+        self.rank = {index: n for n, index in enumerate(order)}
         self.writer = csv.DictWriter(fh, fieldnames=COLUMNS)
         if header:
             self.writer.writeheader()
@@ -521,7 +527,7 @@ class _RowWriter:
     def flush_waiting(self) -> None:
         """Write the rows still waiting for an earlier point (a run that ends early keeps
         them; a rerun finds them by key)."""
-        for index in sorted(self.waiting, key=self.order.index):
+        for index in sorted(self.waiting, key=self.rank.__getitem__):
             self._write(self.waiting.pop(index))
 
     def _write(self, row: dict) -> None:
