@@ -122,16 +122,21 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], **extra: Any) -> dict:
+def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], *,
+            material: Material | None = None, wall: Material | None = None,
+            **extra: Any) -> dict:
+    """What a result was computed with: ``material`` the shared one given (default the
+    API's), each body's own, and ``wall`` where the command has a wall."""
+    walls = {"wall": _bulk(wall, "wall")} if wall is not None else {}
     return _plain({
         "law": law,
         "law_options": options,
         "bond": bond,
         "api_radius": pair.first.radius,
         "carrier_radius": pair.second.radius,
-        "material": attrs.asdict(extra.pop("material", None) or pair.first.material),
+        "material": attrs.asdict(material or pair.first.material),
         "materials": {"api": _bulk(pair.first.material), "carrier": _bulk(pair.second.material),
-                      **extra.pop("wall_material", {})},
+                      **walls},
         "bond_pair": bond_pair(pair),
         "gravity": STANDARD_GRAVITY,
         **extra,
@@ -340,7 +345,7 @@ def _scene_inputs(sc, s: dict) -> dict:
                    rolling_friction=sc.rolling_friction, gravity=s["gravity"],
                    conventions=sc.conventions.as_dict(), pairs=pairs,
                    material=s["material"] or Material(),
-                   wall_material={"wall": _bulk(sc.wall.material, "wall")})
+                   wall=sc.wall.material)
 
 
 def escape(progress=None, **options: Any) -> dict[str, Any]:

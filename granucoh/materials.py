@@ -166,6 +166,17 @@ class Wall:
     mass = math.inf
 
 
+class AmbiguousCoefficientError(ValueError):
+    """A pair's surface coefficient was not given and its two materials disagree on it."""
+
+    def __init__(self, name: str, first, second, remedy: str | None = None):
+        self.name, self.values = name, (first, second)
+        remedy = remedy or f"pass Pair(..., {name}=VALUE)"
+        super().__init__(f"{name} of the pair is ambiguous: the two materials have {first!r} "
+                         f"and {second!r}; {remedy} with a value in the parameter's valid "
+                         "range")
+
+
 def _coefficient(name: str, given, first: Material, second: Material):
     """The pair's value of a surface coefficient: given, or common to both materials."""
     if given is not None:
@@ -173,10 +184,7 @@ def _coefficient(name: str, given, first: Material, second: Material):
     a, b = getattr(first, name), getattr(second, name)
     if np.shape(a) == np.shape(b) and bool(np.all(np.asarray(a) == np.asarray(b))):
         return a
-    raise ValueError(
-        f"{name} of the pair is ambiguous: the two materials have {a!r} and {b!r}; "
-        f"pass Pair(..., {name}=VALUE) with a value in the parameter's valid range"
-    )
+    raise AmbiguousCoefficientError(name, a, b)
 
 
 @attrs.frozen

@@ -54,8 +54,8 @@ from .laws.hertz_mindlin import HertzMindlin
 from .laws.rolling import ConstantDirectionalTorque
 from .conventions import PAPER, Conventions
 from .conventions import get as conventions_get
-from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY, Material, Pair,
-                        Particle, Wall)
+from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY,
+                        AmbiguousCoefficientError, Material, Pair, Particle, Wall)
 
 __all__ = ["Scene", "scene_kinds", "PAIR_NAMES", "PAIR_COEFFICIENTS"]
 
@@ -120,10 +120,13 @@ def _resolved(pair: str, own: dict, shared: dict) -> dict:
 def _pair_of(name: str, first, second, coefficients: dict) -> Pair:
     try:
         return Pair(first, second, **coefficients)
+    except AmbiguousCoefficientError as exc:  # say how a scene gives the value
+        remedy = (f"give the pair's own value (pairs={{{name!r}: {{...}}}} or --pair) or one "
+                  f"for every contact ({exc.name}=VALUE)")
+        raise ValueError(f"{name} contact: "
+                         f"{AmbiguousCoefficientError(exc.name, *exc.values, remedy)}") from None
     except ValueError as exc:
-        raise ValueError(f"{name} contact: {exc}".replace(
-            "pass Pair(..., ", f"give the pair's own value (pairs={{{name!r}: {{...}}}} or "
-            "--pair) or one for every contact (")) from None
+        raise ValueError(f"{name} contact: {exc}") from None
 
 
 def _spin(value) -> tuple:

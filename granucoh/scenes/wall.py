@@ -34,19 +34,14 @@ def validate(scene) -> None:
     lowest = rc - (rc + ra - d_e) * np.sin(scene.theta) - ra
     if np.any(lowest < 0):
         if np.any(np.asarray(ra) >= np.asarray(rc)):
-            raise ValueError(f"api_radius ({_shown(ra)} m) must be smaller than carrier_radius "
-                             f"({_shown(rc)} m) in the wall scene: a larger API would start "
+            raise ValueError(f"api_radius ({v._show(ra)} m) must be smaller than carrier_radius "
+                             f"({v._show(rc)} m) in the wall scene: a larger API would start "
                              "inside the wall")
         ratio = np.min((rc - ra) / (rc + ra - d_e))
         limit = math.degrees(math.asin(min(1.0, max(-1.0, float(ratio)))))
         v.check_value("theta", np.degrees(np.max(scene.theta)), False,
                       f"<= {limit:.2f} deg in the wall scene for these radii (the API would "
                       "start inside the wall)")
-
-
-def _shown(x) -> str:
-    a = np.asarray(x)
-    return f"{float(a):g}" if a.ndim == 0 else f"{float(a.min()):g} to {float(a.max()):g}"
 
 
 def contacts(scene, bodies):
