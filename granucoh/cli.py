@@ -7,6 +7,7 @@ the parameter and what is allowed; no traceback.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -630,19 +631,9 @@ def _run(ns: argparse.Namespace):
                                law_options=_cohesion_options(ns)), _print_analytic
 
 
-class _closing:
-    """Close a progress bar (or nothing) when the command ends, however it ends."""
-
-    def __init__(self, bar):
-        self.bar = bar
-
-    def __enter__(self):
-        return self.bar
-
-    def __exit__(self, *exc):
-        if self.bar is not None:
-            self.bar.close()
-        return False
+def _closing(bar):
+    """The bar as its own context (tqdm closes itself on exit), or nothing."""
+    return contextlib.nullcontext() if bar is None else bar
 
 
 def _computation_errors() -> tuple:
