@@ -10,7 +10,7 @@ discretisation of the same model. Needs ``lmp`` (Debian package ``lammps``)::
     python benchmarks/lammps_jkr.py [--bond 500 5000] [--friction 0.45]
 
 Two things of the LAMMPS version Debian ships (29 Sep 2021) are corrected in
-the deck, both measured here, not assumed:
+the deck written by :mod:`granucoh.export`, both measured here, not assumed:
 
 * ``fix wall/gran`` mixes the wall modulus as E / (2 (1 - nu)) instead of
   E / (2 (1 - nu^2)) (fixed in later LAMMPS): the deck passes
@@ -24,90 +24,26 @@ the deck, both measured here, not assumed:
 from __future__ import annotations
 
 import argparse
-import math
 import shutil
-import subprocess
 import tempfile
 from pathlib import Path
 
+import attrs
+
 from granucoh.api import make_scene
 from granucoh.escape import find_escape_velocity
+from granucoh.export import deck_text, run_deck, run_steps
 from granucoh.integrators import FixedStep
-from granucoh.scenes.base import hertz_impact_time
 
 DT = 2e-8
 
-DECK = """\
-units si
-atom_style sphere
-atom_modify map array
-boundary f f f
-region box block -4e-4 4e-4 -4e-4 4e-4 -2e-5 1.5e-3
-create_box 1 box
-create_atoms 1 single 0 0 {rc:.17g}
-create_atoms 1 single {x:.17g} 0 {z:.17g}
-set atom 1 diameter {dc:.17g} density {rho:.17g}
-set atom 2 diameter {da:.17g} density {rho:.17g}
-velocity all set 0 0 {vz:.17g}
-pair_style granular
-pair_coeff * * jkr {e:.17g} 0.0 {nu:.17g} {gamma:.17g} tangential mindlin {kt:.17g} 0.0 {mu:.17g}
-fix move all nve/sphere
-fix wall all wall/gran granular hertz/material {e_wall:.17g} 0.0 {nu:.17g} &
-    tangential mindlin {kt:.17g} 0.0 {mu:.17g} zplane 0.0 NULL
-comm_modify vel yes
-neighbor 2e-6 bin
-neigh_modify delay 0 every 1 check yes
-timestep {dt:.17g}
-variable r equal sqrt((x[2]-x[1])^2+(y[2]-y[1])^2+(z[2]-z[1])^2)
-variable zc equal z[1]
-fix stop all halt 1 v_r > {r_break:.17g} error continue
-thermo_style custom step v_r v_zc
-thermo {steps}
-run {steps}
-"""
-
-
-def deck(scene, v0: float, dt: float, steps: int) -> str:
-    """The LAMMPS input of the wall scene at impact speed v0."""
-    api, carrier = scene.api, scene.carrier
-    mat = api.material
-    if carrier.material != mat or scene.wall.material != mat:
-        raise ValueError("the deck assumes one material for API, carrier and wall")
-    if scene.api_carrier_pair().restitution != 1.0:
-        raise ValueError("the deck has no damping: LAMMPS 2021 has no restitution-based model")
-    if scene.pair_coefficients or scene.rolling.name != "none":
-        raise ValueError("the deck has one friction for every contact and no rolling resistance")
-    rc, ra = carrier.radius, api.radius
-    d_e = scene.cohesion.equilibrium_overlap(scene.api_carrier_pair())
-    dist = rc + ra - d_e
-    # LAMMPS's own break distance (pulloff_distance; granucoh's lammps set, tested)
-    r_break = rc + ra - scene.cohesion.break_overlap(scene.api_carrier_pair())
-    e, nu = mat.youngs_modulus, mat.poisson_ratio
-    g_star = e / (4.0 * (2.0 - nu) * (1.0 + nu))  # G* of two equal materials
-    return DECK.format(rc=rc, x=dist * math.cos(scene.theta), z=rc - dist * math.sin(scene.theta),
-                       dc=2 * rc, da=2 * ra, rho=mat.density, vz=-v0, e=e, nu=nu,
-                       gamma=scene.cohesion.surface_energy, kt=8.0 * g_star,
-                       mu=scene.api_carrier_pair().static_friction, r_break=r_break, e_wall=e / (1.0 + nu), dt=dt, steps=steps)
-
-
 def detached(scene, v0: float, dt: float, steps: int, workdir: Path) -> bool:
-    """Run LAMMPS once: does the API leave the carrier? (The run halts when the
-    API-carrier distance first exceeds the break distance, as granucoh's stop rule
-    does; a final-state test would be fooled by an API that bounces off the wall
-    and sticks again.)"""
-    path = workdir / "in.wall"
-    path.write_text(deck(scene, v0, dt, steps))
-    out = subprocess.run(["lmp", "-in", str(path), "-log", "none", "-nocite"],
-                         capture_output=True, text=True, cwd=workdir, check=True).stdout
-    rows = [line.split() for line in out.splitlines()]
-    last = [r for r in rows if len(r) == 3 and r[0].isdigit()][-1]
-    return int(last[0]) < steps
-
-
-def run_steps(scene, v0: float, dt: float) -> int:
-    """Four Hertz impact times of the carrier on the wall at v0: the detachment happens
-    during the impact, and the run halts there."""
-    return int(4 * hertz_impact_time(scene.carrier_wall_pair(), v0) / dt)
+    """Run LAMMPS once on granucoh's exported deck (:mod:`granucoh.export`): does the API
+    leave the carrier? (The deck's verdict is granucoh's stop rule: the API-carrier distance
+    ever beyond the break distance.)"""
+    path = workdir / "in.lammps"
+    path.write_text(deck_text(attrs.evolve(scene, v0=v0), "lammps", dt, steps)[0])
+    return run_deck(path, "lammps")
 
 
 def lammps_escape(scene, lo: float, hi: float, dt: float, rel: float = 2e-4) -> tuple:

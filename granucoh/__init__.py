@@ -51,7 +51,8 @@ _LAZY = {"BracketError": "escape", "EscapeResult": "escape", "find_escape_veloci
 
 
 _SUBMODULES = ("escape", "integrators", "scene", "scenes", "sweep", "model", "gallery",
-               "figures", "reproduce", "mixture", "testing", "conventions", "errors")
+               "figures", "reproduce", "mixture", "testing", "conventions", "errors",
+               "export")
 
 
 def __getattr__(name: str):

@@ -26,6 +26,7 @@ __all__ = [
     "make_integrator",
     "escape",
     "simulate",
+    "export",
     "paper_pair",
     "cohesion_law",
     "law_catalogue",
@@ -400,3 +401,20 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         "model": model.describe(), "csv": out, "plot": plot, **res.integrator,
         "inputs": {**_scene_inputs(sc, s), "v0": s["v0"], **integ.settings()},
     })
+
+
+def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, Any]:
+    """The wall scene at ``v0`` as a LIGGGHTS or LAMMPS input script in folder ``out``, with
+    granucoh's own answer at the same fixed step (:func:`granucoh.export.export_deck`);
+    ``run=True`` also runs the real program. Keyword options as :func:`simulate`'s."""
+    from .export import export_deck
+
+    s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
+    if i["integrator"] != "verlet":
+        raise ValueError(f"export compares at a fixed time step: integrator must be 'verlet', "
+                         f"got {i['integrator']!r}")
+    sc = make_scene(**s)
+    res = export_deck(sc, code, out, dt=i["dt"], run=run)
+    return _plain({"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
+                   "bond": s["bond"], "theta_deg": s["theta_deg"], **res,
+                   "inputs": {**_scene_inputs(sc, s), "v0": s["v0"]}})

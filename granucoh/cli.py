@@ -339,6 +339,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
     _add_progress_option(p)
 
+    p = sub.add_parser("export", help="the wall scene as a LIGGGHTS or LAMMPS input script, "
+                                      "with granucoh's answer at the same dt")
+    p.add_argument("--code", required=True, choices=("liggghts", "lammps"),
+                   help="liggghts (sjkr; cdt or no rolling) or lammps (jkr; no rolling, or "
+                        "cdt as rolling sds)")
+    _add_pair_options(p)
+    _add_dem_options(p)
+    p.add_argument("--v0", required=True, type=_number("--v0", within=(1e-6, 1e3), unit="m/s"),
+                   metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]")
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="folder for the input script (in.liggghts or in.lammps)")
+    p.add_argument("--run", action="store_true",
+                   help="also run it with the real program (liggghts or lmp) and compare")
+
     p = sub.add_parser("sweep", help="escape velocity over a grid of parameters (scene file)")
     p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
     p.add_argument("--out", required=True, metavar="FILE.csv",
@@ -483,6 +497,24 @@ def _print_simulate(result: dict) -> None:
     print(f"  histories: {result['csv']}" + (f", plot: {result['plot']}" if result["plot"] else ""))
 
 
+def _print_export(result: dict) -> None:
+    def said(flag):
+        return "detaches" if flag else "stays"
+
+    code = result["code"]
+    print(f"{result['deck']}: {code} input, wall scene, {result['law']}, Bo = "
+          f"{result['bond']:g}, v0 = {result['v0']:g} m/s, dt = {result['dt']:.4g} s, "
+          f"{result['steps']} steps")
+    print(f"  granucoh at this dt: the API {said(result['granucoh_detached'])}"
+          + (f"; {code}: the API {said(result[code + '_detached'])} ("
+             + ("agree" if result["agree"] else "DISAGREE") + ")"
+             if code + "_detached" in result else
+             f"; run `{result['program']} -in in.{code}` in that folder: its last line says "
+             "'granucoh-check: detached 1' or '0'"))
+    for note in result["notes"]:
+        print(f"  note: {note}")
+
+
 def _one_line_warning(message, category, filename, lineno, file=None, line=None):
     print(f"granucoh: warning: {message}", file=sys.stderr)
 
@@ -577,7 +609,7 @@ def _check_outputs(ns: argparse.Namespace) -> None:
                              f"one of {', '.join(PLOT_SUFFIXES)}")
     elif ns.command == "sweep":
         _writable_file("--out", ns.out)
-    elif ns.command == "figure":
+    elif ns.command in ("figure", "export"):
         _writable_folder("--out", ns.out)
 
 
@@ -616,6 +648,9 @@ def _run(ns: argparse.Namespace):
                                     lambda tally: (bar.set_postfix(rounds=tally.rounds),
                                                    bar.update(tally.simulations - bar.n))))
         return result, _print_escape
+    if ns.command == "export":
+        options = _dem_args(ns)
+        return api.export(ns.code, ns.out, run=ns.run, v0=ns.v0, **options), _print_export
     if ns.command == "simulate":
         bar = _bar(ns, "simulate", "step")
         with _closing(bar):
