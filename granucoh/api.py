@@ -375,8 +375,9 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
 
 
 def simulate(out: str | None = None, plot: str | None = None, progress=None,
-             **options: Any) -> dict[str, Any]:
-    """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``);
+             vtk: str | None = None, frames: int = 200, **options: Any) -> dict[str, Any]:
+    """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``,
+    a ParaView time series of ``frames`` frames to folder ``vtk``: :mod:`granucoh.paraview`);
     keyword options as :func:`escape`'s scene and integrator parts, ``v0`` the impact speed."""
     s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
     sc = make_scene(**s)
@@ -390,6 +391,11 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         from .figures import plot_histories
 
         plot_histories(res, model, plot)
+    written = {}
+    if vtk is not None:
+        from .paraview import write_vtk
+
+        written["vtk"] = write_vtk(res, model, vtk, frames)
     e = res.trajectory.energy["total"]
     return _plain({
         "granucoh_version": version(), "scene": s["scene"], "law": s["law"], "bond": s["bond"],
@@ -398,7 +404,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         "leave_time": res.leave_time, "stop_reason": str(res.reason),
         "characteristic_time": res.characteristic_time,
         "energy_drift": float(np.max(np.abs(e - e[0])) / abs(e[0])),
-        "model": model.describe(), "csv": out, "plot": plot, **res.integrator,
+        "model": model.describe(), "csv": out, "plot": plot, **written, **res.integrator,
         "inputs": {**_scene_inputs(sc, s), "v0": s["v0"], **integ.settings()},
     })
 

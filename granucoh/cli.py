@@ -311,6 +311,42 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
                    help="multisection: speeds per bracket per round (default 8)")
 
 
+def _add_v0(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--v0", required=True, type=_number("--v0", within=(1e-6, 1e3), unit="m/s"),
+                   metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]")
+
+
+def _add_simulate_parser(sub) -> None:
+    p = sub.add_parser("simulate",
+                       help="one DEM run, its histories to CSV and a plot (Figs. 4-5)")
+    _add_pair_options(p)
+    _add_dem_options(p)
+    _add_v0(p)
+    p.add_argument("--out", required=True, metavar="FILE.csv",
+                   help="write the time histories here (CSV, SI units)")
+    p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
+    p.add_argument("--vtk", metavar="DIR",
+                   help="also write the run as a VTK time series for ParaView (DIR/granucoh.pvd)")
+    p.add_argument("--frames", type=_count("--frames", 100_000), default=200, metavar="N",
+                   help="frames of --vtk, evenly spaced in time (default 200)")
+    _add_progress_option(p)
+
+
+def _add_export_parser(sub) -> None:
+    p = sub.add_parser("export", help="the wall scene as a LIGGGHTS or LAMMPS input script, "
+                                      "with granucoh's answer at the same dt")
+    p.add_argument("--code", required=True, choices=("liggghts", "lammps"),
+                   help="liggghts (sjkr; cdt or no rolling) or lammps (jkr; no rolling, or "
+                        "cdt as rolling sds)")
+    _add_pair_options(p)
+    _add_dem_options(p)
+    _add_v0(p)
+    p.add_argument("--out", required=True, metavar="DIR",
+                   help="folder for the input script (in.liggghts or in.lammps)")
+    p.add_argument("--run", action="store_true",
+                   help="also run it with the real program (liggghts or lmp) and compare")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="granucoh", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"granucoh {api.version()}")
@@ -328,30 +364,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_search_options(p)
     _add_progress_option(p)
 
-    p = sub.add_parser("simulate",
-                       help="one DEM run, its histories to CSV and a plot (Figs. 4-5)")
-    _add_pair_options(p)
-    _add_dem_options(p)
-    p.add_argument("--v0", required=True, type=_number("--v0", within=(1e-6, 1e3), unit="m/s"),
-                   metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]")
-    p.add_argument("--out", required=True, metavar="FILE.csv",
-                   help="write the time histories here (CSV, SI units)")
-    p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
-    _add_progress_option(p)
-
-    p = sub.add_parser("export", help="the wall scene as a LIGGGHTS or LAMMPS input script, "
-                                      "with granucoh's answer at the same dt")
-    p.add_argument("--code", required=True, choices=("liggghts", "lammps"),
-                   help="liggghts (sjkr; cdt or no rolling) or lammps (jkr; no rolling, or "
-                        "cdt as rolling sds)")
-    _add_pair_options(p)
-    _add_dem_options(p)
-    p.add_argument("--v0", required=True, type=_number("--v0", within=(1e-6, 1e3), unit="m/s"),
-                   metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]")
-    p.add_argument("--out", required=True, metavar="DIR",
-                   help="folder for the input script (in.liggghts or in.lammps)")
-    p.add_argument("--run", action="store_true",
-                   help="also run it with the real program (liggghts or lmp) and compare")
+    _add_simulate_parser(sub)
+    _add_export_parser(sub)
 
     p = sub.add_parser("sweep", help="escape velocity over a grid of parameters (scene file)")
     p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
@@ -495,6 +509,8 @@ def _print_simulate(result: dict) -> None:
           f"t = {result['end_time']:.4g} s ({result['stop_reason']}); energy drift "
           f"{result['energy_drift']:.2g}")
     print(f"  histories: {result['csv']}" + (f", plot: {result['plot']}" if result["plot"] else ""))
+    if "vtk" in result:
+        print(f"  ParaView: {result['vtk']['collection']} ({result['vtk']['frames']} frames)")
 
 
 def _print_export(result: dict) -> None:
@@ -607,6 +623,8 @@ def _check_outputs(ns: argparse.Namespace) -> None:
         if ns.plot is not None and os.path.splitext(ns.plot)[1].lower() not in PLOT_SUFFIXES:
             raise ValueError(f"--plot {_shorten(ns.plot, 120)!r}: the file name must end in "
                              f"one of {', '.join(PLOT_SUFFIXES)}")
+        if ns.vtk is not None:
+            _writable_folder("--vtk", ns.vtk)
     elif ns.command == "sweep":
         _writable_file("--out", ns.out)
     elif ns.command in ("figure", "export"):
@@ -655,6 +673,7 @@ def _run(ns: argparse.Namespace):
         bar = _bar(ns, "simulate", "step")
         with _closing(bar):
             result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot,
+                                  vtk=ns.vtk, frames=ns.frames,
                                   progress=None if bar is None else (lambda t, steps: (
                                       bar.set_postfix_str(f"t = {t:.3g} s"),
                                       bar.update(steps - bar.n))))

@@ -52,6 +52,7 @@ import subprocess
 from pathlib import Path
 from typing import Any
 
+import attrs
 import numpy as np
 
 __all__ = ["CODES", "PROGRAMS", "export_deck", "deck_text", "run_deck", "read_outcome",
@@ -60,16 +61,22 @@ __all__ = ["CODES", "PROGRAMS", "export_deck", "deck_text", "run_deck", "read_ou
 #: The codes a deck can be written for, and the program that runs each.
 CODES = ("liggghts", "lammps")
 PROGRAMS = {"liggghts": "liggghts", "lammps": "lmp"}
-#: Impact durations the deck runs for: the detachment happens during the impact.
-IMPACT_TIMES = 4.0
 MARK = "granucoh-check: detached"
 
 
 def run_steps(scene, v0: float, dt: float) -> int:
-    """Steps of IMPACT_TIMES Hertz impact durations of the carrier on the wall at v0."""
-    from .scenes.base import hertz_impact_time
+    """Steps of the deck's run at v0 (the scene module's ``deck_start`` duration)."""
+    return math.ceil(_layout(attrs.evolve(scene, v0=v0))["duration"] / dt)
 
-    return math.ceil(IMPACT_TIMES * hertz_impact_time(scene.carrier_wall_pair(), v0) / dt)
+
+def _layout(scene) -> dict:
+    from . import scenes
+
+    start = getattr(scenes.get(scene.kind), "deck_start", None)
+    if start is None:
+        raise ValueError(f"scene {scene.kind!r} cannot be written as a deck: its module has no "
+                         "deck_start (the wall scene has)")
+    return start(scene)
 
 
 def _scalar(scene) -> None:
@@ -82,9 +89,8 @@ def _check(scene, code: str) -> list[str]:
     """Refuse what the code cannot express; return the notes on what it only approximates."""
     if code not in CODES:
         raise ValueError(f"code must be one of {', '.join(CODES)}, got {code!r}")
-    if scene.kind != "wall":
-        raise ValueError(f"a deck is written for the wall scene only, got scene {scene.kind!r}")
     _scalar(scene)
+    _layout(scene)
     if scene.contact.name != "hertz_mindlin":
         raise ValueError(f"{code} decks use Hertz–Mindlin contact, got {scene.contact.name!r}")
     if not math.isfinite(scene.wall.material.youngs_modulus):
@@ -142,15 +148,6 @@ def _break_distance(scene) -> float:
     return scene.api.radius + scene.carrier.radius - float(scene.cohesion.break_overlap(pair))
 
 
-def _start(scene) -> dict:
-    """The carrier touching the wall z = 0, the API at theta on it at equilibrium overlap."""
-    rc, ra = scene.carrier.radius, scene.api.radius
-    dist = rc + ra - float(scene.cohesion.equilibrium_overlap(scene.api_carrier_pair()))
-    theta = float(scene.theta)
-    return {"rc": rc, "ra": ra, "x": dist * math.cos(theta), "z": rc - dist * math.sin(theta),
-            "vz": -float(scene.v0)}
-
-
 def _g(x) -> str:
     return f"{float(x):.17g}"
 
@@ -188,11 +185,11 @@ fix m4 all property/global coefficientFriction peratomtypepair 3 {mu}
 {rolling_coeff}{cohesion_coeff}pair_style gran model hertz tangential history {cohesion}{rolling}
 pair_coeff * *
 fix wall all wall/gran model hertz tangential history{rolling} primitive type 3 zplane 0.0
-create_atoms 2 single 0 0 {zc}
-create_atoms 1 single {x} 0 {z}
+create_atoms 2 single {carrier}
+create_atoms 1 single {api}
 set atom 1 diameter {dc} density {rho_c}
 set atom 2 diameter {da} density {rho_a}
-velocity all set 0 0 {vz}
+velocity all set {velocity}
 {gravity}fix integrate all nve/sphere
 """
 
@@ -204,11 +201,11 @@ atom_modify map array
 boundary f f f
 region box block {box}
 create_box 1 box
-create_atoms 1 single 0 0 {zc}
-create_atoms 1 single {x} 0 {z}
+create_atoms 1 single {carrier}
+create_atoms 1 single {api}
 set atom 1 diameter {dc} density {rho}
 set atom 2 diameter {da} density {rho}
-velocity all set 0 0 {vz}
+velocity all set {velocity}
 pair_style granular
 pair_coeff * * jkr {E} 0.0 {nu} {gamma} tangential mindlin {kt} 0.0 {mu}{rolling}
 fix integrate all nve/sphere
@@ -224,7 +221,7 @@ def _matrix(values) -> str:
     return " ".join(_g(x) for row in values for x in row)
 
 
-def _liggghts(scene, start) -> dict:
+def _liggghts(scene) -> dict:
     bodies = (scene.api.material, scene.carrier.material, scene.wall.material)
     pairs = {(0, 1): scene.api_carrier_pair(), (1, 2): scene.carrier_wall_pair(),
              (0, 2): scene.api_wall_pair()}
@@ -257,7 +254,7 @@ def _liggghts(scene, start) -> dict:
     }
 
 
-def _lammps(scene, start) -> dict:
+def _lammps(scene) -> dict:
     mat = scene.api.material
     e, nu = mat.youngs_modulus, mat.poisson_ratio
     g_star = e / (4.0 * (2.0 - nu) * (1.0 + nu))  # G* of two equal materials (Mindlin)
@@ -286,20 +283,21 @@ def deck_text(scene, code: str, dt: float, steps: int | None = None,
     notes = _check(scene, code)
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a time step in s (> 0), got {dt!r}")
-    steps = run_steps(scene, float(scene.v0), dt) if steps is None else int(steps)
-    start = _start(scene)
-    rc, ra = start["rc"], start["ra"]
+    start = _layout(scene)
+    steps = math.ceil(start["duration"] / dt) if steps is None else int(steps)
+    rc, ra = scene.carrier.radius, scene.api.radius
     r_break = _break_distance(scene)
     span = 4.0 * rc + 4.0 * ra
     common = {
         "version": version(),
         "header": "".join(f"# note: {n}\n" for n in notes),
         "box": f"{_g(-span)} {_g(span)} {_g(-span)} {_g(span)} {_g(-0.2 * rc)} {_g(span * 4)}",
-        "skin": _g(0.02 * rc), "zc": _g(rc), "x": _g(start["x"]), "z": _g(start["z"]),
-        "dc": _g(2 * rc), "da": _g(2 * ra), "vz": _g(start["vz"]),
+        "skin": _g(0.02 * rc), "carrier": " ".join(map(_g, start["carrier"])),
+        "api": " ".join(map(_g, start["api"])), "dc": _g(2 * rc), "da": _g(2 * ra),
+        "velocity": " ".join(map(_g, start["velocity"])),
         "gravity": "fix gravity all gravity 9.81 vector 0 0 -1\n" if scene.gravity else "",
     }
-    own = _liggghts(scene, start) if code == "liggghts" else _lammps(scene, start)
+    own = _liggghts(scene) if code == "liggghts" else _lammps(scene)
     converted = own.pop("converted")
     body = (_LIGGGHTS if code == "liggghts" else _LAMMPS).format(**common, **own)
     halt = (f"fix stop all halt 1 v_r > {_g(r_break * (1 + 1e-12))} error continue\n"

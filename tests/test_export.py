@@ -90,7 +90,7 @@ def test_refused_with_the_reason(code, kwargs, words):
 
 
 def test_refuses_other_scenes_and_bad_dt():
-    with pytest.raises(ValueError, match="wall scene only"):
+    with pytest.raises(ValueError, match="cannot be written as a deck"):
         deck_text(make_scene(scene="impulsive", law="sjkr", bond=500), "liggghts", 5e-7)
     with pytest.raises(ValueError, match="dt must be"):
         deck_text(_scene("sjkr"), "liggghts", float("nan"))

@@ -227,6 +227,8 @@ class Recorder:
         self.system, self.relative = model.system, model.relative_bodies
         self.times, self.pos, self.vel, self.spin = [], [], [], []
         self.overlap = {c.label: [] for c in self.system.contacts}
+        self.normal_force = {c.label: [] for c in self.system.contacts}
+        self.force = {c.label: [] for c in self.system.contacts}
         self.energy = {k: [] for k in ENERGY_KEYS}
 
     def _spatial(self, arr, kind):
@@ -242,8 +244,11 @@ class Recorder:
         self.vel.append(self._spatial(state.velocity, "vector"))
         self.spin.append(self._spatial(state.spin, "angular"))
         results = [(system.geometry(state, c, broad_phase=False), None) for c in system.contacts]
-        for c, (g, _) in zip(system.contacts, results):
+        for n, (c, (g, _)) in enumerate(zip(system.contacts, results)):
             self.overlap[c.label].append(np.broadcast_to(g.overlap, shape).copy())
+            fn, total = self._contact_force(state, n, c, g)
+            self.normal_force[c.label].append(np.broadcast_to(fn, shape).copy())
+            self.force[c.label].append(total)
         e = system.energy(state, results)
         for key in ("damping", "tangential", "rolling"):
             e[key] = work[key] if work is not None else np.zeros(shape)
@@ -251,9 +256,28 @@ class Recorder:
         for key in ENERGY_KEYS:
             self.energy[key].append(np.broadcast_to(e[key], shape).copy())
 
+    def _contact_force(self, state, n: int, c, g) -> tuple:
+        """(normal force N, total force on the contact's first body as (*batch, 3)) at the
+        sample: the contact law evaluated without advancing its history (dt = 0); zero where
+        the bodies are apart. The rolling torque is not part of it."""
+        system, sp, shape = self.system, self.system.space, self.system.batch_shape
+        f = c.model.evaluate(sp, g, state.history[n], 0.0)
+        touching = np.broadcast_to(np.asarray(f.active, dtype=bool), shape)
+        wall = self.system.bodies[c.second].kind == "plane"
+        if f.ft is None:
+            total = sp.scale(f.fn, g.normal) if not wall else (0.0,) * (sp.dim - 1) + (f.fn,)
+        else:
+            total = sp.wall_force(f.fn, f.ft) if wall else sp.contact_force(f.fn, f.ft, g.normal)
+        comps = sp.to_spatial(tuple(np.broadcast_to(np.asarray(x, dtype=float), shape)
+                                    for x in total), "vector")
+        vec = np.stack([np.broadcast_to(x, shape) for x in comps], axis=-1)
+        fn = np.where(touching, np.broadcast_to(f.fn, shape), 0.0)
+        return fn, np.where(touching[..., None], vec, 0.0)
+
     def trajectory(self) -> Trajectory:
         return Trajectory.build(self.system.free_names, self.times, self.pos, self.vel,
-                                self.spin, self.overlap, self.energy, self.relative)
+                                self.spin, self.overlap, self.energy, self.relative,
+                                normal_force=self.normal_force, force=self.force)
 
 
 #: Drop finished members once no more than this share of a batch is still running...

@@ -29,7 +29,10 @@ class Trajectory:
     relative to the carrier centre (m/s); ``energy`` is the ledger (J):
     kinetic_translational, kinetic_rotational, elastic, cohesive, damping,
     tangential, rolling (dissipated work, >= 0 for the last three except the
-    tangential spring's stored part) and total.
+    tangential spring's stored part) and total. ``normal_force`` maps each contact
+    label to its normal force (N, repulsive > 0, damping and cohesion included; 0
+    where the bodies are apart) and ``force`` to the whole contact force on the
+    contact's first body (N, (n_times, *batch, 3)), the rolling torque aside.
     """
 
     time: np.ndarray
@@ -40,6 +43,8 @@ class Trajectory:
     overlap: dict[str, np.ndarray]
     relative_speed: np.ndarray
     energy: dict[str, np.ndarray]
+    normal_force: dict[str, np.ndarray] = attrs.field(factory=dict)
+    force: dict[str, np.ndarray] = attrs.field(factory=dict)
 
     @property
     def x(self):
@@ -72,7 +77,7 @@ class Trajectory:
 
     @classmethod
     def build(cls, bodies, times, position, velocity, spin, overlap: dict, energy: dict,
-              relative=(0, None)) -> Trajectory:
+              relative=(0, None), normal_force=None, force=None) -> Trajectory:
         """From lists of samples of (*batch, n_bodies, 3) arrays and per-name lists;
         ``relative`` = (body, other or None): whose relative speed to report (the scene's
         detaching body and the one it leaves)."""
@@ -82,7 +87,9 @@ class Trajectory:
                              axis=-1)
         return cls(np.asarray(times, dtype=float), tuple(bodies), pos, vel, spn,
                    {k: np.asarray(a) for k, a in overlap.items()}, rel,
-                   {k: np.asarray(a) for k, a in energy.items()})
+                   {k: np.asarray(a) for k, a in energy.items()},
+                   {k: np.asarray(a) for k, a in (normal_force or {}).items()},
+                   {k: np.asarray(a) for k, a in (force or {}).items()})
 
     def columns(self, index: tuple = ()) -> dict[str, np.ndarray]:
         """Flat named columns for one batch element (``index`` into the batch shape)."""
@@ -98,6 +105,8 @@ class Trajectory:
                 cols[f"{body}_{'wy' if spatial and name == 'omega' else name}"] = arr[:, b]
         for label, arr in self.overlap.items():
             cols[f"overlap_{label}"] = arr[sel]
+        for label, arr in self.normal_force.items():
+            cols[f"normal_force_{label}"] = arr[sel]
         cols["api_relative_speed"] = self.relative_speed[sel]
         for key, arr in self.energy.items():
             cols[f"energy_{key}"] = arr[sel]

@@ -4,7 +4,9 @@ A scene module defines ``NAME`` (str), ``SUMMARY`` (one line),
 ``validate(scene)`` (raise ``ValueError`` naming the parameter for a
 :class:`~granucoh.scene.Scene` this scene cannot run) and
 ``build(scene) -> Model`` (:class:`~granucoh.scenes.base.Model`: system,
-initial state, stop rule, scales). The built-in ones (``wall``,
+initial state, stop rule, scales); optionally ``deck_start(scene)``, where
+the bodies start in another code's input script (:mod:`granucoh.export`; the
+wall scene has it). The built-in ones (``wall``,
 ``impulsive``, ``slide``) come in through the same ``granucoh`` entry point
 as the built-in laws; a plugin returns its scene modules from the hook
 ``granucoh_register_scenes``, and :func:`register` adds one at run time.

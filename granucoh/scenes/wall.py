@@ -94,3 +94,20 @@ def build(scene) -> Model:
         detach_speed=scene.v0 * np.sin(scene.theta))
     stop = StopRule("bond", "carrier_wall", scene.watch or WATCH, TIMEOUT)
     return Model(scene, system, state, stop, scales)
+
+
+#: Impact durations a cross-check deck runs for: the detachment happens during the impact.
+DECK_IMPACT_TIMES = 4.0
+
+
+def deck_start(scene) -> dict:
+    """The start of one run as another code's deck sets it (:mod:`granucoh.export`): the
+    carrier touching the wall z = 0, the API at theta on it at the equilibrium overlap, both
+    at -v0 along z; ``duration`` DECK_IMPACT_TIMES Hertz impact times (s)."""
+    rc, ra = scene.carrier.radius, scene.api.radius
+    dist = rc + ra - float(scene.cohesion.equilibrium_overlap(scene.api_carrier_pair()))
+    theta, v0 = float(scene.theta), float(scene.v0)
+    return {"carrier": (0.0, 0.0, rc),
+            "api": (dist * math.cos(theta), 0.0, rc - dist * math.sin(theta)),
+            "velocity": (0.0, 0.0, -v0),
+            "duration": DECK_IMPACT_TIMES * hertz_impact_time(scene.carrier_wall_pair(), v0)}
