@@ -375,10 +375,17 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
 
 
 def simulate(out: str | None = None, plot: str | None = None, progress=None,
-             vtk: str | None = None, frames: int = 200, **options: Any) -> dict[str, Any]:
+             vtk: str | None = None, animate: str | None = None, frames: int | None = None,
+             **options: Any) -> dict[str, Any]:
     """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``,
-    a ParaView time series of ``frames`` frames to folder ``vtk``: :mod:`granucoh.paraview`);
-    keyword options as :func:`escape`'s scene and integrator parts, ``v0`` the impact speed."""
+    a ParaView time series to folder ``vtk`` (:mod:`granucoh.paraview`), an animation to
+    ``animate``, .gif or .mp4 (:mod:`granucoh.animation`), with ``frames`` frames: default
+    200 and 120); keyword options as :func:`escape`'s scene and integrator parts, ``v0`` the
+    impact speed."""
+    if animate is not None:
+        from .animation import check_target
+
+        check_target(animate)  # before the run, not after it
     s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
     sc = make_scene(**s)
     integ = make_integrator(**i)
@@ -395,7 +402,11 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     if vtk is not None:
         from .paraview import write_vtk
 
-        written["vtk"] = write_vtk(res, model, vtk, frames)
+        written["vtk"] = write_vtk(res, model, vtk, frames or 200)
+    if animate is not None:
+        from .animation import animate as write_animation
+
+        written["animation"] = write_animation(res, model, animate, frames or 120)
     e = res.trajectory.energy["total"]
     return _plain({
         "granucoh_version": version(), "scene": s["scene"], "law": s["law"], "bond": s["bond"],

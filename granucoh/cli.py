@@ -327,8 +327,12 @@ def _add_simulate_parser(sub) -> None:
     p.add_argument("--plot", metavar="FILE.png", help="also plot them here")
     p.add_argument("--vtk", metavar="DIR",
                    help="also write the run as a VTK time series for ParaView (DIR/granucoh.pvd)")
-    p.add_argument("--frames", type=_count("--frames", 100_000), default=200, metavar="N",
-                   help="frames of --vtk, evenly spaced in time (default 200)")
+    p.add_argument("--animate", metavar="FILE.gif|.mp4",
+                   help="also write an animation: the bodies to scale, a zoom on the contact, "
+                        "the overlap and relative speed (.mp4 needs ffmpeg)")
+    p.add_argument("--frames", type=_count("--frames", 100_000), metavar="N",
+                   help="frames of --vtk (default 200) and --animate (default 120), evenly "
+                        "spaced in time")
     _add_progress_option(p)
 
 
@@ -511,6 +515,9 @@ def _print_simulate(result: dict) -> None:
     print(f"  histories: {result['csv']}" + (f", plot: {result['plot']}" if result["plot"] else ""))
     if "vtk" in result:
         print(f"  ParaView: {result['vtk']['collection']} ({result['vtk']['frames']} frames)")
+    if "animation" in result:
+        print(f"  animation: {result['animation']['file']} ({result['animation']['frames']} "
+              "frames)")
 
 
 def _print_export(result: dict) -> None:
@@ -625,6 +632,11 @@ def _check_outputs(ns: argparse.Namespace) -> None:
                              f"one of {', '.join(PLOT_SUFFIXES)}")
         if ns.vtk is not None:
             _writable_folder("--vtk", ns.vtk)
+        if ns.animate is not None:
+            from .animation import check_target
+
+            _writable_file("--animate", ns.animate)
+            check_target(ns.animate)
     elif ns.command == "sweep":
         _writable_file("--out", ns.out)
     elif ns.command in ("figure", "export"):
@@ -673,7 +685,7 @@ def _run(ns: argparse.Namespace):
         bar = _bar(ns, "simulate", "step")
         with _closing(bar):
             result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot,
-                                  vtk=ns.vtk, frames=ns.frames,
+                                  vtk=ns.vtk, animate=ns.animate, frames=ns.frames,
                                   progress=None if bar is None else (lambda t, steps: (
                                       bar.set_postfix_str(f"t = {t:.3g} s"),
                                       bar.update(steps - bar.n))))
