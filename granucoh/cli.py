@@ -19,6 +19,8 @@ from typing import Any, Sequence
 from . import api
 from .bond import BOND_RANGE
 from .materials import PHYSICAL_RANGES, Material
+from .results import setting_text as _setting
+from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
 
 RADIUS_RANGE, DENSITY_RANGE, MODULUS_RANGE = (PHYSICAL_RANGES[k] for k in (
     "radius", "density", "youngs_modulus"))
@@ -452,25 +454,6 @@ def _print_sweep(result: dict) -> None:
 def _print_files(result: dict) -> None:
     for path in result["files"]:
         print(path)
-
-
-def with_error(value: float, error: float, unit: str = "m/s") -> str:
-    """``value ± error unit`` with as many digits as the error supports (one significant
-    digit of the error, two where it starts with 1)."""
-    if error is None or not math.isfinite(error) or error <= 0:
-        return f"{value:.4g} {unit}"
-    exponent = math.floor(math.log10(error))
-    digits = 1 if round(error / 10**exponent, 6) >= 2 else 2
-    places = max(0, digits - 1 - exponent)
-    return f"{value:.{places}f} ± {error:.{places}f} {unit}"
-
-
-def _setting(r: dict) -> str:
-    if "dt" in r:
-        dt = r["dt"] if not isinstance(r["dt"], list) else max(r["dt"])
-        return f"dt = {dt:.3g} s"
-    rtol = r["rtol"] if not isinstance(r["rtol"], list) else min(r["rtol"])
-    return f"{r['method']}, rtol = {rtol:g}"
 
 
 def _print_escape(result: dict) -> None:

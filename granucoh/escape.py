@@ -55,6 +55,7 @@ import numpy as np
 from . import _validate as v
 from .analytic import escape_velocity as analytic_escape_velocity
 from .integrators.fixed_step import FixedStep, StepBudgetError
+from .results import setting_text
 from .scene import Scene
 
 __all__ = ["EscapeResult", "Level", "BracketError", "find_escape_velocity", "METHODS",
@@ -140,6 +141,43 @@ class EscapeResult:
             "points": self.points,
             **self.integrator,
         }
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain Python, JSON-ready (:meth:`as_dict`)."""
+        return self.as_dict()
+
+    def to_pandas(self):
+        """One row per batch member: v_e, its bracket, error and target (m/s), met, monotonic."""
+        from .results import batch_columns, dataframe
+
+        shape = np.shape(self.escape_velocity)
+        return dataframe(batch_columns({
+            "escape_velocity": self.escape_velocity, "low": self.low, "high": self.high,
+            "error_estimate": self.error_estimate, "target": self.target, "met": self.met,
+            "monotonic": self.monotonic}, shape))
+
+    def _summary(self) -> str:
+        from .results import with_error
+
+        v, e = np.asarray(self.escape_velocity), np.asarray(self.error_estimate)
+        value = (with_error(float(v), float(e)) if v.ndim == 0 else
+                 f"{v.size} values in [{np.nanmin(v):.4g}, {np.nanmax(v):.4g}] m/s, error <= "
+                 f"{np.nanmax(e):.2g} m/s")
+        met = "met" if bool(np.all(self.met)) else "NOT met"
+        return (f"v_e = {value}, target {met}, {self.simulations} simulations, "
+                f"{self.integrator.get('integrator', '?')} ({setting_text(self.integrator)})")
+
+    def __repr__(self) -> str:
+        return f"EscapeResult({self._summary()})"
+
+    def _repr_html_(self) -> str:
+        from .results import html_table
+
+        d = self.as_dict()
+        keys = ("escape_velocity", "error_estimate", "error_parts", "bracket", "target", "met",
+                "notes", "simulations", "search", "integrator", "dt", "rtol", "method")
+        return html_table(f"EscapeResult: {self._summary()}",
+                          {k: d[k] for k in keys if k in d})
 
 
 def _plain(a):
@@ -378,7 +416,7 @@ class _Searcher:
                 new_lo, new_hi = self.level(finer, start_lo, best_hi[idx] + width, idx,
                                             REFINED_SHARE * 0.5 ** k)
             except StepBudgetError as exc:  # a finer level would exceed the step budget
-                notes.append(f"refinement stopped at {_setting_text(integ.settings())}: {exc}")
+                notes.append(f"refinement stopped at {setting_text(integ.settings())}: {exc}")
                 break
             disc[idx] = _grid_convergence_index(0.5 * (new_lo + new_hi) - prev_mid, integ)
             best_lo[idx], best_hi[idx] = new_lo, new_hi
@@ -440,13 +478,7 @@ def _unmet_note(i, mid, total, target, disc, settings, shape) -> str:
         return (f"the target {target[i]:.3g} m/s{where} is below what a search in double "
                 f"precision can resolve ({RESOLUTION_ULPS} units in the last place of v_e, "
                 f"{floor:.2g} m/s): error estimate {total[i]:.3g} m/s after refining to "
-                f"{_setting_text(settings[i])}")
+                f"{setting_text(settings[i])}")
     return (f"the error estimate {total[i]:.3g} m/s{where} misses the target {target[i]:.3g} m/s "
-            f"after refining to {_setting_text(settings[i])}: the result still changes by "
+            f"after refining to {setting_text(settings[i])}: the result still changes by "
             f"{disc[i]:.3g} m/s per refinement; refine further (levels=) or accept the estimate")
-
-
-def _setting_text(settings: dict) -> str:
-    if "dt" in settings:
-        return f"dt = {settings['dt']:.3g} s"
-    return f"{settings.get('method', '')} rtol = {settings.get('rtol')}"

@@ -117,6 +117,28 @@ class Trajectory:
             return self.angular_velocity[..., 0 if name == "wx" else 2]
         return getattr(self, name)
 
+    def to_dict(self, index: tuple = ()) -> dict:
+        """One batch element's columns as plain lists (JSON-ready)."""
+        from ..results import plain
+
+        return {k: plain(np.asarray(v)) for k, v in self.columns(index).items()}
+
+    def to_pandas(self, index: tuple = ()):
+        """One batch element's histories as a DataFrame, one row per sample (SI units)."""
+        from ..results import dataframe
+
+        return dataframe(self.columns(index))
+
+    def __repr__(self) -> str:
+        return (f"Trajectory({self.time.size} samples, t = {self.time[0]:.3g}-"
+                f"{self.time[-1]:.3g} s, bodies {', '.join(self.bodies)}, contacts "
+                f"{', '.join(self.overlap)}, batch {self.position.shape[1:-2] or '()'})")
+
+    def _repr_html_(self) -> str:
+        from ..results import html_table
+
+        return html_table(repr(self), {"columns": ", ".join(self.columns())})
+
     def to_csv(self, path, index: tuple = ()) -> None:
         """Write one batch element's histories as CSV (SI units, header names the columns)."""
         cols = self.columns(index)
@@ -137,3 +159,35 @@ class RunResult:
     integrator: dict[str, Any]
     work: int  # steps (fixed step) or right-hand-side evaluations (event driven)
     trajectory: Trajectory | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain Python, JSON-ready: the outcome per member, the settings and the work (the
+        trajectory, if any, by :meth:`Trajectory.to_dict`)."""
+        from ..results import plain
+
+        return plain({"detached": self.detached, "detach_time": self.detach_time,
+                      "end_time": self.end_time, "leave_time": self.leave_time,
+                      "reason": self.reason, "characteristic_time": self.characteristic_time,
+                      "integrator": self.integrator, "work": self.work})
+
+    def to_pandas(self):
+        """One row per batch member: detached, detach/end/leave time (s), reason, tau."""
+        from ..results import batch_columns, dataframe
+
+        d = {k: getattr(self, k) for k in ("detached", "detach_time", "end_time", "leave_time",
+                                           "reason", "characteristic_time")}
+        return dataframe(batch_columns(d, np.shape(self.detached)))
+
+    def __repr__(self) -> str:
+        det = np.asarray(self.detached)
+        what = (("detached at t = %.4g s" % float(self.detach_time) if bool(det) else
+                 "stayed attached") if det.ndim == 0 else
+                f"{int(det.sum())} of {det.size} detached")
+        rec = ", recorded" if self.trajectory is not None else ""
+        return (f"RunResult({what}; {self.integrator.get('integrator', '?')}, "
+                f"{self.work} steps or evaluations{rec})")
+
+    def _repr_html_(self) -> str:
+        from ..results import html_table
+
+        return html_table(repr(self), self.to_dict())

@@ -1,0 +1,143 @@
+"""Results in notebooks: plain dicts, pandas DataFrames and an HTML summary.
+
+Every result (:class:`~granucoh.escape.EscapeResult`,
+:class:`~granucoh.integrators.RunResult`, :class:`~granucoh.integrators.Trajectory`,
+:class:`SweepResults`) has ``to_dict()`` (plain Python, JSON-ready), a one-line
+``repr`` and an HTML table for Jupyter (``_repr_html_``); tabular ones have
+``to_pandas()``, which needs pandas (``pip install "granucoh[pandas]"``) and says
+so if it is missing.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = ["plain", "dataframe", "html_table", "SweepResults", "read_sweep", "with_error",
+           "setting_text"]
+
+
+def plain(value: Any) -> Any:
+    """NumPy scalars and arrays (in dicts, lists) to plain Python; NaN to None."""
+    if isinstance(value, np.ndarray):
+        return plain(value.tolist())
+    if isinstance(value, np.generic):
+        return plain(value.item())
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    if isinstance(value, dict):
+        return {k: plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain(v) for v in value]
+    return value
+
+
+def dataframe(columns: dict):
+    """A pandas DataFrame of ``columns``, or an ImportError that says how to get pandas."""
+    try:
+        import pandas as pd
+    except ImportError:
+        raise ImportError('to_pandas() needs pandas: pip install "granucoh[pandas]" '
+                          "(or pip install pandas)") from None
+    return pd.DataFrame(columns)
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, (list, tuple)) and len(value) > 8:
+        return html.escape(f"[{len(value)} values: {_cell(value[0])} ... {_cell(value[-1])}]")
+    return html.escape(str(value))
+
+
+def html_table(title: str, rows: dict) -> str:
+    """A two-column HTML table under a bold title (the Jupyter view of a result)."""
+    body = "".join(f"<tr><th style='text-align:left'>{html.escape(str(k))}</th>"
+                   f"<td style='text-align:left'>{_cell(v)}</td></tr>" for k, v in rows.items())
+    return f"<b>{html.escape(title)}</b><table>{body}</table>"
+
+
+def batch_columns(fields: dict, shape: tuple) -> dict:
+    """Batch arrays flattened into columns, with one ``member`` index column first."""
+    n = int(np.prod(shape)) if shape else 1
+    cols: dict = {"member": np.arange(n)}
+    for name, values in fields.items():
+        cols[name] = np.broadcast_to(np.asarray(values), shape).reshape(n)
+    return cols
+
+
+def _number(text: str):
+    if text in ("True", "False"):
+        return text == "True"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+class SweepResults:
+    """The rows of a sweep's CSV (``granucoh sweep``), read back, in grid order."""
+
+    def __init__(self, path, rows: list[dict]):
+        self.path, self.rows = str(path), rows
+
+    def to_dict(self) -> dict:
+        return {"path": self.path, "rows": [dict(r) for r in self.rows]}
+
+    def to_pandas(self):
+        columns = list(self.rows[0]) if self.rows else []
+        return dataframe({c: [r.get(c) for r in self.rows] for c in columns})
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __repr__(self) -> str:
+        cols = list(self.rows[0]) if self.rows else []
+        return f"SweepResults({self.path!r}: {len(self.rows)} rows, columns {cols[:6]}...)"
+
+    def _repr_html_(self) -> str:
+        keys = [k for k in (self.rows[0] if self.rows else {}) if k != "key"]
+        head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
+        body = "".join("<tr>" + "".join(f"<td>{_cell(r[k])}</td>" for k in keys) + "</tr>"
+                       for r in self.rows[:50])
+        more = f"<p>... {len(self.rows) - 50} more rows</p>" if len(self.rows) > 50 else ""
+        return (f"<b>sweep {html.escape(self.path)}: {len(self.rows)} rows</b>"
+                f"<table><tr>{head}</tr>{body}</table>{more}")
+
+
+def read_sweep(path) -> SweepResults:
+    """A sweep's CSV as :class:`SweepResults` (numbers as numbers, empty cells as None)."""
+    path = Path(path)
+    with path.open(newline="") as fh:
+        rows = [{k: (None if v == "" else _number(v)) for k, v in row.items()}
+                for row in csv.DictReader(fh)]
+    return SweepResults(path, rows)
+
+
+def with_error(value: float, error: float, unit: str = "m/s") -> str:
+    """``value ± error unit`` with as many digits as the error supports (one significant
+    digit of the error, two where it starts with 1)."""
+    if error is None or not math.isfinite(error) or error <= 0:
+        return f"{value:.4g} {unit}"
+    exponent = math.floor(math.log10(error))
+    digits = 1 if round(error / 10**exponent, 6) >= 2 else 2
+    places = max(0, digits - 1 - exponent)
+    return f"{value:.{places}f} ± {error:.{places}f} {unit}"
+
+
+def setting_text(r: dict) -> str:
+    """The integrator setting of a result: "dt = ... s" or "METHOD, rtol = ..."."""
+    if "dt" in r:
+        dt = r["dt"] if not isinstance(r["dt"], list) else max(r["dt"])
+        return f"dt = {dt:.3g} s"
+    rtol = r["rtol"] if not isinstance(r["rtol"], list) else min(r["rtol"])
+    return f"{r['method']}, rtol = {rtol:g}"
