@@ -33,6 +33,7 @@ import attrs
 from granucoh.api import make_scene
 from granucoh.escape import find_escape_velocity
 from granucoh.export import deck_text, run_deck, run_steps
+from granucoh.progress import steps
 from granucoh.integrators import FixedStep
 
 DT = 2e-8
@@ -78,16 +79,16 @@ def main(argv=None) -> None:
         raise SystemExit("lmp not found: apt-get install lammps")
     print(f"{'Bo':>7} {'mu_s':>5} {'LAMMPS v_e (m/s)':>21} {'granucoh lammps set':>21} "
           f"{'diff':>7} {'paper set':>9} {'diff':>7}")
-    for bond in args.bond:
-        for mu in args.friction:
-            scene, ours = granucoh_escape(bond, mu)
-            v = float(ours.escape_velocity)
-            paper = float(granucoh_escape(bond, mu, "paper")[1].escape_velocity)
-            lo, hi = lammps_escape(scene, 0.8 * v, 1.25 * v, DT)
-            mid = 0.5 * (lo + hi)
-            print(f"{bond:7.0f} {mu:5.2f} {lo:10.6f}-{hi:<10.6f} "
-                  f"{float(ours.low):10.6f}-{float(ours.high):<10.6f} {(v - mid) / mid:+7.2%} "
-                  f"{paper:9.6f} {(paper - mid) / mid:+7.2%}")
+    cases = [(b, m) for b in args.bond for m in args.friction]
+    for bond, mu in steps(cases, "LAMMPS cross-check", "case"):
+        scene, ours = granucoh_escape(bond, mu)
+        v = float(ours.escape_velocity)
+        paper = float(granucoh_escape(bond, mu, "paper")[1].escape_velocity)
+        lo, hi = lammps_escape(scene, 0.8 * v, 1.25 * v, DT)
+        mid = 0.5 * (lo + hi)
+        print(f"{bond:7.0f} {mu:5.2f} {lo:10.6f}-{hi:<10.6f} "
+              f"{float(ours.low):10.6f}-{float(ours.high):<10.6f} {(v - mid) / mid:+7.2%} "
+              f"{paper:9.6f} {(paper - mid) / mid:+7.2%}")
 
 
 if __name__ == "__main__":

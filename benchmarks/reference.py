@@ -34,6 +34,7 @@ import numpy as np
 from granucoh import analytic
 from granucoh.api import make_scene
 from granucoh.escape import find_escape_velocity
+from granucoh.progress import steps
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.reproduce import TABLE3_BONDS
 from granucoh.scene import Scene
@@ -101,7 +102,8 @@ def main():
     out["fig8"] = {"theta_deg": np.degrees(theta).tolist(), "eq24": eq24.tolist(),
                    **converged(scene, EventDriven(rtol=1e-10))}
     print("fig8", out["fig8"]["escape_velocity"], out["fig8"]["error"], flush=True)
-    for name, spec in CASES.items():
+    for name in steps(CASES, "reference cases", "case"):
+        spec = CASES[name]
         out["cases"][name] = {"spec": spec, **converged(scene_of(spec), None)}
         print(name, out["cases"][name]["escape_velocity"], out["cases"][name]["error"],
               flush=True)

@@ -43,6 +43,7 @@ import numpy as np
 from granucoh import analytic
 from granucoh.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
+from granucoh.progress import steps
 from granucoh.reproduce import TABLE3_BONDS
 from granucoh.scene import Scene
 
@@ -185,18 +186,25 @@ def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true")
     p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
     ns = p.parse_args(argv)
-    t3 = table3(ns.repeat)
-    rate, a_seconds = analytic_rate(ns.repeat)
+    sections = {"table3": lambda: table3(ns.repeat), "analytic": lambda: analytic_rate(ns.repeat),
+                "throughput": lambda: throughput(ns.repeat), "search": lambda: search_times(1),
+                "planar_vs_3d": lambda: planar_vs_3d(ns.repeat), "profile": profile,
+                "startup": lambda: startup(ns.repeat)}
+    got = {name: sections[name]() for name in steps(sections, "benchmarks", "section",
+                                                      ns.no_progress)}
+    t3 = got["table3"]
+    rate, a_seconds = got["analytic"]
     result = {
         **t3,
-        "throughput": throughput(ns.repeat),
+        "throughput": got["throughput"],
         "analytic_per_second": rate,
         "analytic_1e6_seconds": a_seconds,
-        "search_seconds": search_times(1),
-        "planar_vs_3d": planar_vs_3d(ns.repeat),
-        "profile": profile(),
-        "startup_seconds": startup(ns.repeat),
+        "search_seconds": got["search"],
+        "planar_vs_3d": got["planar_vs_3d"],
+        "profile": got["profile"],
+        "startup_seconds": got["startup"],
     }
     if ns.json:
         print(json.dumps(result, indent=1))

@@ -21,6 +21,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from granucoh.escape import find_escape_velocity  # noqa: E402
+from granucoh.progress import steps
 from granucoh.integrators import FixedStep  # noqa: E402
 from granucoh.reproduce import TABLE3_BONDS  # noqa: E402
 from granucoh.scene import Scene  # noqa: E402
@@ -54,7 +55,8 @@ def main():
     scene = Scene.paper("wall", "sjkr", np.array(TABLE3_BONDS), rolling="cdt")
     limits = [stability(Scene.paper("wall", "sjkr", b).model()).critical_time_step
               for b in TABLE3_BONDS]
-    ve = [find_escape_velocity(scene, FixedStep(dt=dt), tol=0.002).escape_velocity for dt in dts]
+    ve = [find_escape_velocity(scene, FixedStep(dt=dt), tol=0.002).escape_velocity
+          for dt in steps(dts, "dt ladder", "dt")]
     ve = np.array(ve)
     print("escape velocity (RF) against dt; limits:",
           ", ".join(f"Bo {b:g}: {l:.3g} s" for b, l in zip(TABLE3_BONDS, limits)))

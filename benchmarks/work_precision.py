@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from granucoh.escape import find_escape_velocity
+from granucoh.progress import steps
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
 from granucoh.stability import StabilityWarning
@@ -39,7 +40,8 @@ def main():
     reference = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
     out = {}
     warnings.simplefilter("ignore", StabilityWarning)  # the ladder crosses the limit on purpose
-    for bond, idx in BONDS.items():
+    for bond in steps(BONDS, "work-precision", "Bond number"):
+        idx = BONDS[bond]
         ref = reference["escape_velocity"][idx]
         scene = Scene.paper("wall", "sjkr", bond, rolling="cdt")
         rows = {"verlet": []}

@@ -7,7 +7,6 @@ the parameter and what is allowed; no traceback.
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import math
 import os
@@ -286,12 +285,9 @@ def _add_progress_option(p: argparse.ArgumentParser) -> None:
 
 def _bar(ns: argparse.Namespace, desc: str, unit: str, total: int | None = None):
     """A progress bar on standard error, or None (--no-progress, or not a terminal)."""
-    if getattr(ns, "no_progress", False) or not sys.stderr.isatty():
-        return None
-    from tqdm import tqdm
+    from .progress import bar
 
-    return tqdm(desc=desc, unit=unit, total=total, file=sys.stderr, dynamic_ncols=True,
-                leave=False)
+    return bar(desc, unit, total, getattr(ns, "no_progress", False))
 
 
 def _add_search_options(p: argparse.ArgumentParser) -> None:
@@ -681,8 +677,9 @@ def _run(ns: argparse.Namespace):
 
 
 def _closing(bar):
-    """The bar as its own context (tqdm closes itself on exit), or nothing."""
-    return contextlib.nullcontext() if bar is None else bar
+    from .progress import closing
+
+    return closing(bar)
 
 
 def _computation_errors() -> tuple:
