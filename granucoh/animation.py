@@ -51,13 +51,75 @@ def _frame_data(result, model):
     return api, carrier
 
 
-def _panels(model, result):
-    import matplotlib.pyplot as plt
+def _micrometres(ax) -> None:
+    from matplotlib.ticker import FuncFormatter
 
-    fig = plt.figure(figsize=(11, 4.2))
-    grid = fig.add_gridspec(2, 3, width_ratios=[1.2, 1.0, 1.3])
-    return fig, fig.add_subplot(grid[:, 0]), fig.add_subplot(grid[:, 1]), \
-        fig.add_subplot(grid[0, 2]), fig.add_subplot(grid[1, 2])
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_formatter(FuncFormatter(lambda v, _: f"{v * 1e6:g}"))
+
+
+class _Frames:
+    """The figure's panels and moving artists; ``draw(k)`` shows frame k."""
+
+    def __init__(self, result, model, chosen):
+        import matplotlib.pyplot as plt
+        from matplotlib.patches import Circle
+
+        tr, scene = result.trajectory, model.scene
+        self.ra, self.rc = float(scene.api.radius), float(scene.carrier.radius)
+        self.api, self.carrier = _frame_data(result, model)
+        self.chosen, self.t_us = chosen, tr.time * 1e6
+        self.fig = fig = plt.figure(figsize=(11, 4.2))
+        grid = fig.add_gridspec(2, 3, width_ratios=[1.2, 1.0, 1.3])
+        ax_scene, self.ax_zoom = fig.add_subplot(grid[:, 0]), fig.add_subplot(grid[:, 1])
+        ax_d, ax_v = fig.add_subplot(grid[0, 2]), fig.add_subplot(grid[1, 2])
+        rc, wall = self.rc, "carrier-wall" in tr.overlap
+        reach = np.max(np.abs(np.concatenate([self.api, self.carrier]))) + 2 * rc
+        lo_z = -0.15 * rc if wall else -reach
+        ax_scene.set(xlim=(-1.6 * rc, 1.6 * rc), ylim=(lo_z, lo_z + 3.2 * rc), aspect="equal",
+                     xlabel="x (µm)", ylabel="z (µm)", title="to scale")
+        self.ax_zoom.set(aspect="equal", title="zoom: API–carrier contact", xlabel="x (µm)")
+        self.shapes = []
+        for ax in (ax_scene, self.ax_zoom):
+            if wall:
+                ax.axhspan(lo_z - 10 * rc, 0, color="0.75", zorder=0)
+            _micrometres(ax)
+            c, a = Circle((0, 0), rc, color="C0", alpha=0.6), Circle((0, 0), self.ra,
+                                                                      color="C1", alpha=0.9)
+            ax.add_patch(c)
+            ax.add_patch(a)
+            self.shapes.append((c, a))
+        (self.line,) = self.ax_zoom.plot([], [], color="k", lw=0.8)
+        self.overlap = tr.overlap["api-carrier"] * 1e9
+        ax_d.plot(self.t_us, self.overlap, color="C1")
+        ax_d.set(ylabel="overlap (nm)")
+        ax_v.plot(self.t_us, tr.relative_speed, color="C3")
+        ax_v.set(ylabel="API speed rel.\ncarrier (m/s)", xlabel="t (µs)")
+        self.marks = [ax.axvline(0.0, color="k", lw=0.8) for ax in (ax_d, ax_v)]
+        for ax in (ax_d, ax_v):
+            ax.grid(alpha=0.3)
+        self.title = fig.suptitle("")
+        outcome = (f"detached at {float(result.detach_time) * 1e6:.3g} µs"
+                   if bool(np.asarray(result.detached)) else "stays attached")
+        self.head = (f"{scene.kind} scene, {scene.cohesion.name}, rolling {scene.rolling.name}, "
+                     f"v0 = {float(scene.v0):g} m/s: API {outcome}")
+        fig.tight_layout(rect=(0, 0, 1, 0.93))
+
+    def draw(self, k):
+        i = self.chosen[k]
+        api, carrier, ra = self.api[i], self.carrier[i], self.ra
+        for c, a in self.shapes:
+            c.center, a.center = tuple(carrier), tuple(api)
+        u = (api - carrier) / max(float(np.linalg.norm(api - carrier)), 1e-300)
+        point = carrier + self.rc * u
+        self.ax_zoom.set(xlim=(point[0] - 3 * ra, point[0] + 3 * ra),
+                         ylim=(point[1] - 3 * ra, point[1] + 3 * ra))
+        self.line.set_data([carrier[0], api[0]], [carrier[1], api[1]])
+        for m in self.marks:
+            m.set_xdata([self.t_us[i], self.t_us[i]])
+        self.title.set_text(f"{self.head}\nt = {self.t_us[i]:.3g} µs, overlap "
+                            f"{self.overlap[i]:.3g} nm")
+        return []
 
 
 def animate(result, model, path, frames: int = 120) -> dict:
@@ -65,8 +127,8 @@ def animate(result, model, path, frames: int = 120) -> dict:
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
     from matplotlib.animation import FFMpegWriter, FuncAnimation, PillowWriter
-    from matplotlib.patches import Circle
 
     from .paraview import frame_indices
 
@@ -74,67 +136,10 @@ def animate(result, model, path, frames: int = 120) -> dict:
     tr = result.trajectory
     if tr is None or tr.position.ndim != 3:
         raise ValueError("animate needs one recorded scene (run(..., record=True), no batch)")
-    scene = model.scene
-    ra, rc = float(scene.api.radius), float(scene.carrier.radius)
-    api, carrier = _frame_data(result, model)
     chosen = frame_indices(tr.time, frames)
-    t_us = tr.time * 1e6
-    fig, ax_scene, ax_zoom, ax_d, ax_v = _panels(model, result)
-    wall = "carrier-wall" in tr.overlap
-    reach = np.max(np.abs(np.concatenate([api, carrier]))) + 2 * rc
-    lo_z = -0.15 * rc if wall else -reach
-    ax_scene.set(xlim=(-1.6 * rc, 1.6 * rc), ylim=(lo_z, lo_z + 3.2 * rc), aspect="equal",
-                 xlabel="x (µm)", ylabel="z (µm)", title="to scale")
-    ax_zoom.set(aspect="equal", title="zoom: API–carrier contact", xlabel="x (µm)")
-    for ax in (ax_scene, ax_zoom):
-        if wall:
-            ax.axhspan(lo_z - 10 * rc, 0, color="0.75", zorder=0)
-        ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(
-            lambda v, _: f"{v * 1e6:g}"))
-        ax.yaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(
-            lambda v, _: f"{v * 1e6:g}"))
-    shapes = []
-    for ax in (ax_scene, ax_zoom):
-        c = Circle(tuple(carrier[0]), rc, color="C0", alpha=0.6)
-        a = Circle(tuple(api[0]), ra, color="C1", alpha=0.9)
-        ax.add_patch(c)
-        ax.add_patch(a)
-        shapes.append((c, a))
-    (line,) = ax_zoom.plot([], [], color="k", lw=0.8)
-    overlap = tr.overlap["api-carrier"] * 1e9
-    ax_d.plot(t_us, overlap, color="C1")
-    ax_d.set(ylabel="overlap (nm)")
-    ax_v.plot(t_us, tr.relative_speed, color="C3")
-    ax_v.set(ylabel="API speed rel.\ncarrier (m/s)", xlabel="t (µs)")
-    marks = [ax.axvline(t_us[0], color="k", lw=0.8) for ax in (ax_d, ax_v)]
-    for ax in (ax_d, ax_v):
-        ax.grid(alpha=0.3)
-    title = fig.suptitle("")
-    outcome = f"detached at {float(result.detach_time) * 1e6:.3g} µs" if bool(
-        np.asarray(result.detached)) else "stays attached"
-    head = (f"{scene.kind} scene, {scene.cohesion.name}, rolling {scene.rolling.name}, "
-            f"v0 = {float(scene.v0):g} m/s: API {outcome}")
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
-
-    def draw(k):
-        i = chosen[k]
-        for c, a in shapes:
-            c.center, a.center = tuple(carrier[i]), tuple(api[i])
-        u = api[i] - carrier[i]
-        u = u / max(np.linalg.norm(u), 1e-300)
-        point = carrier[i] + rc * u
-        ax_zoom.set(xlim=(point[0] - 3 * ra, point[0] + 3 * ra),
-                    ylim=(point[1] - 3 * ra, point[1] + 3 * ra))
-        line.set_data([carrier[i][0], api[i][0]], [carrier[i][1], api[i][1]])
-        for m in marks:
-            m.set_xdata([t_us[i], t_us[i]])
-        title.set_text(f"{head}\nt = {t_us[i]:.3g} µs, overlap {overlap[i]:.3g} nm")
-        return []
-
-    anim = FuncAnimation(fig, draw, frames=len(chosen), blit=False)
+    view = _Frames(result, model, chosen)
+    anim = FuncAnimation(view.fig, view.draw, frames=len(chosen), blit=False)
     writer = PillowWriter(fps=FPS) if writer_name == "pillow" else FFMpegWriter(fps=FPS)
     anim.save(str(path), writer=writer, dpi=80)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
+    plt.close(view.fig)
     return {"file": str(path), "frames": int(len(chosen)), "writer": writer_name}
