@@ -40,7 +40,16 @@ __all__ = [
     "south_pole_escape_velocity",
     "critical_angle",
     "uncovered_fraction",
+    "SPIN_STARTS",
+    "spin_escape_rate",
+    "spin_tension_curve",
 ]
+
+#: How a spinning carrier's API starts: at the static equilibrium overlap, spun up at once
+#: (``"sudden"``), or at the overlap where the bond holds the co-rotation (``"steady"``).
+SPIN_STARTS = ("sudden", "steady")
+#: Overlap samples from the break point to the equilibrium overlap in the spin criteria.
+SPIN_GRID = 4001
 
 PATHS = ("paper", "to_break")
 
@@ -127,3 +136,51 @@ def uncovered_fraction(velocity, law: CohesionLaw, pair: Pair, path: str = "pape
     relative to the hemisphere.
     """
     return 1.0 - np.sin(critical_angle(velocity, law, pair, path))
+
+
+def spin_tension_curve(law: CohesionLaw, pair: Pair, samples: int = SPIN_GRID):
+    """(overlaps, attraction) along the bonded branch from the equilibrium overlap down to
+    the break point: delta (samples, *batch), m, and -F_net(delta) (N, > 0 attracting)."""
+    _check_pair(pair)
+    d_e = np.asarray(law.equilibrium_overlap(pair), dtype=float)
+    d_b = np.asarray(law.break_overlap(pair), dtype=float)
+    s = np.linspace(0.0, 1.0, samples).reshape((samples,) + (1,) * np.ndim(d_e))
+    delta = d_e - s * (d_e - d_b)
+    return delta, -np.asarray(law.normal_force(delta, pair), dtype=float)
+
+
+def spin_escape_rate(law: CohesionLaw, pair: Pair, start: str = "sudden",
+                     samples: int = SPIN_GRID):
+    """The spin rate omega_e (rad/s) of a free carrier that loses its API (no wall).
+
+    The carrier and its API rotate rigidly about their centre of mass at omega; the bond
+    must supply the centripetal force mu omega^2 d of the two-body problem (mu the reduced
+    mass, d = R_C + R_API - delta the distance of the centres). Our derivation, not the
+    paper's (its Sec. 5 names rotation as future work):
+
+    ``"steady"`` (quasi-static: a slow spin-up, or the scene ``spin_steady``): the bond
+        holds while a co-rotating equilibrium exists, mu omega^2 d(delta) = -F_net(delta)
+        for some delta on the bonded branch, so
+        omega_e^2 = max_delta [-F_net(delta) / (mu d(delta))] (about F_pull-off / (mu d));
+    ``"sudden"`` (spun up at once at the static equilibrium overlap delta_E, the scene
+        ``spin``): the centrifugal load F_c = mu omega^2 d is a step; with d constant over
+        the nanometre travel, the radial kinetic energy F_c (delta_E - delta) - (V(delta) -
+        V(delta_E)) must stay positive all the way to the break point, so
+        omega_e^2 = max_delta [(V(delta) - V(delta_E)) / (delta_E - delta)] / (mu d),
+        the steepest secant of the potential from delta_E (Coriolis coupling to friction and
+        the change of omega with d are neglected).
+
+    The maximum is taken over ``samples`` overlaps between delta_E and the break point.
+    """
+    if start not in SPIN_STARTS:
+        raise ValueError(f"start must be one of {', '.join(map(repr, SPIN_STARTS))}, got "
+                         f"{start!r}")
+    delta, pull = spin_tension_curve(law, pair, samples)
+    mu = pair.effective_mass
+    d = pair.first.radius + pair.second.radius - delta
+    if start == "steady":
+        return np.sqrt(np.max(pull / (mu * d), axis=0))
+    d_e = delta[0]
+    v = np.asarray(law.potential_energy(delta, pair), dtype=float)
+    secant = (v[1:] - v[0]) / (d_e - delta[1:])  # the mean attraction from delta_E to delta
+    return np.sqrt(np.max(secant, axis=0) / (mu * d[0]))

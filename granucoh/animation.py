@@ -74,8 +74,7 @@ class _Frames:
         ax_scene, self.ax_zoom = fig.add_subplot(grid[:, 0]), fig.add_subplot(grid[:, 1])
         ax_d, ax_v = fig.add_subplot(grid[0, 2]), fig.add_subplot(grid[1, 2])
         rc, wall = self.rc, "carrier-wall" in tr.overlap
-        reach = np.max(np.abs(np.concatenate([self.api, self.carrier]))) + 2 * rc
-        lo_z = -0.15 * rc if wall else -reach
+        lo_z = -0.15 * rc if wall else -1.6 * rc
         ax_scene.set(xlim=(-1.6 * rc, 1.6 * rc), ylim=(lo_z, lo_z + 3.2 * rc), aspect="equal",
                      xlabel="x (µm)", ylabel="z (µm)", title="to scale")
         self.ax_zoom.set(aspect="equal", title="zoom: API–carrier contact", xlabel="x (µm)")
@@ -101,8 +100,13 @@ class _Frames:
         self.title = fig.suptitle("")
         outcome = (f"detached at {float(result.detach_time) * 1e6:.3g} µs"
                    if bool(np.asarray(result.detached)) else "stays attached")
+        from . import scenes
+
+        spin = getattr(scenes.get(scene.kind), "SEARCHED", None) is not None
+        speed = (f"omega = {float(scene.v0):g} rad/s" if spin else
+                 f"v0 = {float(scene.v0):g} m/s")
         self.head = (f"{scene.kind} scene, {scene.cohesion.name}, rolling {scene.rolling.name}, "
-                     f"v0 = {float(scene.v0):g} m/s: API {outcome}")
+                     f"{speed}: API {outcome}")
         fig.tight_layout(rect=(0, 0, 1, 0.93))
 
     def draw(self, k):

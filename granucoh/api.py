@@ -263,7 +263,9 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
         "escape_velocity": np.atleast_1d(ve),
         "equatorial_escape_velocity": analytic.equatorial_escape_velocity(obj, pair, path),
         "south_pole_escape_velocity": analytic.south_pole_escape_velocity(obj, pair),
-        "units": {"theta_deg": "deg", "escape_velocity": "m/s"},
+        "spin_escape_rate": {start: analytic.spin_escape_rate(obj, pair, start)
+                             for start in analytic.SPIN_STARTS},
+        "units": {"theta_deg": "deg", "escape_velocity": "m/s", "spin_escape_rate": "rad/s"},
         "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path,
                           material=material or Material()),
     })
@@ -370,6 +372,15 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
            "rolling": s["rolling"], "conventions": sc.conventions.name, **res.as_dict()}
     out["units"] = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m/s",
                     "target": "m/s", "dt": "s"}
+    from . import scenes
+
+    searched = getattr(scenes.get(s["scene"]), "SEARCHED", None)
+    if searched is not None:  # a scene whose search variable is not an impact speed
+        out["searched"] = searched
+        out[searched["key"]] = out["escape_velocity"]
+        out["units"] = {**{k: searched["unit"] for k in ("escape_velocity", "error_estimate",
+                                                         "bracket", "target")},
+                        searched["key"]: searched["unit"], "dt": "s"}
     out["inputs"] = {**_scene_inputs(sc, s), **{k: q[k] for k in q}, **integ.settings()}
     return _plain(out)
 
@@ -408,6 +419,11 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
 
         written["animation"] = write_animation(res, model, animate, frames or 120)
     e = res.trajectory.energy["total"]
+    from . import scenes
+
+    searched = getattr(scenes.get(s["scene"]), "SEARCHED", None)
+    if searched is not None:
+        written["searched"] = searched
     return _plain({
         "granucoh_version": version(), "scene": s["scene"], "law": s["law"], "bond": s["bond"],
         "v0": s["v0"], "theta_deg": s["theta_deg"], "detached": bool(res.detached),

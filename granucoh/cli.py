@@ -309,9 +309,28 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
                    help="multisection: speeds per bracket per round (default 8)")
 
 
+#: --v0 in an impact scene (m/s) and in a scene that searches a spin rate (rad/s).
+V0_RANGE, SPIN_RANGE = (1e-6, 1e3), (1e-3, 1e8)
+
+
 def _add_v0(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--v0", required=True, type=_number("--v0", within=(1e-6, 1e3), unit="m/s"),
-                   metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]")
+    p.add_argument("--v0", required=True,
+                   type=_number("--v0"),  # its range depends on the scene: _check_v0
+                   metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]; in the spin "
+                                       "scenes the spin rate in rad/s, in [1e-3, 1e8]")
+
+
+def _check_v0(ns: argparse.Namespace) -> None:
+    """--v0 within the range of what it means in this scene."""
+    if getattr(ns, "v0", None) is None:
+        return
+    from . import scenes
+
+    spin = getattr(scenes.get(ns.scene), "SEARCHED", None) is not None
+    lo, hi = SPIN_RANGE if spin else V0_RANGE
+    if not lo <= ns.v0 <= hi:
+        unit = "rad/s (a spin rate in this scene)" if spin else "m/s"
+        raise ValueError(f"--v0 must be in [{lo:g}, {hi:g}] {unit}, got {ns.v0:g}")
 
 
 def _add_simulate_parser(sub) -> None:
@@ -440,6 +459,9 @@ def _print_analytic(result: dict) -> None:
     print(f"law {result['law']}, Bo = {result['bond']:g}: escape velocity (Eq. 24)")
     for t, v in zip(result["theta_deg"], result["escape_velocity"]):
         print(f"  theta = {t:6.2f} deg   v_e = {v:.6g} m/s")
+    spin = result["spin_escape_rate"]
+    print(f"free carrier spinning (scenes spin, spin_steady): omega_e = {spin['sudden']:.6g} "
+          f"rad/s spun up at once, {spin['steady']:.6g} rad/s quasi-static")
 
 
 def _print_sweep(result: dict) -> None:
@@ -458,15 +480,18 @@ def _print_escape(result: dict) -> None:
         f"contact {result['contact']}, "
     conv = "" if result.get("conventions", "paper") == "paper" else \
         f", {result['conventions']} conventions"
+    searched = result.get("searched", {"symbol": "v_e", "unit": "m/s"})
+    unit = searched["unit"]
     print(f"{result['scene']} scene, {result['law']}, Bo = {result['bond']:g}, "
           f"theta = {result['theta_deg']:g} deg, {contact}rolling {result['rolling']}{conv}: "
-          f"v_e = {with_error(result['escape_velocity'], result['error_estimate'])}")
+          f"{searched['symbol']} = "
+          f"{with_error(result['escape_velocity'], result['error_estimate'], unit)}")
     parts = result["error_parts"]
     disc = ("not estimated" if parts["discretisation"] is None
             else "0 (unresolved, below the bracket)" if parts["discretisation"] == 0
             else f"{parts['discretisation']:.2g}")
-    print(f"  error: bracket {parts['bracket']:.2g} + discretisation {disc} m/s "
-          f"(target {result['target']:.2g} m/s); bracket [{lo:.6g}, {hi:.6g}] m/s, "
+    print(f"  error: bracket {parts['bracket']:.2g} + discretisation {disc} {unit} "
+          f"(target {result['target']:.2g} {unit}); bracket [{lo:.6g}, {hi:.6g}] {unit}, "
           f"{result['simulations']} simulations, {result['integrator']} ({_setting(result)})")
     for note in result.get("notes", []):
         print(f"  warning: {note}")
@@ -488,7 +513,9 @@ def _speeds_text(speeds: list, most: int = 6) -> str:
 def _print_simulate(result: dict) -> None:
     state = (f"detached at t = {result['detach_time']:.4g} s" if result["detached"]
              else "stayed attached")
-    print(f"{result['scene']} scene, v0 = {result['v0']:g} m/s: API {state}; run ended at "
+    what = ("omega", "rad/s") if "searched" in result else ("v0", "m/s")
+    print(f"{result['scene']} scene, {what[0]} = {result['v0']:g} {what[1]}: API {state}; "
+          f"run ended at "
           f"t = {result['end_time']:.4g} s ({result['stop_reason']}); energy drift "
           f"{result['energy_drift']:.2g}")
     print(f"  histories: {result['csv']}" + (f", plot: {result['plot']}" if result["plot"] else ""))
@@ -705,6 +732,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     try:
         _check_outputs(ns)
+        _check_v0(ns)
         result, show = _run(ns)
     except KeyboardInterrupt:
         return _fail(EXIT_INTERRUPTED, "interrupted; everything finished so far is written")

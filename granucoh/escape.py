@@ -197,7 +197,13 @@ def _outcomes(scene: Scene, speeds: np.ndarray, integrator, used: dict) -> np.nd
 
 
 def _default_bracket(scene: Scene):
-    """[v/4, 2 v] around the analytical estimate of Eq. 24 at the scene's angle."""
+    """The scene module's ``default_bracket`` if it has one, else [v/4, 2 v] around the
+    analytical estimate of Eq. 24 at the scene's angle."""
+    from . import scenes
+
+    own = getattr(scenes.get(scene.kind), "default_bracket", None)
+    if own is not None:
+        return own(scene)
     pair = scene.api_carrier_pair()
     est = analytic_escape_velocity(scene.cohesion, pair, scene.theta)
     return 0.25 * est, 2.0 * est

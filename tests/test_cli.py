@@ -153,7 +153,7 @@ BAD = [
     (["simulate", "--law", "sjkr", "--bond", "500", "--out", "x.csv"],
      "the following arguments are required: --v0"),
     (["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0", "--out", "x.csv"],
-     "--v0: must be in [1e-06, 1000] m/s"),
+     "--v0 must be in [1e-06, 1000] m/s, got 0"),
 ]
 
 
