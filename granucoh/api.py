@@ -27,6 +27,7 @@ __all__ = [
     "escape",
     "simulate",
     "export",
+    "fraction",
     "paper_pair",
     "cohesion_law",
     "law_catalogue",
@@ -451,3 +452,14 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
     return _plain({"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
                    "bond": s["bond"], "theta_deg": s["theta_deg"], **res,
                    "inputs": {**_scene_inputs(sc, s), "v0": s["v0"]}})
+
+
+
+def fraction(file: str, progress=None, **overrides: Any) -> dict[str, Any]:
+    """The detached fraction of a scene file's impact distribution (:mod:`granucoh.fraction`):
+    per level, the fraction, its Wilson interval and the DEM check; ``overrides`` replace
+    [fraction] settings (samples, seed, check, confidence, jump)."""
+    from .fraction import load, run
+
+    return _plain({"granucoh_version": version(), "file": file,
+                   **run(load(file, overrides), progress)})

@@ -403,6 +403,17 @@ def build_parser() -> argparse.ArgumentParser:
 
     from .gallery_names import NAMES as FIGURES  # matplotlib only when a figure is drawn
 
+    p = sub.add_parser("fraction", help="detached fraction for an impact distribution "
+                                        "(scene file; Monte Carlo with a DEM check)")
+    p.add_argument("file", metavar="SCENE.toml", help="scene file with a [fraction] table")
+    p.add_argument("--samples", type=_count("--samples", 100_000_000), metavar="N",
+                   help="Monte Carlo samples per level (default: the file's, else 1e6)")
+    p.add_argument("--seed", type=int, metavar="S", help="random seed (default the file's)")
+    p.add_argument("--check", type=int, metavar="K",
+                   help="DEM runs on a random subset per level (0: none; default the file's)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    _add_progress_option(p)
+
     p = sub.add_parser("figure", help="regenerate a table or figure of the paper as PNG")
     p.add_argument("name", choices=[*FIGURES, "all"], help="which one, or all")
     p.add_argument("--out", default=".", metavar="DIR", help="directory for the PNGs (default .)")
@@ -524,6 +535,23 @@ def _print_simulate(result: dict) -> None:
     if "animation" in result:
         print(f"  animation: {result['animation']['file']} ({result['animation']['frames']} "
               "frames)")
+
+
+def _print_fraction(result: dict) -> None:
+    st = result["settings"]
+    key = result["level_key"]
+    print(f"{result['file']}: law {st['law']}, {st['samples']:,} samples per level, API "
+          f"positions {result['positions']}, {result['model']}; "
+          f"{st['confidence']:.0%} Wilson intervals")
+    for row in result["levels"]:
+        lo, hi = row["interval"]
+        head = f"{key} = {row['level']:g}: " if key else ""
+        print(f"  {head}detached fraction {row['fraction']:.4f} [{lo:.4f}, {hi:.4f}]")
+        check = row.get("dem_check")
+        if check and check["runs"]:
+            print(f"    DEM check, {check['runs']} random samples: DEM detaches "
+                  f"{check['dem_detached']}, the analytic model {check['analytic_detached']}; "
+                  f"same verdict {check['agree']}/{check['runs']} ({check['agreement']:.0%})")
 
 
 def _print_export(result: dict) -> None:
@@ -684,6 +712,14 @@ def _run(ns: argparse.Namespace):
                                     lambda tally: (bar.set_postfix(rounds=tally.rounds),
                                                    bar.update(tally.simulations - bar.n))))
         return result, _print_escape
+    if ns.command == "fraction":
+        overrides = {k: getattr(ns, k) for k in ("samples", "seed", "check")
+                     if getattr(ns, k) is not None}
+        bar = _bar(ns, "fraction", "step")
+        with _closing(bar):
+            result = api.fraction(ns.file, progress=None if bar is None else (
+                lambda what: (bar.set_postfix_str(what), bar.update(1))), **overrides)
+        return result, _print_fraction
     if ns.command == "export":
         options = _dem_args(ns)
         return api.export(ns.code, ns.out, run=ns.run, v0=ns.v0, **options), _print_export

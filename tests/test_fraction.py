@@ -1,0 +1,152 @@
+"""The detached fraction (granucoh.fraction) and the analytic oblique model (granucoh.impact)."""
+
+import json
+import math
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from granucoh import analytic, impact
+from granucoh.fraction import parse, run, wilson_interval
+from granucoh.laws import Jkr
+from granucoh.materials import Pair, Particle
+from granucoh.scene import Scene
+
+
+@pytest.fixture(scope="module")
+def sjkr():
+    s = Scene.paper("wall", "sjkr", 500.0)
+    return s.cohesion, s.api_carrier_pair()
+
+
+def test_normal_paper_jump_is_eq24_and_rigid_halves_it(sjkr):
+    law, pair = sjkr
+    theta = np.radians([0.0, 20.0, 45.0, 90.0])
+    eq24 = analytic.escape_velocity(law, pair, theta)
+    np.testing.assert_allclose(impact.escape_velocity(law, pair, 0.0, theta, jump="paper"),
+                               eq24, rtol=1e-12)
+    np.testing.assert_allclose(impact.escape_velocity(law, pair, 0.0, theta, restitution=0.6),
+                               eq24 / 1.6, rtol=1e-12)
+
+
+def test_frictionless_oblique_is_the_normal_impact_of_the_normal_speed(sjkr):
+    """mu = 0: no spin jump, and v_e(alpha) cos(alpha) is the normal impact's v_e, the API's
+    angle measured from the (normal) jump direction."""
+    law, pair = sjkr
+    alpha = np.radians([15.0, 45.0, 75.0])
+    _, dw, _ = impact.carrier_jump(1.0, alpha, pair.second.radius, friction=0.0)
+    assert all(np.all(np.asarray(c) == 0) for c in dw)
+    for theta, phi in ((0.3, 0.0), (0.7, 2.0), (1.2, math.pi)):
+        ve = impact.escape_velocity(law, pair, alpha, theta, phi, friction=0.0)
+        np.testing.assert_allclose(ve * np.cos(alpha),
+                                   impact.escape_velocity(law, pair, 0.0, theta), rtol=1e-12)
+
+
+def test_sticking_leaves_rolling_at_five_sevenths_and_sliding_takes_the_coulomb_jump():
+    r, v0 = 1e-4, 1.0
+    alpha = math.radians(30.0)  # (2/7) v_t = 0.143 < mu (1 + e) v_n = 1.56: sticks
+    dv, dw, sliding = impact.carrier_jump(v0, alpha, r, restitution=1.0, friction=0.9)
+    vt = v0 * math.sin(alpha)
+    assert not sliding
+    assert vt + dv[0] == pytest.approx(5 / 7 * vt) and r * dw[1] == pytest.approx(5 / 7 * vt)
+    alpha = math.radians(80.0)  # slides: mu (1 + e) v_n = 0.0347 < (2/7) v_t = 0.281
+    dv, dw, sliding = impact.carrier_jump(v0, alpha, r, restitution=1.0, friction=0.1)
+    vn = v0 * math.cos(alpha)
+    assert sliding
+    assert dv[0] == pytest.approx(-0.1 * 2 * vn) and r * dw[1] == pytest.approx(2.5 * 0.1 * 2 * vn)
+    assert dv[2] == pytest.approx(2 * vn)
+
+
+def test_leading_and_trailing_sides_are_told_apart_by_the_spin_jump(sjkr):
+    law, pair = sjkr
+    a = math.radians(45.0)
+    lead = impact.energy_ratio(law, pair, 1.0, a, 0.5, 0.0)
+    trail = impact.energy_ratio(law, pair, 1.0, a, 0.5, math.pi)
+    assert lead != trail  # the spin jump adds to one side's tangential speed
+
+
+def _spec(**dist):
+    body = "\n".join(f"{k} = {v}" for k, v in dist.items())
+    return ("[fraction]\nlaw = \"jkr\"\ncheck = 0\nsamples = SAMPLES\nseed = SEED\n"
+            "[fraction.distributions]\n" + body + "\n")
+
+
+CLOSED = dict(v0=3.5, alpha_deg=0.0, api_radius=2.5e-6, carrier_radius=100e-6,
+              pull_off_force=2.5e-7)
+
+
+def _closed_form():
+    pair = Pair(Particle(2.5e-6), Particle(100e-6))
+    law = Jkr(2.5e-7 / (3 * math.pi * pair.effective_radius))  # pull-off 3 pi gamma R* (A20)
+    return float(analytic.uncovered_fraction(3.5, law, pair))  # A58
+
+
+def _estimate(n, seed):
+    text = _spec(**CLOSED).replace("SAMPLES", str(n)).replace("SEED", str(seed))
+    return run(parse(text))["levels"][0]
+
+
+def test_fraction_is_a58_with_its_interval_and_rate():
+    """Uniform positions on the whole carrier, one normal impact speed: the fraction is A58's
+    uncovered share (the model is symmetric between the hemispheres at e = 1)."""
+    exact = _closed_form()
+    assert 0.05 < exact < 0.95
+    row = _estimate(200_000, 1)
+    lo, hi = row["interval"]
+    assert lo <= exact <= hi and hi - lo < 0.01
+    # the error shrinks as 1/sqrt(N): spread of 24 estimates at 1e3 and 1e5 samples
+    small = np.std([_estimate(1000, s)["fraction"] for s in range(24)])
+    large = np.std([_estimate(100_000, s)["fraction"] for s in range(24)])
+    assert 5 < small / large < 20  # sqrt(100) = 10
+    covered = [(lambda r: r["interval"][0] <= exact <= r["interval"][1])(_estimate(2000, s))
+               for s in range(40)]
+    assert sum(covered) >= 34  # 95 % intervals: about 38 of 40
+
+
+def test_same_seed_same_numbers():
+    text = _spec(**CLOSED).replace("SAMPLES", "5000").replace("SEED", "7")
+    assert run(parse(text)) == run(parse(text))
+
+
+def test_wilson_interval():
+    lo, hi = wilson_interval(50, 100, 0.95)
+    assert lo == pytest.approx(0.4038, abs=1e-4) and hi == pytest.approx(0.5962, abs=1e-4)
+    assert wilson_interval(0, 100, 0.95)[0] == 0.0
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[fraction]\nsamples = 0\n", "samples must be a whole number"),
+    ("[fraction.distributions]\nv0 = { dist = \"nope\" }\n", "not a continuous distribution"),
+    ("[fraction.distributions]\nv0 = { dist = \"norm\", loc = 3.0, scale = 5.0 }\n",
+     "a sample of v0 must be in"),
+    ("[fraction.distributions]\nbond = 500\npull_off_force = 1e-9\n", "exactly one of"),
+    ("[fraction.distributions]\nv0 = [3.0, 4.0]\n", "at most one key"),
+    ("[fraction.distributions]\nspeed = 3.0\n", "is not sampled"),
+    ("[fraction]\nlaw = \"glue\"\n", "glue"),
+    ("[fraction]\njump = \"hard\"\n", "jump must be"),
+])
+def test_bad_files_say_what(text, words):
+    with pytest.raises(ValueError, match=words):
+        run(parse(text.replace("[fraction]\n", "[fraction]\ncheck = 0\n", 1)))
+
+
+def test_bond_instead_of_pull_off_force():
+    spec = parse("[fraction]\nsamples = 100\ncheck = 0\n[fraction.distributions]\nbond = 500\n")
+    assert "pull_off_force" not in spec.distributions and run(spec)["levels"][0]["samples"] == 100
+
+
+def test_cli_fraction(tmp_path):
+    path = tmp_path / "f.toml"
+    path.write_text(_spec(**{**CLOSED, "pull_off_force": "[2.5e-8, 2.5e-7]"})
+                    .replace("SAMPLES", "20000").replace("SEED", "3"))
+    out = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(path), "--check",
+                          "2", "--json"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    result = json.loads(out.stdout)
+    assert [row["level"] for row in result["levels"]] == [2.5e-8, 2.5e-7]
+    assert all(row["dem_check"]["runs"] == 2 for row in result["levels"])
+    bad = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(tmp_path / "no")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1
