@@ -103,6 +103,35 @@ def analytic_rate(repeat, n=1_000_000):
     return n / seconds, seconds
 
 
+def beyond_the_paper(repeat, n=1_000_000):
+    """#12's speed figures: the analytic oblique map of n (position, impact) pairs, the
+    fraction command's Monte Carlo of n samples (no DEM check), and one oblique DEM search
+    (45 deg, leading side, default accuracy) and one batched 36-point oblique grid at 2 %."""
+    from granucoh import impact
+    from granucoh.api import make_scene
+    from granucoh.fraction import parse, run
+
+    scene = Scene.paper("wall", "sjkr", 500.0)
+    law, pair = scene.cohesion, scene.api_carrier_pair()
+    rng = np.random.default_rng(0)
+    v0, alpha = rng.uniform(3, 4, n), rng.uniform(0, 1.3, n)
+    theta, phi = np.arcsin(rng.uniform(-1, 1, n)), rng.uniform(0, 2 * math.pi, n)
+    map_s, _ = best_of(lambda: impact.energy_ratio(law, pair, v0, alpha, theta, phi), repeat)
+    spec = parse(f"[fraction]\nsamples = {n}\ncheck = 0\n[fraction.distributions]\n"
+                 "pull_off_force = 2.5e-8\n")
+    fraction_s, _ = best_of(lambda: run(spec), repeat)
+    one = make_scene(scene="oblique", law="sjkr", bond=500.0, alpha_deg=45.0)
+    search_s, r = best_of(lambda: find_escape_velocity(one), 1)
+    a, t, p = np.meshgrid([0, 15, 30, 45, 60, 75.0], [0, 30, 60.0], [0, 180.0], indexing="ij")
+    grid = make_scene(scene="oblique", law="sjkr", bond=500.0, alpha_deg=a, theta_deg=t,
+                      phi_deg=p)
+    grid_s, g = best_of(lambda: find_escape_velocity(grid, accuracy=0.02), 1)
+    return {"impact_map_seconds": map_s, "impact_map_pairs": n, "fraction_seconds": fraction_s,
+            "fraction_samples": n, "oblique_search_seconds": search_s,
+            "oblique_search_simulations": r.simulations, "oblique_grid_seconds": grid_s,
+            "oblique_grid_points": int(a.size), "oblique_grid_simulations": g.simulations}
+
+
 def search_times(repeat):
     ref = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
     v_ref = ref["escape_velocity"][3]
@@ -191,7 +220,8 @@ def main(argv=None):
     sections = {"table3": lambda: table3(ns.repeat), "analytic": lambda: analytic_rate(ns.repeat),
                 "throughput": lambda: throughput(ns.repeat), "search": lambda: search_times(1),
                 "planar_vs_3d": lambda: planar_vs_3d(ns.repeat), "profile": profile,
-                "startup": lambda: startup(ns.repeat)}
+                "startup": lambda: startup(ns.repeat),
+                "beyond": lambda: beyond_the_paper(ns.repeat)}
     got = {name: sections[name]() for name in steps(sections, "benchmarks", "section",
                                                       ns.no_progress)}
     t3 = got["table3"]
@@ -205,6 +235,7 @@ def main(argv=None):
         "planar_vs_3d": got["planar_vs_3d"],
         "profile": got["profile"],
         "startup_seconds": got["startup"],
+        "beyond_the_paper": got["beyond"],
     }
     if ns.json:
         print(json.dumps(result, indent=1))
@@ -231,6 +262,13 @@ def main(argv=None):
         f"{k} {su[k]:.2f} s" for k in STARTUP_COMMANDS)
         + f"; escape beyond its search {su['escape_overhead']:.2f} s; import granucoh "
           f"{su['import_granucoh']:.3f} s (numpy {su['import_numpy']:.3f} s)")
+    b = result["beyond_the_paper"]
+    print(f"beyond the paper: analytic oblique map of {b['impact_map_pairs']:.0e} pairs "
+          f"{b['impact_map_seconds'] * 1e3:.0f} ms (target < 100 ms); fraction, "
+          f"{b['fraction_samples']:.0e} samples {b['fraction_seconds']:.2f} s (target < 2 s); "
+          f"one oblique DEM search {b['oblique_search_seconds']:.1f} s "
+          f"({b['oblique_search_simulations']} runs); a {b['oblique_grid_points']}-point "
+          f"oblique grid at 2 % {b['oblique_grid_seconds']:.0f} s in one batch")
     print("where the fixed-step time goes (batch 1024):")
     for row in result["profile"]:
         print(f"  {row['share']:5.1%}  {row['function']}")

@@ -81,7 +81,24 @@ def carrier_jump(v0, alpha, radius, restitution=1.0, friction=0.45, spin=(0.0, 0
     return dv, dw, 2.0 / 7.0 * slip > limit
 
 
+def _relative_no_spin(v0, alpha, theta, phi, restitution, friction, jump):
+    """(u_n, |u_t|^2) without initial spin: the slip is v_t along x, so J_t / M = -j x with
+    j = min((2/7) v_t, mu (1 + e) v_n); the same numbers as the general path, fewer steps."""
+    e = np.asarray(restitution, dtype=float) if jump == "rigid" else 0.0
+    vn, vt = v0 * np.cos(alpha), v0 * np.sin(alpha)
+    jz = (1.0 + e) * vn
+    j = np.minimum((2.0 / 7.0) * vt, np.asarray(friction, dtype=float) * jz)
+    ct = np.cos(theta)
+    u_n = j * ct * np.cos(phi) + jz * np.sin(theta)  # -(dv . n)
+    return u_n, np.maximum(j * j + jz * jz - u_n * u_n, 0.0)
+
+
 def _relative(v0, alpha, theta, phi, d, restitution, friction, spin, radius, jump):
+    if jump not in JUMPS:
+        raise ValueError(f"jump must be one of {', '.join(map(repr, JUMPS))}, got {jump!r}")
+    if all(np.ndim(c) == 0 and float(c) == 0.0 for c in _vector(spin)):
+        return _relative_no_spin(np.asarray(v0, dtype=float), np.asarray(alpha, dtype=float),
+                                 theta, phi, restitution, friction, jump)
     dv, _, _ = carrier_jump(v0, alpha, radius, restitution, friction, spin, jump)
     ct, st = np.cos(theta), np.sin(theta)
     n = (ct * np.cos(phi), ct * np.sin(phi), -st)
@@ -107,9 +124,13 @@ def energy_ratio(law: CohesionLaw, pair: Pair, v0, alpha, theta, phi=0.0, restit
     m, d = pair.lightest_mass, pair.first.radius + pair.second.radius
     u_n, u_t2 = _relative(v0, alpha, theta, phi, d, restitution, friction, spin,
                           pair.second.radius, jump)
-    f = np.where(u_n > 0, 1.0, np.asarray(api_restitution, dtype=float) ** 2)
-    work = 0.5 * m * u_n**2 * f + m * u_t2 / d * centrifugal_path(law, pair, path)
-    return work / law.cohesion_energy(pair)
+    e_pp = np.asarray(api_restitution, dtype=float)
+    normal = u_n * u_n if e_pp.ndim == 0 and e_pp == 1.0 else \
+        u_n * u_n * np.where(u_n > 0, 1.0, e_pp**2)
+    energy = law.cohesion_energy(pair)
+    # Eqs. 21-23: (1/2 m u_n^2 f + m u_t^2 L / d) / E_coh, the constants folded first
+    return normal * (0.5 * m / energy) + u_t2 * (m * centrifugal_path(law, pair, path)
+                                                / (d * energy))
 
 
 def escape_velocity(law: CohesionLaw, pair: Pair, alpha, theta, phi=0.0, restitution=1.0,
