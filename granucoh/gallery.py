@@ -278,10 +278,113 @@ def wall_modulus(out: Path, bonds=(500.0, 5000.0), moduli=WALL_MODULI):
     return [figures._save(fig, out / "wall_modulus.png")]
 
 
+OBLIQUE_ALPHA = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0)
+OBLIQUE_THETA = (0.0, 30.0, 60.0)
+
+
+def oblique(out: Path):
+    """Beyond the paper: DEM v_e against impact angle at API positions (the leading and the
+    trailing side of the plane of incidence), the analytic extension's curves over them, and
+    the table of its error (markdown beside the PNG)."""
+    from . import impact
+    from .api import make_scene
+
+    a, t, p = np.meshgrid(OBLIQUE_ALPHA, OBLIQUE_THETA, (0.0, 180.0), indexing="ij")
+    scene = make_scene(scene="oblique", law="sjkr", bond=500.0, alpha_deg=a, theta_deg=t,
+                       phi_deg=p)
+    res = find_escape_velocity(scene, accuracy=0.02)  # one batch of 36 searches
+    law, pair = scene.cohesion, scene.api_carrier_pair()
+    fine = np.radians(np.linspace(0.0, 80.0, 161))
+    fig, axes = plt.subplots(1, len(OBLIQUE_THETA), figsize=(13, 4.3), sharey=True)
+    rows = []
+    for j, (ax, th) in enumerate(zip(axes, OBLIQUE_THETA)):
+        for k, (side, color) in enumerate((("leading, φ = 0", "C0"), ("trailing, φ = 180°", "C3"))):
+            ax.errorbar(OBLIQUE_ALPHA, res.escape_velocity[:, j, k], yerr=res.error_estimate[:, j, k],
+                        fmt="o", color=color, capsize=2, label=f"DEM, {side}")
+            for jump, ls in (("rigid", "-"), ("paper", ":")):
+                curve = impact.escape_velocity(law, pair, fine, math.radians(th),
+                                               math.pi * k, jump=jump)
+                ax.semilogy(np.degrees(fine), curve, ls, color=color, lw=1,
+                            label=f"analytic, {jump} jump" if k == 0 else None)
+            ours = impact.escape_velocity(law, pair, np.radians(OBLIQUE_ALPHA), math.radians(th),
+                                          math.pi * k)
+            rows += [(al, th, 180 * k, float(d), float(e), float(o), float(o / d - 1))
+                     for al, d, e, o in zip(OBLIQUE_ALPHA, res.escape_velocity[:, j, k],
+                                            res.error_estimate[:, j, k], ours)]
+        ax.set_title(f"API at θ = {th:g}° below the equator", fontsize=10)
+        ax.set_xlabel("impact angle α from the normal (deg)")
+        ax.grid(alpha=0.3, which="both")
+    axes[0].set_ylabel("escape velocity v_e (m/s)")
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Oblique impacts, SJKR, Bo = 500, RF: DEM (points, 2 % error bars) and the "
+                 "analytic extension (granucoh.impact, lines)", fontsize=10)
+    path = figures._save(fig, out / "oblique.png")
+    table = out / "oblique_error.md"
+    table.write_text(
+        "| α (deg) | θ (deg) | φ (deg) | DEM v_e (m/s) | DEM error (m/s) | analytic, rigid "
+        "jump (m/s) | analytic / DEM − 1 |\n|---|---|---|---|---|---|---|\n"
+        + "".join(f"| {r[0]:g} | {r[1]:g} | {r[2]:g} | {r[3]:.5f} | {r[4]:.1e} | {r[5]:.5f} | "
+                  f"{r[6]:+.0%} |\n" for r in sorted(rows)))
+    return [path, table]
+
+
+def detachment_map(out: Path, v0: float = 3.5, alpha_deg: float = 45.0,
+                   pull_off_force: float = 250e-9, api_radius: float = 2.5e-6):
+    """Beyond the paper: which positions on the carrier lose their API in one impact, by the
+    analytic extension (rigid jump), coloured by v_e / v0 — an equal-area (Mollweide) map of
+    the whole surface and the view from below the carrier."""
+    from . import impact
+
+    pair = Pair(Particle(api_radius), Particle(100e-6))
+    law = Jkr(pull_off_force / (3 * math.pi * pair.effective_radius))  # A20
+    lon = np.linspace(-math.pi, math.pi, 361)
+    lat = np.linspace(-math.pi / 2, math.pi / 2, 181)
+    phi, elev = np.meshgrid(lon, lat)
+    # elevation above the equator = -theta (theta is measured below it, towards the wall)
+    ratio = impact.escape_velocity(law, pair, math.radians(alpha_deg), -elev, phi) / v0
+    fig = plt.figure(figsize=(12, 4.8))
+    ax = fig.add_subplot(1, 2, 1, projection="mollweide")
+    levels = np.logspace(-1, 1, 21)
+    clipped = np.clip(ratio, levels[0], levels[-1])
+    from matplotlib.colors import LogNorm
+
+    norm = LogNorm(levels[0], levels[-1])
+    m = ax.pcolormesh(phi, elev, clipped, norm=norm, cmap="RdBu", shading="auto")
+    ax.contour(phi, elev, ratio, levels=[1.0], colors="k", linewidths=1.2)
+    ax.set_xticklabels([])
+    ax.set_title("whole surface, equal-area: azimuth φ from the sliding direction\n"
+                 "(centre 0), latitude + away from the wall", fontsize=9)
+    ax.grid(alpha=0.4)
+    ax2 = fig.add_subplot(1, 2, 2, aspect="equal")
+    below = lat <= 0  # the half facing the wall, seen from below: orthographic
+    pb, eb = np.meshgrid(lon, lat[below])
+    x, y = np.cos(eb) * np.cos(pb), np.cos(eb) * np.sin(pb)
+    ax2.pcolormesh(x, y, clipped[below], norm=norm, cmap="RdBu", shading="gouraud")
+    ax2.contour(x, y, ratio[below], levels=[1.0], colors="k", linewidths=1.2)
+    ax2.annotate("", xy=(1.2, 0), xytext=(0.8, 0), arrowprops={"arrowstyle": "->"})
+    ax2.text(1.0, 0.06, "slides", fontsize=8, ha="center")
+    ax2.set(xlim=(-1.25, 1.25), ylim=(-1.1, 1.1))
+    ax2.set_title("the half facing the wall, seen from below", fontsize=9)
+    ax2.axis("off")
+    cb = fig.colorbar(m, ax=[ax, ax2], shrink=0.8, label="v_e / v0 (< 1: the API comes off)")
+    cb.set_ticks([0.1, 0.3, 1, 3, 10])
+    cb.set_ticklabels(["0.1", "0.3", "1", "3", "10"])
+    share = float(np.sum((ratio < 1) * np.cos(elev)) / np.sum(np.cos(elev)))
+    fig.suptitle(f"Detachment map (analytic extension, rigid jump): JKR pull-off "
+                 f"{pull_off_force * 1e9:g} nN, R_API = {api_radius * 1e6:g} µm, R_C = 100 µm, "
+                 f"v0 = {v0:g} m/s at α = {alpha_deg:g}°: {share:.0%} of the surface cleared",
+                 fontsize=10)
+    path = out / "detachment_map.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
 FIGURES: dict[str, Callable[[Path], list]] = {
     "table2": table2, "table3": table3, "table4": table4, "fig2": fig2, "fig3": fig3,
     "fig4": figs4_5, "fig7": fig7, "fig8": fig8, "fig9": fig9, "fig10": fig10,
     "fig11": fig11, "figA2": figA2, "figA4": figA4, "wall_modulus": wall_modulus,
+    "oblique": oblique, "detachment_map": detachment_map,
 }
 
 
