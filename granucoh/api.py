@@ -8,6 +8,7 @@ reproduced from itself. The CLI only parses arguments and prints these.
 from __future__ import annotations
 
 import importlib.metadata
+import math
 from typing import Any, Iterable
 
 import attrs
@@ -303,9 +304,14 @@ def make_scene(**spec: Any):
     from .scene import Scene
 
     (s,) = _split(spec, SCENE_DEFAULTS)
+    from .scene import theta_low
+
     theta = np.asarray(s["theta_deg"], dtype=float)
-    if not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
-        raise ValueError(f"theta must be in [0, 90] degrees, got {_plain(theta)}")
+    low = math.degrees(theta_low(s["scene"])) if isinstance(s["scene"], str) else 0.0
+    if not np.all(np.isfinite(theta)) or np.any((theta < low) | (theta > 90)):
+        raise ValueError(f"theta must be in [{low:g}, 90] degrees"
+                         + ("" if low == 0 else f" in the {s['scene']} scene")
+                         + f", got {_plain(theta)}")
     alpha = np.asarray(s["alpha_deg"], dtype=float)
     if not np.all(np.isfinite(alpha)) or np.any((alpha < 0) | (alpha > 89)):
         raise ValueError(f"alpha must be in [0, 89] degrees (0 a normal impact), got "

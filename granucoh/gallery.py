@@ -380,11 +380,37 @@ def detachment_map(out: Path, v0: float = 3.5, alpha_deg: float = 45.0,
     return [path]
 
 
+def repeated(out: Path, v0: float = 0.08, alpha_deg: float = 30.0, n: int = 5,
+             n_api: int = 200):
+    """Beyond the paper: the share of an ordered mixture (APIs over the whole carrier) still
+    attached after each of n identical oblique impacts, DEM and analytic, the carrier
+    tumbling at random between impacts or not turning at all."""
+    from .mixture import repeated_impacts
+
+    fig, ax = plt.subplots(figsize=(6.8, 4.6))
+    k = np.arange(0, n + 1)
+    for reorient, marker in (("random", "o"), ("none", "s")):
+        res = repeated_impacts([(v0, alpha_deg)] * n, n_api=n_api, reorient=reorient)
+        dem = [1.0] + [r["attached_dem"] for r in res["impacts"]]
+        ana = [1.0] + [r["attached_analytic"] for r in res["impacts"]]
+        turn = "tumbling at random" if reorient == "random" else "not turning"
+        ax.plot(k, dem, marker + "-", color="C0" if reorient == "random" else "C2",
+                label=f"DEM, {turn}")
+        ax.plot(k, ana, marker + "--", color="C3" if reorient == "random" else "C1", mfc="none",
+                label=f"analytic (rigid jump), {turn}")
+    ax.set_xlabel("impacts")
+    ax.set_ylabel("share of the APIs still attached")
+    ax.set_ylim(0, 1.05)
+    ax.set_title(f"Repeated impacts: SJKR, Bo = 500, {n_api} APIs over the whole carrier,\n"
+                 f"v0 = {v0:g} m/s at α = {alpha_deg:g}° each time", fontsize=10)
+    return [figures._finish_single(fig, ax, out / "repeated.png", fontsize=8)]
+
+
 FIGURES: dict[str, Callable[[Path], list]] = {
     "table2": table2, "table3": table3, "table4": table4, "fig2": fig2, "fig3": fig3,
     "fig4": figs4_5, "fig7": fig7, "fig8": fig8, "fig9": fig9, "fig10": fig10,
     "fig11": fig11, "figA2": figA2, "figA4": figA4, "wall_modulus": wall_modulus,
-    "oblique": oblique, "detachment_map": detachment_map,
+    "oblique": oblique, "detachment_map": detachment_map, "repeated": repeated,
 }
 
 

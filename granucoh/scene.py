@@ -148,11 +148,22 @@ def _kind(instance, attribute, value):
     scenes.get(value)  # raises "kind must be one of ..."
 
 
+def theta_low(kind: str) -> float:
+    """The smallest theta (rad) a scene takes: 0, or -pi/2 where its module sets
+    FULL_SPHERE (the API anywhere on the carrier: negative theta above the equator)."""
+    from . import scenes
+
+    return -math.pi / 2 if getattr(scenes.get(kind), "FULL_SPHERE", False) else 0.0
+
+
 def _angle(instance, attribute, value):
     t = np.asarray(value)
+    lo = theta_low(instance.kind)
     v.check_value(attribute.name, value,
-                  bool(np.all(np.isfinite(t)) and np.all((t >= 0) & (t <= math.pi / 2))),
-                  "in [0, pi/2] rad (0 = equator, pi/2 = south pole)")
+                  bool(np.all(np.isfinite(t)) and np.all((t >= lo) & (t <= math.pi / 2))),
+                  "in [0, pi/2] rad (0 = equator, pi/2 = south pole)" if lo == 0 else
+                  "in [-pi/2, pi/2] rad (0 = equator, pi/2 = the point facing the wall, "
+                  "negative above the equator)")
 
 
 @attrs.frozen

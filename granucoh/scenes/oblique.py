@@ -4,7 +4,8 @@ Beyond the paper's normal impact (its Sec. 5: "a tangential velocity component o
 rotational component may also influence the detachment"). The carrier touches the wall
 z = 0 at t = 0 moving at v0 (sin alpha, 0, -cos alpha), spinning at ``spin`` (rad/s);
 the API sits on it at the bond's equilibrium overlap, at elevation theta below the equator
-(0 the equator, pi/2 the point facing the wall) and azimuth phi (0 in the plane of
+(0 the equator, pi/2 the point facing the wall, negative above the equator: this scene takes
+the whole carrier) and azimuth phi (0 in the plane of
 incidence on the side the carrier slides towards, pi the trailing side), moving with the
 carrier as a rigid body (v + omega x r). Carrier-wall friction makes the carrier slide,
 then roll. Contacts, laws and stop rule as in the wall scene; alpha = 0 *is* the wall scene.
@@ -24,6 +25,8 @@ from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap
                    normal_period, standard_bodies)
 
 NAME = "oblique"
+#: The API anywhere on the carrier: theta in [-pi/2, pi/2], negative above the equator.
+FULL_SPHERE = True
 SUMMARY = "carrier and API reach the wall at speed v0 and angle alpha, optionally spinning"
 
 
@@ -84,7 +87,7 @@ def build(scene) -> Model:
         detach_travel=d_e - bond.normal.break_overlap(),
         # the velocity jump's part along the bond: normal (sin theta) and tangential (at most
         # v0 sin alpha, along x), plus the spin's; alpha = 0 gives the wall scene's v0 sin theta
-        detach_speed=scene.v0 * (np.cos(alpha) * np.sin(theta)
+        detach_speed=scene.v0 * (np.cos(alpha) * np.abs(np.sin(theta))
                                  + np.sin(alpha) * np.abs(np.cos(theta) * np.cos(phi)))
         + spin_speed)
     stop = StopRule("bond", "carrier_wall", scene.watch or wall.WATCH, wall.TIMEOUT)
