@@ -44,7 +44,8 @@ import numpy as np
 
 from . import _validate as v
 
-__all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "DEFAULTS"]
+__all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "escape_ratios",
+           "DEFAULTS"]
 
 DEFAULTS = {"law": "jkr", "samples": 1_000_000, "seed": 2026, "confidence": 0.95, "check": 32,
             "jump": "paper"}
@@ -234,12 +235,32 @@ def _law_and_pair(law_name: str, s: dict):
     return cls.from_bond(bond, pair), pair, bond
 
 
-def _verdicts(spec: FractionSpec, s: dict) -> np.ndarray:
-    from .impact import detaches
+def _ratios(spec: FractionSpec, s: dict) -> np.ndarray:
+    """The analytic energy ratio of each sample (>= 1 detaches; granucoh.impact)."""
+    from .impact import energy_ratio
 
     law, pair, _ = _law_and_pair(spec.settings["law"], s)
-    return detaches(law, pair, s["v0"], np.radians(s["alpha_deg"]), s["theta"], s["phi"],
-                    jump=spec.settings["jump"])
+    return energy_ratio(law, pair, s["v0"], np.radians(s["alpha_deg"]), s["theta"], s["phi"],
+                        jump=spec.settings["jump"])
+
+
+def _verdicts(spec: FractionSpec, s: dict) -> np.ndarray:
+    return _ratios(spec, s) >= 1.0
+
+
+def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
+    """v_e / v0 of every sample, per level (< 1: the API comes off): the distribution behind
+    the fraction. ``samples`` per level (default the spec's)."""
+    key, values = spec.levels()
+    rng = np.random.default_rng(spec.settings["seed"])
+    n = samples or spec.settings["samples"]
+    out = {}
+    for level in values:
+        ratio = _ratios(spec, _samples(spec, key, level, n, rng))
+        with np.errstate(divide="ignore"):
+            out[level] = np.where(ratio > 0, 1.0 / np.sqrt(np.where(ratio > 0, ratio, 1.0)),
+                                  np.inf)
+    return {"level_key": key, "ratios": out}
 
 
 def _check_indices(s: dict, k: int, rng) -> np.ndarray:

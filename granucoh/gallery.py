@@ -406,11 +406,37 @@ def repeated(out: Path, v0: float = 0.08, alpha_deg: float = 30.0, n: int = 5,
     return [figures._finish_single(fig, ax, out / "repeated.png", fontsize=8)]
 
 
+def fraction(out: Path, samples: int = 200_000):
+    """Beyond the paper: the distribution behind the detached fraction — v_e / v0 of every
+    Monte Carlo sample of the inhaler scene file's defaults (the paper's Sec. 4.8 setting),
+    per adhesion level; the share left of 1 comes off."""
+    from .fraction import escape_ratios, parse
+
+    spec = parse("", "the defaults")
+    data = escape_ratios(spec, samples)
+    fig, ax = plt.subplots(figsize=(7.2, 4.6))
+    bins = np.logspace(-3, 2, 101)
+    for (level, ratio), color in zip(data["ratios"].items(), ("C0", "C1", "C3")):
+        share = float(np.mean(ratio < 1))
+        ax.hist(np.clip(ratio, bins[0], bins[-1]), bins=bins, histtype="step", color=color,
+                weights=np.full(ratio.size, 1.0 / ratio.size), log=True,
+                label=f"pull-off {level * 1e9:g} nN: {share:.1%} come off")
+    ax.axvline(1.0, color="k", lw=1)
+    ax.set_xscale("log")
+    ax.set_xlabel("v_e / v0 of each sampled API and impact (< 1: it comes off)")
+    ax.set_ylabel("share of the samples per bin (bins 1/20 decade)")
+    ax.set_title("The detached fraction's distribution: JKR, R_API = 2.5 µm, R_C = 100 µm,\n"
+                 "v0 uniform in 3–4 m/s, normal impacts, APIs anywhere (analytic, paper jump)",
+                 fontsize=9)
+    return [figures._finish_single(fig, ax, out / "fraction.png", fontsize=8)]
+
+
 FIGURES: dict[str, Callable[[Path], list]] = {
     "table2": table2, "table3": table3, "table4": table4, "fig2": fig2, "fig3": fig3,
     "fig4": figs4_5, "fig7": fig7, "fig8": fig8, "fig9": fig9, "fig10": fig10,
     "fig11": fig11, "figA2": figA2, "figA4": figA4, "wall_modulus": wall_modulus,
     "oblique": oblique, "detachment_map": detachment_map, "repeated": repeated,
+    "fraction": fraction,
 }
 
 

@@ -150,3 +150,13 @@ def test_cli_fraction(tmp_path):
     bad = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(tmp_path / "no")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+
+
+def test_escape_ratios_are_the_distribution_behind_the_fraction():
+    from granucoh.fraction import escape_ratios
+
+    text = _spec(**{**CLOSED, "v0": '{ dist = "uniform", loc = 3.0, scale = 1.0 }'}) \
+        .replace("SAMPLES", "50000").replace("SEED", "11")
+    spec = parse(text)
+    ratios = escape_ratios(spec)["ratios"][None]
+    assert np.mean(ratios < 1) == run(spec)["levels"][0]["fraction"]

@@ -1,0 +1,15 @@
+"""Regenerate the gallery's figure of the detached fraction's distribution (granucoh.gallery; same as `granucoh figure fraction`).
+
+Writes into the directory given as the first argument (default examples/figures/).
+"""
+
+import sys
+from pathlib import Path
+
+from granucoh.gallery import make
+
+OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
+
+if __name__ == "__main__":
+    for path in make("fraction", OUT):
+        print(path)
