@@ -381,7 +381,7 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
                     "target": "m/s", "dt": "s"}
     from . import scenes
 
-    searched = getattr(scenes.get(s["scene"]), "SEARCHED", None)
+    searched = scenes.searched(s["scene"])
     if searched is not None:  # a scene whose search variable is not an impact speed
         out["searched"] = searched
         out[searched["key"]] = out["escape_velocity"]
@@ -428,7 +428,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     e = res.trajectory.energy["total"]
     from . import scenes
 
-    searched = getattr(scenes.get(s["scene"]), "SEARCHED", None)
+    searched = scenes.searched(s["scene"])
     if searched is not None:
         written["searched"] = searched
     return _plain({

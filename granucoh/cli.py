@@ -326,7 +326,7 @@ def _check_v0(ns: argparse.Namespace) -> None:
         return
     from . import scenes
 
-    spin = getattr(scenes.get(ns.scene), "SEARCHED", None) is not None
+    spin = scenes.searched(ns.scene) is not None
     lo, hi = SPIN_RANGE if spin else V0_RANGE
     if not lo <= ns.v0 <= hi:
         unit = "rad/s (a spin rate in this scene)" if spin else "m/s"
@@ -548,6 +548,9 @@ def _print_fraction(result: dict) -> None:
         head = f"{key} = {row['level']:g}: " if key else ""
         print(f"  {head}detached fraction {row['fraction']:.4f} [{lo:.4f}, {hi:.4f}]")
         check = row.get("dem_check")
+        if check and not check["runs"]:
+            print("    DEM check: no sample the DEM scene can start (all in the cap under the "
+                  "contact point)")
         if check and check["runs"]:
             print(f"    DEM check, {check['runs']} random samples: DEM detaches "
                   f"{check['dem_detached']}, the analytic model {check['analytic_detached']}; "
@@ -647,6 +650,8 @@ PLOT_SUFFIXES = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps", ".ps", ".tif",
 
 
 def _writable_folder(option: str, path: str) -> None:
+    if not path.strip():
+        raise ValueError(f"{option} needs a folder name, got an empty one")
     p = os.path.abspath(path)
     if os.path.exists(p) and not os.path.isdir(p):
         raise ValueError(f"{option} {_shorten(path, 120)!r} is a file, not a folder")
@@ -664,6 +669,8 @@ def _check_outputs(ns: argparse.Namespace) -> None:
         if ns.plot is not None and os.path.splitext(ns.plot)[1].lower() not in PLOT_SUFFIXES:
             raise ValueError(f"--plot {_shorten(ns.plot, 120)!r}: the file name must end in "
                              f"one of {', '.join(PLOT_SUFFIXES)}")
+        if ns.frames is not None and ns.vtk is None and ns.animate is None:
+            raise ValueError("--frames sets the frames of --vtk or --animate; give one of them")
         if ns.vtk is not None:
             _writable_folder("--vtk", ns.vtk)
         if ns.animate is not None:

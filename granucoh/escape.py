@@ -120,6 +120,7 @@ class EscapeResult:
     tolerance: float | None
     integrator: dict[str, Any]  # the finest level's settings
     notes: list  # why a target was not met
+    quantity: dict | None = None  # what was searched if not an impact speed (scene SEARCHED)
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -160,11 +161,13 @@ class EscapeResult:
         from .results import with_error
 
         v, e = np.asarray(self.escape_velocity), np.asarray(self.error_estimate)
-        value = (with_error(float(v), float(e)) if v.ndim == 0 else
-                 f"{v.size} values in [{np.nanmin(v):.4g}, {np.nanmax(v):.4g}] m/s, error <= "
-                 f"{np.nanmax(e):.2g} m/s")
+        q = self.quantity or {"symbol": "v_e", "unit": "m/s"}
+        unit = q["unit"]
+        value = (with_error(float(v), float(e), unit) if v.ndim == 0 else
+                 f"{v.size} values in [{np.nanmin(v):.4g}, {np.nanmax(v):.4g}] {unit}, error "
+                 f"<= {np.nanmax(e):.2g} {unit}")
         met = "met" if bool(np.all(self.met)) else "NOT met"
-        return (f"v_e = {value}, target {met}, {self.simulations} simulations, "
+        return (f"{q['symbol']} = {value}, target {met}, {self.simulations} simulations, "
                 f"{self.integrator.get('integrator', '?')} ({setting_text(self.integrator)})")
 
     def __repr__(self) -> str:
@@ -368,7 +371,11 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
     tally = _Tally(monotonic=np.ones(n, bool), progress=progress)
     run = _Searcher(flat, shape, points, max_expand, tally, accuracy, tol)
     lo, hi = run.level(integ, lo, hi, np.arange(n), FIRST_SHARE)
-    return run.finish(integ, lo, hi, levels if estimate else 0, method)
+    from . import scenes
+
+    result = run.finish(integ, lo, hi, levels if estimate else 0, method)
+    quantity = scenes.searched(scene.kind)
+    return result if quantity is None else attrs.evolve(result, quantity=quantity)
 
 
 class _Searcher:

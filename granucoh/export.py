@@ -295,7 +295,8 @@ def deck_text(scene, code: str, dt: float, steps: int | None = None,
         "skin": _g(0.02 * rc), "carrier": " ".join(map(_g, start["carrier"])),
         "api": " ".join(map(_g, start["api"])), "dc": _g(2 * rc), "da": _g(2 * ra),
         "velocity": " ".join(map(_g, start["velocity"])),
-        "gravity": "fix gravity all gravity 9.81 vector 0 0 -1\n" if scene.gravity else "",
+        "gravity": (f"fix gravity all gravity {_g(scene.gravity_value)} vector 0 0 -1\n"
+                    if scene.gravity else ""),
     }
     own = _liggghts(scene) if code == "liggghts" else _lammps(scene)
     converted = own.pop("converted")
@@ -346,7 +347,8 @@ def export_deck(scene, code: str, out, dt: float | None = None, run: bool = Fals
 
     _check(scene, code)
     model = scene.model()
-    stepper = FixedStep(cdt="bare" if code == "liggghts" else "stick",
+    # a cross-check at an unstable step means nothing: refused, not warned
+    stepper = FixedStep(cdt="bare" if code == "liggghts" else "stick", on_unstable="raise",
                         **({} if dt is None else {"dt": dt}))
     dt_used = float(stepper.resolved(model).dt)
     text, info = deck_text(scene, code, dt_used)

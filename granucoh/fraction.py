@@ -104,9 +104,18 @@ def _distribution(key: str, spec: Any, source: str):
             raise ValueError(f"{where}: parameter {k} must be a finite number, got {val!r}")
     try:
         frozen = family(**params)
-        frozen.mean()
+        lo, hi = frozen.ppf(1e-12), frozen.ppf(1.0 - 1e-12)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {spec['dist']} does not take {params}: {exc}") from None
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        raise ValueError(f"{where}: {spec['dist']} with {params} is not a valid distribution "
+                         "(check its parameters, e.g. scale > 0)")
+    low, high = RANGES[key]
+    if lo < low or hi > high:  # refused up front, whatever the seed and the sample count
+        raise ValueError(f"{where}: {spec['dist']} with {params} reaches [{lo:.3g}, {hi:.3g}] "
+                         f"(1e-12 quantiles), outside the physical range [{low:g}, {high:g}]; "
+                         "use a distribution bounded there (truncnorm, uniform, lognorm "
+                         "with loc)")
     return frozen
 
 
@@ -124,8 +133,11 @@ def parse(text: str, source: str = "<string>", overrides: dict | None = None) ->
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ValueError(f"{source}: not valid TOML: {exc}") from None
-    if overrides:
-        data.setdefault("fraction", {}).update(overrides)
+    if overrides and isinstance(data.setdefault("fraction", {}), dict):
+        data["fraction"].update(overrides)
+    if not isinstance(data.get("fraction", {}), dict):
+        raise ValueError(f"{source}: fraction must be a table ([fraction]), got "
+                         f"{data['fraction']!r}")
     unknown = set(data) - {"fraction"}
     if unknown:
         raise ValueError(f"{source}: unknown table(s) {sorted(unknown)}; expected [fraction]")
@@ -153,9 +165,22 @@ def parse(text: str, source: str = "<string>", overrides: dict | None = None) ->
         raise ValueError(f"{source}: give exactly one of pull_off_force and bond in "
                          "[fraction.distributions]")
     parsed = {k: _distribution(k, spec, source) for k, spec in dists.items()}
+    ra, rc = (_largest(parsed["api_radius"]), _smallest(parsed["carrier_radius"]))
+    if ra >= rc:
+        raise ValueError(f"{source}: api_radius (up to {ra:g} m) must stay below "
+                         f"carrier_radius (from {rc:g} m)")
     if sum(isinstance(x, list) for x in parsed.values()) > 1:
         raise ValueError(f"{source}: at most one key of [fraction.distributions] may be a list")
     return FractionSpec(settings, parsed, source)
+
+
+def _largest(d) -> float:
+    return max(d) if isinstance(d, list) else d if isinstance(d, float) else float(
+        d.ppf(1.0 - 1e-12))
+
+
+def _smallest(d) -> float:
+    return min(d) if isinstance(d, list) else d if isinstance(d, float) else float(d.ppf(1e-12))
 
 
 def _check_settings(s: dict, source: str) -> None:
@@ -175,8 +200,11 @@ def _check_settings(s: dict, source: str) -> None:
     c = s["confidence"]
     if isinstance(c, bool) or not isinstance(c, (int, float)) or not 0.5 <= c < 1:
         raise ValueError(f"{where} confidence must be in [0.5, 1), got {c!r}")
-    if s["jump"] not in ("paper", "rigid"):
-        raise ValueError(f"{where} jump must be 'paper' or 'rigid', got {s['jump']!r}")
+    from .impact import JUMPS
+
+    if s["jump"] not in JUMPS:
+        raise ValueError(f"{where} jump must be one of {', '.join(map(repr, JUMPS))}, got "
+                         f"{s['jump']!r}")
 
 
 def load(path, overrides: dict | None = None) -> FractionSpec:
@@ -248,14 +276,21 @@ def _verdicts(spec: FractionSpec, s: dict) -> np.ndarray:
     return _ratios(spec, s) >= 1.0
 
 
+def _generators(seed: int, levels: int) -> tuple[list, list]:
+    """Independent streams per level for the samples and for the DEM check's choice, from one
+    seed: a level's numbers depend neither on the other levels nor on ``check``."""
+    children = np.random.SeedSequence(seed).spawn(2 * levels)
+    return ([np.random.default_rng(c) for c in children[:levels]],
+            [np.random.default_rng(c) for c in children[levels:]])
+
+
 def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
     """v_e / v0 of every sample, per level (< 1: the API comes off): the distribution behind
     the fraction. ``samples`` per level (default the spec's)."""
     key, values = spec.levels()
-    rng = np.random.default_rng(spec.settings["seed"])
     n = samples or spec.settings["samples"]
     out = {}
-    for level in values:
+    for level, rng, _ in zip(values, *_generators(spec.settings["seed"], len(values))):
         ratio = _ratios(spec, _samples(spec, key, level, n, rng))
         with np.errstate(divide="ignore"):
             out[level] = np.where(ratio > 0, 1.0 / np.sqrt(np.where(ratio > 0, ratio, 1.0)),
@@ -264,10 +299,11 @@ def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
 
 
 def _check_indices(s: dict, k: int, rng) -> np.ndarray:
-    """k random samples the DEM scene can start: the API on the lower half, clear of the
-    wall (the wall scene's own limit on theta)."""
+    """k random samples the DEM scene can start: anywhere on the carrier (the oblique scene
+    takes the whole sphere) but the cap under the contact point, where the API would start
+    inside the wall (the wall scene's limit on theta, with margin for the overlap)."""
     rc, ra = s["carrier_radius"], s["api_radius"]
-    ok = (s["theta"] >= 0) & (np.sin(s["theta"]) <= (rc - ra) / (rc + ra) - 1e-6)
+    ok = np.sin(s["theta"]) <= (rc - ra) / (rc + ra) - 1e-6
     idx = np.flatnonzero(ok)
     return np.sort(rng.choice(idx, size=min(k, idx.size), replace=False)) if idx.size else idx
 
@@ -299,9 +335,8 @@ def run(spec: FractionSpec, progress=None) -> dict:
     each chunk of samples and each DEM check."""
     st = spec.settings
     key, values = spec.levels()
-    rng = np.random.default_rng(st["seed"])
     out = []
-    for level in values:
+    for level, rng, check_rng in zip(values, *_generators(st["seed"], len(values))):
         n, chunk, detached = st["samples"], 1_000_000, 0
         kept = None
         for start in range(0, n, chunk):  # chunks bound the memory; same numbers any size
@@ -317,7 +352,7 @@ def run(spec: FractionSpec, progress=None) -> dict:
                "interval": [lo, hi], "standard_error": math.sqrt(
                    max(detached / n * (1 - detached / n), 0.0) / n)}
         if st["check"]:
-            idx = _check_indices(kept[0], st["check"], rng)
+            idx = _check_indices(kept[0], st["check"], check_rng)
             row["dem_check"] = _dem_check(spec, kept[0], idx, kept[1])
             if progress is not None:
                 progress("dem")

@@ -16,9 +16,10 @@ the carrier's centre. Our extension, with its assumptions stated:
    dv = (1 + e) v_n z + J_t / M and domega = -(5 / (2 M R)) z x J_t: for omega_0 = 0 a
    carrier that sticks leaves rolling at (5/7) v_t (Appendix A's limit), one that slides
    with v_t' = v_t - mu (1 + e) v_n and R omega' = (5/2) mu (1 + e) v_n.
-   ``jump="rigid"`` uses the wall contact's restitution e; ``jump="paper"`` takes e = 0
-   (the carrier stops: the API's relative speed is the impact speed itself, as the paper
-   applies Eqs. 24-25 to impact speeds in its Sec. 4.8).
+   ``jump="rigid"`` uses the wall contact's restitution e; ``jump="paper"`` stops the
+   carrier dead, dv = -v and no spin jump, so the API's velocity relative to the carrier
+   is the impact velocity itself, as the paper applies Eqs. 24-25 to impact speeds in its
+   Sec. 4.8 (for a normal impact: e = 0).
 2. **The API's relative motion.** At r = d n from the carrier's centre (d = R_C + R_API,
    n = (cos theta cos phi, cos theta sin phi, -sin theta): theta the elevation below the
    equator, phi the azimuth from the direction of sliding, as in the oblique scene),
@@ -61,11 +62,14 @@ def carrier_jump(v0, alpha, radius, restitution=1.0, friction=0.45, spin=(0.0, 0
                  jump: str = "rigid"):
     """The carrier's velocity and spin jump of a rigid-body impact (module notes, item 1):
     (dv as three arrays (m/s), domega as three arrays (rad/s), sliding: bool array)."""
-    if jump not in JUMPS:
-        raise ValueError(f"jump must be one of {', '.join(map(repr, JUMPS))}, got {jump!r}")
+    _check_jump(jump)
     v0, alpha = np.asarray(v0, dtype=float), np.asarray(alpha, dtype=float)
-    e = np.asarray(restitution, dtype=float) if jump == "rigid" else 0.0
     wx, wy, wz = _vector(spin)
+    if jump == "paper":  # the carrier stops: dv = -v, no spin jump
+        zero = 0.0 * v0 * alpha
+        return ((-v0 * np.sin(alpha), zero, v0 * np.cos(alpha)), (zero, zero, zero),
+                np.zeros(np.shape(zero), bool))
+    e = np.asarray(restitution, dtype=float)
     vn, vt = v0 * np.cos(alpha), v0 * np.sin(alpha)
     # slip of the contact point -R z: u = v_t + omega x (-R z) = (vt - R wy, R wx)
     ux, uy = vt - radius * wy, radius * wx
@@ -82,20 +86,27 @@ def carrier_jump(v0, alpha, radius, restitution=1.0, friction=0.45, spin=(0.0, 0
 
 
 def _relative_no_spin(v0, alpha, theta, phi, restitution, friction, jump):
-    """(u_n, |u_t|^2) without initial spin: the slip is v_t along x, so J_t / M = -j x with
-    j = min((2/7) v_t, mu (1 + e) v_n); the same numbers as the general path, fewer steps."""
-    e = np.asarray(restitution, dtype=float) if jump == "rigid" else 0.0
+    """(u_n, |u_t|^2) without initial spin: the slip is v_t along x, so dv = (-j, 0, jz) with
+    j = min((2/7) v_t, mu (1 + e) v_n) and jz = (1 + e) v_n (rigid), or j = v_t, jz = v_n
+    (paper: the carrier stops); the same numbers as the general path, fewer steps."""
     vn, vt = v0 * np.cos(alpha), v0 * np.sin(alpha)
-    jz = (1.0 + e) * vn
-    j = np.minimum((2.0 / 7.0) * vt, np.asarray(friction, dtype=float) * jz)
+    if jump == "paper":
+        j, jz = vt, vn
+    else:
+        jz = (1.0 + np.asarray(restitution, dtype=float)) * vn
+        j = np.minimum((2.0 / 7.0) * vt, np.asarray(friction, dtype=float) * jz)
     ct = np.cos(theta)
     u_n = j * ct * np.cos(phi) + jz * np.sin(theta)  # -(dv . n)
     return u_n, np.maximum(j * j + jz * jz - u_n * u_n, 0.0)
 
 
-def _relative(v0, alpha, theta, phi, d, restitution, friction, spin, radius, jump):
+def _check_jump(jump) -> None:
     if jump not in JUMPS:
         raise ValueError(f"jump must be one of {', '.join(map(repr, JUMPS))}, got {jump!r}")
+
+
+def _relative(v0, alpha, theta, phi, d, restitution, friction, spin, radius, jump):
+    _check_jump(jump)
     if all(np.ndim(c) == 0 and float(c) == 0.0 for c in _vector(spin)):
         return _relative_no_spin(np.asarray(v0, dtype=float), np.asarray(alpha, dtype=float),
                                  theta, phi, restitution, friction, jump)

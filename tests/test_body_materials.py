@@ -298,5 +298,10 @@ def test_example_scene_files_parse():
 
     files = sorted((Path(__file__).parents[1] / "examples" / "scenes").glob("*.toml"))
     assert len(files) >= 2
+    from granucoh.fraction import load
+
     for path in files:
-        assert parse_scene_file(path.read_text(), str(path)).points()
+        if "[fraction]" in path.read_text():  # a fraction file (granucoh fraction)
+            assert load(path).levels()[1]
+        else:
+            assert parse_scene_file(path.read_text(), str(path)).points()

@@ -59,12 +59,23 @@ def test_sticking_leaves_rolling_at_five_sevenths_and_sliding_takes_the_coulomb_
     assert dv[2] == pytest.approx(2 * vn)
 
 
-def test_leading_and_trailing_sides_are_told_apart_by_the_spin_jump(sjkr):
+def test_the_leading_side_gets_the_friction_jump_along_its_bond(sjkr):
+    """At 45 deg the carrier sticks: J_t / M = -(2/7) v_t along x. An API on the leading side
+    (phi = 0, at theta) is pulled by that jump's part along its bond, one on the trailing side
+    pushed: u_n = j cos(theta) cos(phi) + (1 + e) v_n sin(theta)."""
     law, pair = sjkr
-    a = math.radians(45.0)
-    lead = impact.energy_ratio(law, pair, 1.0, a, 0.5, 0.0)
-    trail = impact.energy_ratio(law, pair, 1.0, a, 0.5, math.pi)
-    assert lead != trail  # the spin jump adds to one side's tangential speed
+    a, th = math.radians(45.0), 0.5
+    vn, vt = math.cos(a), math.sin(a)
+    j, jz = 2 / 7 * vt, 2 * vn
+    lead = impact.energy_ratio(law, pair, 1.0, a, th, 0.0)
+    trail = impact.energy_ratio(law, pair, 1.0, a, th, math.pi)
+    assert lead > trail
+    u_lead, u_trail = j * math.cos(th) + jz * math.sin(th), -j * math.cos(th) + jz * math.sin(th)
+    e_coh, m = law.cohesion_energy(pair), pair.lightest_mass
+    d, lever = pair.first.radius + pair.second.radius, law.equilibrium_overlap(pair)
+    for ratio, u in ((lead, u_lead), (trail, u_trail)):
+        expect = (0.5 * m * u**2 + m * (j * j + jz * jz - u * u) * lever / d) / e_coh
+        assert ratio == pytest.approx(expect, rel=1e-12)
 
 
 def _spec(**dist):
@@ -120,7 +131,12 @@ def test_wilson_interval():
     ("[fraction]\nsamples = 0\n", "samples must be a whole number"),
     ("[fraction.distributions]\nv0 = { dist = \"nope\" }\n", "not a continuous distribution"),
     ("[fraction.distributions]\nv0 = { dist = \"norm\", loc = 3.0, scale = 5.0 }\n",
-     "a sample of v0 must be in"),
+     "outside the physical range"),
+    ("[fraction.distributions]\nv0 = { dist = \"uniform\", loc = 3.0, scale = -1.0 }\n",
+     "not a valid distribution"),
+    ("fraction = 3\n", "fraction must be a table"),
+    ("[fraction.distributions]\napi_radius = 2e-4\ncarrier_radius = 1e-4\n",
+     "must stay below carrier_radius"),
     ("[fraction.distributions]\nbond = 500\npull_off_force = 1e-9\n", "exactly one of"),
     ("[fraction.distributions]\nv0 = [3.0, 4.0]\n", "at most one key"),
     ("[fraction.distributions]\nspeed = 3.0\n", "is not sampled"),
@@ -155,8 +171,11 @@ def test_cli_fraction(tmp_path):
 def test_escape_ratios_are_the_distribution_behind_the_fraction():
     from granucoh.fraction import escape_ratios
 
-    text = _spec(**{**CLOSED, "v0": '{ dist = "uniform", loc = 3.0, scale = 1.0 }'}) \
-        .replace("SAMPLES", "50000").replace("SEED", "11")
-    spec = parse(text)
-    ratios = escape_ratios(spec)["ratios"][None]
-    assert np.mean(ratios < 1) == run(spec)["levels"][0]["fraction"]
+    text = _spec(**{**CLOSED, "v0": '{ dist = "uniform", loc = 3.0, scale = 1.0 }',
+                    "pull_off_force": "[2.5e-8, 2.5e-7]"}) \
+        .replace("SAMPLES", "20000").replace("SEED", "11")
+    ratios = escape_ratios(parse(text))["ratios"]
+    for check in (0, 2):  # a level's numbers depend neither on the others nor on the check
+        result = run(parse(text.replace("check = 0", f"check = {check}")))
+        for row in result["levels"]:
+            assert np.mean(ratios[row["level"]] < 1) == row["fraction"]

@@ -115,3 +115,16 @@ def test_simulate_command_writes_a_collection(tmp_path):
                        frames=5)
     assert out["vtk"]["frames"] == 5
     assert len(_collection(tmp_path / "pv")["0"]) == 5
+
+
+def test_recorded_bond_force_is_the_laws():
+    """The API-carrier normal force, undamped: the law's own net force at the recorded overlap
+    (Hertz plus SJKR attraction), attracting (< 0) once the bond is stretched."""
+    scene = make_scene(scene="wall", law="sjkr", bond=500, v0=0.3, rolling="none")
+    tr = _run(scene)[0].trajectory
+    d, pair = tr.overlap["api-carrier"], scene.api_carrier_pair()
+    bonded = d > 0  # SJKR breaks at zero overlap
+    np.testing.assert_allclose(tr.normal_force["api-carrier"][bonded],
+                               scene.cohesion.normal_force(d[bonded], pair), rtol=1e-9,
+                               atol=1e-12 * scene.cohesion.pull_off_force(pair))
+    assert np.min(tr.normal_force["api-carrier"]) < -0.5 * scene.cohesion.pull_off_force(pair)

@@ -19,7 +19,8 @@ from typing import Any
 
 from .base import Model, Scales, StopRule
 
-__all__ = ["Model", "Scales", "StopRule", "register", "get", "names", "BUILTIN", "check_builder"]
+__all__ = ["Model", "Scales", "StopRule", "register", "get", "names", "searched", "BUILTIN",
+           "check_builder"]
 
 BUILTIN = ("wall", "impulsive", "slide", "oblique", "spin", "spin_steady")
 _EXTRA: dict[str, Any] = {}
@@ -63,3 +64,9 @@ def get(name: str):
 
 def names() -> list[str]:
     return sorted(_all())
+
+
+def searched(name: str) -> dict | None:
+    """What a scene's search varies when it is not an impact speed (its module's SEARCHED:
+    name, symbol, key, unit; the spin scenes' spin rate), or None."""
+    return getattr(get(name), "SEARCHED", None)
