@@ -50,6 +50,8 @@ __all__ = [
 SPIN_STARTS = ("sudden", "steady")
 #: Overlap samples from the break point to the equilibrium overlap in the spin criteria.
 SPIN_GRID = 4001
+#: The spin criteria hold while the equilibrium overlap is below this share of the API radius.
+SPIN_OVERLAP_LIMIT = 0.05
 
 PATHS = ("paper", "to_break")
 
@@ -176,11 +178,16 @@ def spin_escape_rate(law: CohesionLaw, pair: Pair, start: str = "sudden",
         raise ValueError(f"start must be one of {', '.join(map(repr, SPIN_STARTS))}, got "
                          f"{start!r}")
     delta, pull = spin_tension_curve(law, pair, samples)
+    if np.any(np.abs(delta[0]) > SPIN_OVERLAP_LIMIT * pair.first.radius):
+        raise ValueError(f"the spin thresholds take the centre distance as constant; the "
+                         f"equilibrium overlap here is {v._show(np.max(np.abs(delta[0])))} m, "
+                         f"more than {SPIN_OVERLAP_LIMIT:g} of the API radius: run the DEM "
+                         "scenes spin / spin_steady instead")
     mu = pair.effective_mass
     d = pair.first.radius + pair.second.radius - delta
     if start == "steady":
         return np.sqrt(np.max(pull / (mu * d), axis=0))
     d_e = delta[0]
-    v = np.asarray(law.potential_energy(delta, pair), dtype=float)
-    secant = (v[1:] - v[0]) / (d_e - delta[1:])  # the mean attraction from delta_E to delta
+    pot = np.asarray(law.potential_energy(delta, pair), dtype=float)
+    secant = (pot[1:] - pot[0]) / (d_e - delta[1:])  # mean attraction from delta_E to delta
     return np.sqrt(np.max(secant, axis=0) / (mu * d[0]))

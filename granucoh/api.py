@@ -265,13 +265,21 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
         "escape_velocity": np.atleast_1d(ve),
         "equatorial_escape_velocity": analytic.equatorial_escape_velocity(obj, pair, path),
         "south_pole_escape_velocity": analytic.south_pole_escape_velocity(obj, pair),
-        "spin_escape_rate": {start: analytic.spin_escape_rate(obj, pair, start)
-                             for start in analytic.SPIN_STARTS},
+        "spin_escape_rate": _spin_rates(obj, pair),
         "units": {"theta_deg": "deg", "escape_velocity": "m/s", "spin_escape_rate": "rad/s"},
         "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path,
                           material=material or Material()),
     })
 
+
+
+def _spin_rates(law, pair) -> dict:
+    """Both analytic spin thresholds (rad/s), or the reason they do not apply."""
+    try:
+        return {start: analytic.spin_escape_rate(law, pair, start)
+                for start in analytic.SPIN_STARTS}
+    except ValueError as exc:
+        return {"note": str(exc)}
 
 
 #: The scene part of every DEM command, with its defaults (the paper's Table 1 and Table 3).

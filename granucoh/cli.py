@@ -471,6 +471,9 @@ def _print_analytic(result: dict) -> None:
     for t, v in zip(result["theta_deg"], result["escape_velocity"]):
         print(f"  theta = {t:6.2f} deg   v_e = {v:.6g} m/s")
     spin = result["spin_escape_rate"]
+    if "note" in spin:
+        print(f"free carrier spinning: {spin['note']}")
+        return
     print(f"free carrier spinning (scenes spin, spin_steady): omega_e = {spin['sudden']:.6g} "
           f"rad/s spun up at once, {spin['steady']:.6g} rad/s quasi-static")
 

@@ -43,6 +43,8 @@ from typing import Any
 import numpy as np
 
 from . import _validate as v
+from .bond import BOND_RANGE
+from .materials import PHYSICAL_RANGES
 
 __all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "escape_ratios",
            "DEFAULTS"]
@@ -50,9 +52,11 @@ __all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "escape_ra
 DEFAULTS = {"law": "jkr", "samples": 1_000_000, "seed": 2026, "confidence": 0.95, "check": 32,
             "jump": "paper"}
 KEYS = ("v0", "alpha_deg", "api_radius", "carrier_radius", "pull_off_force", "bond")
-#: The physical range of each sampled quantity (the CLI's ranges).
-RANGES = {"v0": (1e-6, 1e3), "alpha_deg": (0.0, 89.0), "api_radius": (1e-8, 1e-2),
-          "carrier_radius": (1e-8, 1e-2), "pull_off_force": (1e-15, 1e-3), "bond": (0.01, 1e9)}
+#: The physical range of each sampled quantity (the command line's: radii and the Bond
+#: number from granucoh.materials and granucoh.bond, v0 and alpha as for an impact scene).
+RANGES = {"v0": (1e-6, 1e3), "alpha_deg": (0.0, 89.0),
+          "api_radius": PHYSICAL_RANGES["radius"], "carrier_radius": PHYSICAL_RANGES["radius"],
+          "pull_off_force": (1e-15, 1e-3), "bond": BOND_RANGE}
 DEFAULT_DISTRIBUTIONS = {"v0": {"dist": "uniform", "loc": 3.0, "scale": 1.0},
                          "alpha_deg": 0.0, "api_radius": 2.5e-6, "carrier_radius": 100e-6,
                          "pull_off_force": [2.5e-9, 25e-9, 250e-9]}

@@ -87,3 +87,13 @@ def test_cli_reports_a_spin_rate(tmp_path):
     ok = _cli("simulate", "--scene", "spin", "--law", "sjkr", "--bond", "500", "--v0", "2000",
               "--out", str(tmp_path / "r.csv"))
     assert ok.returncode == 0 and "omega = 2000 rad/s" in ok.stdout
+
+
+def test_analytic_spin_refuses_a_large_overlap():
+    """The thresholds take the centre distance as constant: refused (with the DEM scenes
+    named) when the equilibrium overlap is more than 5 % of the API radius."""
+    scene = Scene.paper("spin", "sjkr", 1e6)  # delta_E = 0.2 R_API
+    with pytest.raises(ValueError, match="spin / spin_steady"):
+        analytic.spin_escape_rate(scene.cohesion, scene.api_carrier_pair(), "steady")
+    out = _cli("analytic", "--law", "sjkr", "--bond", "1e6", "--theta", "0")
+    assert out.returncode == 0 and "run the DEM scenes" in out.stdout

@@ -263,12 +263,9 @@ class Recorder:
         system, sp, shape = self.system, self.system.space, self.system.batch_shape
         f = c.model.evaluate(sp, g, state.history[n], 0.0)
         touching = np.broadcast_to(np.asarray(f.active, dtype=bool), shape)
-        wall = self.system.bodies[c.second].kind == "plane"
-        if f.ft is None:
-            total = sp.scale(f.fn, g.normal) if not wall else (0.0,) * (sp.dim - 1) + (f.fn,)
-        else:
-            total = sp.wall_force(f.fn, f.ft) if wall else sp.contact_force(f.fn, f.ft, g.normal)
-        comps = sp.to_spatial(tuple(np.broadcast_to(np.asarray(x, dtype=float), shape)
+        total = system.contact_force(g, f)  # the assembly's own force, None parts zero
+        comps = sp.to_spatial(tuple(np.broadcast_to(np.asarray(0.0 if x is None else x,
+                                                               dtype=float), shape)
                                     for x in total), "vector")
         vec = np.stack([np.broadcast_to(x, shape) for x in comps], axis=-1)
         fn = np.where(touching, np.broadcast_to(f.fn, shape), 0.0)

@@ -202,14 +202,20 @@ class System:
                 for b in range(len(self.bodies))]
 
     # --- assembly ---------------------------------------------------------------------
-    def _accumulate(self, force, torque, c: Contact, g: Geometry, f: ContactForces) -> None:
+    def contact_force(self, g: Geometry, f: ContactForces) -> tuple:
+        """The contact's force on its first body as components (None: a wall's normal force
+        has no x (and y) part), normal and tangential together."""
         sp = self.space
         n = g.normal
         wall = n is WALL_NORMAL[sp.name]
         if f.ft is None:
-            total = sp.scale(f.fn, n) if not wall else (None,) * (sp.dim - 1) + (f.fn,)
-        else:
-            total = sp.wall_force(f.fn, f.ft) if wall else sp.contact_force(f.fn, f.ft, n)
+            return sp.scale(f.fn, n) if not wall else (None,) * (sp.dim - 1) + (f.fn,)
+        return sp.wall_force(f.fn, f.ft) if wall else sp.contact_force(f.fn, f.ft, n)
+
+    def _accumulate(self, force, torque, c: Contact, g: Geometry, f: ContactForces) -> None:
+        sp = self.space
+        n = g.normal
+        total = self.contact_force(g, f)
         i, j = self.slot[c.first], self.slot.get(c.second)
         for a, part in enumerate(total):
             if part is not None:  # a wall's normal force has no x (and y) part

@@ -108,5 +108,10 @@ def default_bracket(scene, start: str = START):
     """[omega/4, 2 omega] (rad/s) around the analytical threshold of this start."""
     from ..analytic import spin_escape_rate
 
-    est = spin_escape_rate(scene.cohesion, scene.api_carrier_pair(), start)
+    pair = scene.api_carrier_pair()
+    try:
+        est = spin_escape_rate(scene.cohesion, pair, start)
+    except ValueError:  # a large overlap: the pull-off force over mu d as the first guess
+        est = np.sqrt(scene.cohesion.pull_off_force(pair)
+                      / (pair.effective_mass * _radius_sum(scene)))
     return 0.25 * est, 2.0 * est
