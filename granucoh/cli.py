@@ -310,14 +310,14 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
 
 
 #: --v0 in an impact scene (m/s) and in a scene that searches a spin rate (rad/s).
-V0_RANGE, SPIN_RANGE = (1e-6, 1e3), (1e-3, 1e8)
+V0_RANGE, SPIN_RANGE = (1e-6, 1e3), (1e-3, 1e7)  # 1e7 rad/s: a 100 um rim at 1000 m/s
 
 
 def _add_v0(p: argparse.ArgumentParser) -> None:
     p.add_argument("--v0", required=True,
                    type=_number("--v0"),  # its range depends on the scene: _check_v0
                    metavar="MPS", help="impact speed in m/s, in [1e-6, 1000]; in the spin "
-                                       "scenes the spin rate in rad/s, in [1e-3, 1e8]")
+                                       "scenes the spin rate in rad/s, in [1e-3, 1e7]")
 
 
 def _check_v0(ns: argparse.Namespace) -> None:
