@@ -41,7 +41,8 @@ from .laws.jkr import Jkr
 from .laws.sjkr import Sjkr
 from .laws.vdw import Vdw
 
-__all__ = ["sjkr_from_liggghts", "jkr_from_edem", "jkr_from_lammps", "vdw_from_mfix"]
+__all__ = ["sjkr_from_liggghts", "jkr_from_edem", "jkr_from_lammps", "vdw_from_mfix",
+           "sjkr_to_liggghts", "jkr_to_lammps"]
 
 _LIGGGHTS_AREA_FACTOR = {"sjkr": 2.0, "sjkr2": 4.0}
 
@@ -98,3 +99,23 @@ def vdw_from_mfix(hamaker_constant, vdw_inner_cutoff, vdw_outer_cutoff, asperiti
             f"asperities must be 0 (granucoh's vdw law has no asperity correction), got {asp!r}"
         )
     return Vdw(hamaker_constant, inner_cutoff=vdw_inner_cutoff, outer_cutoff=vdw_outer_cutoff)
+
+
+def sjkr_to_liggghts(law: Sjkr) -> tuple[str, float]:
+    """The LIGGGHTS ``cohesion`` model and ``cohesionEnergyDensity`` (J/m^3) of an SJKR law,
+    both exact: the lens area is ``sjkr`` with k itself, the paper's pi R* delta is ``sjkr2``
+    with k / 4 (the inverse of :func:`sjkr_from_liggghts`)."""
+    if not isinstance(law, Sjkr):
+        raise ValueError(f"law must be an Sjkr law, got {type(law).__name__}")
+    if law.area == "lens":
+        return "sjkr", law.cohesion_energy_density
+    return "sjkr2", law.cohesion_energy_density / _LIGGGHTS_AREA_FACTOR["sjkr2"]
+
+
+def jkr_to_lammps(law: Jkr) -> tuple[float, bool]:
+    """The LAMMPS ``jkr`` surface energy gamma (J/m^2), the same as granucoh's, and whether
+    the conversion is exact: LAMMPS breaks at the force minimum only (``break_at=
+    "pull_off_force"``); the paper's point C has no LAMMPS equal."""
+    if not isinstance(law, Jkr):
+        raise ValueError(f"law must be a Jkr law, got {type(law).__name__}")
+    return law.surface_energy, law.break_at == "pull_off_force"

@@ -55,6 +55,8 @@ from typing import Any
 import attrs
 import numpy as np
 
+from .converters import jkr_to_lammps, sjkr_to_liggghts
+
 __all__ = ["CODES", "PROGRAMS", "export_deck", "deck_text", "run_deck", "read_outcome",
            "run_steps"]
 
@@ -137,7 +139,7 @@ def _check(scene, code: str) -> list[str]:
         notes.append("LAMMPS has no CDT: the deck writes rolling sds, a stiff spring-dashpot-"
                      "slider whose sliding torque is CDT's (approximate; --rolling none is "
                      "exact)")
-    if scene.cohesion.break_at != "pull_off_force":
+    if not jkr_to_lammps(scene.cohesion)[1]:
         notes.append("LAMMPS breaks JKR at the force minimum; this scene breaks at point C "
                      "(--conventions lammps or --law-option break_at=pull_off_force is exact)")
     return notes
@@ -231,11 +233,9 @@ def _liggghts(scene) -> dict:
                  if (min(i, j), max(i, j)) in pairs else getattr(bodies[i], name)
                  for j in range(3)] for i in range(3)]
 
-    k = scene.cohesion.cohesion_energy_density
     # LIGGGHTS sjkr: k_L times the lens area = granucoh area="lens" exactly; sjkr2:
     # k_L 2 pi delta (2 R*) = the paper's k pi R* delta (Eq. 10) with k_L = k / 4
-    lens = scene.cohesion.area == "lens"
-    k_l = k if lens else k / 4.0
+    model, k_l = sjkr_to_liggghts(scene.cohesion)
     rolling = scene.rolling.name == "cdt"
     return {
         "E": " ".join(_g(m.youngs_modulus) for m in bodies),
@@ -246,11 +246,10 @@ def _liggghts(scene) -> dict:
                           if rolling else ""),
         "cohesion_coeff": ("fix m6 all property/global cohesionEnergyDensity peratomtypepair 3 "
                            + " ".join([_g(k_l)] * 9) + "\n"),
-        "cohesion": "cohesion " + ("sjkr" if lens else "sjkr2"),
+        "cohesion": "cohesion " + model,
         "rolling": " rolling_friction cdt" if rolling else "",
         "rho_a": _g(scene.api.material.density), "rho_c": _g(scene.carrier.material.density),
-        "converted": {"cohesionEnergyDensity": k_l,
-                      "cohesion": "sjkr" if lens else "sjkr2"},
+        "converted": {"cohesionEnergyDensity": k_l, "cohesion": model},
     }
 
 
@@ -266,11 +265,12 @@ def _lammps(scene) -> dict:
         a = math.sqrt(pair.effective_radius
                       * float(scene.cohesion.equilibrium_overlap(pair)))
         rolling = f" rolling sds {_g(kt * a)} 0.0 {_g(pair.rolling_friction)}"
-    return {"E": _g(e), "nu": _g(nu), "gamma": _g(scene.cohesion.surface_energy), "kt": _g(kt),
+    gamma, _ = jkr_to_lammps(scene.cohesion)  # exact or noted by _check (the break point)
+    return {"E": _g(e), "nu": _g(nu), "gamma": _g(gamma), "kt": _g(kt),
             "mu": _g(pair.static_friction), "rolling": rolling,
             # the 2021 fix wall/gran mixes E / (2 (1 - nu)): pass E / (1 + nu) (module notes)
             "E_wall": _g(e / (1.0 + nu)), "rho": _g(mat.density),
-            "converted": {"surface_energy": scene.cohesion.surface_energy,
+            "converted": {"surface_energy": gamma,
                           "mindlin_kt": kt, "wall_modulus_passed": e / (1.0 + nu)}}
 
 

@@ -103,3 +103,23 @@ def test_converter_bad_input():
         converters.sjkr_from_liggghts(-1.0)
     with pytest.raises(ValueError, match="surface_energy must be finite and > 0"):
         converters.jkr_from_edem(np.nan)
+
+
+def test_inverse_converters_round_trip(pair):
+    """export's converters are the inverses of the importing ones, exactly."""
+    from granucoh.converters import (jkr_from_lammps, jkr_to_lammps, sjkr_from_liggghts,
+                                     sjkr_to_liggghts)
+    from granucoh.laws import Jkr, Sjkr
+
+    for law in (Sjkr(40424.5), Sjkr(20212.0, area="lens")):
+        model, k_l = sjkr_to_liggghts(law)
+        back = sjkr_from_liggghts(k_l, model)
+        assert back.cohesion_energy_density == pytest.approx(law.cohesion_energy_density,
+                                                             rel=1e-15)
+        assert back.cohesive_force(5e-9, pair) == pytest.approx(law.cohesive_force(5e-9, pair),
+                                                                rel=1e-14)
+    gamma, exact = jkr_to_lammps(Jkr(0.086e-3, break_at="pull_off_force"))
+    assert exact and jkr_from_lammps(gamma).surface_energy == 0.086e-3
+    assert not jkr_to_lammps(Jkr(0.086e-3))[1]  # point C has no LAMMPS equal
+    with pytest.raises(ValueError, match="Sjkr"):
+        sjkr_to_liggghts(Jkr(0.086e-3))
