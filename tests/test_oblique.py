@@ -104,3 +104,25 @@ def test_a_scene_file_sweeps_the_impact_angle(tmp_path):
     rows = list(csv.DictReader(out.open()))
     assert [r["alpha_deg"] for r in rows] == ["0.0", "45.0"]
     assert float(rows[1]["escape_velocity"]) < float(rows[0]["escape_velocity"])
+
+
+def test_a_sticking_impact_leaves_rolling_at_five_sevenths_once_the_spring_is_damped():
+    """Sticking (tan alpha < 7/2 mu (1 + e)): the rigid-body limit is pure rolling at 5/7 v_t
+    (Appendix A's). Hertz-Mindlin reaches it when the tangential spring's energy is damped
+    (e = 0.05 damps both directions); undamped (e = 1) the spring gives it back and the
+    carrier leaves with a tangential rebound instead (Maw, Barber & Fawcett 1976)."""
+    alpha, v0, rc = math.radians(10.0), 0.05, 100e-6
+    vt = v0 * math.sin(alpha)
+
+    def leaves(e):
+        scene = Scene.paper("oblique", "sjkr", 500.0, alpha=alpha, v0=v0, rolling="none",
+                            pair_coefficients={"carrier_wall": {"static_friction": 0.9,
+                                                                "restitution": e}})
+        tr = FixedStep(dt=3e-7, record_every=20).run(scene.model(), record=True).trajectory
+        c = tr.bodies.index("carrier")
+        return tr.vx[-1, c] / vt, tr.omega[-1, c] * rc / vt
+
+    v, w = leaves(0.05)
+    assert v == pytest.approx(5 / 7, rel=0.005) and w == pytest.approx(5 / 7, rel=0.005)
+    v, w = leaves(1.0)
+    assert abs(v - 5 / 7) > 0.1  # the undamped spring's rebound
