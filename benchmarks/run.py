@@ -132,6 +132,28 @@ def beyond_the_paper(repeat, n=1_000_000):
             "oblique_grid_points": int(a.size), "oblique_grid_simulations": g.simulations}
 
 
+def sweep_batched_vs_pointwise():
+    """The Fig. 3 sweep (examples/scenes/fig3_sweep.toml, 18 points, dt given) as batched
+    searches and point by point, in one run; the rows must agree (checked here too)."""
+    import tempfile
+
+    from granucoh.sweep import load_scene_file, run_sweep
+
+    spec = load_scene_file(HERE.parent / "examples" / "scenes" / "fig3_sweep.toml")
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, batch in (("batched", True), ("pointwise", False)):
+            t0 = time.perf_counter()
+            run_sweep(spec, Path(tmp) / f"{name}.csv", progress=False, batch=batch)
+            out[f"{name}_seconds"] = time.perf_counter() - t0
+        rows = [[line.split(",")[:-2] for line in (Path(tmp) / f"{n}.csv").read_text()
+                 .splitlines()] for n in ("batched", "pointwise")]
+    out["points"] = spec.count()
+    out["ratio"] = out["pointwise_seconds"] / out["batched_seconds"]
+    out["same_rows"] = rows[0] == rows[1]
+    return out
+
+
 def search_times(repeat):
     ref = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
     v_ref = ref["escape_velocity"][3]
@@ -221,7 +243,8 @@ def main(argv=None):
                 "throughput": lambda: throughput(ns.repeat), "search": lambda: search_times(1),
                 "planar_vs_3d": lambda: planar_vs_3d(ns.repeat), "profile": profile,
                 "startup": lambda: startup(ns.repeat),
-                "beyond": lambda: beyond_the_paper(ns.repeat)}
+                "beyond": lambda: beyond_the_paper(ns.repeat),
+                "sweep": sweep_batched_vs_pointwise}
     got = {name: sections[name]() for name in steps(sections, "benchmarks", "section",
                                                       ns.no_progress)}
     t3 = got["table3"]
@@ -236,6 +259,7 @@ def main(argv=None):
         "profile": got["profile"],
         "startup_seconds": got["startup"],
         "beyond_the_paper": got["beyond"],
+        "sweep_batched_vs_pointwise": got["sweep"],
     }
     if ns.json:
         print(json.dumps(result, indent=1))
@@ -269,6 +293,10 @@ def main(argv=None):
           f"one oblique DEM search {b['oblique_search_seconds']:.1f} s "
           f"({b['oblique_search_simulations']} runs); a {b['oblique_grid_points']}-point "
           f"oblique grid at 2 % {b['oblique_grid_seconds']:.0f} s in one batch")
+    sw = result["sweep_batched_vs_pointwise"]
+    print(f"Fig. 3 sweep, {sw['points']} points: batched {sw['batched_seconds']:.1f} s, point by "
+          f"point {sw['pointwise_seconds']:.1f} s ({sw['ratio']:.1f}x); same rows: "
+          f"{sw['same_rows']}")
     print("where the fixed-step time goes (batch 1024):")
     for row in result["profile"]:
         print(f"  {row['share']:5.1%}  {row['function']}")

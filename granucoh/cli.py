@@ -397,6 +397,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scheduler", metavar="ADDRESS",
                    help="run on a Dask distributed scheduler, e.g. tcp://127.0.0.1:8786")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-batch", action="store_true",
+                   help="run every point alone (default: points that can share a search run "
+                        "as one batch, with the same numbers)")
     p.add_argument("--yes", action="store_true",
                    help="run a sweep of more points than the limit without asking")
     p.add_argument("--json", action="store_true", help="print one JSON object")
@@ -703,7 +706,7 @@ def _run(ns: argparse.Namespace):
         return {"granucoh_version": api.version(), "file": ns.file,
                 **run_sweep(spec, ns.out, ns.workers, ns.scheduler,
                             not ns.no_progress and sys.stderr.isatty(),
-                            confirm=ns.yes)}, _print_sweep
+                            confirm=ns.yes, batch=not ns.no_batch)}, _print_sweep
     if ns.command == "figure":
         from .gallery import FIGURES, make
 

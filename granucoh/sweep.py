@@ -56,6 +56,7 @@ from pathlib import Path
 from typing import Any, Iterable
 
 import attrs
+import numpy as np
 
 from .materials import BODY_KEYS, PAIR_COEFFICIENTS, PAIR_NAMES
 
@@ -399,6 +400,62 @@ def solve_point(point: dict, law_options: dict) -> dict:
     return row
 
 
+#: The point keys a batched search can vary within one batch (array-valued Scene fields).
+BATCHED_KEYS = ("bond", "theta_deg", "alpha_deg", "phi_deg", "restitution", "static_friction",
+                "rolling_friction")
+
+
+def batch_groups(todo: list, law_options: dict) -> list[list]:
+    """The points that one batched search can take together with the numbers each would get
+    alone, as (index, point) lists in grid order: equal in every key but
+    :data:`BATCHED_KEYS` (none of them unset), and a fixed step given as a number. With
+    dt = "auto" (or the event-driven integrator) every run of a search picks its own step
+    from the speeds it runs, so a batch would change the numbers: such points run alone."""
+    groups: dict = {}
+    for i, p in todo:
+        if p["integrator"] != "verlet" or p["dt"] == "auto":
+            key = ("alone", i)
+        else:
+            key = tuple((k, repr(v)) for k, v in sorted(p.items())
+                        if k not in BATCHED_KEYS or v is None)
+        groups.setdefault(key, []).append((i, p))
+    return list(groups.values())
+
+
+def solve_group(group: list, law_options: dict) -> list:
+    """One batched search over the points of a :func:`batch_groups` group: (index, row)
+    pairs, each row as :func:`solve_point` would give it (``simulations`` is the batch's
+    total, shared)."""
+    from . import __version__
+    from .escape import find_escape_velocity
+
+    if len(group) == 1:
+        return [(group[0][0], solve_point(group[0][1], law_options))]
+    first = group[0][1]
+    arrays = {k: np.array([p[k] for _, p in group], dtype=float) for k in BATCHED_KEYS
+              if first[k] is not None}
+    batched = {**first, **arrays}
+    res = find_escape_velocity(_scene(batched, law_options), _integrator(first),
+                               accuracy=first["accuracy"],
+                               tol=first["tol"], method=first["search"], points=first["points"],
+                               levels=first["levels"], estimate=first["estimate"])
+    dt_used = res.integrator.get("dt", "")
+    out = []
+    for n, (i, p) in enumerate(group):
+        row = {k: p[k] for k in COLUMNS if k in p}
+        row.update(key=point_key(p, law_options), granucoh_version=__version__,
+                   escape_velocity=float(res.escape_velocity[n]),
+                   error_estimate=float(res.error_estimate[n]),
+                   error_bracket=float(res.error_parts["bracket"][n]),
+                   error_discretisation=float(res.error_parts["discretisation"][n]),
+                   target=float(res.target[n]), met=bool(res.met[n]),
+                   bracket_low=float(res.low[n]), bracket_high=float(res.high[n]),
+                   dt_used=dt_used if np.ndim(dt_used) == 0 else dt_used[n],
+                   simulations=res.simulations, monotonic=bool(res.monotonic[n]))
+        out.append((i, row))
+    return out
+
+
 def _done(out: Path, wanted: set) -> set:
     """The keys of the finished rows in ``out``. A torn last row (a run killed while
     writing) is cut off, to be computed again; rows of other settings are refused."""
@@ -435,7 +492,7 @@ def _estimate_note(n_todo: int, seconds_first: float) -> str:
 
 
 def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = None,
-              progress: bool = True, confirm: bool = False) -> dict:
+              progress: bool = True, confirm: bool = False, batch: bool = True) -> dict:
     """Run every point of ``spec`` not yet in ``out`` (CSV); returns a summary.
 
     Rows are written in the grid's order whatever the worker count, each as one
@@ -454,6 +511,9 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
         A progress bar on standard error.
     confirm : bool
         Allow more than :data:`MAX_POINTS` points.
+    batch : bool
+        Run the points that can share a search as one batched search each
+        (:func:`batch_groups`: same numbers as alone, tested); False: every point alone.
     """
     from tqdm import tqdm
 
@@ -476,16 +536,18 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
                desc="sweep", unit="point", dynamic_ncols=True)
     with out.open("a", newline="") as fh:
         rows = _RowWriter(fh, bar, header=new_file, order=[i for i, _ in todo])
+        tasks = _tasks(todo, spec.law_options, batch, max(workers, 1))
         try:
             if scheduler is not None:
-                _run_dask(scheduler, todo, spec.law_options, rows.record)
+                _run_dask(scheduler, tasks, spec.law_options, rows.record)
             elif workers > 1 and todo:
-                _run_processes(workers, todo, spec.law_options, rows.record)
+                _run_processes(workers, tasks, spec.law_options, rows.record)
             else:
-                for n, (i, p) in enumerate(todo):
+                for n, group in enumerate(tasks):
                     start = time.perf_counter()
-                    rows.record(i, solve_point(p, spec.law_options))
-                    if n == 0 and len(todo) > 1:
+                    for i, row in solve_group(group, spec.law_options):
+                        rows.record(i, row)
+                    if n == 0 and len(tasks) > 1 and len(group) == 1:
                         print(_estimate_note(len(todo), time.perf_counter() - start),
                               file=sys.stderr)
         finally:
@@ -539,19 +601,30 @@ class _RowWriter:
         self.written += 1
 
 
-def _run_processes(workers: int, todo: list, law_options: dict, record) -> None:
+def _tasks(todo: list, law_options: dict, batch: bool, workers: int) -> list[list]:
+    """The groups of points to solve, one search each; a group larger than its share of the
+    points is split so that every worker gets a batch."""
+    groups = batch_groups(todo, law_options) if batch else [[t] for t in todo]
+    size = max(1, math.ceil(len(todo) / workers)) if workers > 1 else None
+    if size is None:
+        return groups
+    return [g[k:k + size] for g in groups for k in range(0, len(g), size)]
+
+
+def _run_processes(workers: int, tasks: list, law_options: dict, record) -> None:
     pool = ProcessPoolExecutor(max_workers=workers)
-    futures = {pool.submit(solve_point, p, law_options): i for i, p in todo}
+    futures = [pool.submit(solve_group, g, law_options) for g in tasks]
     try:
         for fut in as_completed(futures):
-            record(futures[fut], fut.result())
+            for i, row in fut.result():
+                record(i, row)
     except BaseException:
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown()
 
 
-def _run_dask(address: str, todo: list, law_options: dict, record) -> None:
+def _run_dask(address: str, tasks: list, law_options: dict, record) -> None:
     try:
         from dask.distributed import Client, as_completed as dask_completed
     except ImportError:
@@ -561,10 +634,11 @@ def _run_dask(address: str, todo: list, law_options: dict, record) -> None:
     except OSError as exc:
         raise ValueError(f"scheduler {address!r} cannot be reached: {exc}") from None
     with client:
-        futures = {client.submit(solve_point, p, law_options, pure=False): i for i, p in todo}
+        futures = [client.submit(solve_group, g, law_options, pure=False) for g in tasks]
         try:
             for fut in dask_completed(list(futures)):
-                record(futures[fut], fut.result())
+                for i, row in fut.result():
+                    record(i, row)
         except BaseException:
             client.cancel(list(futures))
             raise

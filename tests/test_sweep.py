@@ -258,3 +258,46 @@ def test_the_row_key_names_the_law_implementation(monkeypatch):
                                               EP("other", "granucoh-other", mod)])
     monkeypatch.setattr(plugins, "_REGISTRY", reg)
     assert sweep.point_key(point, {}) != before
+
+
+BATCH_FILE = """[scene]
+kind = "impulsive"
+law = "sjkr"
+[search]
+dt = 1e-7
+accuracy = 0.01
+[sweep]
+bond = [500, 5000]
+theta_deg = [30, 60, 90]
+static_friction = [0.1, 0.45]
+"""
+
+
+def _rows(path):
+    import csv
+
+    return [{k: v for k, v in r.items() if k != "simulations"}
+            for r in csv.DictReader(path.open())]
+
+
+def test_batched_sweep_gives_the_point_by_point_numbers(tmp_path):
+    """Points that differ only in array-valued fields share one batched search, and every
+    row is what the point gets alone (the runs' count aside, which is the batch's)."""
+    from granucoh.sweep import batch_groups, parse_scene_file, run_sweep
+
+    spec = parse_scene_file(BATCH_FILE)
+    assert [len(g) for g in batch_groups(list(enumerate(spec.points())), {})] == [12]
+    run_sweep(spec, tmp_path / "b.csv", progress=False)
+    run_sweep(spec, tmp_path / "p.csv", progress=False, batch=False)
+    run_sweep(spec, tmp_path / "w.csv", progress=False, workers=2)
+    assert _rows(tmp_path / "b.csv") == _rows(tmp_path / "p.csv") == _rows(tmp_path / "w.csv")
+
+
+def test_auto_dt_points_run_alone():
+    """With dt = "auto" each run picks its step from its own speeds: a batch would change
+    the numbers, so such points are not batched."""
+    from granucoh.sweep import batch_groups, parse_scene_file
+
+    spec = parse_scene_file(BATCH_FILE.replace("dt = 1e-7\n", ""))
+    groups = batch_groups(list(enumerate(spec.points())), {})
+    assert len(groups) == 12 and all(len(g) == 1 for g in groups)
