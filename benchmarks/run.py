@@ -146,8 +146,11 @@ def sweep_batched_vs_pointwise():
             t0 = time.perf_counter()
             run_sweep(spec, Path(tmp) / f"{name}.csv", progress=False, batch=batch)
             out[f"{name}_seconds"] = time.perf_counter() - t0
-        rows = [[line.split(",")[:-2] for line in (Path(tmp) / f"{n}.csv").read_text()
-                 .splitlines()] for n in ("batched", "pointwise")]
+        import csv
+
+        rows = [[{k: v for k, v in r.items() if k != "simulations"}
+                 for r in csv.DictReader((Path(tmp) / f"{n}.csv").open())]
+                for n in ("batched", "pointwise")]
     out["points"] = spec.count()
     out["ratio"] = out["pointwise_seconds"] / out["batched_seconds"]
     out["same_rows"] = rows[0] == rows[1]

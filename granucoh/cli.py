@@ -664,6 +664,9 @@ def _writable_folder(option: str, path: str) -> None:
     existing = p
     while not os.path.exists(existing):
         existing = os.path.dirname(existing)
+    if existing != p and not os.path.isdir(existing):
+        raise ValueError(f"{option} {_shorten(path, 120)!r}: {existing!r} is a file, not a "
+                         "folder")
     if not _can_create_in(existing):
         raise ValueError(f"{option} {_shorten(path, 120)!r}: {existing!r} is not writable")
 

@@ -108,7 +108,8 @@ def _distribution(key: str, spec: Any, source: str):
             raise ValueError(f"{where}: parameter {k} must be a finite number, got {val!r}")
     try:
         frozen = family(**params)
-        lo, hi = frozen.ppf(1e-12), frozen.ppf(1.0 - 1e-12)
+        with np.errstate(all="ignore"):  # a bad parameter gives NaN, reported below
+            lo, hi = frozen.ppf(1e-12), frozen.ppf(1.0 - 1e-12)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{where}: {spec['dist']} does not take {params}: {exc}") from None
     if not (np.isfinite(lo) and np.isfinite(hi)):
@@ -280,12 +281,24 @@ def _verdicts(spec: FractionSpec, s: dict) -> np.ndarray:
     return _ratios(spec, s) >= 1.0
 
 
-def _generators(seed: int, levels: int) -> tuple[list, list]:
-    """Independent streams per level for the samples and for the DEM check's choice, from one
-    seed: a level's numbers depend neither on the other levels nor on ``check``."""
-    children = np.random.SeedSequence(seed).spawn(2 * levels)
-    return ([np.random.default_rng(c) for c in children[:levels]],
-            [np.random.default_rng(c) for c in children[levels:]])
+def _generators(seed: int, levels: list) -> tuple[list, list]:
+    """Independent streams per level for the samples and for the DEM check's choice, from the
+    seed and the level's own value: a level's numbers depend neither on the other levels
+    (nor on its place in the list) nor on ``check``."""
+    def stream(level, purpose: int):
+        salt = np.frombuffer(repr(level).encode(), dtype=np.uint8).tolist()
+        return np.random.default_rng(np.random.SeedSequence([seed, purpose, *salt]))
+
+    return [stream(x, 0) for x in levels], [stream(x, 1) for x in levels]
+
+
+CHUNK = 1_000_000  # samples drawn and judged at once: bounds the memory, not the numbers
+
+
+def _chunks(spec: FractionSpec, key, level, n: int, rng):
+    """The samples of one level in chunks of CHUNK, drawn in the same order whatever asks."""
+    for start in range(0, n, CHUNK):
+        yield _samples(spec, key, level, min(CHUNK, n - start), rng)
 
 
 def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
@@ -294,8 +307,8 @@ def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
     key, values = spec.levels()
     n = samples or spec.settings["samples"]
     out = {}
-    for level, rng, _ in zip(values, *_generators(spec.settings["seed"], len(values))):
-        ratio = _ratios(spec, _samples(spec, key, level, n, rng))
+    for level, rng, _ in zip(values, *_generators(spec.settings["seed"], values)):
+        ratio = np.concatenate([_ratios(spec, s) for s in _chunks(spec, key, level, n, rng)])
         with np.errstate(divide="ignore"):
             out[level] = np.where(ratio > 0, 1.0 / np.sqrt(np.where(ratio > 0, ratio, 1.0)),
                                   np.inf)
@@ -340,11 +353,10 @@ def run(spec: FractionSpec, progress=None) -> dict:
     st = spec.settings
     key, values = spec.levels()
     out = []
-    for level, rng, check_rng in zip(values, *_generators(st["seed"], len(values))):
-        n, chunk, detached = st["samples"], 1_000_000, 0
+    for level, rng, check_rng in zip(values, *_generators(st["seed"], values)):
+        n, detached = st["samples"], 0
         kept = None
-        for start in range(0, n, chunk):  # chunks bound the memory; same numbers any size
-            s = _samples(spec, key, level, min(chunk, n - start), rng)
+        for s in _chunks(spec, key, level, n, rng):
             verdict = _verdicts(spec, s)
             detached += int(verdict.sum())
             if kept is None:

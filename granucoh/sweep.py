@@ -411,10 +411,13 @@ def batch_groups(todo: list, law_options: dict) -> list[list]:
     :data:`BATCHED_KEYS` (none of them unset), and a fixed step given as a number. With
     dt = "auto" (or the event-driven integrator) every run of a search picks its own step
     from the speeds it runs, so a batch would change the numbers: such points run alone."""
+    from . import scenes
+
     groups: dict = {}
     for i, p in todo:
-        if p["integrator"] != "verlet" or p["dt"] == "auto":
-            key = ("alone", i)
+        own_bracket = hasattr(scenes.get(p["kind"]), "default_bracket")
+        if p["integrator"] != "verlet" or p["dt"] == "auto" or own_bracket:
+            key = ("alone", i)  # a scene's own bracket may depend on the whole batch
         else:
             key = tuple((k, repr(v)) for k, v in sorted(p.items())
                         if k not in BATCHED_KEYS or v is None)
@@ -488,7 +491,7 @@ def _done(out: Path, wanted: set) -> set:
 
 def _estimate_note(n_todo: int, seconds_first: float) -> str:
     return (f"sweep: {n_todo} points to compute, about {n_todo * seconds_first:.0f} s at the "
-            f"first point's pace ({seconds_first:.2g} s)")
+            f"first task's pace ({seconds_first:.2g} s a point)")
 
 
 def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = None,
@@ -536,7 +539,7 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
                desc="sweep", unit="point", dynamic_ncols=True)
     with out.open("a", newline="") as fh:
         rows = _RowWriter(fh, bar, header=new_file, order=[i for i, _ in todo])
-        tasks = _tasks(todo, spec.law_options, batch, max(workers, 1))
+        tasks = _tasks(todo, spec.law_options, batch)
         try:
             if scheduler is not None:
                 _run_dask(scheduler, tasks, spec.law_options, rows.record)
@@ -547,9 +550,9 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
                     start = time.perf_counter()
                     for i, row in solve_group(group, spec.law_options):
                         rows.record(i, row)
-                    if n == 0 and len(tasks) > 1 and len(group) == 1:
-                        print(_estimate_note(len(todo), time.perf_counter() - start),
-                              file=sys.stderr)
+                    if n == 0 and len(tasks) > 1:
+                        print(_estimate_note(len(todo), (time.perf_counter() - start)
+                                             / len(group)), file=sys.stderr)
         finally:
             rows.flush_waiting()  # rows finished out of order are kept, whatever ended the run
             bar.close()
@@ -601,14 +604,17 @@ class _RowWriter:
         self.written += 1
 
 
-def _tasks(todo: list, law_options: dict, batch: bool, workers: int) -> list[list]:
-    """The groups of points to solve, one search each; a group larger than its share of the
-    points is split so that every worker gets a batch."""
+#: The most points one batched search takes: a sweep's tasks, the work an interruption or a
+#: failing point can lose, and the rows one task writes at once. Fixed, so that the files
+#: are the same whatever the worker count.
+BATCH_POINTS = 16
+
+
+def _tasks(todo: list, law_options: dict, batch: bool) -> list[list]:
+    """The groups of points to solve, one search each, at most BATCH_POINTS points each
+    (workers take them in parallel)."""
     groups = batch_groups(todo, law_options) if batch else [[t] for t in todo]
-    size = max(1, math.ceil(len(todo) / workers)) if workers > 1 else None
-    if size is None:
-        return groups
-    return [g[k:k + size] for g in groups for k in range(0, len(g), size)]
+    return [g[k:k + BATCH_POINTS] for g in groups for k in range(0, len(g), BATCH_POINTS)]
 
 
 def _run_processes(workers: int, tasks: list, law_options: dict, record) -> None:

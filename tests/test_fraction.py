@@ -179,3 +179,19 @@ def test_escape_ratios_are_the_distribution_behind_the_fraction():
         result = run(parse(text.replace("check = 0", f"check = {check}")))
         for row in result["levels"]:
             assert np.mean(ratios[row["level"]] < 1) == row["fraction"]
+
+
+def test_chunks_and_level_order_change_no_number(monkeypatch):
+    """Samples are drawn in chunks (memory), each level from its own stream: the numbers do
+    not depend on the chunk boundaries' use, nor on a level's place in the list."""
+    import granucoh.fraction as fr
+
+    monkeypatch.setattr(fr, "CHUNK", 1000)
+    text = _spec(**{**CLOSED, "v0": '{ dist = "uniform", loc = 3.0, scale = 1.0 }',
+                    "pull_off_force": "[2.5e-8, 2.5e-7]"}) \
+        .replace("SAMPLES", "2500").replace("SEED", "5")
+    ratios = fr.escape_ratios(parse(text))["ratios"]
+    rows = {r["level"]: r["fraction"] for r in run(parse(text))["levels"]}
+    assert all(np.mean(ratios[k] < 1) == f for k, f in rows.items())
+    flipped = run(parse(text.replace("[2.5e-8, 2.5e-7]", "[2.5e-7, 2.5e-8]")))["levels"]
+    assert {r["level"]: r["fraction"] for r in flipped} == rows

@@ -290,7 +290,20 @@ def test_batched_sweep_gives_the_point_by_point_numbers(tmp_path):
     run_sweep(spec, tmp_path / "b.csv", progress=False)
     run_sweep(spec, tmp_path / "p.csv", progress=False, batch=False)
     run_sweep(spec, tmp_path / "w.csv", progress=False, workers=2)
-    assert _rows(tmp_path / "b.csv") == _rows(tmp_path / "p.csv") == _rows(tmp_path / "w.csv")
+    assert _rows(tmp_path / "b.csv") == _rows(tmp_path / "p.csv")
+    # the batches do not depend on the worker count: byte-identical files
+    assert (tmp_path / "b.csv").read_bytes() == (tmp_path / "w.csv").read_bytes()
+
+
+def test_scenes_with_their_own_bracket_run_alone():
+    """The spin scenes' bracket may depend on every member of a batch (its analytic
+    threshold is refused for all when one member's overlap is large): not batched."""
+    from granucoh.sweep import batch_groups, parse_scene_file
+
+    spec = parse_scene_file(BATCH_FILE.replace('"impulsive"', '"spin"').replace(
+        "theta_deg = [30, 60, 90]\n", ""))
+    groups = batch_groups(list(enumerate(spec.points())), {})
+    assert all(len(g) == 1 for g in groups)
 
 
 def test_auto_dt_points_run_alone():
