@@ -368,6 +368,24 @@ def _add_export_parser(sub) -> None:
                    help="also run it with the real program (liggghts or lmp) and compare")
 
 
+def _add_sweep_parser(sub) -> None:
+    p = sub.add_parser("sweep", help="escape velocity over a grid of parameters (scene file)")
+    p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
+    p.add_argument("--out", required=True, metavar="FILE.csv",
+                   help="results, one row per point; points already in it are skipped")
+    p.add_argument("--workers", type=_count("--workers", 1024), default=1, metavar="N",
+                   help="local processes (default 1)")
+    p.add_argument("--scheduler", metavar="ADDRESS",
+                   help="run on a Dask distributed scheduler, e.g. tcp://127.0.0.1:8786")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--no-batch", action="store_true",
+                   help="run every point alone (default: points that can share a search run "
+                        "as one batch, with the same numbers)")
+    p.add_argument("--yes", action="store_true",
+                   help="run a sweep of more points than the limit without asking")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="granucoh", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"granucoh {api.version()}")
@@ -388,23 +406,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_simulate_parser(sub)
     _add_export_parser(sub)
 
-    p = sub.add_parser("sweep", help="escape velocity over a grid of parameters (scene file)")
-    p.add_argument("file", metavar="SCENE.toml", help="scene file with an optional [sweep] grid")
-    p.add_argument("--out", required=True, metavar="FILE.csv",
-                   help="results, one row per point; points already in it are skipped")
-    p.add_argument("--workers", type=_count("--workers", 1024), default=1, metavar="N",
-                   help="local processes (default 1)")
-    p.add_argument("--scheduler", metavar="ADDRESS",
-                   help="run on a Dask distributed scheduler, e.g. tcp://127.0.0.1:8786")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
-    p.add_argument("--no-batch", action="store_true",
-                   help="run every point alone (default: points that can share a search run "
-                        "as one batch, with the same numbers)")
-    p.add_argument("--yes", action="store_true",
-                   help="run a sweep of more points than the limit without asking")
-    p.add_argument("--json", action="store_true", help="print one JSON object")
-
-    from .gallery_names import NAMES as FIGURES  # matplotlib only when a figure is drawn
+    _add_sweep_parser(sub)
 
     p = sub.add_parser("fraction", help="detached fraction for an impact distribution "
                                         "(scene file; Monte Carlo with a DEM check)")
@@ -418,6 +420,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_progress_option(p)
 
     p = sub.add_parser("figure", help="regenerate a table or figure of the paper as PNG")
+    from .gallery_names import NAMES as FIGURES  # matplotlib only when a figure is drawn
+
     p.add_argument("name", choices=[*FIGURES, "all"], help="which one, or all")
     p.add_argument("--out", default=".", metavar="DIR", help="directory for the PNGs (default .)")
     _add_progress_option(p)

@@ -546,18 +546,23 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
             elif workers > 1 and todo:
                 _run_processes(workers, tasks, spec.law_options, rows.record)
             else:
-                for n, group in enumerate(tasks):
-                    start = time.perf_counter()
-                    for i, row in solve_group(group, spec.law_options):
-                        rows.record(i, row)
-                    if n == 0 and len(tasks) > 1:
-                        print(_estimate_note(len(todo), (time.perf_counter() - start)
-                                             / len(group)), file=sys.stderr)
+                _run_here(tasks, len(todo), spec.law_options, rows.record)
         finally:
             rows.flush_waiting()  # rows finished out of order are kept, whatever ended the run
             bar.close()
     return {"points": len(points), "skipped": len(points) - len(todo), "computed": rows.written,
             "out": str(out)}
+
+
+def _run_here(tasks: list, n_todo: int, law_options: dict, record) -> None:
+    """The tasks in this process, with a time estimate after the first."""
+    for n, group in enumerate(tasks):
+        start = time.perf_counter()
+        for i, row in solve_group(group, law_options):
+            record(i, row)
+        if n == 0 and len(tasks) > 1:
+            print(_estimate_note(n_todo, (time.perf_counter() - start) / len(group)),
+                  file=sys.stderr)
 
 
 def _workers(asked: int, n_todo: int) -> int:
