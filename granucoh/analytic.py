@@ -43,6 +43,7 @@ __all__ = [
     "SPIN_STARTS",
     "spin_escape_rate",
     "spin_tension_curve",
+    "bonded_branch",
 ]
 
 #: How a spinning carrier's API starts: at the static equilibrium overlap, spun up at once
@@ -144,11 +145,17 @@ def spin_tension_curve(law: CohesionLaw, pair: Pair, samples: int = SPIN_GRID):
     """(overlaps, attraction) along the bonded branch from the equilibrium overlap down to
     the break point: delta (samples, *batch), m, and -F_net(delta) (N, > 0 attracting)."""
     _check_pair(pair)
-    d_e = np.asarray(law.equilibrium_overlap(pair), dtype=float)
-    d_b = np.asarray(law.break_overlap(pair), dtype=float)
-    s = np.linspace(0.0, 1.0, samples).reshape((samples,) + (1,) * np.ndim(d_e))
-    delta = d_e - s * (d_e - d_b)
+    delta = bonded_branch(law.equilibrium_overlap(pair), law.break_overlap(pair), samples)
     return delta, -np.asarray(law.normal_force(delta, pair), dtype=float)
+
+
+def bonded_branch(equilibrium, break_overlap, samples: int):
+    """``samples`` overlaps (m) from the equilibrium overlap down to the break point, shape
+    (samples, *batch)."""
+    d_e = np.asarray(equilibrium, dtype=float)
+    d_b = np.asarray(break_overlap, dtype=float)
+    s = np.linspace(0.0, 1.0, samples).reshape((samples,) + (1,) * np.ndim(d_e))
+    return d_e - s * (d_e - d_b)
 
 
 def spin_escape_rate(law: CohesionLaw, pair: Pair, start: str = "sudden",

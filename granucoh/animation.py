@@ -40,7 +40,7 @@ def check_target(path) -> str:
     return "pillow"
 
 
-def _frame_data(result, model):
+def _frame_data(result):
     """Per sample: API and carrier centres (x, z), the carrier's (fixed at the origin if it
     is not free)."""
     tr = result.trajectory
@@ -67,7 +67,7 @@ class _Frames:
 
         tr, scene = result.trajectory, model.scene
         self.ra, self.rc = float(scene.api.radius), float(scene.carrier.radius)
-        self.api, self.carrier = _frame_data(result, model)
+        self.api, self.carrier = _frame_data(result)
         self.chosen, self.t_us = chosen, tr.time * 1e6
         self.fig = fig = plt.figure(figsize=(11, 4.2))
         grid = fig.add_gridspec(2, 3, width_ratios=[1.2, 1.0, 1.3])

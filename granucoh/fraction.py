@@ -304,14 +304,14 @@ def _chunks(spec: FractionSpec, key, level, n: int, rng):
 def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
     """v_e / v0 of every sample, per level (< 1: the API comes off): the distribution behind
     the fraction. ``samples`` per level (default the spec's)."""
+    from .impact import speed_factor
+
     key, values = spec.levels()
     n = samples or spec.settings["samples"]
     out = {}
     for level, rng, _ in zip(values, *_generators(spec.settings["seed"], values)):
         ratio = np.concatenate([_ratios(spec, s) for s in _chunks(spec, key, level, n, rng)])
-        with np.errstate(divide="ignore"):
-            out[level] = np.where(ratio > 0, 1.0 / np.sqrt(np.where(ratio > 0, ratio, 1.0)),
-                                  np.inf)
+        out[level] = speed_factor(ratio)
     return {"level_key": key, "ratios": out}
 
 
@@ -319,8 +319,10 @@ def _check_indices(s: dict, k: int, rng) -> np.ndarray:
     """k random samples the DEM scene can start: anywhere on the carrier (the oblique scene
     takes the whole sphere) but the cap under the contact point, where the API would start
     inside the wall (the wall scene's limit on theta, with margin for the overlap)."""
-    rc, ra = s["carrier_radius"], s["api_radius"]
-    ok = np.sin(s["theta"]) <= (rc - ra) / (rc + ra) - 1e-6
+    from .scenes.wall import highest_sin_theta
+
+    # at zero overlap, less a margin: stricter than the scene's own limit at delta_E > 0
+    ok = np.sin(s["theta"]) <= highest_sin_theta(s["carrier_radius"], s["api_radius"], 0.0) - 1e-6
     idx = np.flatnonzero(ok)
     return np.sort(rng.choice(idx, size=min(k, idx.size), replace=False)) if idx.size else idx
 

@@ -46,7 +46,8 @@ from .analytic import _check_pair, centrifugal_path
 from .laws.base import CohesionLaw
 from .materials import Pair
 
-__all__ = ["JUMPS", "carrier_jump", "energy_ratio", "escape_velocity", "detaches"]
+__all__ = ["JUMPS", "carrier_jump", "energy_ratio", "escape_velocity", "speed_factor",
+           "detaches"]
 
 JUMPS = ("rigid", "paper")
 
@@ -150,10 +151,15 @@ def escape_velocity(law: CohesionLaw, pair: Pair, alpha, theta, phi=0.0, restitu
     """The impact speed v_e (m/s) at which the API at (theta, phi) comes off, without
     initial spin. Every term scales with v0^2 (the switch between sticking and sliding
     depends on alpha only), so v_e = 1 / sqrt(ratio at v0 = 1 m/s)."""
-    ratio = energy_ratio(law, pair, 1.0, alpha, theta, phi, restitution, friction,
-                         api_restitution=api_restitution, jump=jump, path=path)
-    with np.errstate(divide="ignore"):
-        return np.where(ratio > 0, 1.0 / np.sqrt(np.where(ratio > 0, ratio, 1.0)), np.inf)
+    return speed_factor(energy_ratio(law, pair, 1.0, alpha, theta, phi, restitution, friction,
+                                     api_restitution=api_restitution, jump=jump, path=path))
+
+
+def speed_factor(ratio):
+    """v_e / v0 from the energy ratio at v0 (every term scales with v0^2): 1 / sqrt(ratio),
+    infinite where the impact loads the bond not at all."""
+    ratio = np.asarray(ratio, dtype=float)
+    return np.where(ratio > 0, 1.0 / np.sqrt(np.where(ratio > 0, ratio, 1.0)), np.inf)
 
 
 def detaches(law: CohesionLaw, pair: Pair, v0, alpha, theta, phi=0.0, **options):

@@ -115,6 +115,7 @@ def repeated_impacts(impacts, n_api: int = 200, law: str = "sjkr", bond: float =
     from scipy.spatial.transform import Rotation
 
     from . import impact
+    from .scenes.wall import highest_sin_theta
 
     if reorient not in ("random", "none"):
         raise ValueError(f"reorient must be 'random' or 'none', got {reorient!r}")
@@ -125,7 +126,7 @@ def repeated_impacts(impacts, n_api: int = 200, law: str = "sjkr", bond: float =
     base = Scene.paper("oblique", law, bond, api=Particle(ra), carrier=Particle(rc))
     law_obj, pair = base.cohesion, base.api_carrier_pair()
     d_e = float(law_obj.equilibrium_overlap(pair))
-    cap = (rc - ra) / (rc + ra - d_e)  # sin(theta) beyond which the API starts in the wall
+    cap = highest_sin_theta(rc, ra, d_e)  # beyond it the API would start in the wall
     attached = {"analytic": np.ones(n_api, bool), "dem": np.ones(n_api, bool)}
     rotation = np.eye(3)
     rows = []

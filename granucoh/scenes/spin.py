@@ -57,10 +57,10 @@ def _radius_sum(scene):
 def _steady_overlap(bond, scene, mu, omega):
     """The overlap where the attraction holds the co-rotation, on the stable branch (between
     the equilibrium and the largest attraction); the largest attraction's where none does."""
+    from ..analytic import bonded_branch
+
     d_e = np.asarray(bond.equilibrium_overlap(), dtype=float)
-    d_b = np.asarray(bond.normal.break_overlap(), dtype=float)
-    s = np.linspace(0.0, 1.0, GRID).reshape((GRID,) + (1,) * d_e.ndim)
-    grid = d_e - s * (d_e - d_b)
+    grid = bonded_branch(d_e, bond.normal.break_overlap(), GRID)
     need = -np.asarray(bond.net_normal_force(grid), dtype=float) / (_radius_sum(scene) - grid)
     top = np.take_along_axis(grid, np.argmax(need, axis=0)[None], axis=0)[0]
     target = mu * np.asarray(omega, dtype=float) ** 2

@@ -26,19 +26,24 @@ WATCH = 1.0
 TIMEOUT = 50.0
 
 
+def highest_sin_theta(carrier_radius, api_radius, overlap):
+    """The largest sin(theta) at which an API bonded at ``overlap`` on a carrier touching the
+    wall z = 0 stays clear of the wall: rc - (rc + ra - overlap) sin(theta) - ra >= 0."""
+    return (carrier_radius - api_radius) / (carrier_radius + api_radius - overlap)
+
+
 def validate(scene) -> None:
     """At t = 0 only the carrier may touch the wall."""
     pair = scene.api_carrier_pair()
     d_e = scene.cohesion.equilibrium_overlap(pair)
     rc, ra = scene.carrier.radius, scene.api.radius
-    lowest = rc - (rc + ra - d_e) * np.sin(scene.theta) - ra
-    if np.any(lowest < 0):
+    ratio = highest_sin_theta(rc, ra, d_e)
+    if np.any(np.sin(scene.theta) > ratio):
         if np.any(np.asarray(ra) >= np.asarray(rc)):
             raise ValueError(f"api_radius ({v._show(ra)} m) must be smaller than carrier_radius "
                              f"({v._show(rc)} m) in the wall scene: a larger API would start "
                              "inside the wall")
-        ratio = np.min((rc - ra) / (rc + ra - d_e))
-        limit = math.degrees(math.asin(min(1.0, max(-1.0, float(ratio)))))
+        limit = math.degrees(math.asin(min(1.0, max(-1.0, float(np.min(ratio))))))
         v.check_value("theta", np.degrees(np.max(scene.theta)), False,
                       f"<= {limit:.2f} deg in the wall scene for these radii (the API would "
                       "start inside the wall)")
