@@ -378,26 +378,42 @@ def _version(distribution: str) -> str:
         return "?"
 
 
+def _search(point: dict, law_options: dict):
+    """The escape-velocity search of a point's scene (array-valued fields: a batch) with the
+    point's integrator and search settings."""
+    from .escape import find_escape_velocity
+
+    return find_escape_velocity(_scene(point, law_options), _integrator(point),
+                                accuracy=point["accuracy"], tol=point["tol"],
+                                method=point["search"], points=point["points"],
+                                levels=point["levels"], estimate=point["estimate"])
+
+
+def _row(point: dict, law_options: dict, res, n: tuple = ()) -> dict:
+    """A point's CSV row from a search result (``n``: the point's index in a batch)."""
+    from . import __version__
+
+    def at(a):
+        return np.asarray(a)[n]
+
+    dt_used = res.integrator.get("dt", "")
+    row = {k: point[k] for k in COLUMNS if k in point}
+    row.update(key=point_key(point, law_options), granucoh_version=__version__,
+               escape_velocity=float(at(res.escape_velocity)),
+               error_estimate=float(at(res.error_estimate)),
+               error_bracket=float(at(res.error_parts["bracket"])),
+               error_discretisation=float(at(res.error_parts["discretisation"])),
+               target=float(at(res.target)), met=bool(at(res.met)),
+               bracket_low=float(at(res.low)), bracket_high=float(at(res.high)),
+               dt_used=dt_used if np.ndim(dt_used) == 0 else dt_used[n[0]],
+               simulations=res.simulations, monotonic=bool(at(res.monotonic)))
+    return row
+
+
 def solve_point(point: dict, law_options: dict) -> dict:
     """One point of a sweep: its escape velocity and error (a top-level function, so it
     pickles)."""
-    from . import __version__
-    from .escape import find_escape_velocity
-
-    res = find_escape_velocity(_scene(point, law_options), _integrator(point),
-                               accuracy=point["accuracy"], tol=point["tol"],
-                               method=point["search"], points=point["points"],
-                               levels=point["levels"], estimate=point["estimate"])
-    row = {k: point[k] for k in COLUMNS if k in point}
-    row.update(key=point_key(point, law_options), granucoh_version=__version__,
-               escape_velocity=float(res.escape_velocity),
-               error_estimate=float(res.error_estimate),
-               error_bracket=float(res.error_parts["bracket"]),
-               error_discretisation=float(res.error_parts["discretisation"]),
-               target=float(res.target), met=bool(res.met), bracket_low=float(res.low),
-               bracket_high=float(res.high), dt_used=res.integrator.get("dt", ""),
-               simulations=res.simulations, monotonic=bool(res.monotonic))
-    return row
+    return _row(point, law_options, _search(point, law_options))
 
 
 #: The point keys a batched search can vary within one batch (array-valued Scene fields).
@@ -429,34 +445,13 @@ def solve_group(group: list, law_options: dict) -> list:
     """One batched search over the points of a :func:`batch_groups` group: (index, row)
     pairs, each row as :func:`solve_point` would give it (``simulations`` is the batch's
     total, shared)."""
-    from . import __version__
-    from .escape import find_escape_velocity
-
     if len(group) == 1:
         return [(group[0][0], solve_point(group[0][1], law_options))]
     first = group[0][1]
     arrays = {k: np.array([p[k] for _, p in group], dtype=float) for k in BATCHED_KEYS
               if first[k] is not None}
-    batched = {**first, **arrays}
-    res = find_escape_velocity(_scene(batched, law_options), _integrator(first),
-                               accuracy=first["accuracy"],
-                               tol=first["tol"], method=first["search"], points=first["points"],
-                               levels=first["levels"], estimate=first["estimate"])
-    dt_used = res.integrator.get("dt", "")
-    out = []
-    for n, (i, p) in enumerate(group):
-        row = {k: p[k] for k in COLUMNS if k in p}
-        row.update(key=point_key(p, law_options), granucoh_version=__version__,
-                   escape_velocity=float(res.escape_velocity[n]),
-                   error_estimate=float(res.error_estimate[n]),
-                   error_bracket=float(res.error_parts["bracket"][n]),
-                   error_discretisation=float(res.error_parts["discretisation"][n]),
-                   target=float(res.target[n]), met=bool(res.met[n]),
-                   bracket_low=float(res.low[n]), bracket_high=float(res.high[n]),
-                   dt_used=dt_used if np.ndim(dt_used) == 0 else dt_used[n],
-                   simulations=res.simulations, monotonic=bool(res.monotonic[n]))
-        out.append((i, row))
-    return out
+    res = _search({**first, **arrays}, law_options)
+    return [(i, _row(p, law_options, res, (n,))) for n, (i, p) in enumerate(group)]
 
 
 def _done(out: Path, wanted: set) -> set:
