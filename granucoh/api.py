@@ -387,10 +387,8 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
            "rolling": s["rolling"], "conventions": sc.conventions.name, **res.as_dict()}
     out["units"] = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m/s",
                     "target": "m/s", "dt": "s"}
-    from . import scenes
-
-    searched = scenes.searched(s["scene"])
-    if searched is not None:  # a scene whose search variable is not an impact speed
+    searched = res.quantity  # the search variable, where it is not an impact speed
+    if searched is not None:
         out["searched"] = searched
         out[searched["key"]] = out["escape_velocity"]
         out["units"] = {**{k: searched["unit"] for k in ("escape_velocity", "error_estimate",
