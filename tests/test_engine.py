@@ -236,7 +236,7 @@ def test_divergence_is_reported(monkeypatch):
     monkeypatch.setattr(System, "assemble", poisoned)
     with pytest.raises(NumericalError, match=r"non-finite state at t = 2\.4e-06 s \(step 4, "
                                              r"dt = 6e-07 s\) in batch element\(s\) \[\[1\]\]"):
-        FixedStep(dt=6e-7).run(paper("wall", v0=np.array([0.1, 0.2, 0.3])).model())
+        FixedStep(dt=6e-7, kernel="numpy").run(paper("wall", v0=np.array([0.1, 0.2, 0.3])).model())
 
 
 # --- the search on synthetic outcomes ------------------------------------------------------

@@ -41,7 +41,12 @@ from . import verlet
 from .base import Carry, Stepper
 from .driver import ENERGY_KEYS
 
-__all__ = ["FixedStep", "PAPER_TIME_STEP"]
+__all__ = ["FixedStep", "PAPER_TIME_STEP", "KERNELS"]
+
+#: Where the steps run: "auto" (the compiled path where numba is installed, the scene's laws
+#: supply kernels and the run is worth loading it for: see compiled.worth_it; else NumPy),
+#: "numpy" (the reference) or "compiled" (refused, with the reason, where it cannot run).
+KERNELS = ("auto", "numpy", "compiled")
 
 PAPER_TIME_STEP = 6.0e-7  # s, Sec. 3.1
 
@@ -130,6 +135,8 @@ class FixedStep(Stepper):
     cdt: str = attrs.field(default="stick", validator=v.one_of(*TREATMENTS))
     on_unstable: str = attrs.field(default="warn", validator=v.one_of("warn", "raise", "ignore"))
 
+    kernel: str = attrs.field(default="auto", validator=v.one_of(*KERNELS))
+
     name = "verlet"
     batched = True
     refinement_ratio = 2.0  # refined(): dt / 2
@@ -139,6 +146,24 @@ class FixedStep(Stepper):
 
     def wants_record(self) -> bool:
         return self.record_every is not None
+
+    def run(self, model, record: bool | None = None, progress=None):
+        """Run ``model`` to its stop rule (a RunResult): on the compiled path where ``kernel``
+        allows and the scene can (:mod:`granucoh.integrators.compiled`), else on NumPy with
+        the shared driver; ``settings["kernel"]`` says which ran."""
+        record = self.wants_record() if record is None else record
+        if self.kernel != "numpy":
+            from . import compiled
+
+            why = compiled.why_not(model, record, progress)
+            if why is None and (self.kernel == "compiled" or compiled.worth_it(self, model)):
+                result = compiled.run(self, model)
+                if result is not None:
+                    return result
+            elif self.kernel == "compiled":
+                raise ValueError(f"kernel='compiled' cannot run this scene: {why}; use "
+                                 "kernel='auto' or 'numpy'")
+        return super().run(model, record, progress)
 
     def time_step(self, model) -> tuple[float, float]:
         """(dt, critical time step) for ``model``; warns or raises if dt exceeds the limit."""
@@ -187,7 +212,8 @@ class FixedStep(Stepper):
         state = model.initial.replace(history=evaluation.history)
         shape = model.batch_shape
         work = {k: np.zeros(shape) for k in ENERGY_KEYS[4:7]} if record else None
-        used = {**self.settings(), "dt": dt, "dt_setting": self.dt, "critical_time_step": limit}
+        used = {**self.settings(), "dt": dt, "dt_setting": self.dt, "critical_time_step": limit,
+                "kernel": "numpy"}
         pairs = system.power_pairs(evaluation.contacts) if record else None
         return Carry(0.0, state, *_status(evaluation), 0, work,
                      [(0.0, state, work)] if record else (), used, _Data(evaluation, pairs))

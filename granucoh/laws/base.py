@@ -181,6 +181,15 @@ class Law(abc.ABC):
         """True if the law exerts nothing at all; such a law is not evaluated."""
         return False
 
+    def kernel(self, pair: Pair):
+        """The law's compiled kernel for the fixed-step fast path
+        (:mod:`granucoh.integrators.compiled`): ``(code, coefficients)`` — which of the
+        kernel's built-in formulas it is and its coefficients for ``pair`` (numbers or
+        arrays of the batch shape) — or ``None`` (the default): the contact then runs on
+        the NumPy path, which is always the reference. Only a class that defines this
+        method itself is taken at its word; a subclass that inherits it runs on NumPy."""
+        return None
+
     @classmethod
     def describe(cls) -> dict[str, Any]:
         """Kind, name, documentation line and parameters with units."""

@@ -30,6 +30,10 @@ class ConstantDirectionalTorque(ConstraintRollingResistance):
     name: ClassVar[str] = "cdt"
     parameters: ClassVar[tuple[Parameter, ...]] = ()
 
+    def kernel(self, pair: Pair):
+        """CDT in the compiled kernel: 1 (the limit mu_r R* |F|, solved as a constraint)."""
+        return 1, ()
+
     def torque_limit(self, normal_force, pair: Pair, rolling_friction):
         """mu_r R* |F_n| (N m), Eq. 6."""
         return rolling_friction * pair.effective_radius * np.abs(normal_force)

@@ -1,0 +1,244 @@
+"""The compiled fast path of the fixed-step integrator (numba; ``pip install ".[fast]"``).
+
+The NumPy path (:mod:`granucoh.integrators.verlet` over
+:meth:`granucoh.model.system.System.assemble`) is the reference. Where numba is
+installed and every law of a scene supplies a compiled kernel
+(:meth:`granucoh.laws.base.Law.kernel`: all built-in laws do), ``FixedStep``
+runs the scene here instead: the same velocity Verlet, the same force assembly,
+constraint solve and stop rule, transcribed line by line in
+:mod:`granucoh.integrators._kernel`, each batch member run from start to its
+stop rule in compiled code, the members split over the cores. The numbers agree
+with the NumPy path to round-off (``tests/test_compiled.py``, every built-in law
+combination, planar and 3-D).
+
+What runs on NumPy instead, with the reason from :func:`why_not`: a law without a
+kernel of its own (a plugin law, or a subclass of a built-in law), a recorded run
+(a trajectory), a run with a progress callback, and an undamped, frictionless
+scene (its energy watchdog is the NumPy driver's). A run whose state stops being
+finite is re-run on NumPy, whose error names the contact and its laws.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+
+import numpy as np
+
+from ..errors import NumericalError
+from ..laws.slots import ConstraintRolling, MindlinSpring
+from ..model.constraints import TREATMENTS
+from .result import RunResult
+
+__all__ = ["available", "why_not", "run"]
+
+REASONS = np.array(["", "detached", "watch", "timeout"])
+#: batches smaller than this run on one thread (starting the threads costs ~0.1 ms)
+SERIAL_BELOW = 8
+
+
+def available() -> bool:
+    """True if numba is installed."""
+    return importlib.util.find_spec("numba") is not None
+
+
+#: ``kernel="auto"`` loads the compiled kernel (numba and the cached machine code: about a
+#: second) only for a run of at least this many scene-steps, which NumPy would take about as
+#: long over; once loaded, every run takes it.
+AUTO_WORK = 2_000_000
+
+
+def loaded() -> bool:
+    """True once the compiled kernel has been loaded in this process."""
+    import sys
+
+    return "granucoh.integrators._kernel" in sys.modules
+
+
+def worth_it(stepper, model) -> bool:
+    """Whether ``kernel="auto"`` takes the compiled path for this run: the kernel is loaded
+    already, or the run's steps (members x the stop rule's span / dt) reach AUTO_WORK. The
+    two paths give the same numbers to round-off, so this changes the time, not the
+    result."""
+    if loaded():
+        return True
+    dt = stepper.dt if stepper.dt != "auto" else stepper.time_step(model)[0]
+    span = float(np.max(model.scales.time)) * (model.stop.watch
+                                               + (1.0 if model.stop.watch_after else 0.0))
+    return int(np.prod(model.batch_shape)) * span / dt >= AUTO_WORK
+
+
+def warm() -> bool:
+    """Load the compiled kernel now, where numba is installed (a command about to run much
+    work calls it, so that ``kernel="auto"`` takes the fast path for every run); returns
+    whether it is loaded."""
+    if not available():
+        return False
+    from . import _kernel  # noqa: F401
+
+    return True
+
+
+def _kernel(law, pair):
+    """The law's (code, coefficients); None where its class does not define its own."""
+    if law is None:
+        return 0, ()
+    if "kernel" not in type(law).__dict__:
+        return None
+    return law.kernel(pair)
+
+
+def _contact_why_not(model) -> str | None:
+    for kind, law in (("contact", model.contact), ("cohesion", model.cohesion),
+                      ("rolling", model.rolling_law if model.rolling is not None else None)):
+        if _kernel(law, model.pair) is None:
+            return f"the {kind} law {law.name!r} has no compiled kernel"
+    if model.tangential is not None and type(model.tangential) is not MindlinSpring:
+        return f"the contact law {model.contact.name!r} has its own tangential slot"
+    if model.rolling is not None and not isinstance(model.rolling, ConstraintRolling):
+        return f"the rolling law {model.rolling_law.name!r} is not a constraint law"
+    return None
+
+
+def why_not(model, record: bool = False, progress=None) -> str | None:
+    """Why ``model`` cannot run on the compiled path (None: it can)."""
+    if not available():
+        return "numba is not installed (pip install \".[fast]\")"
+    if record:
+        return "a recorded run (trajectory) runs on NumPy"
+    if progress is not None:
+        return "a run with a progress callback runs on NumPy"
+    system = model.system
+    cs = system.contacts
+    if not any(c.model.damped or c.model.friction or c.model.rolling is not None for c in cs):
+        return "an undamped, frictionless scene keeps the NumPy driver's energy watchdog"
+    for c in cs:
+        if system.bodies[c.second].kind not in ("sphere", "plane"):
+            return f"contact {c.label!r}: a body of kind {system.bodies[c.second].kind!r}"
+        why = _contact_why_not(c.model)
+        if why is not None:
+            return f"contact {c.label!r}: {why}"
+    return None
+
+
+def _members(x, shape):
+    """A number or array of the batch shape, flat over the members (a number stays one)."""
+    a = np.asarray(x, dtype=float)
+    return a if a.ndim == 0 else np.broadcast_to(a, shape).reshape(-1)
+
+
+def _contact_arrays(system, n: int, c, shape):
+    """(flags, parameters (members, N_PARAMS)) of contact ``c``."""
+    from . import _kernel as K
+
+    model, normal = c.model, c.model.normal
+    pair, bodies = model.pair, system.bodies
+    cap, (beta,) = _kernel(model.contact, pair)
+    coh, coefficients = _kernel(model.cohesion, pair)
+    second = bodies[c.second]
+    kind = (K.KIND_WALL if second.kind == "plane" else K.KIND_FIXED if second.fixed
+            else K.KIND_FREE)
+    flags = np.zeros(K.N_FLAGS, np.int64)
+    flags[[K.FIRST, K.SECOND, K.KIND, K.COH, K.CAP]] = (
+        system.slot[c.first], system.slot.get(c.second, -1), kind, coh, cap)
+    flags[[K.DAMPED, K.FRICTION, K.ROLL, K.TRACK, K.ROLL_ELASTIC, K.RADIUS_LAW,
+           K.BONDED_CONTACT, K.HYSTERESIS]] = (
+        model.damped, model.tangential is not None, model.rolling is not None,
+        model.track_bond, model.rolling_force != "cap",
+        normal.bonded_contact and normal.radius_from_law, normal.bonded_contact,
+        normal.hysteresis)
+    p = np.zeros((int(np.prod(shape)), K.N_PARAMS))
+    columns = {K.R_STAR: pair.effective_radius, K.E_STAR: pair.effective_modulus,
+               K.G_STAR: pair.effective_shear_modulus, K.M_STAR: pair.effective_mass,
+               K.BETA: beta, K.MU_S: pair.static_friction, K.MU_R: pair.rolling_friction,
+               K.PULL_OFF: normal.pull_off(), K.BREAK: normal.break_overlap(),
+               K.R1: bodies[c.first].radius, K.R2: second.radius,
+               K.LENS1: pair.first.radius, K.LENS2: pair.second.radius,
+               K.INV_SUM: system.inverse_inertia_sum(c)}
+    columns.update({K.C0 + k: x for k, x in enumerate(coefficients)})
+    for column, value in columns.items():
+        p[:, column] = _members(value, shape)
+    return flags, p
+
+
+def _order_key(system, c):
+    """Plan.order's key: -min over the batch of 1/(1/I_first + 1/I_second)."""
+    inv = system.inv_inertia
+    i, j = system.slot[c.first], system.slot.get(c.second)
+    return -float(np.min(1.0 / (inv[i, 0] + (inv[j, 0] if j is not None else 0.0))))
+
+
+def _state(model, members):
+    """The initial state, member first: positions, velocities, spins (members, n_free, 3),
+    springs (members, contacts, 3) and bonded flags (members, contacts)."""
+    system, state, shape = model.system, model.initial, model.batch_shape
+
+    def rows(a):
+        out = np.zeros((members, a.shape[0], 3))
+        flat = np.broadcast_to(a, a.shape[:2] + shape).reshape(a.shape[:2] + (members,))
+        out[:, :, :a.shape[1]] = np.moveaxis(flat, -1, 0)
+        return out
+
+    nc = len(system.contacts)
+    spring, bonded = np.zeros((members, nc, 3)), np.ones((members, nc), bool)
+    for n, h in enumerate(state.history):
+        for k, x in enumerate(h.get("spring", ())):
+            spring[:, n, k] = _members(x, shape)
+        if "bonded" in h:
+            bonded[:, n] = np.broadcast_to(h["bonded"], shape).reshape(-1)
+    return rows(state.position), rows(state.velocity), rows(state.spin), spring, bonded
+
+
+def _per_body(a, shape, members):
+    """(n_free, 1, *batch) -> (members, n_free)."""
+    return np.moveaxis(np.broadcast_to(a[:, 0], a.shape[:1] + shape).reshape(
+        a.shape[0], members), 0, 1).copy()
+
+
+def _limits(model, members, max_steps):
+    stop, shape = model.stop, model.batch_shape
+    limits = np.empty((members, 4))
+    limits[:, 0] = _members(model.scales.time, shape)
+    limits[:, 1] = stop.watch
+    limits[:, 2] = stop.timeout or 0.0
+    limits[:, 3] = max_steps
+    return limits
+
+
+def run(stepper, model):
+    """Run ``model`` with the fixed-step ``stepper`` on the compiled path (a RunResult), or
+    None where a member's state stopped being finite (the caller re-runs it on NumPy)."""
+    from . import _kernel as K
+
+    dt, limit = stepper.time_step(model)
+    system, shape = model.system, model.batch_shape
+    members = int(np.prod(shape))
+    arrays = [_contact_arrays(system, n, c, shape) for n, c in enumerate(system.contacts)]
+    ci = np.stack([f for f, _ in arrays])
+    cp = np.ascontiguousarray(np.stack([p for _, p in arrays], axis=1))
+    reach = np.array([c.model.reach for c in system.contacts])
+    key = np.array([_order_key(system, c) if c.model.rolling is not None else 0.0
+                    for c in system.contacts])
+    stop = np.array([system.index(r) if r else -1 for r in (model.stop.detach,
+                                                             model.stop.watch_after)])
+    pos, vel, spin, spring, bonded = _state(model, members)
+    kernel = K.run_members if members >= SERIAL_BELOW else K.run_serial
+    out = kernel(pos, vel, spin, spring, bonded, cp, ci, reach, key,
+                        _per_body(system.inv_mass, shape, members),
+                        _per_body(system.inv_inertia, shape, members), float(system.gravity),
+                        float(dt), TREATMENTS.index(stepper.cdt), system.space.dim, stop,
+                        _limits(model, members, stepper.max_steps))
+    status = out[:, 5]
+    if np.any(status == K.NOT_FINITE):
+        return None
+    steps = int(np.max(out[:, 4]))
+    if np.any(status == K.TOO_MANY_STEPS):
+        raise NumericalError(f"{stepper.name} run exceeded max_steps={stepper.max_steps} at "
+                             f"t = {float(np.max(out[:, 3])):.6g} s (dt = {dt:g} s); raise "
+                             "max_steps or check the stop rule")
+    reason = REASONS[out[:, 0].astype(int)]
+    used = {**stepper.settings(), "dt": dt, "dt_setting": stepper.dt,
+            "critical_time_step": limit, "kernel": "compiled"}
+    return RunResult((reason == "detached").reshape(shape), out[:, 1].reshape(shape),
+                     out[:, 3].reshape(shape), out[:, 2].reshape(shape),
+                     reason.reshape(shape), np.broadcast_to(model.scales.time, shape)
+                     .astype(float), used, steps, None)
