@@ -24,6 +24,14 @@ Figures:
 * ``planar_vs_3d``: state size and time per scene run of the same wall scene
   as the reduced planar model and as full 3-D, at batch 1 and 1024.
 * ``profile``: where a fixed-step step spends its time (cProfile, top entries).
+* ``startup_seconds``: process start to exit of ``laws``, ``params``, ``analytic`` and
+  ``escape``, the part of ``escape`` that is not its search, and ``python -X importtime``'s
+  figures for ``import granucoh``.
+* ``sweep_batched_vs_pointwise``: the Fig. 3 sweep batched and point by point, in one run.
+* ``compiled_throughput``: scene-steps/s by batch size, planar and 3-D, NumPy path against
+  the compiled one (numba), and the kernel's compile time and cached load time.
+* ``event_driven_vs_verlet``: two Table 3 searches by each integrator at the defaults.
+* ``machine``: processor, cores, Python and library versions.
 
 Timings are the best of ``--repeat`` runs (default 3) on this machine.
 """
@@ -177,6 +185,77 @@ def search_times(repeat):
     return out
 
 
+COMPILED_SIZES = (1, 8, 64, 1024, 8192)
+
+
+def compiled_throughput(repeat, sizes=COMPILED_SIZES):
+    """Scene-steps/s of the fixed step by batch size, planar and 3-D, on the NumPy path and
+    the compiled one, in the same run (the wall scene at Bo = 500, v0 = 0.1 m/s, watch 3 tau:
+    307 steps a member), each timed end to end (``FixedStep.run``: set-up, stability check and
+    steps), best of ``repeat``. ``compile_seconds``: the kernel's first call in a fresh cache
+    (a subprocess); ``cached_load_seconds``: the first call with the cache warm."""
+    import subprocess
+    import sys
+    import tempfile
+
+    from granucoh.integrators import compiled
+
+    out = {"threads": None, "paths": {}}
+    if not compiled.available():
+        return {**out, "note": "numba is not installed"}
+    import numba
+
+    out["threads"] = numba.get_num_threads()
+    for path in ("numpy", "compiled"):
+        for planar in (True, False):
+            rates = {}
+            for b in sizes:
+                if path == "numpy" and b > 1024 and not planar:
+                    continue  # minutes on NumPy in 3-D; the trend is clear by 1024
+                model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(b, 0.1) if b > 1 else 0.1,
+                                    watch=3.0, planar=planar).model()
+                stepper = FixedStep(kernel=path)
+                stepper.run(model)
+                seconds, r = best_of(lambda m=model, s=stepper: s.run(m), repeat)
+                rates[str(b)] = b * r.work / seconds
+            out["paths"][f"{path}_{'planar' if planar else '3d'}"] = rates
+    probe = ("import time; t = time.perf_counter(); from granucoh.scene import Scene; "
+             "from granucoh.integrators import FixedStep; "
+             "FixedStep(kernel='compiled').run(Scene.paper('wall', 'sjkr', 500.0, v0=0.1)"
+             ".model()); print(time.perf_counter() - t)")
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**__import__("os").environ, "NUMBA_CACHE_DIR": cache}
+        for key in ("compile_seconds", "cached_load_seconds"):
+            run = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                                 text=True, check=True)
+            out[key] = float(run.stdout.split()[-1])
+    return out
+
+
+def event_driven_vs_verlet(repeat):
+    """Table 3's searches with RF at Bo = 500 and 5000 by the event-driven integrator (RK45,
+    its default rtol) and by Verlet (the defaults), each at the default accuracy (0.5 % with
+    the error estimate): seconds, the true error against benchmarks/reference.json, and the
+    time ratio."""
+    from granucoh.integrators import EventDriven
+
+    ref = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
+    out = {}
+    for k, bond in enumerate(TABLE3_BONDS[:2]):
+        scene = Scene.paper("wall", "sjkr", bond, rolling="cdt")
+        row = {}
+        for name, integ in (("verlet", FixedStep()), ("event_driven", EventDriven())):
+            seconds, r = best_of(lambda i=integ: find_escape_velocity(scene, i), repeat)
+            row[name] = {"seconds": seconds, "simulations": r.simulations,
+                         "relative_error": abs(float(r.escape_velocity)
+                                               - ref["escape_velocity"][k])
+                         / ref["escape_velocity"][k],
+                         "relative_estimate": float(r.error_estimate / r.escape_velocity)}
+        row["ratio"] = row["event_driven"]["seconds"] / row["verlet"]["seconds"]
+        out[str(bond)] = row
+    return out
+
+
 def planar_vs_3d(repeat):
     """The same wall scene as the reduced planar model and as full 3-D."""
     out = {}
@@ -236,6 +315,22 @@ def startup(repeat=5):
     return out
 
 
+def machine() -> dict:
+    """Where the figures were measured: processor, cores and library versions."""
+    import os
+    import platform
+    from importlib import metadata
+
+    versions = {}
+    for name in ("granucoh", "numpy", "scipy", "numba", "llvmlite"):
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return {"processor": platform.processor() or platform.machine(), "cores": os.cpu_count(),
+            "python": platform.python_version(), "system": platform.platform(), **versions}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--json", action="store_true")
@@ -247,7 +342,9 @@ def main(argv=None):
                 "planar_vs_3d": lambda: planar_vs_3d(ns.repeat), "profile": profile,
                 "startup": lambda: startup(ns.repeat),
                 "beyond": lambda: beyond_the_paper(ns.repeat),
-                "sweep": sweep_batched_vs_pointwise}
+                "sweep": sweep_batched_vs_pointwise,
+                "compiled": lambda: compiled_throughput(ns.repeat),
+                "event_driven": lambda: event_driven_vs_verlet(1)}
     got = {name: sections[name]() for name in steps(sections, "benchmarks", "section",
                                                       ns.no_progress)}
     t3 = got["table3"]
@@ -263,6 +360,9 @@ def main(argv=None):
         "startup_seconds": got["startup"],
         "beyond_the_paper": got["beyond"],
         "sweep_batched_vs_pointwise": got["sweep"],
+        "compiled_throughput": got["compiled"],
+        "event_driven_vs_verlet": got["event_driven"],
+        "machine": machine(),
     }
     if ns.json:
         print(json.dumps(result, indent=1))
@@ -300,6 +400,18 @@ def main(argv=None):
     print(f"Fig. 3 sweep, {sw['points']} points: batched {sw['batched_seconds']:.1f} s, point by "
           f"point {sw['pointwise_seconds']:.1f} s ({sw['ratio']:.1f}x); same rows: "
           f"{sw['same_rows']}")
+    ct = result["compiled_throughput"]
+    if ct["paths"]:
+        print(f"fixed-step scene-steps/s by batch size, NumPy against compiled "
+              f"({ct['threads']} threads; compile {ct['compile_seconds']:.0f} s once, then "
+              f"{ct['cached_load_seconds']:.2f} s from the cache):")
+        for name, rates in ct["paths"].items():
+            print(f"  {name:16s} " + "  ".join(f"{b:>5}: {r:8.3g}" for b, r in rates.items()))
+    for bond, row in result["event_driven_vs_verlet"].items():
+        print(f"Table 3 search, Bo = {bond}, RF: event-driven {row['event_driven']['seconds']:.2f}"
+              f" s against Verlet {row['verlet']['seconds']:.2f} s ({row['ratio']:.1f}x); "
+              f"errors {row['event_driven']['relative_error']:.2%} / "
+              f"{row['verlet']['relative_error']:.2%}")
     print("where the fixed-step time goes (batch 1024):")
     for row in result["profile"]:
         print(f"  {row['share']:5.1%}  {row['function']}")

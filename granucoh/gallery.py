@@ -449,6 +449,9 @@ def make(name: str, out, progress=None) -> list[str]:
             raise ValueError(f"figure must be one of {', '.join(FIGURES)} or 'all', got {name!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
+    from .integrators import compiled
+
+    compiled.warm()  # a figure runs many searches: every run on the compiled path if it can
     paths = []
     for n in names:
         paths.extend(str(p) for p in FIGURES[n](out))

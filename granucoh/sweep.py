@@ -551,6 +551,8 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
 
 def _run_here(tasks: list, n_todo: int, law_options: dict, record) -> None:
     """The tasks in this process, with a time estimate after the first."""
+    if n_todo >= WARM_POINTS:
+        _warm()
     for n, group in enumerate(tasks):
         start = time.perf_counter()
         for i, row in solve_group(group, law_options):
@@ -617,8 +619,19 @@ def _tasks(todo: list, law_options: dict, batch: bool) -> list[list]:
     return [g[k:k + BATCH_POINTS] for g in groups for k in range(0, len(g), BATCH_POINTS)]
 
 
+#: A sweep of at least this many points loads the compiled kernel first (where numba is
+#: installed), so that every search takes the fast path (granucoh.integrators.compiled).
+WARM_POINTS = 4
+
+
+def _warm() -> None:
+    from .integrators import compiled
+
+    compiled.warm()
+
+
 def _run_processes(workers: int, tasks: list, law_options: dict, record) -> None:
-    pool = ProcessPoolExecutor(max_workers=workers)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_warm)
     futures = [pool.submit(solve_group, g, law_options) for g in tasks]
     try:
         for fut in as_completed(futures):

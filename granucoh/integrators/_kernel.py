@@ -599,17 +599,14 @@ def _kick(vel, spin, acc, alpha, half, dim):
             spin[b, k] = spin[b, k] + half * alpha[b, k]
 
 
-@_allocating
+@_jit
 def _member(m, pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv_inertia,
-            gravity, dt, treatment, dim, stop, limits, out):
+            gravity, dt, treatment, dim, stop, limits, out, scratch):
     """Run member ``m`` to its stop rule. ``stop`` = (detach, watched) contact indices (-1:
     none); ``limits`` = (tau, watch, t_cap factor (<= 0: none), max_steps). ``out`` gets
-    (reason, detach_time, leave_time, end_time, steps, status)."""
-    nc, nf = ci.shape[0], pos.shape[0]
-    res = np.zeros((nc, N_RESULTS))
-    acc, alpha = np.zeros((nf, 3)), np.zeros((nf, 3))
-    new_spring, new_bonded = np.zeros((nc, 3)), np.zeros(nc, np.bool_)
-    ints, mat, vec = np.zeros((2, nc), np.int64), np.zeros((2, nc, nc)), np.zeros((4, nc))
+    (reason, detach_time, leave_time, end_time, steps, status); ``scratch`` is _scratch's."""
+    nf = pos.shape[0]
+    res, acc, alpha, new_spring, new_bonded, ints, mat, vec = scratch
     p, im, ii = cp[m], inv_mass[m], inv_inertia[m]
     _assemble(pos, vel, spin, spring, bonded, new_spring, new_bonded, p, ci, reach, key, im,
               ii, gravity, 0.0, treatment, dim, res, acc, alpha, ints, mat, vec)
@@ -671,6 +668,14 @@ def _outcome(res, bonded, detach, watched, prev, p, t0, t, out):
     return True
 
 
+@_allocating
+def _scratch(nc, nf):
+    """Working arrays of one member's run (allocated once a member, not once a step)."""
+    return (np.zeros((nc, N_RESULTS)), np.zeros((nf, 3)), np.zeros((nf, 3)),
+            np.zeros((nc, 3)), np.zeros(nc, np.bool_), np.zeros((2, nc), np.int64),
+            np.zeros((2, nc, nc)), np.zeros((4, nc)))
+
+
 @nb.njit(cache=True, parallel=True)
 def run_members(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv_inertia,
                 gravity, dt, treatment, dim, stop, limits):
@@ -682,7 +687,8 @@ def run_members(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, in
     for m in nb.prange(members):
         out[m, 5] = OK
         _member(m, pos[m], vel[m], spin[m], spring[m], bonded[m], cp, ci, reach, key,
-                inv_mass, inv_inertia, gravity, dt, treatment, dim, stop, limits[m], out[m])
+                inv_mass, inv_inertia, gravity, dt, treatment, dim, stop, limits[m], out[m],
+                _scratch(ci.shape[0], pos.shape[1]))
     return out
 
 
@@ -693,8 +699,10 @@ def run_serial(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv
     than it saves)."""
     members = pos.shape[0]
     out = np.full((members, 6), np.nan)
+    scratch = _scratch(ci.shape[0], pos.shape[1])
     for m in range(members):
         out[m, 5] = OK
         _member(m, pos[m], vel[m], spin[m], spring[m], bonded[m], cp, ci, reach, key,
-                inv_mass, inv_inertia, gravity, dt, treatment, dim, stop, limits[m], out[m])
+                inv_mass, inv_inertia, gravity, dt, treatment, dim, stop, limits[m], out[m],
+                scratch)
     return out
