@@ -31,6 +31,8 @@ Figures:
 * ``compiled_throughput``: scene-steps/s by batch size, planar and 3-D, NumPy path against
   the compiled one (numba), and the kernel's compile time and cached load time.
 * ``event_driven_vs_verlet``: two Table 3 searches by each integrator at the defaults.
+* ``map_1000``: a 1000-point Bo x theta wall-scene map at the defaults as a sweep on two
+  processes, and the NumPy against compiled time per point on a subset.
 * ``machine``: processor, cores, Python and library versions.
 
 Timings are the best of ``--repeat`` runs (default 3) on this machine.
@@ -162,6 +164,48 @@ def sweep_batched_vs_pointwise():
     out["points"] = spec.count()
     out["ratio"] = out["pointwise_seconds"] / out["batched_seconds"]
     out["same_rows"] = rows[0] == rows[1]
+    return out
+
+
+def map_1000(workers=2, subset=40):
+    """A 1000-point map of the wall scene (40 Bond numbers 500-50,000 x 25 angles 0-45 deg,
+    the defaults: dt = "auto", accuracy 0.5 % with the error estimate) as a sweep on
+    ``workers`` processes, on the path ``kernel="auto"`` takes (compiled where numba is
+    installed); and the first ``subset`` points of it on one process on each path, for the
+    speed-up. (Angles above about 55 deg at Bo = 50,000 bring the API onto the wall while
+    bonded, where the coupled CDT solve of three contacts fails on both paths: see the
+    README.)"""
+    import csv
+    import tempfile
+
+    from granucoh.integrators import FixedStep
+    from granucoh.sweep import load_scene_file, run_sweep
+
+    bonds = np.geomspace(500.0, 50_000.0, 40)
+    angles = np.linspace(0.0, 45.0, 25)
+    text = ("[scene]\nkind = \"wall\"\nlaw = \"sjkr\"\n[sweep]\n"
+            f"bond = [{', '.join(f'{b:.6g}' for b in bonds)}]\n"
+            f"theta_deg = [{', '.join(f'{a:.6g}' for a in angles)}]\n")
+    out = {"points": bonds.size * angles.size, "workers": workers}
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "map.toml"
+        path.write_text(text)
+        spec = load_scene_file(path)
+        t0 = time.perf_counter()
+        run_sweep(spec, Path(tmp) / "map.csv", workers=workers, progress=False)
+        out["seconds"] = time.perf_counter() - t0
+        rows = list(csv.DictReader((Path(tmp) / "map.csv").open()))
+    out["all_met"] = all(r["met"] == "True" for r in rows)
+    out["max_relative_estimate"] = max(float(r["error_estimate"]) / float(r["escape_velocity"])
+                                       for r in rows)
+    pairs = [(b, a) for b in bonds for a in angles][:subset]
+    for kernel in ("numpy", "compiled"):
+        t0 = time.perf_counter()
+        for b, a in pairs:
+            find_escape_velocity(Scene.paper("wall", "sjkr", b, theta=math.radians(a)),
+                                 integrator=FixedStep(kernel=kernel))
+        out[f"{kernel}_seconds_per_point"] = (time.perf_counter() - t0) / subset
+    out["speedup"] = out["numpy_seconds_per_point"] / out["compiled_seconds_per_point"]
     return out
 
 
@@ -344,7 +388,8 @@ def main(argv=None):
                 "beyond": lambda: beyond_the_paper(ns.repeat),
                 "sweep": sweep_batched_vs_pointwise,
                 "compiled": lambda: compiled_throughput(ns.repeat),
-                "event_driven": lambda: event_driven_vs_verlet(1)}
+                "event_driven": lambda: event_driven_vs_verlet(1),
+                "map": map_1000}
     got = {name: sections[name]() for name in steps(sections, "benchmarks", "section",
                                                       ns.no_progress)}
     t3 = got["table3"]
@@ -362,6 +407,7 @@ def main(argv=None):
         "sweep_batched_vs_pointwise": got["sweep"],
         "compiled_throughput": got["compiled"],
         "event_driven_vs_verlet": got["event_driven"],
+        "map_1000": got["map"],
         "machine": machine(),
     }
     if ns.json:
@@ -412,6 +458,12 @@ def main(argv=None):
               f" s against Verlet {row['verlet']['seconds']:.2f} s ({row['ratio']:.1f}x); "
               f"errors {row['event_driven']['relative_error']:.2%} / "
               f"{row['verlet']['relative_error']:.2%}")
+    mp = result["map_1000"]
+    print(f"a {mp['points']}-point Bo x theta wall-scene map at the defaults: {mp['seconds']:.0f} s"
+          f" on {mp['workers']} processes (all met 0.5 %: {mp['all_met']}, largest estimate "
+          f"{mp['max_relative_estimate']:.2%}); per point {mp['numpy_seconds_per_point']:.2f} s "
+          f"NumPy against {mp['compiled_seconds_per_point']:.2f} s compiled "
+          f"({mp['speedup']:.1f}x)")
     print("where the fixed-step time goes (batch 1024):")
     for row in result["profile"]:
         print(f"  {row['share']:5.1%}  {row['function']}")

@@ -44,7 +44,7 @@ TREAT_STICK, TREAT_LIMITER, TREAT_BARE = 0, 1, 2
 N_RESULTS = 27
 # reasons and status
 DETACHED, WATCH, TIMEOUT = 1, 2, 3
-OK, NOT_FINITE, TOO_MANY_STEPS = 0, 1, 2
+OK, NOT_FINITE, TOO_MANY_STEPS, NOT_CONVERGED = 0, 1, 2, 3
 
 #: Everything below the member loop allocates nothing, so it runs without numba's reference
 #: counting (a call that passes arrays would otherwise cost more in reference counts than
@@ -375,8 +375,9 @@ def _assemble(pos, vel, spin, spring, bonded, new_spring, new_bonded, cp, ci, re
         for k in range(rdim):
             alpha[b, k] = alpha[b, k] * inv_inertia[b]
     if count > 0:
-        _constraints(pending[:count], ci, cp, res, key, inv_inertia, alpha, dt, treatment, dim,
-                     ints[1], mat, vec)
+        return _constraints(pending[:count], ci, cp, res, key, inv_inertia, alpha, dt,
+                            treatment, dim, ints[1], mat, vec)
+    return True
 
 
 # --- rolling constraints (granucoh.model.constraints) ----------------------------------------
@@ -432,10 +433,8 @@ def _constraints(pending, ci, cp, res, key, inv_inertia, alpha, dt, treatment, d
     if treatment == TREAT_STICK and dt > 0:
         _order(pending, key, order)
         if dim == 2:
-            _solve_planar(pending, ci, res, order, inv_inertia, alpha, dt, mat, vec)
-        else:
-            _solve_spatial(pending, ci, res, order, inv_inertia, alpha, dt)
-        return
+            return _solve_planar(pending, ci, res, order, inv_inertia, alpha, dt, mat, vec)
+        return _solve_spatial(pending, ci, res, order, inv_inertia, alpha, dt)
     rdim = 1 if dim == 2 else 3
     for m in range(n):
         c = pending[m]
@@ -450,6 +449,7 @@ def _constraints(pending, ci, cp, res, key, inv_inertia, alpha, dt, treatment, d
             unit = res[c, RL0 + k] / size if size > 0 else 0.0
             res[c, TQ0 + k] = -mag * unit
             _apply(ci, c, res[c, TQ0 + k], inv_inertia, alpha, k)
+    return True
 
 
 @_jit
@@ -466,15 +466,17 @@ def _solve_planar(pending, ci, res, order, inv_inertia, alpha, dt, mat, vec):
         need[x] = -1.0 / dt * res[c, RL0] - rel
         lim[x] = res[c, LIMIT]
         for y in range(n):
-            a[x, y] = _coupling(ci, c, pending[y], inv_inertia)
+            a[x, y] = mat[2, c, pending[y]]
+    ok = True
     if n == 1:
         t[0] = min(max(need[0] * (1.0 / a[0, 0]), -lim[0]), lim[0])
     else:
-        _planar_coupled(n, a, need, lim, t, order, mat[1], vec[3])
+        ok = _planar_coupled(n, a, need, lim, t, order, mat[1], vec[3])
     for x in range(n):
         c = pending[x]
         res[c, TQ0] = t[x]
         _apply(ci, c, t[x], inv_inertia, alpha, 0)
+    return ok
 
 
 @_jit
@@ -502,8 +504,8 @@ def _planar_coupled(n, a, need, lim, t, order, work, rhs):
             change = max(change, abs(new - t[c]) - TOLERANCE * lim[c])
             t[c] = new
         if n == 2 or change <= 0.0:
-            return
-    raise ValueError("the coupled rolling-constraint torques did not converge")
+            return True
+    return False  # not converged: the caller re-runs the batch on NumPy
 
 
 @_leaf
@@ -540,8 +542,8 @@ def _solve_spatial(pending, ci, res, order, inv_inertia, alpha, dt):
             c = pending[order[q]]
             change = max(change, _spatial_sweep(c, ci, res, inv_inertia, alpha, dt))
         if n == 1 or (sweep > 0 and change <= 0.0):
-            return
-    raise ValueError("the coupled rolling-constraint torques did not converge")
+            return True
+    return False  # not converged: the caller re-runs the batch on NumPy
 
 
 @_leaf
@@ -608,6 +610,9 @@ def _member(m, pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv
     nf = pos.shape[0]
     res, acc, alpha, new_spring, new_bonded, ints, mat, vec = scratch
     p, im, ii = cp[m], inv_mass[m], inv_inertia[m]
+    for c in range(ci.shape[0]):  # A of the coupled constraint solve, constant over a run
+        for d in range(ci.shape[0]):
+            mat[2, c, d] = _coupling(ci, c, d, ii)
     _assemble(pos, vel, spin, spring, bonded, new_spring, new_bonded, p, ci, reach, key, im,
               ii, gravity, 0.0, treatment, dim, res, acc, alpha, ints, mat, vec)
     _keep(spring, bonded, new_spring, new_bonded)
@@ -628,13 +633,14 @@ def _member(m, pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv
         for b in range(nf):
             for k in range(dim):
                 pos[b, k] = pos[b, k] + dt * vel[b, k]
-        _assemble(pos, vel, spin, spring, bonded, new_spring, new_bonded, p, ci, reach, key,
-                  im, ii, gravity, dt, treatment, dim, res, acc, alpha, ints, mat, vec)
+        solved = _assemble(pos, vel, spin, spring, bonded, new_spring, new_bonded, p, ci,
+                           reach, key, im, ii, gravity, dt, treatment, dim, res, acc, alpha,
+                           ints, mat, vec)
         _keep(spring, bonded, new_spring, new_bonded)
         _kick(vel, spin, acc, alpha, half, dim)
         t0, t, steps = t, t + dt, steps + 1
-        if not _finite(vel, dim):
-            out[0], out[3], out[5] = 0.0, t, NOT_FINITE
+        if not solved or not _finite(vel, dim):
+            out[0], out[3], out[5] = 0.0, t, NOT_FINITE if solved else NOT_CONVERGED
             break
         if _outcome(res, bonded, detach, watched, prev_overlap, p, t0, t, out):
             break
@@ -673,7 +679,7 @@ def _scratch(nc, nf):
     """Working arrays of one member's run (allocated once a member, not once a step)."""
     return (np.zeros((nc, N_RESULTS)), np.zeros((nf, 3)), np.zeros((nf, 3)),
             np.zeros((nc, 3)), np.zeros(nc, np.bool_), np.zeros((2, nc), np.int64),
-            np.zeros((2, nc, nc)), np.zeros((4, nc)))
+            np.zeros((3, nc, nc)), np.zeros((4, nc)))
 
 
 @nb.njit(cache=True, parallel=True)

@@ -15,7 +15,8 @@ What runs on NumPy instead, with the reason from :func:`why_not`: a law without 
 kernel of its own (a plugin law, or a subclass of a built-in law), a recorded run
 (a trajectory), a run with a progress callback, and an undamped, frictionless
 scene (its energy watchdog is the NumPy driver's). A run whose state stops being
-finite is re-run on NumPy, whose error names the contact and its laws.
+finite, or whose coupled rolling constraints do not converge, is re-run on NumPy, whose
+error names the contact and its laws.
 """
 
 from __future__ import annotations
@@ -206,7 +207,8 @@ def _limits(model, members, max_steps):
 
 def run(stepper, model):
     """Run ``model`` with the fixed-step ``stepper`` on the compiled path (a RunResult), or
-    None where a member's state stopped being finite (the caller re-runs it on NumPy)."""
+    None where a member's state stopped being finite or its coupled rolling constraints did
+    not converge (the caller re-runs the batch on NumPy, whose error says what failed)."""
     from . import _kernel as K
 
     dt, limit = stepper.time_step(model)
@@ -228,7 +230,7 @@ def run(stepper, model):
                         float(dt), TREATMENTS.index(stepper.cdt), system.space.dim, stop,
                         _limits(model, members, stepper.max_steps))
     status = out[:, 5]
-    if np.any(status == K.NOT_FINITE):
+    if np.any((status == K.NOT_FINITE) | (status == K.NOT_CONVERGED)):
         return None
     steps = int(np.max(out[:, 4]))
     if np.any(status == K.TOO_MANY_STEPS):
