@@ -72,7 +72,11 @@ def test_every_builtin_law_combination_gives_the_numpy_numbers(law, options, con
 
 
 def test_spin_and_impact_scenes_and_gravity_give_the_numpy_numbers():
-    for scene in (Scene.paper("spin", "sjkr", 5000.0, v0=np.array([2e3, 2e4, 8e4])),
+    """Small batches (one thread, ``run_serial``) and the settings the product above leaves
+    out: the spin scene, gravity with wall cohesion, the 'net' Coulomb cap."""
+    net = {"contact": {"cap_force": "net"}}
+    for scene in (Scene.paper("wall", "vdw", 5000.0, v0=np.linspace(0.05, 2.0, 6),
+                              theta=np.radians(50.0), law_options=net, restitution=0.7),Scene.paper("spin", "sjkr", 5000.0, v0=np.array([2e3, 2e4, 8e4])),
                   Scene.paper("wall", "jkr", 5000.0, v0=np.linspace(0.05, 2.0, 6),
                               gravity=True, wall_cohesion=True, restitution=0.5)):
         model = scene.model()
