@@ -147,3 +147,32 @@ def test_a_run_past_max_steps_and_a_state_that_stops_being_finite_fail_as_on_num
     monkeypatch.setattr(FixedStep, "time_step", lambda self, model: (3e-7, 1e-6))
     with pytest.raises(NumericalError, match="exceeded max_steps=50"):
         FixedStep(dt=3e-7, max_steps=50, kernel="compiled").run(model)
+
+
+def test_runs_from_several_threads_at_once_give_the_same_numbers():
+    """numba's default thread pool (workqueue) takes one parallel call at a time and kills
+    the process on a second; concurrent runs from Python threads (Dask's threaded scheduler,
+    a notebook) must neither crash nor change numbers. Run under workqueue, in a process of
+    its own (the threading layer is fixed at a process's first parallel call)."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np\n"
+        "from concurrent.futures import ThreadPoolExecutor\n"
+        "from granucoh.integrators import FixedStep\n"
+        "from granucoh.scene import Scene\n"
+        "m = Scene.paper('wall', 'sjkr', 500.0, v0=np.linspace(0.05, 0.5, 32)).model()\n"
+        "alone = FixedStep(kernel='compiled').run(m)\n"
+        "with ThreadPoolExecutor(4) as pool:\n"
+        "    rs = list(pool.map(lambda _: FixedStep(kernel='compiled').run(m), range(8)))\n"
+        "same = all(np.array_equal(np.nan_to_num(r.detach_time), np.nan_to_num(alone.detach_time))\n"
+        "           and np.array_equal(r.reason, alone.reason) for r in rs)\n"
+        "print('same' if same else 'different', int(alone.detached.sum()))\n")
+    env = {**os.environ, "NUMBA_THREADING_LAYER": "workqueue"}
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    words = run.stdout.split()
+    assert words[0] == "same" and 0 < int(words[1]) < 32, run.stdout

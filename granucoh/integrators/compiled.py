@@ -22,6 +22,7 @@ error names the contact and its laws.
 from __future__ import annotations
 
 import importlib.util
+import threading
 
 import numpy as np
 
@@ -35,6 +36,7 @@ __all__ = ["available", "why_not", "run"]
 REASONS = np.array(["", "detached", "watch", "timeout"])
 #: batches smaller than this run on one thread (starting the threads costs ~0.1 ms)
 SERIAL_BELOW = 8
+_POOL = threading.Lock()
 
 
 def available() -> bool:
@@ -223,12 +225,20 @@ def run(stepper, model):
     stop = np.array([system.index(r) if r else -1 for r in (model.stop.detach,
                                                              model.stop.watch_after)])
     pos, vel, spin, spring, bonded = _state(model, members)
-    kernel = K.run_members if members >= SERIAL_BELOW else K.run_serial
-    out = kernel(pos, vel, spin, spring, bonded, cp, ci, reach, key,
-                        _per_body(system.inv_mass, shape, members),
-                        _per_body(system.inv_inertia, shape, members), float(system.gravity),
-                        float(dt), TREATMENTS.index(stepper.cdt), system.space.dim, stop,
-                        _limits(model, members, stepper.max_steps))
+    args = (pos, vel, spin, spring, bonded, cp, ci, reach, key,
+            _per_body(system.inv_mass, shape, members),
+            _per_body(system.inv_inertia, shape, members), float(system.gravity), float(dt),
+            TREATMENTS.index(stepper.cdt), system.space.dim, stop,
+            _limits(model, members, stepper.max_steps))
+    # numba's default thread pool takes one parallel call at a time: a second thread of this
+    # process that finds it busy runs its batch on one thread instead of waiting
+    if members >= SERIAL_BELOW and _POOL.acquire(blocking=False):
+        try:
+            out = K.run_members(*args)
+        finally:
+            _POOL.release()
+    else:
+        out = K.run_serial(*args)
     status = out[:, 5]
     if np.any((status == K.NOT_FINITE) | (status == K.NOT_CONVERGED)):
         return None
