@@ -30,13 +30,13 @@ COHESION = [("sjkr", {}, "paper"), ("sjkr", {"area": "lens"}, "liggghts"),
 TREATMENTS = ("stick", "limiter", "bare")
 
 
-def _same(a, b, what):
+def _same(a, b, what, rtol=1e-12, work=0.0):
     assert np.array_equal(a.detached, b.detached), what
     assert np.array_equal(a.reason, b.reason), what
     for key in ("detach_time", "leave_time", "end_time"):
         x, y = np.nan_to_num(getattr(a, key)), np.nan_to_num(getattr(b, key))
-        assert np.allclose(x, y, rtol=1e-12, atol=0.0), (what, key, np.max(np.abs(x - y)))
-    assert a.work == b.work, what
+        assert np.allclose(x, y, rtol=rtol, atol=0.0), (what, key, np.max(np.abs(x - y)))
+    assert abs(a.work - b.work) <= work * b.work, (what, a.work, b.work)
 
 
 def _scene(kind, law, options, conventions, rolling, planar):
@@ -176,3 +176,41 @@ def test_runs_from_several_threads_at_once_give_the_same_numbers():
     assert run.returncode == 0, run.stderr[-2000:]
     words = run.stdout.split()
     assert words[0] == "same" and 0 < int(words[1]) < 32, run.stdout
+
+
+@pytest.mark.parametrize("planar", [True, False], ids=["planar", "3d"])
+@pytest.mark.parametrize("law,options,conventions", COHESION,
+                         ids=[f"{c[0]}-{c[2]}" for c in COHESION])
+def test_the_event_driven_right_hand_side_compiled_gives_the_numpy_runs(law, options,
+                                                                        conventions, planar):
+    """The event-driven integrator with its right-hand side and event values compiled takes
+    the same steps, fires the same events and ends at the same times as on NumPy."""
+    from granucoh.integrators import EventDriven
+
+    # (the impulsive scene under VDW at rtol 1e-6 stops solve_ivp on both paths: "required
+    # step size is less than spacing between numbers", at the jump at z_out)
+    for kind, rolling in (("wall", "cdt"), ("impulsive", "none"))[:1 if law == "vdw" else 2]:
+        theta = np.radians([0.0, 55.0]) if kind == "wall" else np.radians([20.0, 70.0])
+        scene = Scene.paper(kind, law, 5000.0, v0=np.array([0.05, 0.6])[:, None],
+                            theta=theta, rolling=rolling, planar=planar, restitution=0.8,
+                            law_options=options, conventions=conventions)
+        model = scene.model()
+        fast = EventDriven(rtol=1e-6, kernel="compiled").run(model)
+        ref = EventDriven(rtol=1e-6, kernel="numpy").run(model)
+        assert fast.integrator["kernel"] == "compiled" and ref.integrator["kernel"] == "numpy"
+        # round-off (JKR's powers, 1 ulp apart) moves an event located by root finding by
+        # ~1e-10 relative, far inside the integrator's rtol, and can flip a step's acceptance
+        _same(fast, ref, (kind, rolling), rtol=1e-9, work=0.05)
+        assert 0 < np.count_nonzero(ref.detached) < ref.detached.size, kind
+
+
+def test_the_event_driven_kernel_option_refuses_what_it_cannot_run():
+    from granucoh.integrators import EventDriven
+
+    base = Scene.paper("wall", "sjkr", 500.0, v0=0.2)
+    own = attrs.evolve(base, cohesion=_OwnSjkr(base.cohesion.cohesion_energy_density))
+    assert EventDriven().run(own.model()).integrator["kernel"] == "numpy"
+    with pytest.raises(ValueError, match="kernel='compiled' cannot run this scene: .*own_sjkr"):
+        EventDriven(kernel="compiled").run(own.model())
+    recorded = EventDriven(kernel="auto").run(base.model(), record=True)
+    assert recorded.integrator["kernel"] == "numpy" and recorded.trajectory is not None

@@ -540,15 +540,17 @@ def _solve_spatial(pending, ci, res, order, inv_inertia, alpha, dt):
         change = -np.inf
         for q in range(n):
             c = pending[order[q]]
-            change = max(change, _spatial_sweep(c, ci, res, inv_inertia, alpha, dt))
+            change = max(change, _spatial_sweep(c, ci, res, inv_inertia, alpha, -1.0 / dt, True))
         if n == 1 or (sweep > 0 and change <= 0.0):
             return True
     return False  # not converged: the caller re-runs the batch on NumPy
 
 
 @_leaf
-def _spatial_sweep(c, ci, res, inv_inertia, alpha, dt):
-    """One contact's update in a Gauss-Seidel sweep; returns its change less the tolerance."""
+def _spatial_sweep(c, ci, res, inv_inertia, alpha, target, clamp):
+    """One contact's update in a Gauss-Seidel sweep towards target * omega_rel (clamped to
+    the limit, or not: the event-driven integrator's locked contacts); returns its change
+    less the tolerance."""
     i, j = ci[c, FIRST], ci[c, SECOND]
     free = ci[c, KIND] == KIND_FREE
     a0 = alpha[i, 0] - alpha[j, 0] if free else alpha[i, 0] - 0.0
@@ -556,19 +558,20 @@ def _spatial_sweep(c, ci, res, inv_inertia, alpha, dt):
     a2 = alpha[i, 2] - alpha[j, 2] if free else alpha[i, 2] - 0.0
     rn = a0 * res[c, N0] + a1 * res[c, N1] + a2 * res[c, N2]
     inv_diag = 1.0 / _coupling(ci, c, c, inv_inertia)
-    target = -1.0 / dt
     x0 = res[c, TQ0] + inv_diag * (target * res[c, RL0] - (a0 - rn * res[c, N0]))
     x1 = res[c, TQ1] + inv_diag * (target * res[c, RL1] - (a1 - rn * res[c, N1]))
     x2 = res[c, TQ2] + inv_diag * (target * res[c, RL2] - (a2 - rn * res[c, N2]))
     size = math.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
-    shrink = min(1.0, res[c, LIMIT] / max(size, 1e-300))
-    x0, x1, x2 = shrink * x0, shrink * x1, shrink * x2
+    scale = res[c, LIMIT] if clamp else max(size, 1e-300)
+    if clamp:
+        shrink = min(1.0, res[c, LIMIT] / max(size, 1e-300))
+        x0, x1, x2 = shrink * x0, shrink * x1, shrink * x2
     s0, s1, s2 = x0 - res[c, TQ0], x1 - res[c, TQ1], x2 - res[c, TQ2]
     _apply(ci, c, s0, inv_inertia, alpha, 0)
     _apply(ci, c, s1, inv_inertia, alpha, 1)
     _apply(ci, c, s2, inv_inertia, alpha, 2)
     res[c, TQ0], res[c, TQ1], res[c, TQ2] = x0, x1, x2
-    return math.sqrt(s0 * s0 + s1 * s1 + s2 * s2) - TOLERANCE * res[c, LIMIT]
+    return math.sqrt(s0 * s0 + s1 * s1 + s2 * s2) - TOLERANCE * scale
 
 
 # --- one member from start to its stop rule (FixedStep.start/step and the driver) ---------

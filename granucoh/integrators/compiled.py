@@ -102,24 +102,32 @@ def _contact_why_not(model) -> str | None:
     return None
 
 
-def why_not(model, record: bool = False, progress=None) -> str | None:
-    """Why ``model`` cannot run on the compiled path (None: it can)."""
+def laws_why_not(model) -> str | None:
+    """Why the laws of ``model`` cannot be evaluated compiled (None: they can)."""
     if not available():
         return "numba is not installed (pip install \".[fast]\")"
-    if record:
-        return "a recorded run (trajectory) runs on NumPy"
-    if progress is not None:
-        return "a run with a progress callback runs on NumPy"
     system = model.system
-    cs = system.contacts
-    if not any(c.model.damped or c.model.friction or c.model.rolling is not None for c in cs):
-        return "an undamped, frictionless scene keeps the NumPy driver's energy watchdog"
-    for c in cs:
+    for c in system.contacts:
         if system.bodies[c.second].kind not in ("sphere", "plane"):
             return f"contact {c.label!r}: a body of kind {system.bodies[c.second].kind!r}"
         why = _contact_why_not(c.model)
         if why is not None:
             return f"contact {c.label!r}: {why}"
+    return None
+
+
+def why_not(model, record: bool = False, progress=None) -> str | None:
+    """Why ``model`` cannot run on the compiled fixed-step path (None: it can)."""
+    why = laws_why_not(model)
+    if why is not None:
+        return why
+    if record:
+        return "a recorded run (trajectory) runs on NumPy"
+    if progress is not None:
+        return "a run with a progress callback runs on NumPy"
+    cs = model.system.contacts
+    if not any(c.model.damped or c.model.friction or c.model.rolling is not None for c in cs):
+        return "an undamped, frictionless scene keeps the NumPy driver's energy watchdog"
     return None
 
 
@@ -254,3 +262,69 @@ def run(stepper, model):
                      out[:, 3].reshape(shape), out[:, 2].reshape(shape),
                      reason.reshape(shape), np.broadcast_to(model.scales.time, shape)
                      .astype(float), used, steps, None)
+
+
+#: the switch values the compiled right-hand side gives, by name (granucoh.model.contact)
+SWITCHES = {"slip_start": 0, "slip_end": 1, "lock": 2, "turn": 3, "unlock": 4}
+
+
+class FastRates:
+    """The event-driven integrator's right-hand side and event values, compiled
+    (:mod:`granucoh.integrators._rates_kernel`), for one scene of a run; build it with
+    :meth:`build` (None where the scene cannot run compiled)."""
+
+    def __init__(self, model, slots, n_state):
+        from . import _rates_kernel as R
+
+        system = model.system
+        self.R, self.n_state, self.dim = R, n_state, system.space.dim
+        arrays = [_contact_arrays(system, n, c, ()) for n, c in enumerate(system.contacts)]
+        self.ci = np.stack([f for f, _ in arrays])
+        self.cp = np.ascontiguousarray(np.stack([p[0] for _, p in arrays]))
+        self.key = np.array([_order_key(system, c) if c.model.rolling is not None else 0.0
+                             for c in system.contacts])
+        self.inv_mass = _per_body(system.inv_mass, (), 1)[0]
+        self.inv_inertia = _per_body(system.inv_inertia, (), 1)[0]
+        self.gravity = float(system.gravity)
+        self.x0 = np.ascontiguousarray(model.initial.position.astype(float))
+        self.slot = np.full(len(system.contacts), -1, np.int64)
+        for n, name, i, _ in slots:
+            self.slot[n] = i
+        self.scratch = R.scratch(len(system.contacts), len(system.free))
+        R.coupling(self.ci, self.inv_inertia, self.scratch[8])
+        self._modes, self._packed, self._key, self._value = None, None, None, None
+
+    @classmethod
+    def build(cls, model, slots, n_state, record: bool):
+        """The compiled right-hand side of ``model``, or None: numba missing, a law without a
+        kernel, a recorded run (its power integrals are the NumPy ledger's)."""
+        if record or laws_why_not(model) is not None:
+            return None
+        return cls(model, slots, n_state)
+
+    def _pack(self, modes) -> np.ndarray:
+        if modes is not self._modes:  # a segment's modes are fixed; a new list, a new pack
+            packed = np.zeros((len(modes), 7))
+            for n, m in enumerate(modes):
+                packed[n, :4] = (m.active, m.bonded, m.slipping, m.locked)
+                if m.direction is not None:
+                    packed[n, 4:4 + len(m.direction)] = [float(x) for x in m.direction]
+            self._modes, self._packed, self._key = modes, packed, None
+        return self._packed
+
+    def values(self, y, modes):
+        """(dy/dt, overlaps, switch values) at y in ``modes`` (the last one cached)."""
+        packed = self._pack(modes)
+        key = y.tobytes()
+        if key != self._key:
+            dy = np.zeros(self.n_state)
+            overlap = np.empty(len(modes))
+            switches = np.empty((len(modes), len(SWITCHES)))
+            if not self.R.rates(np.ascontiguousarray(y, dtype=float), self.x0, self.slot,
+                                self.cp, self.ci, self.key, self.inv_mass, self.inv_inertia,
+                                self.gravity, self.dim, packed, dy, overlap, switches,
+                                self.scratch):
+                raise NumericalError("the coupled rolling-constraint torques of the locked "
+                                     "contacts did not converge")
+            self._key, self._value = key, (dy, overlap, switches)
+        return self._value

@@ -45,6 +45,7 @@ from .. import _validate as v
 from ..model.contact import ContactMode
 from ..model.system import State
 from .base import Carry, Stepper
+from .compiled import SWITCHES
 from .result import NumericalError
 
 __all__ = ["EventDriven", "METHODS"]
@@ -68,6 +69,11 @@ class EventDriven(Stepper):
         Trajectory samples per characteristic time when recording.
     max_segments : int
         Bound on restarts; exceeding it is reported as a numerical failure.
+    kernel : {"auto", "numpy", "compiled"}
+        Where the right-hand side and the event values are evaluated: compiled
+        (:class:`granucoh.integrators.compiled.FastRates`) where numba is installed, the
+        scene's laws supply kernels and the run is not recorded ("auto"), or always on
+        NumPy (the reference); the mode switches are NumPy's either way.
     """
 
     method: str = attrs.field(default="DOP853", validator=v.one_of(*METHODS))
@@ -79,6 +85,7 @@ class EventDriven(Stepper):
                                            validator=v.in_half_open_interval(0.0, 1.0))
     samples: int = 400
     max_segments: int = 20_000
+    kernel: str = attrs.field(default="auto", validator=v.one_of("auto", "numpy", "compiled"))
 
     name = "ivp"
     batched = False
@@ -164,6 +171,16 @@ class _Run:
         self.atol = (cfg.rtol if cfg.atol is None else cfg.atol) * self._scales()
         self.max_step = cfg.max_step_fraction * float(sc.period)
         self._key, self._value = None, None
+        from . import compiled
+
+        self.fast = None
+        if cfg.kernel != "numpy":
+            self.fast = compiled.FastRates.build(model, self.slots, self.n_state, record)
+            if self.fast is None and cfg.kernel == "compiled":
+                why = ("a recorded run's power integrals are the NumPy ledger's" if record
+                       else compiled.laws_why_not(model))
+                raise ValueError(f"kernel='compiled' cannot run this scene: {why}; use "
+                                 "kernel='auto' or 'numpy'")
 
     def _scales(self) -> np.ndarray:
         s, nf = self.scale, self.nf
@@ -208,6 +225,8 @@ class _Run:
         return self._value
 
     def rhs(self, y, modes) -> np.ndarray:
+        if self.fast is not None:
+            return self.fast.values(y, modes)[0]
         state, ev = self.evaluate(y, modes)
         a, r = self.nf * self.dim, self.nf * self.rdim
         dy = np.empty_like(y)
@@ -233,8 +252,9 @@ class _Run:
         if self.record:
             work = dict(zip(("damping", "tangential", "rolling"), y[self.n_phys:]))
         points = [*samples, (t, state, work)] if self.record else ()
-        return Carry(t, state, overlap, active, bonded, steps, work, points,
-                     self.cfg.settings(), (self, y, modes, fired), nfev)
+        settings = {**self.cfg.settings(), "kernel": "numpy" if self.fast is None else "compiled"}
+        return Carry(t, state, overlap, active, bonded, steps, work, points, settings,
+                     (self, y, modes, fired), nfev)
 
     # --- modes: the contact models switch, this run writes their history into y -----------
     def initial_modes(self, y) -> list[ContactMode]:
@@ -366,12 +386,19 @@ class _Run:
         return events
 
     def _overlap_fn(self, n, value, modes):
+        if self.fast is not None:
+            return lambda y: float(self.fast.values(y, modes)[1][n]) - value
+
         def fn(y):
             _, ev = self.evaluate(y, modes)
             return float(ev.contacts[n][0].overlap) - value
         return fn
 
     def _switch_fn(self, n, name, modes):
+        if self.fast is not None:
+            k = SWITCHES[name]
+            return lambda y: float(self.fast.values(y, modes)[2][n, k])
+
         def fn(y):
             _, ev = self.evaluate(y, modes)
             return ev.contacts[n][1].switches[name]
