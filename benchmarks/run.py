@@ -277,25 +277,34 @@ def compiled_throughput(repeat, sizes=COMPILED_SIZES):
 
 
 def event_driven_vs_verlet(repeat):
-    """Table 3's searches with RF at Bo = 500 and 5000 by the event-driven integrator (RK45,
-    its default rtol) and by Verlet (the defaults), each at the default accuracy (0.5 % with
-    the error estimate): seconds, the true error against benchmarks/reference.json, and the
-    time ratio."""
-    from granucoh.integrators import EventDriven
+    """Table 3's searches with RF at Bo = 500 and 5000 at the default accuracy (0.5 % with
+    the error estimate) by Verlet (dt = "auto") on the NumPy and the compiled path, and by the
+    event-driven integrator (DOP853, rtol 1e-8: its defaults) with its right-hand side on
+    NumPy and compiled: seconds, runs, the true error against benchmarks/reference.json, and
+    the event-driven time over each Verlet time (kernels loaded before the clock starts)."""
+    from granucoh.integrators import EventDriven, compiled
 
+    compiled.warm()
+    EventDriven().run(Scene.paper("wall", "sjkr", 500.0, v0=0.1).model())  # its kernel too
     ref = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
     out = {}
     for k, bond in enumerate(TABLE3_BONDS[:2]):
         scene = Scene.paper("wall", "sjkr", bond, rolling="cdt")
         row = {}
-        for name, integ in (("verlet", FixedStep()), ("event_driven", EventDriven())):
+        for name, integ in (("verlet_numpy", FixedStep(kernel="numpy")),
+                            ("verlet_compiled", FixedStep(kernel="compiled")),
+                            ("event_driven_numpy", EventDriven(kernel="numpy")),
+                            ("event_driven", EventDriven(kernel="compiled"))):
             seconds, r = best_of(lambda i=integ: find_escape_velocity(scene, i), repeat)
             row[name] = {"seconds": seconds, "simulations": r.simulations,
                          "relative_error": abs(float(r.escape_velocity)
                                                - ref["escape_velocity"][k])
                          / ref["escape_velocity"][k],
                          "relative_estimate": float(r.error_estimate / r.escape_velocity)}
-        row["ratio"] = row["event_driven"]["seconds"] / row["verlet"]["seconds"]
+        for base in ("verlet_numpy", "verlet_compiled"):
+            row[f"ratio_to_{base}"] = row["event_driven"]["seconds"] / row[base]["seconds"]
+        row["speedup_of_the_compiled_right_hand_side"] = (
+            row["event_driven_numpy"]["seconds"] / row["event_driven"]["seconds"])
         out[str(bond)] = row
     return out
 
@@ -454,10 +463,12 @@ def main(argv=None):
         for name, rates in ct["paths"].items():
             print(f"  {name:16s} " + "  ".join(f"{b:>5}: {r:8.3g}" for b, r in rates.items()))
     for bond, row in result["event_driven_vs_verlet"].items():
-        print(f"Table 3 search, Bo = {bond}, RF: event-driven {row['event_driven']['seconds']:.2f}"
-              f" s against Verlet {row['verlet']['seconds']:.2f} s ({row['ratio']:.1f}x); "
-              f"errors {row['event_driven']['relative_error']:.2%} / "
-              f"{row['verlet']['relative_error']:.2%}")
+        sec = {k: row[k]["seconds"] for k in ("verlet_numpy", "verlet_compiled",
+                                              "event_driven_numpy", "event_driven")}
+        print(f"Table 3 search, Bo = {bond}, RF: event-driven {sec['event_driven']:.2f} s "
+              f"(NumPy right-hand side {sec['event_driven_numpy']:.2f} s); Verlet "
+              f"{sec['verlet_numpy']:.2f} s NumPy, {sec['verlet_compiled']:.3f} s compiled: "
+              f"{row['ratio_to_verlet_numpy']:.1f}x / {row['ratio_to_verlet_compiled']:.0f}x")
     mp = result["map_1000"]
     print(f"a {mp['points']}-point Bo x theta wall-scene map at the defaults: {mp['seconds']:.0f} s"
           f" on {mp['workers']} processes (all met 0.5 %: {mp['all_met']}, largest estimate "

@@ -5,7 +5,9 @@ fixed-step integrator along a dt ladder (the paper's 6e-7 s marked) and each
 solve_ivp method along an rtol ladder. Every point is one escape-velocity
 search to a bracket of 1e-4 m/s started from the same bracket around the
 reference (benchmarks/reference.json), so the error floor is 5e-5 m/s.
-Writes benchmarks/work_precision.json and .png (about 10 minutes).
+The fixed step runs on both paths (NumPy and compiled), the solve_ivp methods with
+their compiled right-hand side (numba installed). Writes benchmarks/work_precision.json and
+.png (about 3 minutes).
 
     python benchmarks/work_precision.py [--plot-only]
 """
@@ -17,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from granucoh.errors import NumericalError
 from granucoh.escape import find_escape_velocity
 from granucoh.progress import steps
 from granucoh.integrators import EventDriven, FixedStep
@@ -37,6 +40,9 @@ def search(scene, integ, ref):
 
 
 def main():
+    from granucoh.integrators import compiled
+
+    compiled.warm()
     reference = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
     out = {}
     warnings.simplefilter("ignore", StabilityWarning)  # the ladder crosses the limit on purpose
@@ -44,16 +50,22 @@ def main():
         idx = BONDS[bond]
         ref = reference["escape_velocity"][idx]
         scene = Scene.paper("wall", "sjkr", bond, rolling="cdt")
-        rows = {"verlet": []}
-        for dt in DTS:
-            v, cpu, n = search(scene, FixedStep(dt=dt), ref)
-            rows["verlet"].append({"dt": dt, "escape_velocity": v, "error": abs(v - ref),
+        rows = {"verlet": [], "verlet_compiled": []}
+        for name, kernel in (("verlet", "numpy"), ("verlet_compiled", "compiled")):
+            for dt in DTS:
+                v, cpu, n = search(scene, FixedStep(dt=dt, kernel=kernel), ref)
+                rows[name].append({"dt": dt, "escape_velocity": v, "error": abs(v - ref),
                                    "cpu_seconds": cpu, "simulations": n})
-            print(bond, "verlet", dt, v, abs(v - ref), cpu, flush=True)
+                print(bond, name, dt, v, abs(v - ref), cpu, flush=True)
         for method in METHODS:
             rows[method] = []
             for rtol in RTOLS:
-                v, cpu, n = search(scene, EventDriven(method=method, rtol=rtol), ref)
+                try:
+                    v, cpu, n = search(scene, EventDriven(method=method, rtol=rtol), ref)
+                except NumericalError as exc:  # kept in the table, left out of the chart
+                    rows[method].append({"rtol": rtol, "failed": str(exc)})
+                    print(bond, method, rtol, "failed:", exc, flush=True)
+                    continue
                 rows[method].append({"rtol": rtol, "escape_velocity": v, "error": abs(v - ref),
                                      "cpu_seconds": cpu, "simulations": n})
                 print(bond, method, rtol, v, abs(v - ref), cpu, flush=True)
@@ -73,22 +85,25 @@ def plot(out, path):
     for ax, (bond, data) in zip(np.atleast_1d(axes), out.items()):
         floor = 5e-5
         for name, rows in data["rows"].items():
+            rows = [r for r in rows if "failed" not in r]
             cpu = [r["cpu_seconds"] for r in rows]
             err = [max(r["error"], floor / 2) for r in rows]
-            style = "o-" if name == "verlet" else "s--"
-            ax.loglog(cpu, err, style, label="verlet (dt ladder)" if name == "verlet"
-                      else f"ivp {name} (rtol ladder)", ms=4)
-            if name == "verlet":
+            style = "o-" if name.startswith("verlet") else "s--"
+            label = {"verlet": "verlet, NumPy (dt ladder)",
+                     "verlet_compiled": "verlet, compiled (dt ladder)"}.get(
+                name, f"ivp {name} (rtol ladder; compiled right-hand side)")
+            ax.loglog(cpu, err, style, label=label, ms=4)
+            if name.startswith("verlet"):
                 for r, c, e in zip(rows, cpu, err):
                     ax.annotate(f"{r['dt']:.2g}", (c, e), fontsize=6, xytext=(3, 3),
                                 textcoords="offset points")
                 paper = [i for i, r in enumerate(rows) if r["dt"] == 6e-7][0]
                 ax.plot(cpu[paper], err[paper], "*", ms=16, mfc="none", mec="k",
-                        label="paper's dt = 6e-7 s")
+                        label="paper's dt = 6e-7 s" if name == "verlet" else None)
         ax.axhline(floor, color="0.6", ls=":", lw=1, label="search accuracy 1e-4 / 2")
         ax.text(0.02, 0.02, "points at 2.5e-5: error below the search accuracy",
                 transform=ax.transAxes, fontsize=7, color="0.4")
-        ax.set_xlabel("CPU time of one escape-velocity search (s)")
+        ax.set_xlabel("CPU time of one escape-velocity search (s; all cores' CPU time)")
         ax.set_ylabel("|error| of the escape velocity (m/s)")
         ax.set_title(f"Bo = {int(bond):,}, SJKR, RF: reference {data['reference']:.4f} m/s")
         ax.grid(alpha=0.3, which="both")

@@ -72,12 +72,17 @@ def worth_it(stepper, model) -> bool:
 
 def warm() -> bool:
     """Load the compiled kernel now, where numba is installed (a command about to run much
-    work calls it, so that ``kernel="auto"`` takes the fast path for every run); returns
-    whether it is loaded."""
+    work calls it, so that ``kernel="auto"`` takes the fast path for every run, and the
+    load — about a second — is not charged to its first run); returns whether it is
+    loaded."""
     if not available():
         return False
-    from . import _kernel  # noqa: F401
+    from ..scene import Scene
+    from .fixed_step import FixedStep
 
+    for members in (1, SERIAL_BELOW):  # the one-thread and the parallel entry points
+        scene = Scene.paper("impulsive", "sjkr", 500.0, v0=np.full(members, 0.1), watch=0.1)
+        FixedStep(kernel="compiled").run(scene.model())
     return True
 
 
