@@ -200,7 +200,7 @@ def _normal(d, rate, bonded, ci, p, c):
     radius = own
     if ci[c, RADIUS_LAW] == 1:
         radius = _jkr_ratio(d / p[c, C1]) * p[c, C2] if active else 0.0
-    elastic = 4.0 / 3.0 * p[c, E_STAR] * own * max(d, 0.0)
+    elastic = 4.0 / 3.0 * p[c, E_STAR] * own * max(d, 0.0)  # Hertz, Eq. 4
     code = ci[c, COH]
     net = elastic
     if code == COH_JKR:
@@ -209,7 +209,7 @@ def _normal(d, rate, bonded, ci, p, c):
         net = elastic - _cohesive_force(code, d, p, c)
     damping = 0.0
     if ci[c, DAMPED] == 1:
-        s_n = 2.0 * p[c, E_STAR] * radius
+        s_n = 2.0 * p[c, E_STAR] * radius  # c_n = 2 sqrt(5/6) beta sqrt(S_n m*), Eq. 4
         damping = 2.0 * SQRT_5_6 * p[c, BETA] * math.sqrt(s_n * p[c, M_STAR]) * rate
     cap = _cap(ci[c, CAP], ci[c, BONDED_CONTACT] == 1, elastic, damping, net, p[c, PULL_OFF])
     return radius, net, damping, cap, elastic, active
@@ -231,11 +231,11 @@ def _cap(code, cohesive_normal, elastic, damping, net, pull_off):
 @_leaf
 def _tangential(c, ci, p, res, spring, radius, cap, active, dt, dim):
     """MindlinSpring.step: trial spring, Coulomb cap with rescale, dashpot while sticking."""
-    k = 8.0 * p[c, G_STAR] * radius
+    k = 8.0 * p[c, G_STAR] * radius  # S_t = 8 G* a, Eq. 5
     eta = 0.0
     if ci[c, DAMPED] == 1:
         eta = 2.0 * SQRT_5_6 * p[c, BETA] * math.sqrt(k * p[c, M_STAR])
-    limit = p[c, MU_S] * cap
+    limit = p[c, MU_S] * cap  # the Coulomb cap mu_s |F_cap|
     if dim == 2:  # one coordinate along t, which turns with n
         t0, t1, t2 = spring[c, 0] + dt * res[c, SL0], 0.0, 0.0
         size = k * abs(t0)
