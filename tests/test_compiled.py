@@ -80,13 +80,15 @@ def test_spin_and_impact_scenes_and_gravity_give_the_numpy_numbers():
                   Scene.paper("wall", "jkr", 5000.0, v0=np.linspace(0.05, 2.0, 6),
                               gravity=True, wall_cohesion=True, restitution=0.5)):
         model = scene.model()
-        _same(FixedStep(kernel="compiled").run(model), FixedStep(kernel="numpy").run(model),
-              scene.kind)
+        fast = FixedStep(kernel="compiled").run(model)
+        assert fast.integrator["kernel"] == "compiled"
+        _same(fast, FixedStep(kernel="numpy").run(model), scene.kind)
 
 
 def test_auto_takes_the_compiled_path_and_the_escape_velocity_is_unchanged():
     from granucoh.escape import find_escape_velocity
 
+    assert compiled.warm()  # once loaded, "auto" takes it for every run
     scene = Scene.paper("wall", "sjkr", 500.0)
     fast = find_escape_velocity(scene, integrator=FixedStep())
     ref = find_escape_velocity(scene, integrator=FixedStep(kernel="numpy"))
@@ -214,3 +216,56 @@ def test_the_event_driven_kernel_option_refuses_what_it_cannot_run():
         EventDriven(kernel="compiled").run(own.model())
     recorded = EventDriven(kernel="auto").run(base.model(), record=True)
     assert recorded.integrator["kernel"] == "numpy" and recorded.trajectory is not None
+
+
+def _fresh_process(code: str, pythonpath: str | None = None) -> list[str]:
+    """``code`` run in a new interpreter (no kernel loaded yet); its printed words."""
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ)
+    if pythonpath:
+        env["PYTHONPATH"] = pythonpath + os.pathsep + env.get("PYTHONPATH", "")
+    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                         text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    return run.stdout.split()
+
+
+def test_auto_loads_the_kernel_only_for_a_run_worth_it():
+    """In a fresh process a small run stays on NumPy (loading numba costs more than it); a
+    run of AUTO_WORK scene-steps or more takes the compiled path, and so does every run
+    after it."""
+    words = _fresh_process(
+        "import sys, numpy as np\n"
+        "from granucoh.integrators import FixedStep\n"
+        "from granucoh.scene import Scene\n"
+        "small = FixedStep().run(Scene.paper('wall', 'sjkr', 500.0, v0=0.2).model())\n"
+        "print(small.integrator['kernel'], 'numba' in sys.modules)\n"
+        "big = Scene.paper('wall', 'sjkr', 500.0, v0=np.full(20000, 0.2)).model()\n"
+        "print(FixedStep().run(big).integrator['kernel'])\n"
+        "print(FixedStep().run(Scene.paper('wall', 'sjkr', 500.0, v0=0.2).model())"
+        ".integrator['kernel'])\n")
+    assert words == ["numpy", "False", "compiled", "compiled"]
+
+
+def test_a_numba_that_does_not_load_leaves_everything_on_numpy(tmp_path):
+    """An installed numba that fails to import (built for another NumPy, say): "auto" runs
+    on NumPy, "compiled" says why, and warm() reports it is not loaded."""
+    fake = tmp_path / "numba"
+    fake.mkdir()
+    (fake / "__init__.py").write_text("raise ImportError('built for another NumPy')\n")
+    words = _fresh_process(
+        "import numpy as np\n"
+        "from granucoh.integrators import EventDriven, FixedStep, compiled\n"
+        "from granucoh.scene import Scene\n"
+        "m = Scene.paper('wall', 'sjkr', 500.0, v0=np.full(4096, 0.2)).model()\n"
+        "print(compiled.warm(), FixedStep().run(m).integrator['kernel'])\n"
+        "one = Scene.paper('wall', 'sjkr', 500.0, v0=0.2).model()\n"
+        "print(EventDriven(rtol=1e-5).run(one).integrator['kernel'])\n"
+        "try:\n"
+        "    FixedStep(kernel='compiled').run(m)\n"
+        "except ValueError as e:\n"
+        "    print('refused', 'does not load' in str(e))\n", pythonpath=str(tmp_path))
+    assert words == ["False", "numpy", "numpy", "refused", "True"]

@@ -287,9 +287,9 @@ def test_dropping_finished_members_changes_no_number(monkeypatch):
 
     scene = Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]),
                         v0=np.linspace(0.1, 2.5, 16)[:, None], restitution=0.8)
-    compacted = FixedStep(dt=3e-7).run(scene.model())
+    compacted = FixedStep(dt=3e-7, kernel="numpy").run(scene.model())  # the NumPy driver's
     monkeypatch.setattr(driver, "COMPACT_MIN", 10**9)
-    full = FixedStep(dt=3e-7).run(scene.model())
+    full = FixedStep(dt=3e-7, kernel="numpy").run(scene.model())
     assert compacted.detached.shape == (16, 2) and 0 < compacted.detached.sum() < 32
     for key in ("detached", "detach_time", "end_time", "leave_time", "reason"):
         a, b = getattr(compacted, key), getattr(full, key)

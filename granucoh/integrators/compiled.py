@@ -39,9 +39,24 @@ SERIAL_BELOW = 8
 _POOL = threading.Lock()
 
 
+_BROKEN: list = []  # the import error of a numba that is installed but does not load
+
+
 def available() -> bool:
-    """True if numba is installed."""
-    return importlib.util.find_spec("numba") is not None
+    """True if numba is installed (and, once tried, loads)."""
+    return not _BROKEN and importlib.util.find_spec("numba") is not None
+
+
+def _load(name: str):
+    """The kernel module ``name`` of this package, or None where numba does not load (an
+    installed numba built for another NumPy, say): everything then runs on NumPy."""
+    import importlib
+
+    try:
+        return importlib.import_module(f"{__package__}.{name}")
+    except ImportError as exc:
+        _BROKEN.append(exc)
+        return None
 
 
 #: ``kernel="auto"`` loads the compiled kernel (numba and the cached machine code: about a
@@ -75,7 +90,7 @@ def warm() -> bool:
     work calls it, so that ``kernel="auto"`` takes the fast path for every run, and the
     load — about a second — is not charged to its first run); returns whether it is
     loaded."""
-    if not available():
+    if not available() or _load("_kernel") is None:
         return False
     from ..scene import Scene
     from .fixed_step import FixedStep
@@ -109,6 +124,8 @@ def _contact_why_not(model) -> str | None:
 
 def laws_why_not(model) -> str | None:
     """Why the laws of ``model`` cannot be evaluated compiled (None: they can)."""
+    if _BROKEN:
+        return f"numba is installed but does not load ({_BROKEN[0]})"
     if not available():
         return "numba is not installed (pip install \".[fast]\")"
     system = model.system
@@ -150,6 +167,10 @@ def _contact_arrays(system, n: int, c, shape):
     pair, bodies = model.pair, system.bodies
     cap, (beta,) = _kernel(model.contact, pair)
     coh, coefficients = _kernel(model.cohesion, pair)
+    if cap not in range(4) or coh not in range(5) or len(coefficients) > 4:
+        raise ValueError(f"contact {c.label!r}: a law's kernel() gave code {cap!r} / {coh!r} "
+                         f"with {len(coefficients)} coefficients, which the compiled kernel "
+                         "does not have (granucoh/integrators/_kernel.py)")
     second = bodies[c.second]
     kind = (K.KIND_WALL if second.kind == "plane" else K.KIND_FIXED if second.fixed
             else K.KIND_FREE)
@@ -224,8 +245,9 @@ def run(stepper, model):
     """Run ``model`` with the fixed-step ``stepper`` on the compiled path (a RunResult), or
     None where a member's state stopped being finite or its coupled rolling constraints did
     not converge (the caller re-runs the batch on NumPy, whose error says what failed)."""
-    from . import _kernel as K
-
+    K = _load("_kernel")
+    if K is None:
+        return None
     dt, limit = stepper.time_step(model)
     system, shape = model.system, model.batch_shape
     members = int(np.prod(shape))
@@ -278,9 +300,7 @@ class FastRates:
     (:mod:`granucoh.integrators._rates_kernel`), for one scene of a run; build it with
     :meth:`build` (None where the scene cannot run compiled)."""
 
-    def __init__(self, model, slots, n_state):
-        from . import _rates_kernel as R
-
+    def __init__(self, model, slots, n_state, R):
         system = model.system
         self.R, self.n_state, self.dim = R, n_state, system.space.dim
         arrays = [_contact_arrays(system, n, c, ()) for n, c in enumerate(system.contacts)]
@@ -305,7 +325,8 @@ class FastRates:
         kernel, a recorded run (its power integrals are the NumPy ledger's)."""
         if record or laws_why_not(model) is not None:
             return None
-        return cls(model, slots, n_state)
+        R = _load("_rates_kernel")
+        return None if R is None else cls(model, slots, n_state, R)
 
     def _pack(self, modes) -> np.ndarray:
         if modes is not self._modes:  # a segment's modes are fixed; a new list, a new pack

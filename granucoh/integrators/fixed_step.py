@@ -155,12 +155,15 @@ class FixedStep(Stepper):
         if self.kernel != "numpy":
             from . import compiled
 
-            why = compiled.why_not(model, record, progress)
-            if why is None and (self.kernel == "compiled" or compiled.worth_it(self, model)):
+            wanted = self.kernel == "compiled" or (not record and progress is None
+                                                    and compiled.worth_it(self, model))
+            why = compiled.why_not(model, record, progress) if wanted else None
+            if wanted and why is None:
                 result = compiled.run(self, model)
                 if result is not None:
                     return result
-            elif self.kernel == "compiled":
+                why = compiled.laws_why_not(model)  # numba found, but it does not load
+            if self.kernel == "compiled" and why is not None:
                 raise ValueError(f"kernel='compiled' cannot run this scene: {why}; use "
                                  "kernel='auto' or 'numpy'")
         return super().run(model, record, progress)
