@@ -79,6 +79,8 @@ def worth_it(stepper, model) -> bool:
     result."""
     if loaded():
         return True
+    if not available():
+        return False
     dt = stepper.dt if stepper.dt != "auto" else stepper.time_step(model)[0]
     span = float(np.max(model.scales.time)) * (model.stop.watch
                                                + (1.0 if model.stop.watch_after else 0.0))
