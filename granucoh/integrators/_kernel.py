@@ -39,7 +39,7 @@ COH_NONE, COH_SJKR, COH_SJKR_LENS, COH_JKR, COH_VDW = 0, 1, 2, 3, 4
 CAP_PAPER, CAP_CONTACT, CAP_NET, CAP_PULLOFF = 0, 1, 2, 3
 TREAT_STICK, TREAT_LIMITER, TREAT_BARE = 0, 1, 2
 # per-contact results of one evaluation, res[contact, column]
-(DELTA, RATE, LEVER1, LEVER2, FN, ACTIVE, LIMIT, SKIPPED, BOND_NEW, N0, N1, N2, RL0, RL1, RL2,
+(DELTA, RATE, LEVER1, LEVER2, FN, ACTIVE, LIMIT, DIST, BOND_NEW, N0, N1, N2, RL0, RL1, RL2,
  FT0, FT1, FT2, SP0, SP1, SP2, SL0, SL1, SL2, TQ0, TQ1, TQ2) = range(27)
 N_RESULTS = 27
 # reasons and status
@@ -97,7 +97,7 @@ def _sphere_geometry(c, i, j, fixed, r1, r2, pos, vel, spin, dim, res, reach):
         dd = dd + d1 * d1
     dist = math.sqrt(dd + dz * dz)
     delta = r1 + r2 - dist
-    res[c, DELTA] = delta
+    res[c, DELTA], res[c, DIST] = delta, dist
     if not delta >= reach:
         return False
     half = 0.5 * delta
@@ -351,7 +351,6 @@ def _assemble(pos, vel, spin, spring, bonded, new_spring, new_bonded, cp, ci, re
         else:
             on = _sphere_geometry(c, i, j, kind == KIND_FIXED, cp[c, R1], cp[c, R2], pos, vel,
                                   spin, dim, res, reach[c])
-        res[c, SKIPPED] = 0.0 if on else 1.0
         track = ci[c, TRACK] == 1
         if not on:  # the broad phase: relaxed history, no force
             new_bonded[c] = False
@@ -400,6 +399,15 @@ def _coupling(ci, c, d, inv_inertia):
     return total
 
 
+@_jit
+def coupling(ci, inv_inertia, mat):
+    """A of the coupled constraint solve (Plan.a for every pair of contacts), constant over a
+    run, into mat[2]."""
+    for c in range(ci.shape[0]):
+        for d in range(ci.shape[0]):
+            mat[2, c, d] = _coupling(ci, c, d, inv_inertia)
+
+
 @_leaf
 def _order(pending, key, order):
     """Plan.order: the pending contacts by decreasing inertia (a stable sort on ``key``)."""
@@ -434,7 +442,7 @@ def _constraints(pending, ci, cp, res, key, inv_inertia, alpha, dt, treatment, d
         _order(pending, key, order)
         if dim == 2:
             return _solve_planar(pending, ci, res, order, inv_inertia, alpha, dt, mat, vec)
-        return _solve_spatial(pending, ci, res, order, inv_inertia, alpha, dt)
+        return solve_spatial(pending, ci, res, order, inv_inertia, alpha, -1.0 / dt, True)
     rdim = 1 if dim == 2 else 3
     for m in range(n):
         c = pending[m]
@@ -457,41 +465,54 @@ def _solve_planar(pending, ci, res, order, inv_inertia, alpha, dt, mat, vec):
     """_solve_planar with target -omega_rel / dt: exact for one and two contacts, projected
     Gauss-Seidel from the clamped unconstrained solution for more."""
     n = pending.shape[0]
-    need, lim, t = vec[0], vec[1], vec[2]
-    a = mat[0]
+    planar_system(pending, ci, res, alpha, -1.0 / dt, mat, vec)
+    ok = _planar_coupled(n, mat[0], vec[0], vec[1], vec[2], order, mat[1], vec[3])
+    for x in range(n):
+        c = pending[x]
+        res[c, TQ0] = vec[2, x]
+        _apply(ci, c, vec[2, x], inv_inertia, alpha, 0)
+    return ok
+
+
+@_leaf
+def planar_system(pending, ci, res, alpha, target, mat, vec):
+    """The planar coupled solve's A (mat[0], from the run's coupling matrix in mat[2]),
+    need = target * omega_rel - the relative angular acceleration (vec[0]) and the limits
+    (vec[1]) of the pending contacts."""
+    n = pending.shape[0]
     for x in range(n):
         c = pending[x]
         i = ci[c, FIRST]
         rel = alpha[i, 0] - alpha[ci[c, SECOND], 0] if ci[c, KIND] == KIND_FREE else alpha[i, 0]
-        need[x] = -1.0 / dt * res[c, RL0] - rel
-        lim[x] = res[c, LIMIT]
+        vec[0, x] = target * res[c, RL0] - rel
+        vec[1, x] = res[c, LIMIT]
         for y in range(n):
-            a[x, y] = mat[2, c, pending[y]]
-    ok = True
+            mat[0, x, y] = mat[2, c, pending[y]]
+
+
+@_leaf
+def unconstrained(n, a, need, t, work, rhs):
+    """t = A^-1 need: exactly for one and two contacts (as NumPy), by elimination for more
+    (NumPy multiplies by the inverse: the same to round-off)."""
     if n == 1:
-        t[0] = min(max(need[0] * (1.0 / a[0, 0]), -lim[0]), lim[0])
-    else:
-        ok = _planar_coupled(n, a, need, lim, t, order, mat[1], vec[3])
-    for x in range(n):
-        c = pending[x]
-        res[c, TQ0] = t[x]
-        _apply(ci, c, t[x], inv_inertia, alpha, 0)
-    return ok
-
-
-@_jit
-def _planar_coupled(n, a, need, lim, t, order, work, rhs):
-    """Two or more coupled planar contacts (the matrix form of _solve_planar). For three or
-    more, the unconstrained start is solved by elimination (NumPy multiplies by the inverse:
-    the same start to round-off, and the sweeps converge to the same torques)."""
-    if n == 2:
+        t[0] = need[0] * (1.0 / a[0, 0])
+    elif n == 2:
         det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
         t[0] = a[1, 1] / det * need[0] + -a[0, 1] / det * need[1]
         t[1] = -a[1, 0] / det * need[0] + a[0, 0] / det * need[1]
     else:
         _gauss(n, a, need, t, work, rhs)
+
+
+@_jit
+def _planar_coupled(n, a, need, lim, t, order, work, rhs):
+    """The clamped solve of _solve_planar: the unconstrained torques clamped (exact for one
+    contact), then projected Gauss-Seidel sweeps (one is exact for two)."""
+    unconstrained(n, a, need, t, work, rhs)
     for x in range(n):
         t[x] = min(max(t[x], -lim[x]), lim[x])
+    if n == 1:
+        return True
     for sweep in range(MAX_SWEEPS):
         change = -1.0
         for q in range(n):
@@ -529,9 +550,10 @@ def _gauss(n, a, b, x, work, rhs):
 
 
 @_jit
-def _solve_spatial(pending, ci, res, order, inv_inertia, alpha, dt):
-    """_solve_spatial: projected Gauss-Seidel over the bodies, each torque in its rolling
-    plane and within its limit; the torques accumulate in res[:, TQ0:TQ2]."""
+def solve_spatial(pending, ci, res, order, inv_inertia, alpha, target, clamp):
+    """_solve_spatial: projected Gauss-Seidel over the bodies towards target * omega_rel,
+    each torque in its rolling plane and (``clamp``) within its limit; the torques in
+    res[:, TQ0:TQ2]. False where it does not converge."""
     n = pending.shape[0]
     for x in range(n):
         for k in range(3):
@@ -540,7 +562,7 @@ def _solve_spatial(pending, ci, res, order, inv_inertia, alpha, dt):
         change = -np.inf
         for q in range(n):
             c = pending[order[q]]
-            change = max(change, _spatial_sweep(c, ci, res, inv_inertia, alpha, -1.0 / dt, True))
+            change = max(change, _spatial_sweep(c, ci, res, inv_inertia, alpha, target, clamp))
         if n == 1 or (sweep > 0 and change <= 0.0):
             return True
     return False  # not converged: the caller re-runs the batch on NumPy
@@ -613,9 +635,7 @@ def _member(m, pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv
     nf = pos.shape[0]
     res, acc, alpha, new_spring, new_bonded, ints, mat, vec = scratch
     p, im, ii = cp[m], inv_mass[m], inv_inertia[m]
-    for c in range(ci.shape[0]):  # A of the coupled constraint solve, constant over a run
-        for d in range(ci.shape[0]):
-            mat[2, c, d] = _coupling(ci, c, d, ii)
+    coupling(ci, ii, mat)
     _assemble(pos, vel, spin, spring, bonded, new_spring, new_bonded, p, ci, reach, key, im,
               ii, gravity, 0.0, treatment, dim, res, acc, alpha, ints, mat, vec)
     _keep(spring, bonded, new_spring, new_bonded)

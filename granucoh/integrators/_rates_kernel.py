@@ -21,10 +21,9 @@ import math
 import numpy as np
 
 from . import _kernel as K
-from ._kernel import (ACTIVE, BONDED_CONTACT, C1, DAMPED, DELTA, FN, FRICTION, FT0, G_STAR,
-                      KIND, KIND_FIXED, KIND_FREE, KIND_WALL, LEVER1, LEVER2, LIMIT, M_STAR,
-                      MU_R, MU_S, N0, N1, N2, RATE, RL0, ROLL, ROLL_ELASTIC, SECOND, SL0,
-                      SQRT_5_6, BETA, FIRST, TQ0, TRACK, _jit, _leaf)
+from ._kernel import (ACTIVE, BETA, DAMPED, DELTA, FIRST, FN, FRICTION, FT0, G_STAR, KIND,
+                      KIND_FIXED, KIND_FREE, KIND_WALL, LIMIT, M_STAR, MU_R, MU_S, N0, N1, N2,
+                      RATE, RL0, ROLL, ROLL_ELASTIC, SECOND, SL0, SQRT_5_6, TQ0, _jit, _leaf)
 
 M_ACTIVE, M_BONDED, M_SLIPPING, M_LOCKED, M_DIR = 0, 1, 2, 3, 4
 N_MODES = 7
@@ -40,11 +39,7 @@ def _normal_rate(c, i, j, kind, pos, vel, dim, res, ndot):
     if dim == 2 or kind == KIND_WALL:
         return
     fixed = kind == KIND_FIXED
-    dist = 0.0
-    for k in range(3):
-        d = pos[i, k] if fixed else pos[i, k] - pos[j, k]
-        dist = dist + d * d
-    dist = math.sqrt(dist)
+    dist = res[c, K.DIST]  # |d| of the geometry
     r0 = vel[i, 0] if fixed else vel[i, 0] - vel[j, 0]
     r1 = vel[i, 1] if fixed else vel[i, 1] - vel[j, 1]
     r2 = vel[i, 2] if fixed else vel[i, 2] - vel[j, 2]
@@ -55,7 +50,7 @@ def _normal_rate(c, i, j, kind, pos, vel, dim, res, ndot):
 
 
 @_leaf
-def _cap_over_stiffness(c, ci, p, d, rate, bonded, active):
+def _cap_over_stiffness(c, ci, p, d, rate, bonded):
     """mu_s |F_cap| / S_t at overlap d (the sliding spring's length)."""
     radius, net, damping, cap, elastic, _ = K._normal(d, rate, bonded, ci, p, c)
     return p[c, MU_S] * cap / (8.0 * p[c, G_STAR] * radius)
@@ -67,8 +62,8 @@ def _limit_rate(c, ci, p, d, rate, bonded):
     if d <= 0.0:
         return 0.0
     h = 1e-6 * d
-    up = _cap_over_stiffness(c, ci, p, d + h, rate, bonded, True)
-    down = _cap_over_stiffness(c, ci, p, d - h, rate, bonded, True)
+    up = _cap_over_stiffness(c, ci, p, d + h, rate, bonded)
+    down = _cap_over_stiffness(c, ci, p, d - h, rate, bonded)
     return (up - down) / (2.0 * h) * rate
 
 
@@ -165,60 +160,28 @@ def _add_torque(c, ci, res, torque, rdim):
 
 
 @_jit
-def _locked(pending, ci, cp, res, key, inv_inertia, alpha, dim, ints, mat, vec, switches):
+def _locked(pending, ci, res, key, inv_inertia, alpha, dim, ints, mat, vec, switches):
     """The locked CDT contacts: the coupled torques that hold them (target 0, no clamp), and
-    their unlock switch |T| - limit (System.rates)."""
+    their unlock switch |T| - limit (System.rates). False where it does not converge."""
     order = ints[1]
     K._order(pending, key, order)
     n = pending.shape[0]
-    if dim == 2:
-        need, t = vec[0], vec[2]
+    if dim == 3:
+        ok = K.solve_spatial(pending, ci, res, order, inv_inertia, alpha, 0.0, False)
+    else:
+        K.planar_system(pending, ci, res, alpha, 0.0, mat, vec)
+        K.unconstrained(n, mat[0], vec[0], vec[2], mat[1], vec[3])
         for x in range(n):
-            c = pending[x]
-            i = ci[c, FIRST]
-            rel = alpha[i, 0] - alpha[ci[c, SECOND], 0] if ci[c, KIND] == KIND_FREE else alpha[i, 0]
-            need[x] = 0.0 * res[c, DELTA] - rel
-            for y in range(n):
-                mat[0, x, y] = mat[2, c, pending[y]]
-        if n == 1:
-            t[0] = need[0] * (1.0 / mat[0, 0, 0])
-        elif n == 2:
-            a = mat[0]
-            det = a[0, 0] * a[1, 1] - a[0, 1] * a[1, 0]
-            t[0] = a[1, 1] / det * need[0] + -a[0, 1] / det * need[1]
-            t[1] = -a[1, 0] / det * need[0] + a[0, 0] / det * need[1]
-        else:
-            K._gauss(n, mat[0], need, t, mat[1], vec[3])
-        for x in range(n):
-            c = pending[x]
-            res[c, TQ0] = t[x]
-            K._apply(ci, c, t[x], inv_inertia, alpha, 0)
-            switches[c, UNLOCK] = abs(t[x]) - res[c, LIMIT]
-        return True
-    return _locked_spatial(pending, order, ci, res, inv_inertia, alpha, switches)
-
-
-@_jit
-def _locked_spatial(pending, order, ci, res, inv_inertia, alpha, switches):
-    """_solve_spatial without the clamp: Gauss-Seidel to convergence."""
-    n = pending.shape[0]
+            res[pending[x], TQ0] = vec[2, x]
+            K._apply(ci, pending[x], vec[2, x], inv_inertia, alpha, 0)
+        ok = True
     for x in range(n):
-        for k in range(3):
-            res[pending[x], TQ0 + k] = 0.0
-    for sweep in range(K.MAX_SWEEPS):
-        change = -np.inf
-        for q in range(n):
-            c = pending[order[q]]
-            change = max(change, K._spatial_sweep(c, ci, res, inv_inertia, alpha, 0.0,
-                                                  False))
-        if n == 1 or (sweep > 0 and change <= 0.0):
-            for x in range(n):
-                c = pending[x]
-                size = math.sqrt(res[c, TQ0] * res[c, TQ0] + res[c, TQ0 + 1] * res[c, TQ0 + 1]
-                                 + res[c, TQ0 + 2] * res[c, TQ0 + 2])
-                switches[c, UNLOCK] = size - res[c, LIMIT]
-            return True
-    return False
+        c = pending[x]
+        size = abs(res[c, TQ0]) if dim == 2 else math.sqrt(
+            res[c, TQ0] * res[c, TQ0] + res[c, TQ0 + 1] * res[c, TQ0 + 1]
+            + res[c, TQ0 + 2] * res[c, TQ0 + 2])
+        switches[c, UNLOCK] = size - res[c, LIMIT]
+    return ok
 
 
 @_jit
@@ -285,8 +248,8 @@ def rates(y, x0, slot, cp, ci, key, inv_mass, inv_inertia, gravity, dim, modes, 
             torque[b, k] = torque[b, k] * inv_inertia[b]
     ok = True
     if count > 0:
-        ok = _locked(ints[0, :count], ci, cp, res, key, inv_inertia, torque, dim, ints, mat,
-                     vec, switches)
+        ok = _locked(ints[0, :count], ci, res, key, inv_inertia, torque, dim, ints, mat, vec,
+                     switches)
     for b in range(nf):
         for k in range(rdim):
             dy[2 * a + b * rdim + k] = torque[b, k]
@@ -296,15 +259,8 @@ def rates(y, x0, slot, cp, ci, key, inv_mass, inv_inertia, gravity, dim, modes, 
 @K._allocating
 def scratch(nc, nf):
     """Working arrays of :func:`rates`; the coupling matrix (mat[2]) is filled by
-    :func:`coupling`."""
+    :func:`granucoh.integrators._kernel.coupling`."""
     return (np.zeros((nc, K.N_RESULTS)), np.zeros((nf, 3)), np.zeros((nf, 3)),
             np.zeros((nf, 3)), np.zeros((nf, 3)), np.zeros((nf, 3)), np.zeros((nc, 3)),
             np.zeros((2, nc), np.int64), np.zeros((3, nc, nc)), np.zeros((5, max(nc, 3))),
             np.zeros(3))
-
-
-@_jit
-def coupling(ci, inv_inertia, mat):
-    for c in range(ci.shape[0]):
-        for d in range(ci.shape[0]):
-            mat[2, c, d] = K._coupling(ci, c, d, inv_inertia)

@@ -28,7 +28,8 @@ import numpy as np
 
 from ..errors import NumericalError
 from ..laws.slots import ConstraintRolling, MindlinSpring
-from ..model.constraints import TREATMENTS
+from ..model.constraints import TREATMENTS, order_key
+from .driver import conservative
 from .result import RunResult
 
 __all__ = ["available", "why_not", "run"]
@@ -81,10 +82,10 @@ def worth_it(stepper, model) -> bool:
         return True
     if not available():
         return False
+    from .fixed_step import run_span
+
     dt = stepper.dt if stepper.dt != "auto" else stepper.time_step(model)[0]
-    span = float(np.max(model.scales.time)) * (model.stop.watch
-                                               + (1.0 if model.stop.watch_after else 0.0))
-    return int(np.prod(model.batch_shape)) * span / dt >= AUTO_WORK
+    return int(np.prod(model.batch_shape)) * run_span(model) / dt >= AUTO_WORK
 
 
 def warm() -> bool:
@@ -149,8 +150,7 @@ def why_not(model, record: bool = False, progress=None) -> str | None:
         return "a recorded run (trajectory) runs on NumPy"
     if progress is not None:
         return "a run with a progress callback runs on NumPy"
-    cs = model.system.contacts
-    if not any(c.model.damped or c.model.friction or c.model.rolling is not None for c in cs):
+    if conservative(model.system):
         return "an undamped, frictionless scene keeps the NumPy driver's energy watchdog"
     return None
 
@@ -161,7 +161,7 @@ def _members(x, shape):
     return a if a.ndim == 0 else np.broadcast_to(a, shape).reshape(-1)
 
 
-def _contact_arrays(system, n: int, c, shape):
+def _contact_arrays(system, c, shape):
     """(flags, parameters (members, N_PARAMS)) of contact ``c``."""
     from . import _kernel as K
 
@@ -199,11 +199,19 @@ def _contact_arrays(system, n: int, c, shape):
     return flags, p
 
 
-def _order_key(system, c):
-    """Plan.order's key: -min over the batch of 1/(1/I_first + 1/I_second)."""
+def _flatten(system, shape):
+    """The contacts as the kernels take them: flags (contacts, N_FLAGS), parameters
+    (members, contacts, N_PARAMS) and each constraint contact's place in the sweeps
+    (Plan.order's key)."""
+    arrays = [_contact_arrays(system, c, shape) for c in system.contacts]
     inv = system.inv_inertia
-    i, j = system.slot[c.first], system.slot.get(c.second)
-    return -float(np.min(1.0 / (inv[i, 0] + (inv[j, 0] if j is not None else 0.0))))
+    key = np.zeros(len(system.contacts))
+    for n, c in enumerate(system.contacts):
+        if c.model.rolling is not None:
+            j = system.slot.get(c.second)
+            key[n] = order_key(inv[system.slot[c.first], 0], inv[j, 0] if j is not None else 0.0)
+    return (np.stack([f for f, _ in arrays]),
+            np.ascontiguousarray(np.stack([p for _, p in arrays], axis=1)), key)
 
 
 def _state(model, members):
@@ -253,12 +261,8 @@ def run(stepper, model):
     dt, limit = stepper.time_step(model)
     system, shape = model.system, model.batch_shape
     members = int(np.prod(shape))
-    arrays = [_contact_arrays(system, n, c, shape) for n, c in enumerate(system.contacts)]
-    ci = np.stack([f for f, _ in arrays])
-    cp = np.ascontiguousarray(np.stack([p for _, p in arrays], axis=1))
+    ci, cp, key = _flatten(system, shape)
     reach = np.array([c.model.reach for c in system.contacts])
-    key = np.array([_order_key(system, c) if c.model.rolling is not None else 0.0
-                    for c in system.contacts])
     stop = np.array([system.index(r) if r else -1 for r in (model.stop.detach,
                                                              model.stop.watch_after)])
     pos, vel, spin, spring, bonded = _state(model, members)
@@ -305,11 +309,8 @@ class FastRates:
     def __init__(self, model, slots, n_state, R):
         system = model.system
         self.R, self.n_state, self.dim = R, n_state, system.space.dim
-        arrays = [_contact_arrays(system, n, c, ()) for n, c in enumerate(system.contacts)]
-        self.ci = np.stack([f for f, _ in arrays])
-        self.cp = np.ascontiguousarray(np.stack([p[0] for _, p in arrays]))
-        self.key = np.array([_order_key(system, c) if c.model.rolling is not None else 0.0
-                             for c in system.contacts])
+        self.ci, cp, self.key = _flatten(system, ())
+        self.cp = np.ascontiguousarray(cp[0])
         self.inv_mass = _per_body(system.inv_mass, (), 1)[0]
         self.inv_inertia = _per_body(system.inv_inertia, (), 1)[0]
         self.gravity = float(system.gravity)
@@ -318,7 +319,7 @@ class FastRates:
         for n, name, i, _ in slots:
             self.slot[n] = i
         self.scratch = R.scratch(len(system.contacts), len(system.free))
-        R.coupling(self.ci, self.inv_inertia, self.scratch[8])
+        R.K.coupling(self.ci, self.inv_inertia, self.scratch[8])
         self._modes, self._packed, self._key, self._value = None, None, None, None
 
     @classmethod
@@ -332,11 +333,14 @@ class FastRates:
 
     def _pack(self, modes) -> np.ndarray:
         if modes is not self._modes:  # a segment's modes are fixed; a new list, a new pack
-            packed = np.zeros((len(modes), 7))
+            R = self.R
+            packed = np.zeros((len(modes), R.N_MODES))
             for n, m in enumerate(modes):
-                packed[n, :4] = (m.active, m.bonded, m.slipping, m.locked)
+                packed[n, [R.M_ACTIVE, R.M_BONDED, R.M_SLIPPING, R.M_LOCKED]] = (
+                    m.active, m.bonded, m.slipping, m.locked)
                 if m.direction is not None:
-                    packed[n, 4:4 + len(m.direction)] = [float(x) for x in m.direction]
+                    packed[n, R.M_DIR:R.M_DIR + len(m.direction)] = [float(x)
+                                                                     for x in m.direction]
             self._modes, self._packed, self._key = modes, packed, None
         return self._packed
 

@@ -173,14 +173,19 @@ class Outcome:
         return self._limit
 
 
+def conservative(system) -> bool:
+    """True for a system without damping, friction or rolling resistance: its energy is
+    watched for growth."""
+    return not any(c.model.damped or c.model.friction or c.model.rolling is not None
+                   for c in system.contacts)
+
+
 class Watchdog:
     """Divergence and energy-growth checks."""
 
     def __init__(self, model, carry: Carry):
         self.model, self.system = model, model.system
-        cs = self.system.contacts
-        self.conservative = not any(c.model.damped or c.model.friction
-                                    or c.model.rolling is not None for c in cs)
+        self.conservative = conservative(self.system)
         if self.conservative:
             e0 = self.energy(carry)
             self.e0 = sum(e0.values())

@@ -89,6 +89,14 @@ def auto_time_step(model, limit) -> float:
     return dt
 
 
+def run_span(model) -> float:
+    """The scene time (s) a run is planned to last: the stop rule's watch, plus one
+    characteristic time for the contact whose end starts it (the budget and the work a run
+    is expected to take)."""
+    return float(np.max(model.scales.time)) * (model.stop.watch
+                                               + (1.0 if model.stop.watch_after else 0.0))
+
+
 class _Data:
     """The fixed step's own carry: the last evaluation and the ledger's force–velocity pairs."""
 
@@ -173,8 +181,7 @@ class FixedStep(Stepper):
         report = stability(model)
         limit = report.critical_time_step
         dt = auto_time_step(model, limit) if self.dt == "auto" else self.dt
-        span = float(np.max(model.scales.time)) * (model.stop.watch
-                                                   + (1.0 if model.stop.watch_after else 0.0))
+        span = run_span(model)
         if span / dt > self.max_steps:  # refused before any work, not after hours of it
             raise StepBudgetError(f"dt = {dt:g} s needs about {span / dt:.2g} steps for one run "
                              f"({span:.3g} s of the scene's time), more than max_steps = "

@@ -53,8 +53,7 @@ class Plan:
     """
 
     def __init__(self, members, planar: bool):
-        order = sorted(range(len(members)),
-                       key=lambda k: -float(np.min(1.0 / (members[k][2] + members[k][3]))))
+        order = sorted(range(len(members)), key=lambda k: order_key(*members[k][2:]))
         self.order = order
         self.members = members
         self.planar = planar
@@ -85,6 +84,12 @@ class Plan:
                        axis=-2)
         inv = np.linalg.inv(mat)
         return [[inv[..., i, j] for j in range(n)] for i in range(n)]
+
+
+def order_key(inv_first, inv_second) -> float:
+    """A contact's place in the sweeps: by decreasing inertia 1/(1/I_first + 1/I_second)
+    (its smallest over the batch), the heavier first."""
+    return -float(np.min(1.0 / (inv_first + inv_second)))
 
 
 def _clamp(x, limit):
