@@ -238,6 +238,7 @@ def compiled_throughput(repeat, sizes=COMPILED_SIZES):
     307 steps a member), each timed end to end (``FixedStep.run``: set-up, stability check and
     steps), best of ``repeat``. ``compile_seconds``: the kernel's first call in a fresh cache
     (a subprocess); ``cached_load_seconds``: the first call with the cache warm."""
+    import os
     import subprocess
     import sys
     import tempfile
@@ -268,7 +269,7 @@ def compiled_throughput(repeat, sizes=COMPILED_SIZES):
              "FixedStep(kernel='compiled').run(Scene.paper('wall', 'sjkr', 500.0, v0=0.1)"
              ".model()); print(time.perf_counter() - t)")
     with tempfile.TemporaryDirectory() as cache:
-        env = {**__import__("os").environ, "NUMBA_CACHE_DIR": cache}
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
         for key in ("compile_seconds", "cached_load_seconds"):
             run = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
                                  text=True, check=True)
