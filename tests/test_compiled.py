@@ -156,10 +156,6 @@ def test_runs_from_several_threads_at_once_give_the_same_numbers():
     the process on a second; concurrent runs from Python threads (Dask's threaded scheduler,
     a notebook) must neither crash nor change numbers. Run under workqueue, in a process of
     its own (the threading layer is fixed at a process's first parallel call)."""
-    import os
-    import subprocess
-    import sys
-
     code = (
         "import numpy as np\n"
         "from concurrent.futures import ThreadPoolExecutor\n"
@@ -172,12 +168,8 @@ def test_runs_from_several_threads_at_once_give_the_same_numbers():
         "same = all(np.array_equal(np.nan_to_num(r.detach_time), np.nan_to_num(alone.detach_time))\n"
         "           and np.array_equal(r.reason, alone.reason) for r in rs)\n"
         "print('same' if same else 'different', int(alone.detached.sum()))\n")
-    env = {**os.environ, "NUMBA_THREADING_LAYER": "workqueue"}
-    run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                         timeout=600)
-    assert run.returncode == 0, run.stderr[-2000:]
-    words = run.stdout.split()
-    assert words[0] == "same" and 0 < int(words[1]) < 32, run.stdout
+    words = _fresh_process(code, env={"NUMBA_THREADING_LAYER": "workqueue"})
+    assert words[0] == "same" and 0 < int(words[1]) < 32, words
 
 
 @pytest.mark.parametrize("planar", [True, False], ids=["planar", "3d"])
@@ -218,13 +210,14 @@ def test_the_event_driven_kernel_option_refuses_what_it_cannot_run():
     assert recorded.integrator["kernel"] == "numpy" and recorded.trajectory is not None
 
 
-def _fresh_process(code: str, pythonpath: str | None = None) -> list[str]:
-    """``code`` run in a new interpreter (no kernel loaded yet); its printed words."""
+def _fresh_process(code: str, pythonpath: str | None = None, env=None) -> list[str]:
+    """``code`` run in a new interpreter (no kernel loaded yet; ``env`` added to the
+    environment) that must succeed; its printed words."""
     import os
     import subprocess
     import sys
 
-    env = dict(os.environ)
+    env = {**os.environ, **(env or {})}
     if pythonpath:
         env["PYTHONPATH"] = pythonpath + os.pathsep + env.get("PYTHONPATH", "")
     run = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,

@@ -34,6 +34,11 @@ from .result import RunResult
 
 __all__ = ["available", "why_not", "run"]
 
+#: Where an integrator's hot loop runs (``FixedStep`` and ``EventDriven``'s ``kernel``):
+#: "auto" (compiled where it can and it pays: see :func:`worth_it`, else NumPy), "numpy" (the
+#: reference) or "compiled" (refused, with the reason, where it cannot run).
+KERNELS = ("auto", "numpy", "compiled")
+
 REASONS = np.array(["", "detached", "watch", "timeout"])
 #: batches smaller than this run on one thread (starting the threads costs ~0.1 ms)
 SERIAL_BELOW = 8
@@ -102,6 +107,12 @@ def warm() -> bool:
         scene = Scene.paper("impulsive", "sjkr", 500.0, v0=np.full(members, 0.1), watch=0.1)
         FixedStep(kernel="compiled").run(scene.model())
     return True
+
+
+def refused(why: str) -> ValueError:
+    """The error of ``kernel="compiled"`` where the compiled path cannot run."""
+    return ValueError(f"kernel='compiled' cannot run this scene: {why}; use kernel='auto' or "
+                      "'numpy'")
 
 
 def _kernel(law, pair):

@@ -45,7 +45,7 @@ from .. import _validate as v
 from ..model.contact import ContactMode
 from ..model.system import State
 from .base import Carry, Stepper
-from .compiled import SWITCHES
+from .compiled import KERNELS, SWITCHES
 from .result import NumericalError
 
 __all__ = ["EventDriven", "METHODS"]
@@ -85,7 +85,7 @@ class EventDriven(Stepper):
                                            validator=v.in_half_open_interval(0.0, 1.0))
     samples: int = 400
     max_segments: int = 20_000
-    kernel: str = attrs.field(default="auto", validator=v.one_of("auto", "numpy", "compiled"))
+    kernel: str = attrs.field(default="auto", validator=v.one_of(*KERNELS))
 
     name = "ivp"
     batched = False
@@ -179,8 +179,7 @@ class _Run:
             if self.fast is None and cfg.kernel == "compiled":
                 why = ("a recorded run's power integrals are the NumPy ledger's" if record
                        else compiled.laws_why_not(model))
-                raise ValueError(f"kernel='compiled' cannot run this scene: {why}; use "
-                                 "kernel='auto' or 'numpy'")
+                raise compiled.refused(why)
 
     def _scales(self) -> np.ndarray:
         s, nf = self.scale, self.nf

@@ -39,14 +39,11 @@ from ..model.system import Evaluation
 from ..stability import StabilityWarning, stability
 from . import verlet
 from .base import Carry, Stepper
+from .compiled import KERNELS
 from .driver import ENERGY_KEYS
 
 __all__ = ["FixedStep", "PAPER_TIME_STEP", "KERNELS"]
 
-#: Where the steps run: "auto" (the compiled path where numba is installed, the scene's laws
-#: supply kernels and the run is worth loading it for: see compiled.worth_it; else NumPy),
-#: "numpy" (the reference) or "compiled" (refused, with the reason, where it cannot run).
-KERNELS = ("auto", "numpy", "compiled")
 
 PAPER_TIME_STEP = 6.0e-7  # s, Sec. 3.1
 
@@ -172,8 +169,7 @@ class FixedStep(Stepper):
                     return result
                 why = compiled.laws_why_not(model)  # numba found, but it does not load
             if self.kernel == "compiled" and why is not None:
-                raise ValueError(f"kernel='compiled' cannot run this scene: {why}; use "
-                                 "kernel='auto' or 'numpy'")
+                raise compiled.refused(why)
         return super().run(model, record, progress)
 
     def time_step(self, model) -> tuple[float, float]:
