@@ -466,7 +466,11 @@ def _solve_planar(pending, ci, res, order, inv_inertia, alpha, dt, mat, vec):
     Gauss-Seidel from the clamped unconstrained solution for more."""
     n = pending.shape[0]
     planar_system(pending, ci, res, alpha, -1.0 / dt, mat, vec)
-    ok = _planar_coupled(n, mat[0], vec[0], vec[1], vec[2], order, mat[1], vec[3])
+    ok = True
+    if n == 1:  # the common case, in line: clamp(need / A), exact
+        vec[2, 0] = min(max(vec[0, 0] * (1.0 / mat[0, 0, 0]), -vec[1, 0]), vec[1, 0])
+    else:
+        ok = _planar_coupled(n, mat[0], vec[0], vec[1], vec[2], order, mat[1], vec[3])
     for x in range(n):
         c = pending[x]
         res[c, TQ0] = vec[2, x]
