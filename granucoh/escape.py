@@ -94,7 +94,9 @@ class Level:
     simulations: int
 
     def as_dict(self) -> dict[str, Any]:
-        return {**self.settings, "bracket": [_plain(self.low), _plain(self.high)],
+        settings = {k: _plain(x) if isinstance(x, np.ndarray) else x
+                    for k, x in self.settings.items()}
+        return {**settings, "bracket": [_plain(self.low), _plain(self.high)],
                 "simulations": self.simulations}
 
 
@@ -398,6 +400,9 @@ class _Searcher:
         sims0 = self.tally.simulations
         goal_fn = lambda mid: share * _targets(mid, self.accuracy, self.tol)  # noqa: E731
         scene = self._scene(index)
+        members = getattr(integ, "members", None)  # a setting per member follows them
+        if members is not None and self.shape:
+            integ = members(index)
         lo_i, hi_i = (lo, hi) if scene.batch_shape() else (float(lo[0]), float(hi[0]))
         lo_i, hi_i = _narrow(scene, integ, np.atleast_1d(lo_i), np.atleast_1d(hi_i), goal_fn,
                              self.points, self.max_expand, self.tally, index, used)
@@ -412,7 +417,7 @@ class _Searcher:
         n = lo.size
         best_lo, best_hi = lo.copy(), hi.copy()
         disc = np.full(n, np.nan)
-        settings = [self.levels[-1].settings] * n
+        settings = [_for_member(self.levels[-1].settings, k) for k in range(n)]
         notes: list = []
         open_ = np.ones(n, bool)
         for k in range(max_levels):
@@ -433,8 +438,8 @@ class _Searcher:
                 break
             disc[idx] = _grid_convergence_index(0.5 * (new_lo + new_hi) - prev_mid, integ)
             best_lo[idx], best_hi[idx] = new_lo, new_hi
-            for i in idx:
-                settings[i] = self.levels[-1].settings
+            for k, i in enumerate(idx):
+                settings[i] = _for_member(self.levels[-1].settings, k)
             integ = finer
             total = 0.5 * (best_hi - best_lo) + disc
             open_ = ~(total <= _targets(0.5 * (best_lo + best_hi), self.accuracy, self.tol))
@@ -462,6 +467,13 @@ class _Searcher:
             shaped(self.tally.monotonic), self.tally.flips, method, self.points,
             self.accuracy, self.tol, settings[0] if not self.shape else _common(settings),
             notes)
+
+
+def _for_member(settings: dict, k: int) -> dict:
+    """Member ``k``'s settings of a level: its own entry where a setting is one per member
+    (an array over the level's members, such as a per-member time step)."""
+    return {key: x.reshape(-1)[k].item() if isinstance(x, np.ndarray) and x.ndim else x
+            for key, x in settings.items()}
 
 
 def _grid_convergence_index(change, integ):

@@ -29,7 +29,7 @@ import math
 import attrs
 import numpy as np
 
-__all__ = ["Mode", "StabilityReport", "stability", "StabilityWarning"]
+__all__ = ["Mode", "StabilityReport", "stability", "member_limits", "StabilityWarning"]
 
 
 class StabilityWarning(UserWarning):
@@ -97,29 +97,50 @@ def _ratio(coefficient, stiffness, mass) -> float:
     return _worst(np.where(k > 0, c / (2.0 * np.sqrt(np.where(k > 0, k, 1.0) * mass)), 0.0))
 
 
-def _modes_of(system, c, delta) -> list[Mode]:
-    """The normal, tangential and rolling modes of contact ``c`` at overlap ``delta``."""
+def _raw_modes(system, c, delta) -> list[tuple]:
+    """(kind, stiffness, mass, damping) of contact ``c``'s normal, tangential and rolling
+    modes at overlap ``delta``, per batch member (arrays); ``damping(mass)`` gives the
+    mode's damping coefficient (None: undamped)."""
     pair, model = c.model.pair, c.model
     free = [system.bodies[b] for b in (c.first, c.second) if not system.bodies[b].fixed]
-    m_n = _least(1.0 / sum(1.0 / np.asarray(b.mass) for b in free))
-    m_t = _least(1.0 / sum(1.0 / np.asarray(b.mass) + np.asarray(b.radius) ** 2
-                           / np.asarray(b.inertia) for b in free))
+    m_n = 1.0 / sum(1.0 / np.asarray(b.mass) for b in free)
+    m_t = 1.0 / sum(1.0 / np.asarray(b.mass) + np.asarray(b.radius) ** 2
+                    / np.asarray(b.inertia) for b in free)
     s_n, s_t = model.stiffness(delta)
     radius = model.normal.contact_radius(delta)
-    zeta_n = _ratio(model.contact.normal_damping_coefficient(delta, pair, pair.restitution,
-                                                             radius), s_n, m_n) \
-        if model.damped else 0.0
-    modes = [Mode(c.label, "normal", delta, _worst(s_n), m_n, zeta_n)]
+    damped = model.damped
+    c_n = model.contact.normal_damping_coefficient(delta, pair, pair.restitution, radius) \
+        if damped else None
+    modes = [("normal", s_n, m_n, None if c_n is None else lambda m: c_n)]
     if s_t is not None:
-        zeta_t = _ratio(model.contact.tangential_damping_coefficient(
-            delta, pair, pair.restitution, radius), s_t, m_t) if model.damped else 0.0
-        modes.append(Mode(c.label, "tangential", delta, _worst(s_t), m_t, zeta_t))
+        c_t = model.contact.tangential_damping_coefficient(
+            delta, pair, pair.restitution, radius) if damped else None
+        modes.append(("tangential", s_t, m_t, None if c_t is None else lambda m: c_t))
     k_r = model.rolling_stiffness(delta)
-    if k_r is not None:  # a rolling spring k_r against the rolling inertia I_r
-        i_r = _least(model.rolling.rolling_inertia)
-        c_r = model.rolling.law.damping_coefficient(np.asarray(k_r), i_r)
-        modes.append(Mode(c.label, "rolling", delta, _worst(k_r), i_r, _ratio(c_r, k_r, i_r)))
+    if k_r is not None:  # a rolling spring k_r against the rolling inertia I_r, own dashpot
+        modes.append(("rolling", k_r, np.asarray(model.rolling.rolling_inertia),
+                      lambda m: model.rolling.law.damping_coefficient(np.asarray(k_r), m)))
     return modes
+
+
+def _modes_of(system, c, delta) -> list[Mode]:
+    """The normal, tangential and rolling modes of contact ``c`` at overlap ``delta``, each
+    at the stiffest value over the batch (the largest stiffness, smallest mass)."""
+    out = []
+    for kind, k, m, damping in _raw_modes(system, c, delta):
+        m = _least(m)
+        zeta = _ratio(damping(m), k, m) if damping is not None else 0.0
+        out.append(Mode(c.label, kind, delta, _worst(k), m, zeta))
+    return out
+
+
+def _expected(model):
+    """(contact, overlap) of every contact the scene expects to form (a positive overlap)."""
+    overlaps = model.scales.overlaps
+    for c in model.system.contacts:
+        delta = overlaps.get(c.role)
+        if delta is not None and _worst(delta) > 0:
+            yield c, delta
 
 
 def stability(model) -> StabilityReport:
@@ -128,11 +149,27 @@ def stability(model) -> StabilityReport:
     For a batch, each mode takes the stiffest value over the batch (the largest
     overlap and smallest mass), so the limit holds for every member.
     """
-    system, overlaps = model.system, model.scales.overlaps
     modes = []
-    for c in system.contacts:
-        delta = overlaps.get(c.role)
-        if delta is None or not _worst(delta) > 0:
-            continue
-        modes.extend(m for m in _modes_of(system, c, _worst(delta)) if m.stiffness > 0)
+    for c, delta in _expected(model):
+        modes.extend(m for m in _modes_of(model.system, c, _worst(delta)) if m.stiffness > 0)
     return StabilityReport(tuple(modes))
+
+
+def member_limits(model) -> np.ndarray:
+    """Each batch member's own stability limit (s; an array of the batch shape): the
+    critical step of :class:`Mode` from the member's own overlaps, stiffnesses, masses and
+    damping, so that a member gets the limit it would get as a scene of its own."""
+    shape = model.batch_shape
+    limit = np.full(shape, np.inf)
+    for c, delta in _expected(model):
+        delta = np.broadcast_to(np.asarray(delta, dtype=float), shape)
+        for _, k, m, damping in _raw_modes(model.system, c, delta):
+            k, m = (np.broadcast_to(np.asarray(x, dtype=float), shape) for x in (k, m))
+            stiff = k > 0
+            k1 = np.where(stiff, k, 1.0)
+            zeta = (np.asarray(damping(m), dtype=float) / (2.0 * np.sqrt(k1 * m))
+                    if damping is not None else 0.0)
+            omega = np.sqrt(k1 / m)  # Mode.critical_time_step, member by member
+            step = 2.0 / omega * (np.sqrt(1.0 + zeta * zeta) - zeta)
+            limit = np.minimum(limit, np.where(stiff, step, np.inf))
+    return limit

@@ -53,7 +53,7 @@ import time
 import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
 import attrs
 import numpy as np
@@ -424,16 +424,18 @@ BATCHED_KEYS = ("bond", "theta_deg", "alpha_deg", "phi_deg", "restitution", "sta
 def batch_groups(todo: list, law_options: dict) -> list[list]:
     """The points that one batched search can take together with the numbers each would get
     alone, as (index, point) lists in grid order: equal in every key but
-    :data:`BATCHED_KEYS` (none of them unset), and a fixed step given as a number. With
-    dt = "auto" (or the event-driven integrator) every run of a search picks its own step
-    from the speeds it runs, so a batch would change the numbers: such points run alone."""
+    :data:`BATCHED_KEYS` (none of them unset), on the fixed step. With dt = "auto" each
+    member of a batched search takes its own step (:meth:`FixedStep.resolved
+    <granucoh.integrators.fixed_step.FixedStep.resolved>`), the one it would take alone.
+    The event-driven integrator, and a scene with its own bracket (which may depend on the
+    whole batch), run their points alone."""
     from . import scenes
 
     groups: dict = {}
     for i, p in todo:
         own_bracket = hasattr(scenes.get(p["kind"]), "default_bracket")
-        if p["integrator"] != "verlet" or p["dt"] == "auto" or own_bracket:
-            key = ("alone", i)  # a scene's own bracket may depend on the whole batch
+        if p["integrator"] != "verlet" or own_bracket:
+            key = ("alone", i)
         else:
             key = tuple((k, repr(v)) for k, v in sorted(p.items())
                         if k not in BATCHED_KEYS or v is None)

@@ -47,22 +47,24 @@ def test_a_100_point_sweep_survives_an_interruption(tmp_path, monkeypatch, refer
     spec = sweep.parse_scene_file(GRID)
     assert len(spec.points()) == 100
     out = tmp_path / "sweep.csv"
-    real, calls = sweep.solve_point, {"n": 0}
+    real, calls = sweep.solve_group, {"n": 0}
 
-    def flaky(point, options):
+    def flaky(group, options):  # the points run in batched searches of BATCH_POINTS each
         calls["n"] += 1
-        if calls["n"] == 38:
+        if calls["n"] == 3:
             raise KeyboardInterrupt  # Ctrl-C in the middle of the sweep
-        return real(point, options)
+        return real(group, options)
 
-    monkeypatch.setattr(sweep, "solve_point", flaky)
+    monkeypatch.setattr(sweep, "solve_group", flaky)
     with pytest.raises(KeyboardInterrupt):
         sweep.run_sweep(spec, out, progress=True)
     assert "sweep:" in capsys.readouterr().err  # the progress bar
-    assert len(rows(out)) == 37  # everything finished before the interruption is kept
-    monkeypatch.setattr(sweep, "solve_point", real)
+    done = 2 * sweep.BATCH_POINTS
+    assert len(rows(out)) == done  # everything finished before the interruption is kept
+    monkeypatch.setattr(sweep, "solve_group", real)
     summary = sweep.run_sweep(spec, out, progress=False)
-    assert summary == {"points": 100, "skipped": 37, "computed": 63, "out": str(out)}
+    assert summary == {"points": 100, "skipped": done, "computed": 100 - done,
+                       "out": str(out)}
     table = rows(out)
     assert len(table) == 100 and len(by_point(table)) == 100  # no point twice
     assert by_point(table) == reference  # and the same numbers as one uninterrupted run
@@ -97,7 +99,8 @@ def test_a_torn_last_row_is_computed_again(tmp_path, capsys):
     out.write_bytes(whole[: whole.rstrip(b"\n").rfind(b"\n") + 40])  # killed mid-row
     summary = sweep.run_sweep(sweep.parse_scene_file(SMALL), out, progress=False)
     assert summary["computed"] == 1 and "torn last row" in capsys.readouterr().err
-    assert out.read_bytes() == whole
+    (tmp_path / "whole.csv").write_bytes(whole)  # the same rows (the point now ran alone,
+    assert _rows(out) == _rows(tmp_path / "whole.csv")  # so its runs are its own count)
 
 
 def test_workers_never_exceed_the_points(capsys):
@@ -306,11 +309,26 @@ def test_scenes_with_their_own_bracket_run_alone():
     assert all(len(g) == 1 for g in groups)
 
 
-def test_auto_dt_points_run_alone():
-    """With dt = "auto" each run picks its step from its own speeds: a batch would change
-    the numbers, so such points are not batched."""
-    from granucoh.sweep import batch_groups, parse_scene_file
+@pytest.mark.parametrize("kernel", ["numpy", "compiled"])
+def test_auto_dt_points_batch_with_their_own_steps(tmp_path, monkeypatch, kernel):
+    """With dt = "auto" the points of a batch still take the step each takes alone (a step
+    per member, from its own stability limit and speeds): batched, and every row is the
+    point-by-point one, on both paths (the wall scene, where the steps differ by 7x)."""
+    from granucoh.integrators import compiled
+    from granucoh.sweep import batch_groups, parse_scene_file, run_sweep
 
-    spec = parse_scene_file(BATCH_FILE.replace("dt = 1e-7\n", ""))
+    if kernel == "compiled" and not compiled.available():
+        pytest.skip("numba is not installed")
+    monkeypatch.setattr(compiled, "worth_it", lambda stepper, model: kernel == "compiled")
+    monkeypatch.setattr(sweep, "WARM_POINTS", 10**9)
+    spec = parse_scene_file(BATCH_FILE.replace("dt = 1e-7\n", "").replace(
+        '"impulsive"', '"wall"').replace("theta_deg = [30, 60, 90]", "theta_deg = [0, 30]")
+        .replace("bond = [500, 5000]", "bond = [500, 50000]"))
     groups = batch_groups(list(enumerate(spec.points())), {})
-    assert len(groups) == 12 and all(len(g) == 1 for g in groups)
+    assert [len(g) for g in groups] == [8]
+    run_sweep(spec, tmp_path / "b.csv", progress=False)
+    run_sweep(spec, tmp_path / "p.csv", progress=False, batch=False)
+    batched, alone = _rows(tmp_path / "b.csv"), _rows(tmp_path / "p.csv")
+    assert batched == alone
+    steps = {float(r["dt_used"]) for r in batched}
+    assert len(steps) >= 4 and max(steps) > 5 * min(steps)

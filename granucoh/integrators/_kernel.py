@@ -632,9 +632,9 @@ def _kick(vel, spin, acc, alpha, half, dim):
 
 @_jit
 def _member(m, pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv_inertia,
-            gravity, dt, treatment, dim, stop, limits, out, scratch):
+            gravity, treatment, dim, stop, limits, out, scratch):
     """Run member ``m`` to its stop rule. ``stop`` = (detach, watched) contact indices (-1:
-    none); ``limits`` = (tau, watch, t_cap factor (<= 0: none), max_steps). ``out`` gets
+    none); ``limits`` = (tau, watch, t_cap factor (<= 0: none), max_steps, dt). ``out`` gets
     (reason, detach_time, leave_time, end_time, steps, status); ``scratch`` is _scratch's."""
     nf = pos.shape[0]
     res, acc, alpha, new_spring, new_bonded, ints, mat, vec = scratch
@@ -644,7 +644,7 @@ def _member(m, pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv
               ii, gravity, 0.0, treatment, dim, res, acc, alpha, ints, mat, vec)
     _keep(spring, bonded, new_spring, new_bonded)
     detach, watched = stop[0], stop[1]
-    tau, watch, cap_factor, max_steps = limits[0], limits[1], limits[2], limits[3]
+    tau, watch, cap_factor, max_steps, dt = limits[0], limits[1], limits[2], limits[3], limits[4]
     t_stop = np.inf if watched >= 0 else watch * tau
     t_cap = cap_factor * tau if watched >= 0 and cap_factor > 0 else t_stop
     prev_overlap = res[detach, DELTA] if detach >= 0 else 0.0
@@ -711,7 +711,7 @@ def _scratch(nc, nf):
 
 @nb.njit(cache=True, parallel=True)
 def run_members(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv_inertia,
-                gravity, dt, treatment, dim, stop, limits):
+                gravity, treatment, dim, stop, limits):
     """Every member to its stop rule, members split over the threads; the state arrays
     (member first) hold the final states. Returns (members, 6): reason, detach time,
     leave time, end time, steps, status."""
@@ -720,14 +720,14 @@ def run_members(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, in
     for m in nb.prange(members):
         out[m, 5] = OK
         _member(m, pos[m], vel[m], spin[m], spring[m], bonded[m], cp, ci, reach, key,
-                inv_mass, inv_inertia, gravity, dt, treatment, dim, stop, limits[m], out[m],
+                inv_mass, inv_inertia, gravity, treatment, dim, stop, limits[m], out[m],
                 _scratch(ci.shape[0], pos.shape[1]))
     return out
 
 
 @_allocating
 def run_serial(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv_inertia,
-               gravity, dt, treatment, dim, stop, limits):
+               gravity, treatment, dim, stop, limits):
     """:func:`run_members` on one thread (small batches, where starting threads costs more
     than it saves)."""
     members = pos.shape[0]
@@ -736,6 +736,6 @@ def run_serial(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, inv
     for m in range(members):
         out[m, 5] = OK
         _member(m, pos[m], vel[m], spin[m], spring[m], bonded[m], cp, ci, reach, key,
-                inv_mass, inv_inertia, gravity, dt, treatment, dim, stop, limits[m], out[m],
+                inv_mass, inv_inertia, gravity, treatment, dim, stop, limits[m], out[m],
                 scratch)
     return out

@@ -89,8 +89,9 @@ def worth_it(stepper, model) -> bool:
         return False
     from .fixed_step import run_span
 
-    dt = stepper.dt if stepper.dt != "auto" else stepper.time_step(model)[0]
-    return int(np.prod(model.batch_shape)) * run_span(model) / dt >= AUTO_WORK
+    dt = stepper.dt if not isinstance(stepper.dt, str) else stepper.time_step(model)[0]
+    steps = np.broadcast_to(run_span(model, members=True) / dt, model.batch_shape)
+    return float(np.sum(steps)) >= AUTO_WORK
 
 
 def warm() -> bool:
@@ -252,13 +253,14 @@ def _per_body(a, shape, members):
         a.shape[0], members), 0, 1).copy()
 
 
-def _limits(model, members, max_steps):
+def _limits(model, members, max_steps, dt):
     stop, shape = model.stop, model.batch_shape
-    limits = np.empty((members, 4))
+    limits = np.empty((members, 5))
     limits[:, 0] = _members(model.scales.time, shape)
     limits[:, 1] = stop.watch
     limits[:, 2] = stop.timeout or 0.0
     limits[:, 3] = max_steps
+    limits[:, 4] = _members(dt, shape)
     return limits
 
 
@@ -279,9 +281,9 @@ def run(stepper, model):
     pos, vel, spin, spring, bonded = _state(model, members)
     args = (pos, vel, spin, spring, bonded, cp, ci, reach, key,
             _per_body(system.inv_mass, shape, members),
-            _per_body(system.inv_inertia, shape, members), float(system.gravity), float(dt),
+            _per_body(system.inv_inertia, shape, members), float(system.gravity),
             TREATMENTS.index(stepper.cdt), system.space.dim, stop,
-            _limits(model, members, stepper.max_steps))
+            _limits(model, members, stepper.max_steps, dt))
     # numba's default thread pool takes one parallel call at a time: a second thread of this
     # process that finds it busy runs its batch on one thread instead of waiting
     if members >= SERIAL_BELOW and _POOL.acquire(blocking=False):
@@ -297,11 +299,10 @@ def run(stepper, model):
     steps = int(np.max(out[:, 4]))
     if np.any(status == K.TOO_MANY_STEPS):
         raise NumericalError(f"{stepper.name} run exceeded max_steps={stepper.max_steps} at "
-                             f"t = {float(np.max(out[:, 3])):.6g} s (dt = {dt:g} s); raise "
+                             f"t = {float(np.max(out[:, 3])):.6g} s (dt = {np.max(dt):g} s); raise "
                              "max_steps or check the stop rule")
     reason = REASONS[out[:, 0].astype(int)]
-    used = {**stepper.settings(), "dt": dt, "dt_setting": stepper.dt,
-            "critical_time_step": limit, "kernel": "compiled"}
+    used = stepper.used(dt, limit, "compiled")
     return RunResult((reason == "detached").reshape(shape), out[:, 1].reshape(shape),
                      out[:, 3].reshape(shape), out[:, 2].reshape(shape),
                      reason.reshape(shape), np.broadcast_to(model.scales.time, shape)

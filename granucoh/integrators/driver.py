@@ -43,7 +43,16 @@ def _elements(indices) -> str:
 
 
 def _setting(settings: dict) -> str:
-    return f", dt = {settings['dt']:g} s" if "dt" in settings else ""
+    if "dt" not in settings:
+        return ""
+    dt = settings["dt"]
+    return f", dt = {dt:g} s" if np.ndim(dt) == 0 else f", dt per member up to {np.max(dt):g} s"
+
+
+def _clock(t) -> float:
+    """The run's time (s): its one clock, or the latest of the members' own (a step per
+    member)."""
+    return float(t) if np.ndim(t) == 0 else float(np.max(t))
 
 
 def _blame(system, state) -> str:
@@ -131,7 +140,7 @@ class Outcome:
                 self.leave = np.where(left, t0 + frac * (t - t0), self.leave)
                 self.t_stop = np.where(left, self.leave + self.watch * self.tau, self.t_stop)
                 self._limit = None
-        if t >= self.t_limit():  # someone's watch or time-out ends now
+        if _clock(t) >= self.t_limit():  # someone's watch or time-out ends now
             for cond, why in ((t >= self.t_stop, "watch"), (t >= self.t_cap, "timeout")):
                 new = cond & ~self.done
                 if new.any():
@@ -207,7 +216,7 @@ class Watchdog:
                 return
             blame = _blame(self.system, st)
             raise NumericalError(
-                f"non-finite state at t = {carry.t:.6g} s (step {carry.steps}"
+                f"non-finite state at t = {_clock(carry.t):.6g} s (step {carry.steps}"
                 f"{_setting(carry.settings)}){_elements(np.argwhere(bad))}: "
                 + (blame or "the integration diverged"))
         if self.conservative and (carry.steps % 64 == 0 or finished is not None):
@@ -218,10 +227,11 @@ class Watchdog:
 
                 where = _elements(np.argwhere(np.broadcast_to(grown & running, running.shape)))
                 dt = carry.settings.get("dt")
-                tail = "; " + stability(self.model).describe(dt) if dt else ""
+                tail = ("; " + stability(self.model).describe(float(np.max(dt)))
+                        if dt is not None else "")
                 raise NumericalError(
                     f"energy of an undamped, frictionless run changed by more than half its "
-                    f"scale by t = {carry.t:.6g} s (step {carry.steps}){where}: the "
+                    f"scale by t = {_clock(carry.t):.6g} s (step {carry.steps}){where}: the "
                     f"integration is unstable{tail}")
 
 
@@ -338,13 +348,13 @@ def _run_batch(stepper, model, record: bool, progress=None):
     last_recorded = carry.t
     while not outcome.all_done:
         if max_steps is not None and carry.steps >= max_steps:
-            dt = carry.settings.get("dt")
             raise NumericalError(
-                f"{stepper.name} run exceeded max_steps={max_steps} at t = {carry.t:.6g} s"
-                + (f" (dt = {dt:g} s)" if dt else "") + "; raise max_steps or check the stop rule")
+                f"{stepper.name} run exceeded max_steps={max_steps} at t = "
+                f"{_clock(carry.t):.6g} s{_setting(carry.settings)}; raise max_steps or check "
+                "the stop rule")
         carry = stepper.step(model, carry, outcome.t_limit())
         if progress is not None and carry.steps % 1000 == 0:
-            progress(carry.t, carry.steps)
+            progress(_clock(carry.t), carry.steps)
         finished = outcome.update(carry)
         watchdog.check(carry, outcome, finished)
         if record:

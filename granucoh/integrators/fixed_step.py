@@ -36,7 +36,7 @@ import numpy as np
 from .. import _validate as v
 from ..model.constraints import TREATMENTS
 from ..model.system import Evaluation
-from ..stability import StabilityWarning, stability
+from ..stability import StabilityWarning, member_limits, stability
 from . import verlet
 from .base import Carry, Stepper
 from .compiled import KERNELS
@@ -59,6 +59,17 @@ def _time_step(value):
     return value if isinstance(value, str) else v.as_float(value)
 
 
+def _same_step(a, b) -> bool:
+    """dt equality, for a number, "auto" or a step per member (an array)."""
+    if isinstance(a, str) or isinstance(b, str):
+        return a == b
+    return np.shape(a) == np.shape(b) and bool(np.all(np.asarray(a) == np.asarray(b)))
+
+
+def _is_auto(dt) -> bool:
+    return isinstance(dt, str)
+
+
 def _time_step_ok(instance, attribute, value):
     if isinstance(value, str):
         if value != "auto":
@@ -72,13 +83,24 @@ def _record_every(instance, attribute, value):
         raise ValueError(f"record_every must be a whole number >= 1 or None, got {value!r}")
 
 
-def auto_time_step(model, limit) -> float:
+def auto_time_step(model, limit):
     """The step ``dt="auto"`` takes: AUTO_FRACTION of the stability limit, and no more than
     1/DETACH_STEPS of the time the detaching contact takes from rest to its break point at
     the scene's detachment speed (the energy balance of a fast detachment needs it
-    resolved: the JKR south pole at Bo = 500 covers its ~10 nm at 8 mm/s)."""
-    dt = AUTO_FRACTION * limit
+    resolved: the JKR south pole at Bo = 500 covers its ~10 nm at 8 mm/s).
+
+    ``limit`` a number: one step for the whole batch (its shortest travel at its highest
+    speed); an array (:func:`granucoh.stability.member_limits`): each member's own step,
+    the one it would get as a scene of its own."""
     travel, speed = model.scales.detach_travel, model.scales.detach_speed
+    if np.ndim(limit):
+        dt = AUTO_FRACTION * limit
+        if travel is None or speed is None:
+            return dt
+        speed = np.broadcast_to(speed, dt.shape)
+        own = np.broadcast_to(travel, dt.shape) / (DETACH_STEPS * np.where(speed > 0, speed, 1))
+        return np.where(speed > 0, np.minimum(dt, own), dt)
+    dt = AUTO_FRACTION * limit
     if travel is not None and speed is not None:
         speed = float(np.max(speed))
         if speed > 0:
@@ -86,21 +108,24 @@ def auto_time_step(model, limit) -> float:
     return dt
 
 
-def run_span(model) -> float:
+def run_span(model, members: bool = False):
     """The scene time (s) a run is planned to last: the stop rule's watch, plus one
     characteristic time for the contact whose end starts it (the budget and the work a run
-    is expected to take)."""
-    return float(np.max(model.scales.time)) * (model.stop.watch
-                                               + (1.0 if model.stop.watch_after else 0.0))
+    is expected to take); the longest over the batch, or (``members``) each member's."""
+    factor = model.stop.watch + (1.0 if model.stop.watch_after else 0.0)
+    if members:
+        return np.broadcast_to(model.scales.time, model.batch_shape) * factor
+    return float(np.max(model.scales.time)) * factor
 
 
 class _Data:
-    """The fixed step's own carry: the last evaluation and the ledger's force–velocity pairs."""
+    """The fixed step's own carry: the last evaluation, the ledger's force–velocity pairs
+    and the step (s; an array of the batch shape where each member has its own)."""
 
-    __slots__ = ("evaluation", "pairs")
+    __slots__ = ("evaluation", "pairs", "dt")
 
-    def __init__(self, evaluation, pairs):
-        self.evaluation, self.pairs = evaluation, pairs
+    def __init__(self, evaluation, pairs, dt):
+        self.evaluation, self.pairs, self.dt = evaluation, pairs, dt
 
 
 def _status(evaluation):
@@ -134,7 +159,9 @@ class FixedStep(Stepper):
     can be wrong without any sign of divergence.
     """
 
-    dt: float | str = attrs.field(default="auto", converter=_time_step, validator=_time_step_ok)
+    dt: float | str | np.ndarray = attrs.field(default="auto", converter=_time_step,
+                                                validator=_time_step_ok,
+                                                eq=attrs.cmp_using(eq=_same_step), hash=False)
     record_every: int | None = attrs.field(default=None, validator=_record_every)
     max_steps: int = attrs.field(default=5_000_000)
     cdt: str = attrs.field(default="stick", validator=v.one_of(*TREATMENTS))
@@ -172,24 +199,63 @@ class FixedStep(Stepper):
                 raise compiled.refused(why)
         return super().run(model, record, progress)
 
-    def time_step(self, model) -> tuple[float, float]:
-        """(dt, critical time step) for ``model``; warns or raises if dt exceeds the limit."""
-        report = stability(model)
-        limit = report.critical_time_step
-        dt = auto_time_step(model, limit) if self.dt == "auto" else self.dt
-        span = run_span(model)
-        if span / dt > self.max_steps:  # refused before any work, not after hours of it
-            raise StepBudgetError(f"dt = {dt:g} s needs about {span / dt:.2g} steps for one run "
-                             f"({span:.3g} s of the scene's time), more than max_steps = "
-                             f"{self.max_steps:,}: use a larger dt (the stability limit is "
-                             f"{limit:.3g} s) or raise max_steps")
-        if dt > limit and self.on_unstable != "ignore":
-            message = (report.describe(dt) + f"; use dt <= {limit:.3g} s or dt='auto' "
+    def used(self, dt, limit, kernel: str) -> dict:
+        """The settings a run reports: the step (per member: the stepper's own array, one
+        per member of the batch it was made for), the setting it came from, the stability
+        limit (per member: each one's smallest over the run's other axes) and the path."""
+        if isinstance(self.dt, np.ndarray):
+            limit = np.asarray(limit)
+            lead = limit.ndim - self.dt.ndim
+            if lead >= 0 and limit.shape[lead:] == self.dt.shape:
+                dt, limit = self.dt, limit.min(axis=tuple(range(lead)))
+        return {**self.settings(), "dt": dt, "dt_setting": self.dt, "critical_time_step": limit,
+                "kernel": kernel}
+
+    def time_step(self, model):
+        """(dt, critical time step) for ``model``; warns or raises if dt exceeds the limit.
+        With a step per member (``dt`` an array) both are arrays of the batch shape, the
+        limit each member's own (:func:`granucoh.stability.member_limits`)."""
+        report = None
+        if isinstance(self.dt, np.ndarray):
+            shape = model.batch_shape
+            try:
+                dt = np.broadcast_to(self.dt, shape)
+            except ValueError:
+                raise ValueError(f"dt has one step per member of shape {self.dt.shape}, the "
+                                 f"scene's batch has shape {shape}") from None
+            limit = member_limits(model)
+        else:
+            report = stability(model)
+            limit = report.critical_time_step
+            dt = auto_time_step(model, limit) if self.dt == "auto" else self.dt
+        self._check(model, dt, limit, report)
+        return dt, limit
+
+    def _check(self, model, dt, limit, report) -> None:
+        """The step budget (refused before any work, not after hours of it) and the
+        stability limit."""
+        spans = run_span(model, members=True)
+        steps = np.asarray(spans / dt)
+        if float(np.max(steps)) > self.max_steps:
+            i = np.unravel_index(int(np.argmax(steps)), steps.shape)
+            span, step = np.broadcast_arrays(spans, dt)[0][i], np.broadcast_to(dt, steps.shape)[i]
+            raise StepBudgetError(f"dt = {step:g} s needs about {steps[i]:.2g} steps for "
+                                  f"one run ({span:.3g} s of the scene's time), more than "
+                                  f"max_steps = {self.max_steps:,}: use a larger dt (the "
+                                  f"stability limit is {np.min(limit):.3g} s) or raise max_steps")
+        over = np.asarray(dt > limit)
+        if over.any() and self.on_unstable != "ignore":
+            if report is not None:
+                text = report.describe(dt)
+            else:  # the worst member's own modes
+                i = np.unravel_index(int(np.argmax(np.where(over, dt / limit, 0))), over.shape)
+                text = (f"member {tuple(map(int, i))}: "
+                        + stability(model.scene.element(i).model()).describe(float(dt[i])))
+            message = (text + f"; use dt <= {np.min(limit):.3g} s or dt='auto' "
                        "(results above the limit can be wrong without diverging)")
             if self.on_unstable == "raise":
                 raise ValueError(message)
-            warnings.warn(message, StabilityWarning, stacklevel=4)
-        return dt, limit
+            warnings.warn(message, StabilityWarning, stacklevel=5)
 
     @classmethod
     def from_options(cls, dt=None, **options) -> FixedStep:
@@ -199,30 +265,49 @@ class FixedStep(Stepper):
         return attrs.evolve(self, record_every=self.record_every or 1)
 
     def resolved(self, model) -> FixedStep:
-        """This stepper with ``dt="auto"`` replaced by the step it chooses for ``model``."""
-        if self.dt != "auto":
+        """This stepper with ``dt="auto"`` replaced by the step it chooses for ``model``: for
+        a batch, each member's own (the step it would get as a scene of its own, so that a
+        search's result does not depend on the batch it runs in); one number where they
+        are all equal."""
+        if not _is_auto(self.dt):
             return self
-        dt, _ = self.time_step(model)
-        return attrs.evolve(self, dt=dt)
+        if model.batch_shape == ():
+            dt, _ = self.time_step(model)
+            return attrs.evolve(self, dt=dt)
+        dt = auto_time_step(model, member_limits(model))
+        out = attrs.evolve(self, dt=float(dt.flat[0]) if np.all(dt == dt.flat[0]) else dt)
+        out.time_step(model)  # the step budget, checked now
+        return out
+
+    def members(self, index) -> FixedStep:
+        """This stepper for the members at ``index`` of a flat batch (a step per member
+        follows them)."""
+        if not isinstance(self.dt, np.ndarray):
+            return self
+        return attrs.evolve(self, dt=self.dt.reshape(-1)[index])
 
     def refined(self) -> FixedStep | None:
         """Half the time step (``None`` below 1e-15 s, where refining stops paying)."""
-        if self.dt == "auto" or self.dt / 2 < 1e-15:
+        if _is_auto(self.dt) or np.any(np.asarray(self.dt) / 2 < 1e-15):
             return None
         return attrs.evolve(self, dt=self.dt / 2)
 
     def start(self, model, record: bool) -> Carry:
         dt, limit = self.time_step(model)
+        if record and np.ndim(dt):
+            raise ValueError("a recorded run needs one dt for the whole batch; this stepper "
+                             "has a step per member (run the members one by one)")
         system = model.system
         evaluation = system.assemble(model.initial, 0.0, self.cdt)
         state = model.initial.replace(history=evaluation.history)
         shape = model.batch_shape
         work = {k: np.zeros(shape) for k in ENERGY_KEYS[4:7]} if record else None
-        used = {**self.settings(), "dt": dt, "dt_setting": self.dt, "critical_time_step": limit,
-                "kernel": "numpy"}
+        used = self.used(dt, limit, "numpy")
         pairs = system.power_pairs(evaluation.contacts) if record else None
-        return Carry(0.0, state, *_status(evaluation), 0, work,
-                     [(0.0, state, work)] if record else (), used, _Data(evaluation, pairs))
+        t = np.zeros(np.shape(dt)) if np.ndim(dt) else 0.0  # a clock per member, or one
+        return Carry(t, state, *_status(evaluation), 0, work,
+                     [(0.0, state, work)] if record else (), used,
+                     _Data(evaluation, pairs, dt))
 
     def take(self, model, carry: Carry, indices) -> Carry:
         """The carry of the batch members at ``indices`` (flat), for ``model`` built for
@@ -238,12 +323,17 @@ class FixedStep(Stepper):
             return None if x is None else np.broadcast_to(x, shape).reshape(-1)[indices]
 
         evaluation = Evaluation(rows(ev.acc), rows(ev.alpha), None, state.history)
-        return Carry(carry.t, state, [pick(x) for x in carry.overlap],
+        dt = carry.data.dt
+        if np.ndim(dt):  # the members' own steps and clocks go with them
+            dt, t = dt.reshape(-1)[indices], carry.t.reshape(-1)[indices]
+        else:
+            t = carry.t
+        return Carry(t, state, [pick(x) for x in carry.overlap],
                      [pick(x) for x in carry.active], [pick(x) for x in carry.bonded],
-                     carry.steps, None, (), carry.settings, _Data(evaluation, None))
+                     carry.steps, None, (), carry.settings, _Data(evaluation, None, dt))
 
     def step(self, model, carry: Carry, t_limit) -> Carry:
-        system, dt = model.system, carry.settings["dt"]
+        system, dt = model.system, carry.data.dt
         state, evaluation = verlet.step(system, carry.state, carry.data.evaluation, dt, self.cdt)
         steps, t = carry.steps + 1, carry.t + dt
         work, pairs, samples = carry.work, None, ()
@@ -254,5 +344,5 @@ class FixedStep(Stepper):
             if steps % (self.record_every or 1) == 0:
                 samples = [(t, state, work)]
         return Carry(t, state, *_status(evaluation), steps, work, samples, carry.settings,
-                     _Data(evaluation, pairs))
+                     _Data(evaluation, pairs, dt))
 

@@ -305,13 +305,14 @@ class System:
 
     def _constraints(self, pending, alpha, dt, treatment) -> None:
         sp = self.space
-        if treatment == "stick" and dt > 0:
+        stepping = bool(np.ndim(dt)) or dt > 0  # dt: one step, or one per member (all > 0)
+        if treatment == "stick" and stepping:
             targets = [sp.scale(-1.0 / dt, g.rolling) for _, _, g, _ in pending]
             for (*_, f), t in zip(pending, self._solve(pending, alpha, targets, True)):
                 f.torque = t
             return
         for _, c, g, f in pending:
-            if treatment == "limiter" and dt > 0:
+            if treatment == "limiter" and stepping:
                 inv = self.inverse_inertia_sum(c)
                 f.torque = constraints.limiter(sp, g.rolling, f.limit, inv, dt)
             else:  # "bare", and the start of a run (dt = 0): the law as written
