@@ -31,8 +31,9 @@ Figures:
 * ``compiled_throughput``: scene-steps/s by batch size, planar and 3-D, NumPy path against
   the compiled one (numba), and the kernel's compile time and cached load time.
 * ``event_driven_vs_verlet``: two Table 3 searches by each integrator at the defaults.
-* ``map_1000``: a 1000-point Bo x theta wall-scene map at the defaults as a sweep on two
-  processes, and the NumPy against compiled time per point on a subset.
+* ``map_1000``: 1000-point Bo x theta maps of the wall and the impulsive scene at the
+  defaults, each as a sweep on two processes, and on a 64-point subset the batched search
+  against point by point on each path (NumPy, compiled), with the numbers compared.
 * ``machine``: processor, cores, Python and library versions.
 
 Timings are the best of ``--repeat`` runs (default 3) on this machine.
@@ -167,46 +168,69 @@ def sweep_batched_vs_pointwise():
     return out
 
 
-def map_1000(workers=2, subset=40):
-    """A 1000-point map of the wall scene (40 Bond numbers 500-50,000 x 25 angles 0-45 deg,
-    the defaults: dt = "auto", accuracy 0.5 % with the error estimate) as a sweep on
-    ``workers`` processes, on the path ``kernel="auto"`` takes (compiled where numba is
-    installed); and the first ``subset`` points of it on one process on each path, for the
-    speed-up. (Angles above about 55 deg at Bo = 50,000 bring the API onto the wall while
-    bonded, where the coupled CDT solve of three contacts fails on both paths: see the
-    README.)"""
+MAP_BONDS, MAP_ANGLES = np.geomspace(500.0, 50_000.0, 40), np.linspace(0.0, 45.0, 25)
+
+
+def map_1000(workers=2, subset=64):
+    """1000-point maps (40 Bond numbers 500-50,000 x 25 angles 0-45 deg, the defaults:
+    dt = "auto", accuracy 0.5 % with the error estimate) of the wall and the impulsive
+    scene, each as a sweep on ``workers`` processes on the path ``kernel="auto"`` takes
+    (compiled where numba is installed); and ``subset`` points spread over the map (one
+    sweep batch) on one process, batched (one search over them, as the sweep runs them)
+    against point by point, on each path, with the numbers compared. (Wall angles above
+    about 55 deg at Bo = 50,000 bring the API onto the wall while bonded, where the coupled
+    CDT solve of three contacts fails on both paths: see the README.)"""
     import csv
     import tempfile
 
-    from granucoh.integrators import FixedStep
     from granucoh.sweep import load_scene_file, run_sweep
 
-    bonds = np.geomspace(500.0, 50_000.0, 40)
-    angles = np.linspace(0.0, 45.0, 25)
-    text = ("[scene]\nkind = \"wall\"\nlaw = \"sjkr\"\n[sweep]\n"
-            f"bond = [{', '.join(f'{b:.6g}' for b in bonds)}]\n"
-            f"theta_deg = [{', '.join(f'{a:.6g}' for a in angles)}]\n")
-    out = {"points": bonds.size * angles.size, "workers": workers}
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / "map.toml"
-        path.write_text(text)
-        spec = load_scene_file(path)
-        t0 = time.perf_counter()
-        run_sweep(spec, Path(tmp) / "map.csv", workers=workers, progress=False)
-        out["seconds"] = time.perf_counter() - t0
-        rows = list(csv.DictReader((Path(tmp) / "map.csv").open()))
-    out["all_met"] = all(r["met"] == "True" for r in rows)
-    out["max_relative_estimate"] = max(float(r["error_estimate"]) / float(r["escape_velocity"])
-                                       for r in rows)
-    pairs = [(b, a) for b in bonds for a in angles][:subset]
-    for kernel in ("numpy", "compiled"):
-        t0 = time.perf_counter()
-        for b, a in pairs:
-            find_escape_velocity(Scene.paper("wall", "sjkr", b, theta=math.radians(a)),
-                                 integrator=FixedStep(kernel=kernel))
-        out[f"{kernel}_seconds_per_point"] = (time.perf_counter() - t0) / subset
-    out["speedup"] = out["numpy_seconds_per_point"] / out["compiled_seconds_per_point"]
+    pairs = [(b, a) for b in MAP_BONDS for a in MAP_ANGLES]
+    some = pairs[::len(pairs) // subset][:subset]
+    out = {"points": len(pairs), "workers": workers, "subset": len(some)}
+    for kind in ("wall", "impulsive"):
+        text = (f"[scene]\nkind = \"{kind}\"\nlaw = \"sjkr\"\n[sweep]\n"
+                f"bond = [{', '.join(f'{b:.6g}' for b in MAP_BONDS)}]\n"
+                f"theta_deg = [{', '.join(f'{a:.6g}' for a in MAP_ANGLES)}]\n")
+        row = {}
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "map.toml"
+            path.write_text(text)
+            t0 = time.perf_counter()
+            run_sweep(load_scene_file(path), Path(tmp) / "map.csv", workers=workers,
+                      progress=False)
+            row["seconds"] = time.perf_counter() - t0
+            rows = list(csv.DictReader((Path(tmp) / "map.csv").open()))
+        row["all_met"] = all(r["met"] == "True" for r in rows)
+        row["max_relative_estimate"] = max(float(r["error_estimate"])
+                                           / float(r["escape_velocity"]) for r in rows)
+        for kernel in ("numpy", "compiled"):
+            row[kernel] = _batched_vs_pointwise(kind, some, kernel)
+        out[kind] = row
     return out
+
+
+def _batched_vs_pointwise(kind, pairs, kernel):
+    """Seconds per point of ``pairs`` (Bo, theta deg) as one batched search and point by
+    point, on the ``kernel`` path, and whether every escape velocity and error agree."""
+    from granucoh.integrators import FixedStep, compiled
+
+    if kernel == "compiled":
+        compiled.warm()  # loaded before the clock starts (about a second, once a process)
+    bonds, angles = (np.array([p[k] for p in pairs]) for k in (0, 1))
+    t0 = time.perf_counter()
+    batch = find_escape_velocity(Scene.paper(kind, "sjkr", bonds, theta=np.radians(angles)),
+                                 integrator=FixedStep(kernel=kernel))
+    batched = (time.perf_counter() - t0) / len(pairs)
+    t0 = time.perf_counter()
+    alone = [find_escape_velocity(Scene.paper(kind, "sjkr", float(b), theta=math.radians(a)),
+                                  integrator=FixedStep(kernel=kernel)) for b, a in pairs]
+    pointwise = (time.perf_counter() - t0) / len(pairs)
+    same = all(float(r.escape_velocity) == batch.escape_velocity[n]
+               and float(r.error_estimate) == batch.error_estimate[n]
+               for n, r in enumerate(alone))
+    return {"batched_seconds_per_point": batched, "pointwise_seconds_per_point": pointwise,
+            "ratio": pointwise / batched, "same_numbers": same}
 
 
 def search_times(repeat):
@@ -471,11 +495,15 @@ def main(argv=None):
               f"{sec['verlet_numpy']:.2f} s NumPy, {sec['verlet_compiled']:.3f} s compiled: "
               f"{row['ratio_to_verlet_numpy']:.1f}x / {row['ratio_to_verlet_compiled']:.0f}x")
     mp = result["map_1000"]
-    print(f"a {mp['points']}-point Bo x theta wall-scene map at the defaults: {mp['seconds']:.0f} s"
-          f" on {mp['workers']} processes (all met 0.5 %: {mp['all_met']}, largest estimate "
-          f"{mp['max_relative_estimate']:.2%}); per point {mp['numpy_seconds_per_point']:.2f} s "
-          f"NumPy against {mp['compiled_seconds_per_point']:.2f} s compiled "
-          f"({mp['speedup']:.1f}x)")
+    for kind in ("wall", "impulsive"):
+        r = mp[kind]
+        print(f"a {mp['points']}-point Bo x theta {kind}-scene map at the defaults: "
+              f"{r['seconds']:.1f} s on {mp['workers']} processes (all met 0.5 %: "
+              f"{r['all_met']}, largest estimate {r['max_relative_estimate']:.2%}); "
+              f"{mp['subset']} points batched against point by point, s per point: " + "; ".join(
+                  f"{k} {r[k]['batched_seconds_per_point']:.4f} / "
+                  f"{r[k]['pointwise_seconds_per_point']:.4f} ({r[k]['ratio']:.1f}x, same "
+                  f"numbers: {r[k]['same_numbers']})" for k in ("numpy", "compiled")))
     print("where the fixed-step time goes (batch 1024):")
     for row in result["profile"]:
         print(f"  {row['share']:5.1%}  {row['function']}")

@@ -201,12 +201,16 @@ def _outcomes(scene: Scene, speeds: np.ndarray, integrator, used: dict) -> np.nd
     return np.asarray(result.detached)
 
 
+def _scene_module(scene: Scene):
+    from . import scenes
+
+    return scenes.get(scene.kind)
+
+
 def _default_bracket(scene: Scene):
     """The scene module's ``default_bracket`` if it has one, else [v/4, 2 v] around the
     analytical estimate of Eq. 24 at the scene's angle."""
-    from . import scenes
-
-    own = getattr(scenes.get(scene.kind), "default_bracket", None)
+    own = getattr(_scene_module(scene), "default_bracket", None)
     if own is not None:
         return own(scene)
     pair = scene.api_carrier_pair()
@@ -319,7 +323,13 @@ def _check(accuracy, tol, method, points):
 
 
 def _start_bracket(scene, shape, bracket):
-    lo, hi = _default_bracket(scene) if bracket is None else bracket
+    if bracket is None and shape and not hasattr(_scene_module(scene), "default_bracket"):
+        # member by member, as each would start alone: a batch evaluates Eq. 24 with array
+        # arithmetic, whose fractional powers can differ from the scalar ones in the last bit
+        ends = [_default_bracket(scene.element(i)) for i in np.ndindex(*shape)]
+        lo, hi = (np.array([float(e[k]) for e in ends]).reshape(shape) for k in (0, 1))
+    else:
+        lo, hi = _default_bracket(scene) if bracket is None else bracket
     n = max(math.prod(shape), 1)
     lo = np.broadcast_to(v.require_positive("bracket low", lo), shape).reshape(-1).astype(float)
     hi = np.broadcast_to(v.require_positive("bracket high", hi), shape).reshape(-1).astype(float)

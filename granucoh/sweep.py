@@ -610,8 +610,10 @@ class _RowWriter:
 
 #: The most points one batched search takes: a sweep's tasks, the work an interruption or a
 #: failing point can lose, and the rows one task writes at once. Fixed, so that the files
-#: are the same whatever the worker count.
-BATCH_POINTS = 16
+#: are the same whatever the worker count (a row's ``simulations`` is its batch's). 64
+#: points of K = 8 speeds make batches of 512 runs, where the NumPy kernel is near its
+#: best (benchmarks/throughput.py); 16 gave a third of the speed-up.
+BATCH_POINTS = 64
 
 
 def _tasks(todo: list, law_options: dict, batch: bool) -> list[list]:

@@ -51,7 +51,7 @@ def test_a_100_point_sweep_survives_an_interruption(tmp_path, monkeypatch, refer
 
     def flaky(group, options):  # the points run in batched searches of BATCH_POINTS each
         calls["n"] += 1
-        if calls["n"] == 3:
+        if calls["n"] == 2:
             raise KeyboardInterrupt  # Ctrl-C in the middle of the sweep
         return real(group, options)
 
@@ -59,7 +59,7 @@ def test_a_100_point_sweep_survives_an_interruption(tmp_path, monkeypatch, refer
     with pytest.raises(KeyboardInterrupt):
         sweep.run_sweep(spec, out, progress=True)
     assert "sweep:" in capsys.readouterr().err  # the progress bar
-    done = 2 * sweep.BATCH_POINTS
+    done = sweep.BATCH_POINTS
     assert len(rows(out)) == done  # everything finished before the interruption is kept
     monkeypatch.setattr(sweep, "solve_group", real)
     summary = sweep.run_sweep(spec, out, progress=False)

@@ -274,7 +274,11 @@ class FixedStep(Stepper):
         if model.batch_shape == ():
             dt, _ = self.time_step(model)
             return attrs.evolve(self, dt=dt)
-        dt = auto_time_step(model, member_limits(model))
+        # member by member, as each would resolve alone (array arithmetic can differ from
+        # the scalar one in the last bit, and the step sets every later number)
+        shape = model.batch_shape
+        dt = np.array([self.time_step(model.scene.element(i).model())[0]
+                       for i in np.ndindex(*shape)]).reshape(shape)
         out = attrs.evolve(self, dt=float(dt.flat[0]) if np.all(dt == dt.flat[0]) else dt)
         out.time_step(model)  # the step budget, checked now
         return out
