@@ -380,9 +380,10 @@ def startup(repeat=5):
                            capture_output=True)
             times.append(time.perf_counter() - t0)
         out[name] = min(times)
-    t0 = time.perf_counter()
-    find_escape_velocity(Scene.paper("wall", "sjkr", 500.0))  # the search alone, in-process
-    out["escape_search_in_process"] = time.perf_counter() - t0
+    # the search alone, in-process, on the path the command takes (NumPy: a single search
+    # does not load the compiled kernel), best of the repeats like the commands
+    out["escape_search_in_process"], _ = best_of(lambda: find_escape_velocity(
+        Scene.paper("wall", "sjkr", 500.0), FixedStep(kernel="numpy")), repeat)
     out["escape_overhead"] = out["escape"] - out["escape_search_in_process"]
     trace = subprocess.run([sys.executable, "-X", "importtime", "-c", "import granucoh"],
                            capture_output=True, text=True).stderr
