@@ -412,50 +412,74 @@ class _Searcher:
         scene = self._scene(index)
         members = getattr(integ, "members", None)  # a setting per member follows them
         if members is not None and self.shape:
-            integ = members(index)
+            integ = members(index, self.shape)
         lo_i, hi_i = (lo, hi) if scene.batch_shape() else (float(lo[0]), float(hi[0]))
         lo_i, hi_i = _narrow(scene, integ, np.atleast_1d(lo_i), np.atleast_1d(hi_i), goal_fn,
                              self.points, self.max_expand, self.tally, index, used)
         full_lo = np.full(max(math.prod(self.shape), 1), np.nan)
         full_hi = full_lo.copy()
         full_lo[index], full_hi[index] = lo_i, hi_i
-        self.levels.append(Level({**integ.settings(), **used}, full_lo, full_hi,
-                                 self.tally.simulations - sims0))
+        settings = {key: _spread(x, index, full_lo.size)
+                    for key, x in {**integ.settings(), **used}.items()}
+        self.levels.append(Level(settings, full_lo, full_hi, self.tally.simulations - sims0))
         return lo_i, hi_i
 
     def finish(self, integ, lo, hi, max_levels, method) -> EscapeResult:
         n = lo.size
         best_lo, best_hi = lo.copy(), hi.copy()
         disc = np.full(n, np.nan)
-        settings = [_for_member(self.levels[-1].settings, k) for k in range(n)]
+        settings = [_for_member(self.levels[-1].settings, i) for i in range(n)]
         notes: list = []
-        open_ = np.ones(n, bool)
+        open_, stuck = np.ones(n, bool), np.zeros(n, bool)
         for k in range(max_levels):
             finer = integ.refined() if hasattr(integ, "refined") else None
             if finer is None:
                 notes.append(f"{integ.settings()} cannot be refined further")
                 break
-            idx = np.flatnonzero(open_)
-            width = best_hi[idx] - best_lo[idx]
-            prev_mid = 0.5 * (best_lo[idx] + best_hi[idx])
-            # widened by its width, but never below half its low end (v0 stays > 0)
-            start_lo = np.maximum(best_lo[idx] - width, 0.5 * best_lo[idx])
-            try:
-                new_lo, new_hi = self.level(finer, start_lo, best_hi[idx] + width, idx,
-                                            REFINED_SHARE * 0.5 ** k)
-            except StepBudgetError as exc:  # a finer level would exceed the step budget
-                notes.append(f"refinement stopped at {setting_text(integ.settings())}: {exc}")
+            idx = self._within_budget(finer, integ, best_lo, best_hi, np.flatnonzero(open_), k,
+                                      notes)
+            stuck[np.setdiff1d(np.flatnonzero(open_), idx)] = True
+            if idx.size == 0:
                 break
+            new_lo, new_hi = self.levels[-1].low[idx], self.levels[-1].high[idx]
+            prev_mid = 0.5 * (best_lo[idx] + best_hi[idx])
             disc[idx] = _grid_convergence_index(0.5 * (new_lo + new_hi) - prev_mid, integ)
             best_lo[idx], best_hi[idx] = new_lo, new_hi
-            for k, i in enumerate(idx):
-                settings[i] = _for_member(self.levels[-1].settings, k)
+            for i in idx:
+                settings[i] = _for_member(self.levels[-1].settings, i)
             integ = finer
             total = 0.5 * (best_hi - best_lo) + disc
             open_ = ~(total <= _targets(0.5 * (best_lo + best_hi), self.accuracy, self.tol))
+            open_ &= ~stuck
             if not open_.any():
                 break
         return self._result(best_lo, best_hi, disc, settings, notes, method)
+
+    def _within_budget(self, finer, integ, best_lo, best_hi, idx, k, notes):
+        """Run level k + 1 with ``finer`` for the members at ``idx``; members whose finer runs
+        would exceed the step budget stop at ``integ``'s setting (with a note), as each would
+        alone, and the rest run without them. Returns the members that ran."""
+        while idx.size:
+            width = best_hi[idx] - best_lo[idx]
+            # widened by its width, but never below half its low end (v0 stays > 0)
+            start_lo = np.maximum(best_lo[idx] - width, 0.5 * best_lo[idx])
+            try:
+                self.level(finer, start_lo, best_hi[idx] + width, idx, REFINED_SHARE * 0.5 ** k)
+                return idx
+            except StepBudgetError as exc:  # a finer level would exceed the step budget
+                over = getattr(exc, "over", None)
+                if self.shape and over is not None and np.ndim(over) and \
+                        over.shape[-1] == idx.size:
+                    over = over.reshape(-1, idx.size).any(axis=0)
+                else:
+                    over = np.ones(idx.size, bool)
+                members = getattr(integ, "members", None)
+                own = members(idx[over], self.shape) if members and self.shape else integ
+                where = (f" (member(s) {[int(i) for i in idx[over]]})" if self.shape else "")
+                notes.append(f"refinement stopped at {setting_text(own.settings())}{where}: "
+                             f"{exc}")
+                idx = idx[~over]
+        return idx
 
     def _result(self, lo, hi, disc, settings, notes, method) -> EscapeResult:
         mid = 0.5 * (lo + hi)
@@ -475,14 +499,25 @@ class _Searcher:
             {"bracket": shaped(bracket), "discretisation": shaped(disc)}, shaped(target),
             shaped(met), self.levels, self.tally.simulations, self.tally.rounds,
             shaped(self.tally.monotonic), self.tally.flips, method, self.points,
-            self.accuracy, self.tol, settings[0] if not self.shape else _common(settings),
+            self.accuracy, self.tol,
+            settings[0] if not self.shape else _common(settings, self.shape),
             notes)
 
 
-def _for_member(settings: dict, k: int) -> dict:
-    """Member ``k``'s settings of a level: its own entry where a setting is one per member
-    (an array over the level's members, such as a per-member time step)."""
-    return {key: x.reshape(-1)[k].item() if isinstance(x, np.ndarray) and x.ndim else x
+def _spread(x, index, n):
+    """A level's setting over all ``n`` members: one per member of the level (an array over
+    the members at ``index``, such as a step per member) placed at their indices, NaN for the
+    members the level did not run; any other setting as it is."""
+    if not isinstance(x, np.ndarray) or x.ndim == 0 or x.size != len(index):
+        return x
+    full = np.full(n, np.nan)
+    full[index] = x.reshape(-1)
+    return full
+
+
+def _for_member(settings: dict, i: int) -> dict:
+    """Member ``i``'s settings of a level: its own entry where a setting is one per member."""
+    return {key: x.reshape(-1)[i].item() if isinstance(x, np.ndarray) and x.ndim else x
             for key, x in settings.items()}
 
 
@@ -492,18 +527,21 @@ def _grid_convergence_index(change, integ):
     return SAFETY_FACTOR * np.abs(change) / (ratio**ORDER - 1.0)
 
 
-def _common(settings: list) -> dict:
-    """The settings of a sweep's members: those they share, and per-member lists of the rest."""
+def _common(settings: list, shape: tuple = ()) -> dict:
+    """The settings of a sweep's members: those they share, and per-member lists of the rest
+    (nested to the batch ``shape``)."""
     keys = settings[0].keys()
     out = {}
     for key in keys:
         values = [s.get(key) for s in settings]
-        out[key] = values[0] if all(x == values[0] for x in values) else values
+        same = all(x == values[0] for x in values)
+        out[key] = values[0] if same else (np.array(values, dtype=object).reshape(shape).tolist()
+                                           if len(shape) > 1 else values)
     return out
 
 
 def _unmet_note(i, mid, total, target, disc, settings, shape) -> str:
-    where = f" (member {np.unravel_index(i, shape)})" if shape else ""
+    where = f" (member {tuple(int(x) for x in np.unravel_index(i, shape))})" if shape else ""
     if np.isnan(disc[i]):
         return (f"the discretisation error was not estimated{where} (estimate=False, or the "
                 f"integrator cannot be refined): only the bracket's half-width "

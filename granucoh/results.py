@@ -137,7 +137,8 @@ def with_error(value: float, error: float, unit: str = "m/s") -> str:
 def setting_text(r: dict) -> str:
     """The integrator setting of a result: "dt = ... s" or "METHOD, rtol = ..."."""
     if "dt" in r:
-        dt = r["dt"] if not isinstance(r["dt"], list) else max(r["dt"])
-        return f"dt = {dt:.3g} s"
+        dt = np.asarray(r["dt"], dtype=float)
+        low, high = np.nanmin(dt), np.nanmax(dt)
+        return f"dt = {high:.3g} s" if low == high else f"dt per member {low:.3g}–{high:.3g} s"
     rtol = r["rtol"] if not isinstance(r["rtol"], list) else min(r["rtol"])
     return f"{r['method']}, rtol = {rtol:g}"

@@ -94,3 +94,44 @@ def test_a_batched_search_takes_each_members_own_auto_step():
         assert float(alone.escape_velocity) == res.escape_velocity[n]
         assert float(alone.error_estimate) == res.error_estimate[n]
         assert alone.integrator["dt"] == steps[n]
+
+
+def test_a_member_over_the_step_budget_stops_alone():
+    """A refinement that would exceed max_steps for one member stops that member only (with
+    a note naming it), as it would stop alone; the others refine on."""
+    bonds, theta = np.array([500.0, 50000.0]), np.radians([0.0, 30.0])
+    stepper = FixedStep(max_steps=600, kernel="numpy")
+    res = find_escape_velocity(Scene.paper("impulsive", "sjkr", bonds, theta=theta), stepper,
+                               accuracy=1e-4)
+    assert any("member(s) [1]" in note and "max_steps = 600" in note for note in res.notes)
+    for n, (b, t) in enumerate(zip(bonds, theta)):
+        alone = find_escape_velocity(Scene.paper("impulsive", "sjkr", float(b), theta=float(t)),
+                                     stepper, accuracy=1e-4)
+        assert float(alone.escape_velocity) == res.escape_velocity[n]
+        assert float(alone.error_estimate) == res.error_estimate[n]
+        assert alone.integrator["dt"] == res.integrator["dt"][n]
+    first = res.levels[0].settings["dt"]  # member 0 refined 3 times, member 1 once
+    assert res.integrator["dt"] == [first[0] / 8, first[1] / 2]
+    assert np.isnan(res.levels[-1].settings["dt"][1])  # the last level ran member 0 only
+
+
+def test_steps_per_member_of_other_shapes():
+    """A step per member that broadcasts over a (2, 3) batch serves a run and a search (its
+    settings come back in the batch's shape); a wrong shape or an empty array is one clear
+    error, also where kernel="auto" weighs the work before the run."""
+    scene = Scene.paper("impulsive", "sjkr", BOND, theta=np.radians([[0.0], [30.0]]))
+    steps = np.array([2e-7, 1e-7, 5e-8])
+    res = find_escape_velocity(scene, FixedStep(dt=steps, kernel="numpy"), accuracy=0.01,
+                               levels=1)
+    assert res.escape_velocity.shape == (2, 3) and np.shape(res.integrator["dt"]) == (2, 3)
+    assert res.integrator["dt"][1][2] == steps[2] / 2  # one refinement
+    model = Scene.paper("wall", "sjkr", BOND, v0=0.3).model()
+    saved = compiled.loaded
+    try:  # the work estimate of a process where the kernel is not loaded yet
+        compiled.loaded = lambda: False
+        with pytest.raises(ValueError, match=r"one step per member of shape \(2,\)"):
+            compiled.worth_it(FixedStep(dt=np.array([1e-7, 2e-7])), model)
+    finally:
+        compiled.loaded = saved
+    with pytest.raises(ValueError, match="empty array"):
+        FixedStep(dt=np.array([]))

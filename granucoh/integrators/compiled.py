@@ -87,9 +87,12 @@ def worth_it(stepper, model) -> bool:
         return True
     if not available():
         return False
-    from .fixed_step import run_span
+    from .fixed_step import _per_member, run_span
 
-    dt = stepper.dt if not isinstance(stepper.dt, str) else stepper.time_step(model)[0]
+    if isinstance(stepper.dt, str):
+        dt = stepper.time_step(model)[0]
+    else:
+        dt = _per_member(stepper.dt, model.batch_shape) if np.ndim(stepper.dt) else stepper.dt
     steps = np.broadcast_to(run_span(model, members=True) / dt, model.batch_shape)
     return float(np.sum(steps)) >= AUTO_WORK
 

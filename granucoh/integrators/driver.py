@@ -225,10 +225,16 @@ class Watchdog:
             if np.any(grown & running):
                 from ..stability import stability
 
-                where = _elements(np.argwhere(np.broadcast_to(grown & running, running.shape)))
-                dt = carry.settings.get("dt")
-                tail = ("; " + stability(self.model).describe(float(np.max(dt)))
-                        if dt is not None else "")
+                bad = np.argwhere(np.broadcast_to(grown & running, running.shape))
+                where, dt = _elements(bad), carry.settings.get("dt")
+                if dt is None:
+                    tail = ""
+                elif np.ndim(dt) == 0:
+                    tail = "; " + stability(self.model).describe(dt)
+                else:  # a step per member: the first such member's own modes
+                    i = tuple(int(x) for x in bad[0])
+                    tail = (f"; member {i}: " + stability(self.model.scene.element(i).model())
+                            .describe(float(np.broadcast_to(dt, running.shape)[i])))
                 raise NumericalError(
                     f"energy of an undamped, frictionless run changed by more than half its "
                     f"scale by t = {_clock(carry.t):.6g} s (step {carry.steps}){where}: the "

@@ -28,6 +28,7 @@ constraint-style rolling laws:
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import attrs
@@ -66,6 +67,15 @@ def _same_step(a, b) -> bool:
     return np.shape(a) == np.shape(b) and bool(np.all(np.asarray(a) == np.asarray(b)))
 
 
+def _per_member(dt: np.ndarray, shape: tuple) -> np.ndarray:
+    """A step per member, broadcast to the batch ``shape`` (an error if it does not fit)."""
+    try:
+        return np.broadcast_to(dt, shape)
+    except ValueError:
+        raise ValueError(f"dt has one step per member of shape {dt.shape}, the scene's batch "
+                         f"has shape {shape}") from None
+
+
 def _is_auto(dt) -> bool:
     return isinstance(dt, str)
 
@@ -75,6 +85,9 @@ def _time_step_ok(instance, attribute, value):
         if value != "auto":
             raise ValueError(f"dt must be a time in s (> 0) or 'auto', got {value!r}")
         return
+    if np.size(value) == 0:
+        raise ValueError("dt must be a time in s (> 0), 'auto' or one step per member, got an "
+                         "empty array")
     v.positive(instance, attribute, value)
 
 
@@ -139,7 +152,12 @@ def _status(evaluation):
 
 
 class StepBudgetError(ValueError):
-    """A run would need more than ``max_steps`` steps (refused before it starts)."""
+    """A run would need more than ``max_steps`` steps (refused before it starts); ``over``
+    marks the batch members that would."""
+
+    def __init__(self, message: str, over=None):
+        super().__init__(message)
+        self.over = over
 
 
 @attrs.frozen
@@ -217,12 +235,7 @@ class FixedStep(Stepper):
         limit each member's own (:func:`granucoh.stability.member_limits`)."""
         report = None
         if isinstance(self.dt, np.ndarray):
-            shape = model.batch_shape
-            try:
-                dt = np.broadcast_to(self.dt, shape)
-            except ValueError:
-                raise ValueError(f"dt has one step per member of shape {self.dt.shape}, the "
-                                 f"scene's batch has shape {shape}") from None
+            dt = _per_member(self.dt, model.batch_shape)
             limit = member_limits(model)
         else:
             report = stability(model)
@@ -234,19 +247,19 @@ class FixedStep(Stepper):
     def _check(self, model, dt, limit, report) -> None:
         """The step budget (refused before any work, not after hours of it) and the
         stability limit."""
-        spans = run_span(model, members=True)
-        steps = np.asarray(spans / dt)
+        spans, dt, limit = np.broadcast_arrays(run_span(model, members=True), dt, limit)
+        steps = spans / dt
         if float(np.max(steps)) > self.max_steps:
             i = np.unravel_index(int(np.argmax(steps)), steps.shape)
-            span, step = np.broadcast_arrays(spans, dt)[0][i], np.broadcast_to(dt, steps.shape)[i]
-            raise StepBudgetError(f"dt = {step:g} s needs about {steps[i]:.2g} steps for "
-                                  f"one run ({span:.3g} s of the scene's time), more than "
+            raise StepBudgetError(f"dt = {dt[i]:g} s needs about {steps[i]:.2g} steps for "
+                                  f"one run ({spans[i]:.3g} s of the scene's time), more than "
                                   f"max_steps = {self.max_steps:,}: use a larger dt (the "
-                                  f"stability limit is {np.min(limit):.3g} s) or raise max_steps")
-        over = np.asarray(dt > limit)
+                                  f"stability limit is {limit[i]:.3g} s) or raise max_steps",
+                                  over=steps > self.max_steps)
+        over = dt > limit
         if over.any() and self.on_unstable != "ignore":
             if report is not None:
-                text = report.describe(dt)
+                text = report.describe(float(dt.flat[0]))
             else:  # the worst member's own modes
                 i = np.unravel_index(int(np.argmax(np.where(over, dt / limit, 0))), over.shape)
                 text = (f"member {tuple(map(int, i))}: "
@@ -283,12 +296,16 @@ class FixedStep(Stepper):
         out.time_step(model)  # the step budget, checked now
         return out
 
-    def members(self, index) -> FixedStep:
-        """This stepper for the members at ``index`` of a flat batch (a step per member
-        follows them)."""
+    def members(self, index, shape: tuple = ()) -> FixedStep:
+        """This stepper for the members at ``index`` (flat) of a batch of ``shape``: a step
+        per member follows them (one per member of the flat batch already, or broadcast to
+        ``shape``)."""
         if not isinstance(self.dt, np.ndarray):
             return self
-        return attrs.evolve(self, dt=self.dt.reshape(-1)[index])
+        dt = self.dt
+        if dt.shape != (math.prod(shape),):
+            dt = _per_member(dt, shape)
+        return attrs.evolve(self, dt=dt.reshape(-1)[index])
 
     def refined(self) -> FixedStep | None:
         """Half the time step (``None`` below 1e-15 s, where refining stops paying)."""
