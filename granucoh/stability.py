@@ -29,7 +29,8 @@ import math
 import attrs
 import numpy as np
 
-__all__ = ["Mode", "StabilityReport", "stability", "member_limits", "StabilityWarning"]
+__all__ = ["Mode", "StabilityReport", "stability", "member_limits", "describe_member",
+           "StabilityWarning"]
 
 
 class StabilityWarning(UserWarning):
@@ -173,3 +174,11 @@ def member_limits(model) -> np.ndarray:
             step = 2.0 / omega * (np.sqrt(1.0 + zeta * zeta) - zeta)
             limit = np.minimum(limit, np.where(stiff, step, np.inf))
     return limit
+
+
+def describe_member(model, index, dt) -> str:
+    """"member (i, ...): dt = ... is ... x the stability limit ..." for the batch member at
+    ``index``, from its own scene's modes (``dt``: a step per member, broadcast to the batch)."""
+    i = tuple(int(x) for x in index)
+    step = float(np.broadcast_to(dt, model.batch_shape)[i])
+    return f"member {i}: " + stability(model.scene.element(i).model()).describe(step)

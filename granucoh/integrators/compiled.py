@@ -29,7 +29,7 @@ import numpy as np
 from ..errors import NumericalError
 from ..laws.slots import ConstraintRolling, MindlinSpring
 from ..model.constraints import TREATMENTS, order_key
-from .driver import conservative
+from .driver import conservative, too_many_steps
 from .result import RunResult
 
 __all__ = ["available", "why_not", "run"]
@@ -301,9 +301,7 @@ def run(stepper, model):
         return None
     steps = int(np.max(out[:, 4]))
     if np.any(status == K.TOO_MANY_STEPS):
-        raise NumericalError(f"{stepper.name} run exceeded max_steps={stepper.max_steps} at "
-                             f"t = {float(np.max(out[:, 3])):.6g} s (dt = {np.max(dt):g} s); raise "
-                             "max_steps or check the stop rule")
+        raise too_many_steps(stepper.name, stepper.max_steps, out[:, 3], {"dt": dt})
     reason = REASONS[out[:, 0].astype(int)]
     used = stepper.used(dt, limit, "compiled")
     return RunResult((reason == "detached").reshape(shape), out[:, 1].reshape(shape),

@@ -49,6 +49,15 @@ def _setting(settings: dict) -> str:
     return f", dt = {dt:g} s" if np.ndim(dt) == 0 else f", dt per member up to {np.max(dt):g} s"
 
 
+def too_many_steps(name: str, max_steps: int, t, settings: dict) -> NumericalError:
+    """The error of a run that reached its ``max_steps`` (both fixed-step paths say it)."""
+    dt = settings.get("dt")
+    step = ("" if dt is None else f" (dt = {dt:g} s)" if np.ndim(dt) == 0
+            else f" (dt per member up to {np.max(dt):g} s)")
+    return NumericalError(f"{name} run exceeded max_steps={max_steps} at t = {_clock(t):.6g} "
+                          f"s{step}; raise max_steps or check the stop rule")
+
+
 def _clock(t) -> float:
     """The run's time (s): its one clock, or the latest of the members' own (a step per
     member)."""
@@ -223,7 +232,7 @@ class Watchdog:
             running = ~outcome.done if finished is None else ~outcome.done | finished
             grown = np.abs(sum(self.energy(carry).values()) - self.e0) > 0.5 * self.scale
             if np.any(grown & running):
-                from ..stability import stability
+                from ..stability import describe_member, stability
 
                 bad = np.argwhere(np.broadcast_to(grown & running, running.shape))
                 where, dt = _elements(bad), carry.settings.get("dt")
@@ -232,9 +241,7 @@ class Watchdog:
                 elif np.ndim(dt) == 0:
                     tail = "; " + stability(self.model).describe(dt)
                 else:  # a step per member: the first such member's own modes
-                    i = tuple(int(x) for x in bad[0])
-                    tail = (f"; member {i}: " + stability(self.model.scene.element(i).model())
-                            .describe(float(np.broadcast_to(dt, running.shape)[i])))
+                    tail = "; " + describe_member(self.model, bad[0], dt)
                 raise NumericalError(
                     f"energy of an undamped, frictionless run changed by more than half its "
                     f"scale by t = {_clock(carry.t):.6g} s (step {carry.steps}){where}: the "
@@ -354,10 +361,7 @@ def _run_batch(stepper, model, record: bool, progress=None):
     last_recorded = carry.t
     while not outcome.all_done:
         if max_steps is not None and carry.steps >= max_steps:
-            raise NumericalError(
-                f"{stepper.name} run exceeded max_steps={max_steps} at t = "
-                f"{_clock(carry.t):.6g} s{_setting(carry.settings)}; raise max_steps or check "
-                "the stop rule")
+            raise too_many_steps(stepper.name, max_steps, carry.t, carry.settings)
         carry = stepper.step(model, carry, outcome.t_limit())
         if progress is not None and carry.steps % 1000 == 0:
             progress(_clock(carry.t), carry.steps)

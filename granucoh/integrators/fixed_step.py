@@ -37,7 +37,7 @@ import numpy as np
 from .. import _validate as v
 from ..model.constraints import TREATMENTS
 from ..model.system import Evaluation
-from ..stability import StabilityWarning, member_limits, stability
+from ..stability import StabilityWarning, describe_member, member_limits, stability
 from . import verlet
 from .base import Carry, Stepper
 from .compiled import KERNELS
@@ -96,23 +96,14 @@ def _record_every(instance, attribute, value):
         raise ValueError(f"record_every must be a whole number >= 1 or None, got {value!r}")
 
 
-def auto_time_step(model, limit):
+def auto_time_step(model, limit) -> float:
     """The step ``dt="auto"`` takes: AUTO_FRACTION of the stability limit, and no more than
     1/DETACH_STEPS of the time the detaching contact takes from rest to its break point at
     the scene's detachment speed (the energy balance of a fast detachment needs it
-    resolved: the JKR south pole at Bo = 500 covers its ~10 nm at 8 mm/s).
-
-    ``limit`` a number: one step for the whole batch (its shortest travel at its highest
-    speed); an array (:func:`granucoh.stability.member_limits`): each member's own step,
-    the one it would get as a scene of its own."""
+    resolved: the JKR south pole at Bo = 500 covers its ~10 nm at 8 mm/s). One step for the
+    whole batch: its shortest travel at its highest speed (a search resolves each member's
+    own, :meth:`FixedStep.resolved`)."""
     travel, speed = model.scales.detach_travel, model.scales.detach_speed
-    if np.ndim(limit):
-        dt = AUTO_FRACTION * limit
-        if travel is None or speed is None:
-            return dt
-        speed = np.broadcast_to(speed, dt.shape)
-        own = np.broadcast_to(travel, dt.shape) / (DETACH_STEPS * np.where(speed > 0, speed, 1))
-        return np.where(speed > 0, np.minimum(dt, own), dt)
     dt = AUTO_FRACTION * limit
     if travel is not None and speed is not None:
         speed = float(np.max(speed))
@@ -262,8 +253,7 @@ class FixedStep(Stepper):
                 text = report.describe(float(dt.flat[0]))
             else:  # the worst member's own modes
                 i = np.unravel_index(int(np.argmax(np.where(over, dt / limit, 0))), over.shape)
-                text = (f"member {tuple(map(int, i))}: "
-                        + stability(model.scene.element(i).model()).describe(float(dt[i])))
+                text = describe_member(model, i, dt)
             message = (text + f"; use dt <= {np.min(limit):.3g} s or dt='auto' "
                        "(results above the limit can be wrong without diverging)")
             if self.on_unstable == "raise":
