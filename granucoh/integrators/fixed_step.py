@@ -278,13 +278,12 @@ class FixedStep(Stepper):
             dt, _ = self.time_step(model)
             return attrs.evolve(self, dt=dt)
         # member by member, as each would resolve alone (array arithmetic can differ from
-        # the scalar one in the last bit, and the step sets every later number)
+        # the scalar one in the last bit, and the step sets every later number); each
+        # member's time_step checks its step budget
         shape = model.batch_shape
         dt = np.array([self.time_step(model.scene.element(i).model())[0]
                        for i in np.ndindex(*shape)]).reshape(shape)
-        out = attrs.evolve(self, dt=float(dt.flat[0]) if np.all(dt == dt.flat[0]) else dt)
-        out.time_step(model)  # the step budget, checked now
-        return out
+        return attrs.evolve(self, dt=float(dt.flat[0]) if np.all(dt == dt.flat[0]) else dt)
 
     def members(self, index, shape: tuple = ()) -> FixedStep:
         """This stepper for the members at ``index`` (flat) of a batch of ``shape``: a step
