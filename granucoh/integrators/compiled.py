@@ -93,7 +93,8 @@ def worth_it(stepper, model) -> bool:
         dt = stepper.time_step(model)[0]
     else:
         dt = _per_member(stepper.dt, model.batch_shape) if np.ndim(stepper.dt) else stepper.dt
-    steps = np.broadcast_to(run_span(model, members=True) / dt, model.batch_shape)
+    with np.errstate(over="ignore"):  # a subnormal dt: infinite work (time_step refuses it)
+        steps = np.broadcast_to(run_span(model, members=True) / dt, model.batch_shape)
     return float(np.sum(steps)) >= AUTO_WORK
 
 

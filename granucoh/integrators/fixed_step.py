@@ -239,7 +239,8 @@ class FixedStep(Stepper):
         """The step budget (refused before any work, not after hours of it) and the
         stability limit."""
         spans, dt, limit = np.broadcast_arrays(run_span(model, members=True), dt, limit)
-        steps = spans / dt
+        with np.errstate(over="ignore"):  # a subnormal dt: infinitely many steps, refused
+            steps = spans / dt
         if float(np.max(steps)) > self.max_steps:
             i = np.unravel_index(int(np.argmax(steps)), steps.shape)
             raise StepBudgetError(f"dt = {dt[i]:g} s needs about {steps[i]:.2g} steps for "
@@ -252,7 +253,9 @@ class FixedStep(Stepper):
             if report is not None:
                 text = report.describe(float(dt.flat[0]))
             else:  # the worst member's own modes
-                i = np.unravel_index(int(np.argmax(np.where(over, dt / limit, 0))), over.shape)
+                with np.errstate(over="ignore"):  # dt near 1e308: infinitely over the limit
+                    ratio = np.where(over, dt / limit, 0)
+                i = np.unravel_index(int(np.argmax(ratio)), over.shape)
                 text = describe_member(model, i, dt)
             message = (text + f"; use dt <= {np.min(limit):.3g} s or dt='auto' "
                        "(results above the limit can be wrong without diverging)")
