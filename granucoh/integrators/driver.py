@@ -61,7 +61,7 @@ def too_many_steps(name: str, max_steps: int, t, settings: dict) -> NumericalErr
 def _clock(t) -> float:
     """The run's time (s): its one clock, or the latest of the members' own (a step per
     member)."""
-    return float(t) if np.ndim(t) == 0 else float(np.max(t))
+    return t if isinstance(t, float) else float(np.max(t))  # (a float: every step, cheaply)
 
 
 def _blame(system, state) -> str:

@@ -305,7 +305,8 @@ class System:
 
     def _constraints(self, pending, alpha, dt, treatment) -> None:
         sp = self.space
-        stepping = bool(np.ndim(dt)) or dt > 0  # dt: one step, or one per member (all > 0)
+        # dt: one step (0 at the start of a run), or one per member (an array, all > 0)
+        stepping = dt > 0 if isinstance(dt, float) else bool(np.ndim(dt)) or dt > 0
         if treatment == "stick" and stepping:
             targets = [sp.scale(-1.0 / dt, g.rolling) for _, _, g, _ in pending]
             for (*_, f), t in zip(pending, self._solve(pending, alpha, targets, True)):
