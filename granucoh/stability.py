@@ -84,15 +84,17 @@ class StabilityReport:
 
 
 def _worst(x) -> float:
-    return float(np.max(np.asarray(x)))
+    return float(x) if isinstance(x, float) else float(np.max(np.asarray(x)))
 
 
 def _least(x) -> float:
-    return float(np.min(np.asarray(x)))
+    return float(x) if isinstance(x, float) else float(np.min(np.asarray(x)))
 
 
 def _ratio(coefficient, stiffness, mass) -> float:
     """zeta = c / (2 sqrt(k m)), the largest over the batch (0 without damping)."""
+    if isinstance(coefficient, float) and isinstance(stiffness, float):  # a single scene
+        return coefficient / (2.0 * math.sqrt(stiffness * mass)) if stiffness > 0 else 0.0
     c = np.asarray(coefficient, dtype=float)
     k = np.asarray(stiffness, dtype=float)
     return _worst(np.where(k > 0, c / (2.0 * np.sqrt(np.where(k > 0, k, 1.0) * mass)), 0.0))

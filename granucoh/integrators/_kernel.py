@@ -48,7 +48,10 @@ OK, NOT_FINITE, TOO_MANY_STEPS, NOT_CONVERGED = 0, 1, 2, 3
 
 #: Everything below the member loop allocates nothing, so it runs without numba's reference
 #: counting (a call that passes arrays would otherwise cost more in reference counts than
-#: the helper's own work); the smallest helpers are inlined where they are called.
+#: the helper's own work); the smallest helpers, and the per-step ones called from one place
+#: (a contact, the rolling constraints), are inlined where they are called: 15-20 % a step.
+#: The assembly stays a call: inlining it too saved another 15-20 % but made the first
+#: compile 85 s instead of 24 s (benchmarks/run.py's compile_seconds measures it).
 _jit = nb.njit(cache=True, error_model="numpy", _nrt=False)
 _leaf = nb.njit(cache=True, error_model="numpy", _nrt=False, inline="always")
 _allocating = nb.njit(cache=True, error_model="numpy")
@@ -262,7 +265,7 @@ def _tangential(c, ci, p, res, spring, radius, cap, active, dt, dim):
         res[c, SP0 + q] = new if active else 0.0
 
 
-@_jit
+@_leaf
 def _contact(c, ci, p, res, spring, bonded, dt, dim):
     """Forces, the rolling limit and the new history of one contact (ContactModel.evaluate);
     ``bonded`` the history's flag (True where the contact keeps none)."""
@@ -433,7 +436,7 @@ def _apply(ci, c, t, inv_inertia, alpha, k):
         alpha[j, k] -= t * inv_inertia[j]
 
 
-@_jit
+@_leaf
 def _constraints(pending, ci, cp, res, key, inv_inertia, alpha, dt, treatment, dim, order,
                  mat, vec):
     """System._constraints: the coupled stick solve, or the limiter / bare law per contact."""
@@ -460,7 +463,7 @@ def _constraints(pending, ci, cp, res, key, inv_inertia, alpha, dt, treatment, d
     return True
 
 
-@_jit
+@_leaf
 def _solve_planar(pending, ci, res, order, inv_inertia, alpha, dt, mat, vec):
     """_solve_planar with target -omega_rel / dt: exact for one and two contacts, projected
     Gauss-Seidel from the clamped unconstrained solution for more."""

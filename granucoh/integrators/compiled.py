@@ -177,8 +177,9 @@ def _members(x, shape):
     return a if a.ndim == 0 else np.broadcast_to(a, shape).reshape(-1)
 
 
-def _contact_arrays(system, c, shape):
-    """(flags, parameters (members, N_PARAMS)) of contact ``c``."""
+def _contact_arrays(system, c, shape, p):
+    """The flags (a list of N_FLAGS) of contact ``c``; its parameters into ``p`` (members,
+    N_PARAMS)."""
     from . import _kernel as K
 
     model, normal = c.model, c.model.normal
@@ -192,16 +193,15 @@ def _contact_arrays(system, c, shape):
     second = bodies[c.second]
     kind = (K.KIND_WALL if second.kind == "plane" else K.KIND_FIXED if second.fixed
             else K.KIND_FREE)
-    flags = np.zeros(K.N_FLAGS, np.int64)
-    flags[[K.FIRST, K.SECOND, K.KIND, K.COH, K.CAP]] = (
-        system.slot[c.first], system.slot.get(c.second, -1), kind, coh, cap)
-    flags[[K.DAMPED, K.FRICTION, K.ROLL, K.TRACK, K.ROLL_ELASTIC, K.RADIUS_LAW,
-           K.BONDED_CONTACT, K.HYSTERESIS]] = (
-        model.damped, model.tangential is not None, model.rolling is not None,
-        model.track_bond, model.rolling_force != "cap",
-        normal.bonded_contact and normal.radius_from_law, normal.bonded_contact,
-        normal.hysteresis)
-    p = np.zeros((int(np.prod(shape)), K.N_PARAMS))
+    flags = [0] * K.N_FLAGS
+    for column, value in (
+            (K.FIRST, system.slot[c.first]), (K.SECOND, system.slot.get(c.second, -1)),
+            (K.KIND, kind), (K.COH, coh), (K.CAP, cap), (K.DAMPED, model.damped),
+            (K.FRICTION, model.tangential is not None), (K.ROLL, model.rolling is not None),
+            (K.TRACK, model.track_bond), (K.ROLL_ELASTIC, model.rolling_force != "cap"),
+            (K.RADIUS_LAW, normal.bonded_contact and normal.radius_from_law),
+            (K.BONDED_CONTACT, normal.bonded_contact), (K.HYSTERESIS, normal.hysteresis)):
+        flags[column] = int(value)
     columns = {K.R_STAR: pair.effective_radius, K.E_STAR: pair.effective_modulus,
                K.G_STAR: pair.effective_shear_modulus, K.M_STAR: pair.effective_mass,
                K.BETA: beta, K.MU_S: pair.static_friction, K.MU_R: pair.rolling_friction,
@@ -210,24 +210,34 @@ def _contact_arrays(system, c, shape):
                K.LENS1: pair.first.radius, K.LENS2: pair.second.radius,
                K.INV_SUM: system.inverse_inertia_sum(c)}
     columns.update({K.C0 + k: x for k, x in enumerate(coefficients)})
+    numbers = [0.0] * K.N_PARAMS  # the numbers (every column of a single scene) at once
+    arrays = []
     for column, value in columns.items():
+        if isinstance(value, (float, int)):
+            numbers[column] = value
+        else:
+            arrays.append((column, value))
+    p[:] = numbers
+    for column, value in arrays:
         p[:, column] = _members(value, shape)
-    return flags, p
+    return flags
 
 
 def _flatten(system, shape):
     """The contacts as the kernels take them: flags (contacts, N_FLAGS), parameters
     (members, contacts, N_PARAMS) and each constraint contact's place in the sweeps
     (Plan.order's key)."""
-    arrays = [_contact_arrays(system, c, shape) for c in system.contacts]
+    from . import _kernel as K
+
+    p = np.empty((int(np.prod(shape)), len(system.contacts), K.N_PARAMS))
+    flags = [_contact_arrays(system, c, shape, p[:, n]) for n, c in enumerate(system.contacts)]
     inv = system.inv_inertia
     key = np.zeros(len(system.contacts))
     for n, c in enumerate(system.contacts):
         if c.model.rolling is not None:
             j = system.slot.get(c.second)
             key[n] = order_key(inv[system.slot[c.first], 0], inv[j, 0] if j is not None else 0.0)
-    return (np.stack([f for f, _ in arrays]),
-            np.ascontiguousarray(np.stack([p for _, p in arrays], axis=1)), key)
+    return np.array(flags, np.int64).reshape(-1, K.N_FLAGS), p, key
 
 
 def _state(model, members):
@@ -237,6 +247,9 @@ def _state(model, members):
 
     def rows(a):
         out = np.zeros((members, a.shape[0], 3))
+        if a.ndim == 2:  # one state for every member
+            out[:, :, :a.shape[1]] = a
+            return out
         flat = np.broadcast_to(a, a.shape[:2] + shape).reshape(a.shape[:2] + (members,))
         out[:, :, :a.shape[1]] = np.moveaxis(flat, -1, 0)
         return out
@@ -253,6 +266,8 @@ def _state(model, members):
 
 def _per_body(a, shape, members):
     """(n_free, 1, *batch) -> (members, n_free)."""
+    if a.ndim == 2:  # the same for every member
+        return np.repeat(a[:, 0][None, :], members, axis=0)
     return np.moveaxis(np.broadcast_to(a[:, 0], a.shape[:1] + shape).reshape(
         a.shape[0], members), 0, 1).copy()
 
