@@ -17,6 +17,7 @@ m* = m of the particle.
 from __future__ import annotations
 
 import functools
+import functools
 import math
 
 import attrs
@@ -177,6 +178,24 @@ class AmbiguousCoefficientError(ValueError):
                          "range")
 
 
+def check_coefficients(**values) -> None:
+    """Validate surface coefficients through Material's own validators (a ValueError naming
+    the parameter), each set of plain numbers once: a search evolves its scene every round
+    with the same coefficients."""
+    items = tuple(sorted(values.items()))
+    try:
+        hash(items)
+    except TypeError:  # array-valued (a batch over a coefficient)
+        attrs.evolve(Material(), **values)
+        return
+    _checked(items)
+
+
+@functools.lru_cache(maxsize=256)
+def _checked(items: tuple) -> None:
+    attrs.evolve(Material(), **dict(items))
+
+
 def _coefficient(name: str, given, first: Material, second: Material):
     """The pair's value of a surface coefficient: given, or common to both materials."""
     if given is not None:
@@ -218,7 +237,7 @@ class Pair:
             name: _coefficient(name, getattr(self, name), m1, m2)
             for name in PAIR_COEFFICIENTS
         }
-        attrs.evolve(Material(), **resolved)  # raises ValueError naming the parameter
+        check_coefficients(**resolved)  # raises ValueError naming the parameter
         for name, value in resolved.items():
             object.__setattr__(self, name, v.as_float(value))
 

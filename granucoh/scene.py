@@ -55,7 +55,8 @@ from .laws.rolling import ConstantDirectionalTorque
 from .conventions import PAPER, Conventions
 from .conventions import get as conventions_get
 from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY,
-                        AmbiguousCoefficientError, Material, Pair, Particle, Wall)
+                        AmbiguousCoefficientError, Material, Pair, Particle, Wall,
+                        check_coefficients)
 
 __all__ = ["Scene", "scene_kinds", "PAIR_NAMES", "PAIR_COEFFICIENTS"]
 
@@ -95,7 +96,7 @@ def _pair_coefficients(value) -> dict:
                              f"expected one of {', '.join(PAIR_COEFFICIENTS)}")
         try:
             given = {k: v.as_float(x) for k, x in coefficients.items() if x is not None}
-            attrs.evolve(Material(), **given)
+            check_coefficients(**given)
         except ValueError as exc:
             raise ValueError(f"{pair} contact: {exc}") from None
         if given:
@@ -118,6 +119,22 @@ def _resolved(pair: str, own: dict, shared: dict) -> dict:
 
 
 def _pair_of(name: str, first, second, coefficients: dict) -> Pair:
+    """The pair of two bodies, built once for equal bodies and coefficients of plain numbers
+    (a search evolves its scene every round; its pairs stay the same)."""
+    items = tuple(sorted(coefficients.items()))
+    try:
+        hash((first, second, items))
+    except TypeError:  # array-valued (a batch over a material property)
+        return _new_pair(name, first, second, coefficients)
+    return _cached_pair(name, first, second, items)
+
+
+@functools.lru_cache(maxsize=256)
+def _cached_pair(name: str, first, second, items: tuple) -> Pair:
+    return _new_pair(name, first, second, dict(items))
+
+
+def _new_pair(name: str, first, second, coefficients: dict) -> Pair:
     try:
         return Pair(first, second, **coefficients)
     except AmbiguousCoefficientError as exc:  # say how a scene gives the value
@@ -263,7 +280,7 @@ class Scene:
         overrides = {k: getattr(self, k) for k in
                      ("restitution", "static_friction", "rolling_friction")
                      if getattr(self, k) is not None}
-        attrs.evolve(Material(), **overrides)
+        check_coefficients(**overrides)
         self.builder().validate(self)
 
     def builder(self):
