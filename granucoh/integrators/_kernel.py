@@ -721,10 +721,18 @@ def run_members(pos, vel, spin, spring, bonded, cp, ci, reach, key, inv_mass, in
     members = pos.shape[0]
     out = np.full((members, 6), np.nan)
     for m in nb.prange(members):
-        out[m, 5] = OK
-        _member(m, pos[m], vel[m], spin[m], spring[m], bonded[m], cp, ci, reach, key,
-                inv_mass, inv_inertia, gravity, treatment, dim, stop, limits[m], out[m],
+        # each member steps on its own copies, written back at its end: neighbouring
+        # members share cache lines (a member's positions are 48 bytes), and two threads
+        # writing them every step cost 1.3-1.5x at batch 8-16
+        own_pos, own_vel, own_spin = pos[m].copy(), vel[m].copy(), spin[m].copy()
+        own_spring, own_bonded = spring[m].copy(), bonded[m].copy()
+        own_out = np.full(6, np.nan)
+        own_out[5] = OK
+        _member(m, own_pos, own_vel, own_spin, own_spring, own_bonded, cp, ci, reach, key,
+                inv_mass, inv_inertia, gravity, treatment, dim, stop, limits[m], own_out,
                 _scratch(ci.shape[0], pos.shape[1]))
+        pos[m], vel[m], spin[m] = own_pos, own_vel, own_spin
+        spring[m], bonded[m], out[m] = own_spring, own_bonded, own_out
     return out
 
 
