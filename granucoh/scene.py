@@ -366,21 +366,30 @@ class Scene:
         """This scene with ``fn`` applied to every array-valued field (laws' coefficients,
         particle and wall materials, radii, v0, theta, contact coefficients)."""
 
+        # an object none of whose fields ``fn`` changes is kept as it is (``fn`` returns a
+        # number unchanged): no new validation, and the scene's cached pairs still apply
+        def evolved(obj, values):
+            same = all(x is getattr(obj, k) for k, x in values.items())
+            return obj if same else attrs.evolve(obj, **values)
+
         def law(obj):
-            values = {k: fn(val) for k, val in obj.parameter_values().items()}
-            return attrs.evolve(obj, **values) if values else obj
+            return evolved(obj, {k: fn(val) for k, val in obj.parameter_values().items()})
 
         def material(m: Material) -> Material:
-            return attrs.evolve(m, **{f.name: fn(getattr(m, f.name))
-                                      for f in attrs.fields(Material)})
+            return evolved(m, {f.name: fn(getattr(m, f.name)) for f in attrs.fields(Material)})
+
+        def body(b):
+            new = {"material": material(b.material)}
+            if isinstance(b, Particle):
+                new["radius"] = fn(b.radius)
+            return evolved(b, new)
 
         return attrs.evolve(
             self, cohesion=law(self.cohesion), contact=law(self.contact),
             rolling=law(self.rolling), v0=fn(self.v0), theta=fn(self.theta),
             alpha=fn(self.alpha), phi=fn(self.phi), spin=tuple(fn(c) for c in self.spin),
-            api=Particle(fn(self.api.radius), material(self.api.material)),
-            carrier=Particle(fn(self.carrier.radius), material(self.carrier.material)),
-            wall=Wall(material(self.wall.material)), restitution=fn(self.restitution),
+            api=body(self.api), carrier=body(self.carrier),
+            wall=body(self.wall), restitution=fn(self.restitution),
             static_friction=fn(self.static_friction), rolling_friction=fn(self.rolling_friction),
             pair_coefficients={pair: {k: fn(x) for k, x in given.items()}
                                for pair, given in self.pair_coefficients.items()})
