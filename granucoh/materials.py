@@ -17,7 +17,6 @@ m* = m of the particle.
 from __future__ import annotations
 
 import functools
-import functools
 import math
 
 import attrs
@@ -182,7 +181,7 @@ def check_coefficients(**values) -> None:
     """Validate surface coefficients through Material's own validators (a ValueError naming
     the parameter), each set of plain numbers once: a search evolves its scene every round
     with the same coefficients."""
-    items = tuple(sorted(values.items()))
+    items = cache_key(values)
     try:
         hash(items)
     except TypeError:  # array-valued (a batch over a coefficient)
@@ -191,9 +190,15 @@ def check_coefficients(**values) -> None:
     _checked(items)
 
 
+def cache_key(values: dict) -> tuple:
+    """``values`` as a key for a cache of validated inputs: each value with its type, so that
+    True does not find the entry of 1.0 (a bool is refused where 1.0 is not)."""
+    return tuple(sorted((k, type(x).__name__, x) for k, x in values.items()))
+
+
 @functools.lru_cache(maxsize=256)
 def _checked(items: tuple) -> None:
-    attrs.evolve(Material(), **dict(items))
+    attrs.evolve(Material(), **{k: x for k, _, x in items})
 
 
 def _coefficient(name: str, given, first: Material, second: Material):

@@ -56,7 +56,7 @@ from .conventions import PAPER, Conventions
 from .conventions import get as conventions_get
 from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY,
                         AmbiguousCoefficientError, Material, Pair, Particle, Wall,
-                        check_coefficients)
+                        cache_key, check_coefficients)
 
 __all__ = ["Scene", "scene_kinds", "PAIR_NAMES", "PAIR_COEFFICIENTS"]
 
@@ -121,7 +121,7 @@ def _resolved(pair: str, own: dict, shared: dict) -> dict:
 def _pair_of(name: str, first, second, coefficients: dict) -> Pair:
     """The pair of two bodies, built once for equal bodies and coefficients of plain numbers
     (a search evolves its scene every round; its pairs stay the same)."""
-    items = tuple(sorted(coefficients.items()))
+    items = cache_key(coefficients)
     try:
         hash((first, second, items))
     except TypeError:  # array-valued (a batch over a material property)
@@ -131,7 +131,7 @@ def _pair_of(name: str, first, second, coefficients: dict) -> Pair:
 
 @functools.lru_cache(maxsize=256)
 def _cached_pair(name: str, first, second, items: tuple) -> Pair:
-    return _new_pair(name, first, second, dict(items))
+    return _new_pair(name, first, second, {k: x for k, _, x in items})
 
 
 def _new_pair(name: str, first, second, coefficients: dict) -> Pair:

@@ -114,3 +114,22 @@ def test_bad_types_and_options():
         Wall(material=3)
     with pytest.raises(ValueError, match="cap_force must be one of 'paper', 'contact', 'net', 'pulloff_shifted'"):
         HertzMindlin(cap_force="total")
+
+
+def test_cached_pairs_and_checks_refuse_what_a_fresh_build_refuses():
+    # scenes build their pairs once for equal bodies and plain-number coefficients (a search
+    # evolves its scene every round): a later scene must get the same pairs, and a value a
+    # fresh build refuses (a bool equal to a cached 1.0 / 0.0) must still be refused
+    from granucoh import Scene
+
+    for name, good, bad in (("restitution", 1.0, True), ("static_friction", 0.0, False)):
+        first = Scene.paper("wall", "sjkr", 500.0, **{name: good})
+        again = Scene.paper("wall", "sjkr", 500.0, v0=0.3, **{name: good})
+        assert again.api_carrier_pair() is first.api_carrier_pair()
+        with pytest.raises(ValueError, match="boolean"):
+            Scene.paper("wall", "sjkr", 500.0, **{name: bad})
+    other = Scene.paper("wall", "sjkr", 500.0, restitution=0.5, static_friction=0.0)
+    assert other.api_carrier_pair().restitution == 0.5  # a new value, a new pair
+    batch = Scene.paper("wall", "sjkr", 500.0, restitution=np.array([0.5, 0.9]))
+    assert np.array_equal(batch.api_carrier_pair().restitution, [0.5, 0.9])  # not cached
+    assert batch.element((1,)).api_carrier_pair().restitution == 0.9
