@@ -305,12 +305,15 @@ def event_driven_vs_verlet(repeat):
     """Table 3's searches with RF at Bo = 500 and 5000 at the default accuracy (0.5 % with
     the error estimate) by Verlet (dt = "auto") on the NumPy and the compiled path, and by the
     event-driven integrator (DOP853, rtol 1e-8: its defaults) with its right-hand side on
-    NumPy and compiled: seconds, runs, the true error against benchmarks/reference.json, and
-    the event-driven time over each Verlet time (kernels loaded before the clock starts)."""
+    NumPy and compiled, and compiled with the batch members over 2 worker processes: seconds,
+    runs, the true error against benchmarks/reference.json, and the event-driven time over
+    each Verlet time (kernels loaded and the worker pool started before the clock starts)."""
     from granucoh.integrators import EventDriven, compiled
 
     compiled.warm()
     EventDriven().run(Scene.paper("wall", "sjkr", 500.0, v0=0.1).model())  # its kernel too
+    EventDriven(workers=2).run(Scene.paper("wall", "sjkr", 500.0, v0=np.array([0.1, 0.2]))
+                               .model())  # the pool
     ref = json.loads((HERE / "reference.json").read_text())["table3"]["cdt"]
     out = {}
     for k, bond in enumerate(TABLE3_BONDS[:2]):
@@ -319,7 +322,9 @@ def event_driven_vs_verlet(repeat):
         for name, integ in (("verlet_numpy", FixedStep(kernel="numpy")),
                             ("verlet_compiled", FixedStep(kernel="compiled")),
                             ("event_driven_numpy", EventDriven(kernel="numpy")),
-                            ("event_driven", EventDriven(kernel="compiled"))):
+                            ("event_driven", EventDriven(kernel="compiled")),
+                            ("event_driven_2_workers", EventDriven(kernel="compiled",
+                                                                   workers=2))):
             seconds, r = best_of(lambda i=integ: find_escape_velocity(scene, i), repeat)
             row[name] = {"seconds": seconds, "simulations": r.simulations,
                          "relative_error": abs(float(r.escape_velocity)
@@ -328,6 +333,8 @@ def event_driven_vs_verlet(repeat):
                          "relative_estimate": float(r.error_estimate / r.escape_velocity)}
         for base in ("verlet_numpy", "verlet_compiled"):
             row[f"ratio_to_{base}"] = row["event_driven"]["seconds"] / row[base]["seconds"]
+            row[f"2_workers_ratio_to_{base}"] = (row["event_driven_2_workers"]["seconds"]
+                                                 / row[base]["seconds"])
         row["speedup_of_the_compiled_right_hand_side"] = (
             row["event_driven_numpy"]["seconds"] / row["event_driven"]["seconds"])
         out[str(bond)] = row
@@ -494,7 +501,10 @@ def main(argv=None):
         print(f"Table 3 search, Bo = {bond}, RF: event-driven {sec['event_driven']:.2f} s "
               f"(NumPy right-hand side {sec['event_driven_numpy']:.2f} s); Verlet "
               f"{sec['verlet_numpy']:.2f} s NumPy, {sec['verlet_compiled']:.3f} s compiled: "
-              f"{row['ratio_to_verlet_numpy']:.1f}x / {row['ratio_to_verlet_compiled']:.0f}x")
+              f"{row['ratio_to_verlet_numpy']:.1f}x / {row['ratio_to_verlet_compiled']:.0f}x; "
+              f"members over 2 workers {row['event_driven_2_workers']['seconds']:.2f} s: "
+              f"{row['2_workers_ratio_to_verlet_numpy']:.1f}x / "
+              f"{row['2_workers_ratio_to_verlet_compiled']:.0f}x")
     mp = result["map_1000"]
     for kind in ("wall", "impulsive"):
         r = mp[kind]

@@ -345,3 +345,25 @@ def test_fig3_trends_lower_restitution_and_higher_friction_hold_the_api():
     assert r.escape_velocity.shape == (3, 2)
     assert np.all(np.diff(r.escape_velocity, axis=0) < 0)  # rising e: lower escape velocity
     assert np.all(r.escape_velocity[:, 1] > r.escape_velocity[:, 0])  # higher friction: higher
+
+
+def test_event_driven_members_over_worker_processes_give_the_same_numbers():
+    # the members of a batch are independent runs: spread over two processes they must give
+    # exactly the numbers of one process, and a worker's failure the same one-line error
+    scene = Scene.paper("impulsive", "sjkr", 500.0, v0=np.array([0.15, 0.3, 0.6]),
+                        theta=math.radians(20.0), watch=0.5)
+    alone = EventDriven(rtol=1e-6).run(scene.model())
+    spread = EventDriven(rtol=1e-6, workers=2).run(scene.model())
+    for key in ("detached", "reason", "detach_time", "end_time", "leave_time"):
+        assert np.array_equal(np.nan_to_num(getattr(alone, key)),
+                              np.nan_to_num(getattr(spread, key))), key
+    assert alone.work == spread.work and alone.integrator == spread.integrator
+    messages = []
+    for workers in (1, 2):
+        with pytest.raises(NumericalError, match="exceeded max_steps=1 at t") as info:
+            EventDriven(rtol=1e-6, max_segments=1, workers=workers).run(scene.model())
+        messages.append(str(info.value))
+    assert messages[0] == messages[1]
+    for bad in (0, True, 1.5):
+        with pytest.raises(ValueError, match="workers must be a whole number"):
+            EventDriven(workers=bad)

@@ -24,7 +24,9 @@ of ``scipy.integrate.OdeSolver``:
    whether it is bonded (``None`` where it keeps no bond); the driver's stop
    rule reads only these.
 6. ``batched`` (class attribute): True if one step advances every member of a
-   batch together; False if the driver must run the members one at a time.
+   batch together; False if the driver must run the members one at a time —
+   over ``workers`` processes where the stepper has that attribute above 1
+   (each member's run is its own, so the numbers do not depend on it).
 7. ``settings()`` returns the settings as configured; ``carry.settings`` those
    actually used (a time step chosen for the scene, its stability limit).
 8. A batched stepper may give ``take(model, carry, indices) -> Carry``: the

@@ -390,8 +390,12 @@ def run(stepper, model, record: bool = False, progress=None) -> RunResult:
     shape = model.batch_shape
     if stepper.batched or shape == ():
         return _run_batch(stepper, model, record, progress)
-    results = [_run_batch(stepper, model.scene.element(index).model(), record, progress)
-               for index in np.ndindex(*shape)]
+    elements = [model.scene.element(index) for index in np.ndindex(*shape)]
+    workers = getattr(stepper, "workers", 1)
+    if workers > 1 and not record and progress is None:
+        results = _spread(stepper, workers, elements)
+    else:
+        results = [_run_batch(stepper, e.model(), record, progress) for e in elements]
 
     def gather(key):
         return np.array([np.asarray(getattr(r, key)).item() for r in results]).reshape(shape)
@@ -401,3 +405,34 @@ def run(stepper, model, record: bool = False, progress=None) -> RunResult:
                      gather("leave_time"), gather("reason").astype(str),
                      gather("characteristic_time"), results[0].integrator,
                      int(sum(r.work for r in results)), trajectories)
+
+
+_POOLS: dict = {}
+
+
+def _pool(workers: int):
+    """The process pool of ``workers`` processes, started on first use and kept for the
+    process's life (starting one costs about a second: more than one round of a search)."""
+    if workers not in _POOLS:
+        from concurrent.futures import ProcessPoolExecutor
+
+        _POOLS[workers] = ProcessPoolExecutor(max_workers=workers)
+    return _POOLS[workers]
+
+
+def _spread(stepper, workers: int, elements: list) -> list:
+    """Each member's run on the pool's processes, in order (a worker's error is raised here
+    as it was raised there)."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        return list(_pool(workers).map(_run_element, [stepper] * len(elements), elements))
+    except BrokenProcessPool as exc:  # a worker was killed: a new pool next time
+        _POOLS.pop(workers, None)
+        raise NumericalError(f"a worker process of the {stepper.name} run died ({exc}); "
+                             "run again, or with workers=1") from None
+
+
+def _run_element(stepper, scene) -> RunResult:
+    """One member's run in a worker process (its scene is picklable; its model is not sent)."""
+    return _run_batch(stepper, scene.model(), False, None)

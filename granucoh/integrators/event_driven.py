@@ -30,7 +30,7 @@ two crossings cannot hide inside one step. Positions are integrated as
 displacements from the initial state, and ``atol`` is relative to each
 variable's natural scale (the scene's length, speed, spin and torque scales),
 so that one ``atol`` means the same accuracy for every component. Batch
-members run one after another (``batched = False``).
+members run one after another (``batched = False``), or over ``workers`` processes.
 """
 
 from __future__ import annotations
@@ -69,6 +69,11 @@ class EventDriven(Stepper):
         Trajectory samples per characteristic time when recording.
     max_segments : int
         Bound on restarts; exceeding it is reported as a numerical failure.
+    workers : int
+        Processes the members of a batch run over (1: one after another, in this process).
+        Each member's run is its own, so the numbers do not depend on it; the pool starts
+        on first use (about a second) and stays for later runs. A recorded run or one with
+        a progress callback runs in this process.
     kernel : {"auto", "numpy", "compiled"}
         Where the right-hand side and the event values are evaluated: compiled
         (:class:`granucoh.integrators.compiled.FastRates`) where numba is installed, the
@@ -86,12 +91,16 @@ class EventDriven(Stepper):
     samples: int = 400
     max_segments: int = 20_000
     kernel: str = attrs.field(default="auto", validator=v.one_of(*KERNELS))
+    workers: int = attrs.field(default=1, kw_only=True)
 
     name = "ivp"
     batched = False
     refinement_ratio = 10.0  # refined(): rtol / 10
 
     def __attrs_post_init__(self) -> None:
+        if isinstance(self.workers, bool) or not isinstance(self.workers, int) or \
+                self.workers < 1:
+            raise ValueError(f"workers must be a whole number >= 1, got {self.workers!r}")
         if self.atol is not None:
             object.__setattr__(self, "atol", float(v.require_positive("atol", self.atol)))
 
