@@ -414,10 +414,22 @@ def _pool(workers: int):
     """The process pool of ``workers`` processes, started on first use and kept for the
     process's life (starting one costs about a second: more than one round of a search)."""
     if workers not in _POOLS:
+        import atexit
         from concurrent.futures import ProcessPoolExecutor
 
+        if not _POOLS:
+            atexit.register(_close_pools)
         _POOLS[workers] = ProcessPoolExecutor(max_workers=workers)
     return _POOLS[workers]
+
+
+def _close_pools() -> None:
+    """Shut the pools down and let them go while the interpreter is whole: left to the
+    interpreter's teardown, an executor's clean-up can run after multiprocessing is gone and
+    print an 'Exception ignored' traceback."""
+    for pool in _POOLS.values():
+        pool.shutdown(wait=True, cancel_futures=True)
+    _POOLS.clear()
 
 
 def _spread(stepper, workers: int, elements: list) -> list:
