@@ -412,7 +412,8 @@ _POOLS: dict = {}
 
 def _pool(workers: int):
     """The process pool of ``workers`` processes, started on first use and kept for the
-    process's life (starting one costs about a second: more than one round of a search)."""
+    process's life (about 0.05 s where processes fork, about a second where they are
+    spawned: a round of a search or more)."""
     if workers not in _POOLS:
         import atexit
         from concurrent.futures import ProcessPoolExecutor

@@ -72,8 +72,8 @@ class EventDriven(Stepper):
     workers : int
         Processes the members of a batch run over (1: one after another, in this process).
         Each member's run is its own, so the numbers do not depend on it; the pool starts
-        on first use (about a second) and stays for later runs. A recorded run or one with
-        a progress callback runs in this process.
+        on first use (about 0.05 s where processes fork) and stays for later runs. A
+        recorded run or one with a progress callback runs in this process.
     kernel : {"auto", "numpy", "compiled"}
         Where the right-hand side and the event values are evaluated: compiled
         (:class:`granucoh.integrators.compiled.FastRates`) where numba is installed, the
