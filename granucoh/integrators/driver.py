@@ -42,18 +42,19 @@ def _elements(indices) -> str:
     return f" in batch element(s) {rows[:5].tolist()}"
 
 
+def _step_text(dt) -> str:
+    """"dt = ... s", or for a step per member the largest of them."""
+    return f"dt = {dt:g} s" if np.ndim(dt) == 0 else f"dt per member up to {np.max(dt):g} s"
+
+
 def _setting(settings: dict) -> str:
-    if "dt" not in settings:
-        return ""
-    dt = settings["dt"]
-    return f", dt = {dt:g} s" if np.ndim(dt) == 0 else f", dt per member up to {np.max(dt):g} s"
+    return f", {_step_text(settings['dt'])}" if "dt" in settings else ""
 
 
 def too_many_steps(name: str, max_steps: int, t, settings: dict) -> NumericalError:
     """The error of a run that reached its ``max_steps`` (both fixed-step paths say it)."""
     dt = settings.get("dt")
-    step = ("" if dt is None else f" (dt = {dt:g} s)" if np.ndim(dt) == 0
-            else f" (dt per member up to {np.max(dt):g} s)")
+    step = "" if dt is None else f" ({_step_text(dt)})"
     return NumericalError(f"{name} run exceeded max_steps={max_steps} at t = {_clock(t):.6g} "
                           f"s{step}; raise max_steps or check the stop rule")
 
