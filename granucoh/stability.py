@@ -52,8 +52,7 @@ class Mode:
 
     @property
     def critical_time_step(self) -> float:
-        z = self.damping_ratio
-        return 2.0 / self.omega * (math.sqrt(1.0 + z * z) - z)
+        return critical_step(self.stiffness, self.mass, self.damping_ratio)
 
     def as_dict(self) -> dict:
         return {**attrs.asdict(self), "omega": self.omega,
@@ -83,6 +82,21 @@ class StabilityReport:
         return text
 
 
+def _sqrt(x):
+    return math.sqrt(x) if isinstance(x, float) else np.sqrt(x)
+
+
+def damping_ratio(coefficient, stiffness, mass):
+    """zeta = c / (2 sqrt(k m)) of a mode (numbers or arrays, element by element)."""
+    return coefficient / (2.0 * _sqrt(stiffness * mass))
+
+
+def critical_step(stiffness, mass, zeta):
+    """Velocity Verlet's limit dt_c = (2 / omega) (sqrt(1 + zeta^2) - zeta), omega =
+    sqrt(k / m) (numbers or arrays, element by element)."""
+    return 2.0 / _sqrt(stiffness / mass) * (_sqrt(1.0 + zeta * zeta) - zeta)
+
+
 def _worst(x) -> float:
     return float(x) if isinstance(x, float) else float(np.max(np.asarray(x)))
 
@@ -94,10 +108,10 @@ def _least(x) -> float:
 def _ratio(coefficient, stiffness, mass) -> float:
     """zeta = c / (2 sqrt(k m)), the largest over the batch (0 without damping)."""
     if isinstance(coefficient, float) and isinstance(stiffness, float):  # a single scene
-        return coefficient / (2.0 * math.sqrt(stiffness * mass)) if stiffness > 0 else 0.0
+        return damping_ratio(coefficient, stiffness, mass) if stiffness > 0 else 0.0
     c = np.asarray(coefficient, dtype=float)
     k = np.asarray(stiffness, dtype=float)
-    return _worst(np.where(k > 0, c / (2.0 * np.sqrt(np.where(k > 0, k, 1.0) * mass)), 0.0))
+    return _worst(np.where(k > 0, damping_ratio(c, np.where(k > 0, k, 1.0), mass), 0.0))
 
 
 def _raw_modes(system, c, delta) -> list[tuple]:
@@ -170,11 +184,9 @@ def member_limits(model) -> np.ndarray:
             k, m = (np.broadcast_to(np.asarray(x, dtype=float), shape) for x in (k, m))
             stiff = k > 0
             k1 = np.where(stiff, k, 1.0)
-            zeta = (np.asarray(damping(m), dtype=float) / (2.0 * np.sqrt(k1 * m))
+            zeta = (damping_ratio(np.asarray(damping(m), dtype=float), k1, m)
                     if damping is not None else 0.0)
-            omega = np.sqrt(k1 / m)  # Mode.critical_time_step, member by member
-            step = 2.0 / omega * (np.sqrt(1.0 + zeta * zeta) - zeta)
-            limit = np.minimum(limit, np.where(stiff, step, np.inf))
+            limit = np.minimum(limit, np.where(stiff, critical_step(k1, m, zeta), np.inf))
     return limit
 
 
