@@ -145,6 +145,13 @@ def one_of(*choices: str):
     return _check
 
 
+def require_count(name: str, value: Any) -> int:
+    """A whole number >= 1 (a Python int, not a bool), else a ValueError naming it."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+        raise ValueError(f"{name} must be a whole number >= 1, got {value!r}")
+    return value
+
+
 def require_positive(name: str, value: Any) -> Any:
     """Function form of :func:`positive` for plain function arguments."""
     v = as_float(value)

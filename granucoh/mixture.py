@@ -15,6 +15,7 @@ import time
 import numpy as np
 
 from . import analytic
+from ._validate import require_count
 from .integrators import FixedStep
 from .materials import Particle
 from .scene import Scene
@@ -24,8 +25,7 @@ __all__ = ["hemisphere_angles", "ordered_mixture", "sphere_points", "repeated_im
 
 def hemisphere_angles(n: int) -> np.ndarray:
     """n angles (rad) from the equator towards the pole, uniform by area: sin = (i + 1/2)/n."""
-    if not isinstance(n, int) or n < 1:
-        raise ValueError(f"n must be a whole number >= 1, got {n!r}")
+    require_count("n", n)
     return np.arcsin((np.arange(n) + 0.5) / n)
 
 
@@ -62,8 +62,7 @@ def ordered_mixture(n_api: int = 100, velocities=None, bond: float = 50_000.0,
 def sphere_points(n: int) -> np.ndarray:
     """n unit vectors spread uniformly by area over the whole sphere (a Fibonacci lattice:
     z_i = 1 - (2 i + 1) / n, azimuths a golden angle apart), shape (n, 3)."""
-    if not isinstance(n, int) or n < 1:
-        raise ValueError(f"n must be a whole number >= 1, got {n!r}")
+    require_count("n", n)
     z = 1.0 - (2.0 * np.arange(n) + 1.0) / n
     azimuth = np.arange(n) * np.pi * (3.0 - np.sqrt(5.0))
     r = np.sqrt(1.0 - z * z)

@@ -32,6 +32,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ._validate import require_count
+
 __all__ = ["write_vtk", "frame_indices"]
 
 COLLECTION = "granucoh.pvd"
@@ -42,8 +44,7 @@ def frame_indices(times, frames: int) -> np.ndarray:
     included, no repeats: fewer where samples are sparse); every sample if there are no more
     than ``frames``."""
     times = np.asarray(times, dtype=float)
-    if not isinstance(frames, int) or isinstance(frames, bool) or frames < 1:
-        raise ValueError(f"frames must be a whole number >= 1, got {frames!r}")
+    require_count("frames", frames)
     if frames >= times.size:
         return np.arange(times.size)
     if frames == 1:

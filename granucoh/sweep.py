@@ -58,6 +58,7 @@ from typing import Any
 import attrs
 import numpy as np
 
+from ._validate import require_count
 from .materials import BODY_KEYS, PAIR_COEFFICIENTS, PAIR_NAMES
 
 __all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "solve_point",
@@ -517,8 +518,7 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
     """
     from tqdm import tqdm
 
-    if not isinstance(workers, int) or workers < 1:
-        raise ValueError(f"workers must be a whole number >= 1, got {workers!r}")
+    require_count("workers", workers)
     out = Path(out)
     if spec.count() > MAX_POINTS and not confirm:
         raise ValueError(f"the sweep has {spec.count():,} points, more than {MAX_POINTS:,}; "

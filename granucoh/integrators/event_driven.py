@@ -98,9 +98,7 @@ class EventDriven(Stepper):
     refinement_ratio = 10.0  # refined(): rtol / 10
 
     def __attrs_post_init__(self) -> None:
-        if isinstance(self.workers, bool) or not isinstance(self.workers, int) or \
-                self.workers < 1:
-            raise ValueError(f"workers must be a whole number >= 1, got {self.workers!r}")
+        v.require_count("workers", self.workers)
         if self.atol is not None:
             object.__setattr__(self, "atol", float(v.require_positive("atol", self.atol)))
 
