@@ -291,7 +291,8 @@ SCENE_DEFAULTS = {
     "materials": None, "pairs": None, "alpha_deg": 0.0, "phi_deg": 0.0, "spin": (0.0, 0.0, 0.0),
 }
 #: The integrator part: name, the fixed step's dt (None: "auto"), solve_ivp's method and rtol.
-INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8}
+INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8,
+                       "kernel": "auto"}
 #: The search part: accuracy (relative) or tol (absolute, m/s), method, K, refinements.
 SEARCH_DEFAULTS = {"accuracy": 0.005, "tol": None, "search": "multisection", "points": 8,
                    "levels": 4, "estimate": True}
@@ -337,15 +338,20 @@ def make_scene(**spec: Any):
 
 
 def make_integrator(integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
-                    rtol: float = 1e-8, atol: float | None = None):
+                    rtol: float = 1e-8, atol: float | None = None, kernel: str = "auto"):
     """An integrator by its command-line name (:data:`granucoh.integrators.INTEGRATORS`):
-    ``"verlet"`` (fixed step; dt None is "auto") or ``"ivp"`` (solve_ivp with events)."""
-    from .integrators import INTEGRATORS
+    ``"verlet"`` (fixed step; dt None is "auto") or ``"ivp"`` (solve_ivp with events);
+    ``kernel`` where its hot loop runs: "auto", "numpy" or "compiled"."""
+    from .integrators import INTEGRATORS, KERNELS
 
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(map(repr, INTEGRATORS))}, "
                          f"got {integrator!r}")
-    return INTEGRATORS[integrator].from_options(dt=dt, method=method, rtol=rtol, atol=atol)
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got "
+                         f"{kernel!r}")
+    return INTEGRATORS[integrator].from_options(dt=dt, method=method, rtol=rtol, atol=atol,
+                                                kernel=kernel)
 
 
 def _scene_inputs(sc, s: dict) -> dict:
@@ -460,7 +466,7 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
         raise ValueError(f"export compares at a fixed time step: integrator must be 'verlet', "
                          f"got {i['integrator']!r}")
     sc = make_scene(**s)
-    res = export_deck(sc, code, out, dt=i["dt"], run=run)
+    res = export_deck(sc, code, out, dt=i["dt"], run=run, kernel=i["kernel"])
     return _plain({"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
                    "bond": s["bond"], "theta_deg": s["theta_deg"], **res,
                    "inputs": {**_scene_inputs(sc, s), "v0": s["v0"]}})
@@ -470,7 +476,7 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
 def fraction(file: str, progress=None, **overrides: Any) -> dict[str, Any]:
     """The detached fraction of a scene file's impact distribution (:mod:`granucoh.fraction`):
     per level, the fraction, its Wilson interval and the DEM check; ``overrides`` replace
-    [fraction] settings (samples, seed, check, confidence, jump)."""
+    [fraction] settings (samples, seed, check, confidence, jump, kernel)."""
     from .fraction import load, run
 
     return _plain({"granucoh_version": version(), "file": file,

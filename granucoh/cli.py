@@ -228,6 +228,17 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
                    default="DOP853", help="ivp method (default DOP853)")
     p.add_argument("--rtol", type=_number("--rtol", within=(1e-13, 0.1)), default=1e-8,
                    metavar="R", help="ivp relative tolerance, in [1e-13, 0.1] (default 1e-8)")
+    _add_kernel_option(p)
+
+
+def _add_kernel_option(p: argparse.ArgumentParser, default: str | None = "auto",
+                       where: str = "") -> None:
+    first = "default: the file's kernel, else auto" if default is None else "default: auto"
+    p.add_argument("--kernel", choices=("auto", "numpy", "compiled"), default=default,
+                   help=f"where the runs go{where}: auto ({first}; compiled where numba is "
+                        "installed, the laws compile and it pays, else NumPy), numpy (the "
+                        "reference) or compiled (refused, saying why, where it cannot run); "
+                        "--json records which ran")
 
 
 def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
@@ -235,7 +246,7 @@ def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
                 alpha_deg=ns.alpha, phi_deg=ns.phi, spin=ns.spin,
                 rolling=ns.rolling, restitution=ns.restitution, friction=ns.friction,
                 rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
-                method=ns.method, rtol=ns.rtol, api_radius=ns.api_radius,
+                method=ns.method, rtol=ns.rtol, kernel=ns.kernel, api_radius=ns.api_radius,
                 carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity,
                 contact=ns.contact, conventions=ns.conventions, law_options=_law_options(ns),
                 materials=_nested(ns.material), pairs=_nested(ns.pair))
@@ -383,6 +394,7 @@ def _add_sweep_parser(sub) -> None:
                         "as one batch, with the same numbers)")
     p.add_argument("--yes", action="store_true",
                    help="run a sweep of more points than the limit without asking")
+    _add_kernel_option(p, None, " (wins over the file's [search] kernel)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
 
@@ -416,6 +428,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, metavar="S", help="random seed (default the file's)")
     p.add_argument("--check", type=int, metavar="K",
                    help="DEM runs on a random subset per level (0: none; default the file's)")
+    _add_kernel_option(p, None, " of the DEM check (wins over the file's [fraction] kernel)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _add_progress_option(p)
 
@@ -424,6 +437,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p.add_argument("name", choices=[*FIGURES, "all"], help="which one, or all")
     p.add_argument("--out", default=".", metavar="DIR", help="directory for the PNGs (default .)")
+    _add_kernel_option(p, "auto", " (every run of the figure)")
     _add_progress_option(p)
     p.add_argument("--json", action="store_true", help="print one JSON object")
 
@@ -709,7 +723,7 @@ def _run(ns: argparse.Namespace):
     if ns.command == "sweep":
         from .sweep import load_scene_file, run_sweep
 
-        spec = load_scene_file(ns.file)
+        spec = load_scene_file(ns.file, kernel=ns.kernel)
         return {"granucoh_version": api.version(), "file": ns.file,
                 **run_sweep(spec, ns.out, ns.workers, ns.scheduler,
                             not ns.no_progress and sys.stderr.isatty(),
@@ -720,7 +734,7 @@ def _run(ns: argparse.Namespace):
         bar = _bar(ns, "figure", "figure", len(FIGURES) if ns.name == "all" else 1)
         with _closing(bar):
             files = make(ns.name, ns.out, progress=None if bar is None else (lambda name: (
-                bar.set_postfix_str(name), bar.update(1))))
+                bar.set_postfix_str(name), bar.update(1))), kernel=ns.kernel)
         return {"granucoh_version": api.version(), "figure": ns.name,
                 "files": files}, _print_files
     if ns.command == "escape":
@@ -733,7 +747,7 @@ def _run(ns: argparse.Namespace):
                                                    bar.update(tally.simulations - bar.n))))
         return result, _print_escape
     if ns.command == "fraction":
-        overrides = {k: getattr(ns, k) for k in ("samples", "seed", "check")
+        overrides = {k: getattr(ns, k) for k in ("samples", "seed", "check", "kernel")
                      if getattr(ns, k) is not None}
         bar = _bar(ns, "fraction", "step")
         with _closing(bar):

@@ -194,11 +194,78 @@ def _plain(a):
         if a.ndim == 1 else a.tolist()
 
 
-def _outcomes(scene: Scene, speeds: np.ndarray, integrator, used: dict) -> np.ndarray:
-    """Detached? for speeds of shape (K, *S), as one batch; ``used`` gets the run's settings."""
-    result = integrator.run(attrs.evolve(scene, v0=speeds).model())
-    used.update(getattr(result, "integrator", None) or integrator.settings())
+_MODELS: dict = {}
+
+
+def _model(scene: Scene, speeds: np.ndarray):
+    """The model of ``scene`` at ``speeds``: the last one built for this scene and batch shape
+    moved to them (its system kept: a search changes only the speeds between rounds), or a
+    new one."""
+    key = (id(scene), np.shape(speeds))
+    last = _MODELS.get(key)
+    if last is not None and last[0] is scene:
+        model = last[1].at_speeds(speeds)
+    else:
+        model = attrs.evolve(scene, v0=speeds).model()
+    if len(_MODELS) > 64:
+        _MODELS.clear()
+    _MODELS[key] = (scene, model)
+    return model
+
+
+_PREPARED: dict = {}
+
+
+def _prepared(scene: Scene, speeds: np.ndarray, integrator, rows: int):
+    """The integrator's prepared runs of ``scene`` (its ``prepare(model)``: a search's rounds
+    change only the speeds), for batches of ``rows`` speeds per member (fewer are padded):
+    made once per search level, from the level before where there is one; None where the
+    integrator has none."""
+    prepare = getattr(integrator, "prepare", None)
+    if prepare is None:
+        return None
+    key = (id(scene), integrator)
+    entry = _PREPARED.get(key)
+    if entry is not None and entry[0] is scene:
+        return entry[1]
+    if len(_PREPARED) > 64:
+        _PREPARED.clear()
+    earlier = next((p for (sid, _), (sc, p) in _PREPARED.items() if sid == id(scene)
+                    and sc is scene and p is not None), None)
+    if earlier is not None and earlier.rows >= rows:
+        prepared = earlier.restep(integrator)
+    else:
+        padded = np.concatenate([speeds] + [speeds[-1:]] * max(rows - len(speeds), 0))
+        prepared = prepare(_model(scene, padded))
+    _PREPARED[key] = (scene, prepared)
+    return prepared
+
+
+def _outcomes(scene: Scene, speeds: np.ndarray, integrator, used: dict,
+              rows: int = 2) -> np.ndarray:
+    """Detached? for speeds of shape (K, *S), as one batch; ``used`` gets the run's settings.
+    ``rows``: the most speeds per member the search runs at once (its prepared runs')."""
+    prepared = _prepared(scene, speeds, integrator, max(rows, len(speeds)))
+    if prepared is not None:
+        detached = prepared.detached(speeds)
+        if detached is not None:
+            _used(used, prepared.used, speeds.size)
+            return detached
+    result = integrator.run(_model(scene, speeds))
+    _used(used, getattr(result, "integrator", None) or integrator.settings(), speeds.size)
     return np.asarray(result.detached)
+
+
+def _used(used: dict, settings: dict, runs: int) -> None:
+    """A level's settings after one more batch of ``runs`` runs: the batch's, with the runs
+    counted by the path they took (``runs_by_kernel``) and ``kernel`` the path they all took,
+    or "mixed"."""
+    tally = dict(used.get("runs_by_kernel", {}))
+    used.update(settings)
+    if "kernel" in settings:
+        tally[settings["kernel"]] = tally.get(settings["kernel"], 0) + int(runs)
+        used["runs_by_kernel"] = tally
+        used["kernel"] = next(iter(tally)) if len(tally) == 1 else "mixed"
 
 
 def _scene_module(scene: Scene):
@@ -218,12 +285,12 @@ def _default_bracket(scene: Scene):
     return 0.25 * est, 2.0 * est
 
 
-def _hold_bracket(scene, integrator, lo, hi, max_expand, used):
+def _hold_bracket(scene, integrator, lo, hi, max_expand, used, rows=2):
     """Check both ends of every bracket in one batch, widening those that do not hold."""
     shape = lo.shape
     sims = 0
     for attempt in range(max_expand + 1):
-        out = _outcomes(scene, np.stack([lo, hi]), integrator, used)
+        out = _outcomes(scene, np.stack([lo, hi]), integrator, used, rows)
         sims += 2 * math.prod(shape)
         lo_bad, hi_bad = out[0], ~out[1]
         if not (lo_bad.any() or hi_bad.any()):
@@ -248,7 +315,7 @@ def _round(scene, integrator, lo, hi, goal, points, used):
     shape = lo.shape
     frac = np.arange(1, points + 1).reshape((points,) + (1,) * len(shape)) / (points + 1)
     speeds = lo + (hi - lo) * frac
-    out = _outcomes(scene, speeds, integrator, used)  # (K, *S)
+    out = _outcomes(scene, speeds, integrator, used, points)  # (K, *S)
     # lowest detaching speed in each bracket (index K if none)
     first = np.where(out.any(axis=0), np.argmax(out, axis=0), points)
     k_idx = np.arange(points).reshape(frac.shape)
@@ -280,7 +347,7 @@ class _Tally:
 
 def _narrow(scene, integrator, lo, hi, goal_fn, points, max_expand, tally, index, used):
     """Hold, then narrow each bracket to its goal (``goal_fn(mid)``, m/s); returns (lo, hi)."""
-    lo, hi, sims = _hold_bracket(scene, integrator, lo, hi, max_expand, used)
+    lo, hi, sims = _hold_bracket(scene, integrator, lo, hi, max_expand, used, points)
     tally.ran(sims)
     for _ in range(MAX_ROUNDS):
         goal = np.maximum(goal_fn(0.5 * (lo + hi)), RESOLUTION_ULPS * np.spacing(hi))

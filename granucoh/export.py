@@ -335,13 +335,15 @@ def run_deck(path, code: str, timeout: float = 600.0) -> bool:
     return read_outcome(done.stdout)
 
 
-def export_deck(scene, code: str, out, dt: float | None = None, run: bool = False) -> dict[str, Any]:
+def export_deck(scene, code: str, out, dt: float | None = None, run: bool = False,
+                kernel: str = "auto") -> dict[str, Any]:
     """Write ``out/in.<code>`` for ``scene`` at its ``v0``, with granucoh's answer beside it.
 
     ``dt`` (s): the time step of both sides (default granucoh's ``dt="auto"`` for the
     scene). granucoh runs the same scene at that fixed step (``cdt="bare"`` for LIGGGHTS,
-    whose CDT is the bare law); ``run=True`` also runs the real program and reports its
-    verdict. Returns the files, settings, conversions, notes and verdicts.
+    whose CDT is the bare law; ``kernel`` where that run goes); ``run=True`` also runs the
+    real program and reports its verdict. Returns the files, settings, conversions, notes and
+    verdicts.
     """
     from .integrators import FixedStep
 
@@ -349,7 +351,7 @@ def export_deck(scene, code: str, out, dt: float | None = None, run: bool = Fals
     model = scene.model()
     # a cross-check at an unstable step means nothing: refused, not warned
     stepper = FixedStep(cdt="bare" if code == "liggghts" else "stick", on_unstable="raise",
-                        **({} if dt is None else {"dt": dt}))
+                        kernel=kernel, **({} if dt is None else {"dt": dt}))
     dt_used = float(stepper.resolved(model).dt)
     text, info = deck_text(scene, code, dt_used)
     ours = stepper.resolved(model).run(model)
@@ -359,7 +361,8 @@ def export_deck(scene, code: str, out, dt: float | None = None, run: bool = Fals
     path.write_text(text)
     result = {**info, "deck": str(path), "program": PROGRAMS[code], "v0": float(scene.v0),
               "granucoh_detached": bool(np.asarray(ours.detached)),
-              "granucoh_settings": {**stepper.settings(), "dt": dt_used}}
+              "granucoh_settings": {**stepper.settings(), "dt": dt_used,
+                                    "kernel": ours.integrator["kernel"]}}
     if run:
         theirs = run_deck(path, code)
         result.update({f"{code}_detached": theirs,

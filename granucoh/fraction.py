@@ -19,6 +19,7 @@ A scene file::
     confidence = 0.95
     check = 32             # DEM runs on a random subset (0: none)
     jump = "paper"         # the velocity jump: "paper" (the carrier stops) or "rigid"
+    kernel = "auto"        # where the DEM check runs: "auto", "numpy" or "compiled"
 
     [fraction.distributions]
     v0 = { dist = "uniform", loc = 3.0, scale = 1.0 }    # m/s
@@ -50,7 +51,7 @@ __all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "escape_ra
            "DEFAULTS"]
 
 DEFAULTS = {"law": "jkr", "samples": 1_000_000, "seed": 2026, "confidence": 0.95, "check": 32,
-            "jump": "paper"}
+            "jump": "paper", "kernel": "auto"}
 KEYS = ("v0", "alpha_deg", "api_radius", "carrier_radius", "pull_off_force", "bond")
 #: The physical range of each sampled quantity (the command line's: radii and the Bond
 #: number from granucoh.materials and granucoh.bond, v0 and alpha as for an impact scene).
@@ -206,7 +207,11 @@ def _check_settings(s: dict, source: str) -> None:
     if isinstance(c, bool) or not isinstance(c, (int, float)) or not 0.5 <= c < 1:
         raise ValueError(f"{where} confidence must be in [0.5, 1), got {c!r}")
     from .impact import JUMPS
+    from .integrators import KERNELS
 
+    if s["kernel"] not in KERNELS:
+        raise ValueError(f"{where} kernel must be one of {', '.join(map(repr, KERNELS))}, got "
+                         f"{s['kernel']!r}")
     if s["jump"] not in JUMPS:
         raise ValueError(f"{where} jump must be one of {', '.join(map(repr, JUMPS))}, got "
                          f"{s['jump']!r}")
@@ -339,14 +344,14 @@ def _dem_check(spec: FractionSpec, s: dict, idx: np.ndarray, analytic: np.ndarra
                        theta_deg=np.degrees(pick["theta"]), alpha_deg=pick["alpha_deg"],
                        phi_deg=np.degrees(pick["phi"]), api_radius=pick["api_radius"],
                        carrier_radius=pick["carrier_radius"])
-    res = make_integrator().run(scene.model())
+    res = make_integrator(kernel=spec.settings["kernel"]).run(scene.model())
     dem = np.asarray(res.detached)
     ours = analytic[idx]
     return {"runs": int(idx.size), "dem_detached": int(dem.sum()),
             "analytic_detached": int(ours.sum()), "agree": int((dem == ours).sum()),
             "agreement": float((dem == ours).mean()),
             "analytic_only": int((ours & ~dem).sum()), "dem_only": int((dem & ~ours).sum()),
-            "dt": res.integrator.get("dt")}
+            "dt": res.integrator.get("dt"), "kernel": res.integrator.get("kernel")}
 
 
 def run(spec: FractionSpec, progress=None) -> dict:

@@ -7,6 +7,8 @@ inputs are not stated in the paper, the choice is made here and written on the f
 
 from __future__ import annotations
 
+import contextlib
+
 import math
 from pathlib import Path
 from typing import Callable
@@ -440,9 +442,10 @@ FIGURES: dict[str, Callable[[Path], list]] = {
 }
 
 
-def make(name: str, out, progress=None) -> list[str]:
+def make(name: str, out, progress=None, kernel: str = "auto") -> list[str]:
     """Write figure ``name`` (a key of FIGURES, or "all") into directory ``out``; the PNG
-    paths. ``progress(name)`` is called after each figure."""
+    paths. ``progress(name)`` is called after each figure; ``kernel`` is where its runs go
+    (:data:`granucoh.integrators.KERNELS`; "auto": compiled wherever they can)."""
     names = list(FIGURES) if name == "all" else [name]
     for n in names:
         if n not in FIGURES:
@@ -451,11 +454,13 @@ def make(name: str, out, progress=None) -> list[str]:
     out.mkdir(parents=True, exist_ok=True)
     from .integrators import compiled
 
-    compiled.warm()  # a figure runs many searches: every run on the compiled path if it can
-    paths = []
-    for n in names:
-        paths.extend(str(p) for p in FIGURES[n](out))
-        if progress is not None:
-            progress(n)
+    # a figure runs many searches: every run compiled where it can
+    eager = compiled.eagerly() if kernel != "numpy" else contextlib.nullcontext()
+    with compiled.preferring(kernel), eager:
+        paths = []
+        for n in names:
+            paths.extend(str(p) for p in FIGURES[n](out))
+            if progress is not None:
+                progress(n)
     return paths
 

@@ -160,16 +160,37 @@ def _expected(model):
             yield c, delta
 
 
+_REPORTS: dict = {}
+
+
 def stability(model) -> StabilityReport:
     """The linearised modes of every contact of ``model`` and their Verlet limits.
 
     For a batch, each mode takes the stiffest value over the batch (the largest
-    overlap and smallest mass), so the limit holds for every member.
+    overlap and smallest mass), so the limit holds for every member. The report of a system
+    at given overlaps is made once (a search asks again every round, its system the same).
     """
-    modes = []
-    for c, delta in _expected(model):
-        modes.extend(m for m in _modes_of(model.system, c, _worst(delta)) if m.stiffness > 0)
-    return StabilityReport(tuple(modes))
+    expected = [(c, _worst(delta)) for c, delta in _expected(model)]
+    memo = _memo(model.system)
+    key = tuple((c.label, delta) for c, delta in expected)
+    if key not in memo:
+        modes = []
+        for c, delta in expected:
+            modes.extend(m for m in _modes_of(model.system, c, delta) if m.stiffness > 0)
+        memo[key] = StabilityReport(tuple(modes))
+    return memo[key]
+
+
+def _memo(system) -> dict:
+    """The reports made for ``system`` so far (kept while the system lives)."""
+    import weakref
+
+    entry = _REPORTS.get(id(system))
+    if entry is None or entry[0]() is not system:
+        if len(_REPORTS) > 256:
+            _REPORTS.clear()
+        entry = _REPORTS[id(system)] = (weakref.ref(system), {})
+    return entry[1]
 
 
 def member_limits(model) -> np.ndarray:

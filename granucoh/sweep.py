@@ -19,7 +19,8 @@ A scene file describes one scene, its search, and optionally a grid to sweep::
     [particles]             # api_radius, carrier_radius (m)
     [search]                # integrator ("verlet"/"ivp"), dt (s or "auto"), method, rtol,
     accuracy = 0.005        #   accuracy (relative) or tol (m/s), search, points, levels,
-                            #   estimate (false: no discretisation estimate)
+                            #   estimate (false: no discretisation estimate), kernel
+                            #   ("auto", "numpy", "compiled": where the runs go)
     [sweep]                 # lists: every combination is one point
     bond = [500, 5000]
     restitution = [0.6, 0.8, 1.0]
@@ -39,6 +40,8 @@ run in this process, in ``workers`` local processes, or on a Dask cluster
 """
 
 from __future__ import annotations
+
+import contextlib
 
 import csv
 import functools
@@ -71,7 +74,8 @@ _MATERIAL = {"density": float, "youngs_modulus": float, "poisson_ratio": float,
              "restitution": float, "static_friction": float, "rolling_friction": float}
 _PARTICLES = {"api_radius": float, "carrier_radius": float}
 _SEARCH = {"integrator": str, "dt": (float, str), "method": str, "rtol": float, "tol": float,
-           "accuracy": float, "search": str, "points": int, "levels": int, "estimate": bool}
+           "accuracy": float, "search": str, "points": int, "levels": int, "estimate": bool,
+           "kernel": str}
 SWEEPABLE = {"bond": float, "theta_deg": float, "alpha_deg": float, "phi_deg": float,
              "law": str, "contact": str, "rolling": str,
              "restitution": float,
@@ -90,10 +94,10 @@ COLUMNS = ("key", "granucoh_version", "kind", "law", "bond", "theta_deg", "alpha
            "contact", "rolling",
            "gravity", "conventions", "restitution", "static_friction", "rolling_friction",
            "density", "youngs_modulus", "poisson_ratio", "api_radius", "carrier_radius",
-           *NESTED_KEYS, "integrator", "dt", "method", "rtol",
+           *NESTED_KEYS, "integrator", "dt", "method", "rtol", "kernel",
            "accuracy", "tol", "search", "points", "levels", "estimate", "escape_velocity",
            "error_estimate", "error_bracket", "error_discretisation", "target", "met",
-           "bracket_low", "bracket_high", "dt_used", "simulations", "monotonic")
+           "bracket_low", "bracket_high", "dt_used", "kernel_used", "simulations", "monotonic")
 
 _DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0, "alpha_deg": 0.0,
              "phi_deg": 0.0,
@@ -102,7 +106,7 @@ _DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0, "al
              "restitution": 1.0, "static_friction": 0.45, "rolling_friction": 0.3,
              "api_radius": 5e-6, "carrier_radius": 100e-6, "integrator": "verlet",
              "dt": "auto", "method": "DOP853", "rtol": 1e-8, "accuracy": 0.005, "tol": None,
-             "search": "multisection", "points": 8, "levels": 4, "estimate": True,
+             "search": "multisection", "points": 8, "levels": 4, "estimate": True, "kernel": "auto",
              "conventions": "paper", **{key: None for key in NESTED_KEYS}}
 
 
@@ -199,6 +203,7 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
     base.update(_nested_tables(data, source))
     if isinstance(base["dt"], str) and base["dt"] != "auto":
         raise ValueError(f"[search] dt = {base['dt']!r}: expected a time in s or 'auto'")
+    _check_kernel("[search] kernel", base["kernel"])
     law_options = data.get("law_options", {})
     if not isinstance(law_options, dict):
         raise ValueError(f"{source}: [law_options] must be a table, got {law_options!r}")
@@ -288,8 +293,8 @@ def _flatten(table: dict, prefix: str = "") -> dict:
     return out
 
 
-def load_scene_file(path) -> SceneFile:
-    """Read and validate a scene file (TOML)."""
+def load_scene_file(path, kernel: str | None = None) -> SceneFile:
+    """Read and validate a scene file (TOML); ``kernel`` replaces its [search] kernel."""
     p = Path(path)
     if p.exists() and (not p.is_file() or p.stat().st_size > MAX_FILE_BYTES):
         raise ValueError(f"scene file {str(p)[:200]!r} is not a regular file of at most "
@@ -298,7 +303,19 @@ def load_scene_file(path) -> SceneFile:
         text = p.read_text()
     except OSError as exc:
         raise ValueError(f"scene file {str(p)!r} cannot be read: {exc.strerror}") from None
-    return parse_scene_file(text, str(p))
+    spec = parse_scene_file(text, str(p))
+    if kernel is None:
+        return spec
+    _check_kernel("kernel", kernel)
+    return attrs.evolve(spec, base={**spec.base, "kernel": kernel})
+
+
+def _check_kernel(where: str, kernel) -> None:
+    from .integrators import KERNELS
+
+    if kernel not in KERNELS:
+        raise ValueError(f"{where} = {kernel!r}: expected one of "
+                         f"{', '.join(map(repr, KERNELS))}")
 
 
 def _check_point(spec: SceneFile, point: dict) -> None:
@@ -314,7 +331,8 @@ def _integrator(point: dict):
     from .api import make_integrator
 
     dt = None if point["dt"] == "auto" else point["dt"]
-    return make_integrator(point["integrator"], dt, point["method"], point["rtol"])
+    return make_integrator(point["integrator"], dt, point["method"], point["rtol"],
+                           kernel=point["kernel"])
 
 
 def _scene(point: dict, law_options: dict):
@@ -407,6 +425,7 @@ def _row(point: dict, law_options: dict, res, n: tuple = ()) -> dict:
                target=float(at(res.target)), met=bool(at(res.met)),
                bracket_low=float(at(res.low)), bracket_high=float(at(res.high)),
                dt_used=dt_used if np.ndim(dt_used) == 0 else dt_used[n[0]],
+               kernel_used=res.integrator.get("kernel", ""),
                simulations=res.simulations, monotonic=bool(at(res.monotonic)))
     return row
 
@@ -553,15 +572,16 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
 
 def _run_here(tasks: list, n_todo: int, law_options: dict, record) -> None:
     """The tasks in this process, with a time estimate after the first."""
-    if n_todo >= WARM_POINTS:
-        _warm()
-    for n, group in enumerate(tasks):
-        start = time.perf_counter()
-        for i, row in solve_group(group, law_options):
-            record(i, row)
-        if n == 0 and len(tasks) > 1:
-            print(_estimate_note(n_todo, (time.perf_counter() - start) / len(group)),
-                  file=sys.stderr)
+    from .integrators import compiled
+
+    with compiled.eagerly() if n_todo >= WARM_POINTS else contextlib.nullcontext():
+        for n, group in enumerate(tasks):
+            start = time.perf_counter()
+            for i, row in solve_group(group, law_options):
+                record(i, row)
+            if n == 0 and len(tasks) > 1:
+                print(_estimate_note(n_todo, (time.perf_counter() - start) / len(group)),
+                      file=sys.stderr)
 
 
 def _workers(asked: int, n_todo: int) -> int:
@@ -629,6 +649,7 @@ WARM_POINTS = 4
 
 
 def _warm() -> None:
+    """A worker process's initializer: its every search compiled where it can."""
     from .integrators import compiled
 
     compiled.warm()

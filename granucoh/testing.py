@@ -42,6 +42,7 @@ __all__ = [
     "check_contact_law",
     "check_rolling_law",
     "check_law_in_scenes",
+    "check_law_compiles",
 ]
 
 # --- strategies: wide physical ranges with explicit float bounds --------------
@@ -338,9 +339,9 @@ def check_contact_law(law: ContactLaw, pair: Pair, restitution: float = 0.7) -> 
 def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: float = 0.3) -> None:
     """A rolling-resistance law's contract, by its style, at one pair.
 
-    Direct laws: the torque is finite, keeps the shape of its angular-velocity
-    argument (components on the last axis, one or three) and never drives the
-    relative rotation (T . omega_rel <= 0). Constraint laws: the torque limit is
+    Direct laws: the torque is finite, a tuple of components like its
+    angular-velocity argument (one or three, each an array of the batch shape) and
+    never drives the relative rotation (T . omega_rel <= 0). Constraint laws: the torque limit is
     finite, >= 0, vectorised and grows with the normal force. Spring laws:
     stiffness, full-mobilisation limit and dashpot are finite, >= 0 and
     vectorised, and the limit grows with the normal force.
@@ -349,16 +350,19 @@ def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: floa
     style = getattr(law, "style", "direct")
     if style == "direct":
         rng = np.random.default_rng(0)
-        for omega in (np.linspace(-1e5, 1e5, 7)[:, None], rng.normal(0, 1e5, (7, 3))):
-            t = np.asarray(law.torque(omega, force, pair, rolling_friction))
-            assert t.shape == omega.shape, (
-                f"{law.name}: torque returned shape {t.shape} for angular velocities of shape "
-                f"{omega.shape} (components on the last axis)")
+        for omega in (np.linspace(-1e5, 1e5, 7)[None, :], rng.normal(0, 1e5, (3, 7))):
+            t = law.torque(tuple(omega), force, pair, rolling_friction)
+            shape = np.shape(np.broadcast_arrays(*t)) if isinstance(t, tuple) else None
+            assert shape == omega.shape, (
+                f"{law.name}: torque returned {type(t).__name__} of shape {shape} for "
+                f"{len(omega)} angular-velocity components of shape {omega.shape[1:]} (a "
+                "tuple of components, each of the batch shape)")
+            t = np.array(np.broadcast_arrays(*t))
             assert np.all(np.isfinite(t)), f"{law.name}: torque is not finite"
-            power = np.sum(t * omega, axis=-1)
+            power = np.sum(t * omega, axis=0)
             assert np.all(power <= 0), (
                 f"{law.name}: torque drives the relative rotation at omega_rel = "
-                f"{omega[power > 0][:3].tolist()} rad/s")
+                f"{omega[:, power > 0][:, :3].T.tolist()} rad/s")
         return
     if style == "constraint":
         limit = _vectorised(f"{law.name}: torque_limit",
@@ -398,6 +402,8 @@ def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw
     normal with the API spinning out of the plane, so that the springs, their transport
     and the rolling constraint work in all three dimensions: the integrators agree and
     the ledger closes there too.
+    The runs take ``kernel="auto"``: the same numbers on either path (:func:`check_law_compiles`
+    checks that for the law).
     Returns the detachment times by (scene, integrator, space).
     """
     from .integrators import EventDriven, FixedStep
@@ -431,6 +437,46 @@ def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw
             out.update(times)
             out.update(_turned_runs(cohesion, contact, rolling, kind, v0, theta, watch, rtol))
     return out
+
+
+def check_law_compiles(contact: ContactLaw | None = None,
+                       cohesion: CohesionLaw | None = None,
+                       rolling: RollingResistance | None = None, bond: float = 500.0) -> str:
+    """That a law runs on the compiled path and gives the NumPy path's numbers there.
+
+    Any law left ``None`` is the paper's (Hertz–Mindlin, SJKR from ``bond``, CDT). The planar
+    wall scene, restitution 0.8, a batch of eight speeds from one where the API stays to one
+    where it comes off, by the fixed step (dt = 5e-8 s) on both paths: the same outcomes, and
+    detachment and end times equal to 1e-12. Fails, with the reason (the function and line),
+    where the law's code leaves the kernel subset (``docs/architecture.md``). Returns
+    "compiled", or the reason the check could not run (numba not installed) — call it only
+    for a law meant to compile; it compiles a kernel the first time (seconds, once per
+    install).
+    """
+    from .integrators import FixedStep, compiled
+    from .laws import ConstantDirectionalTorque, HertzMindlin, Sjkr
+    from .materials import Particle
+    from .scene import Scene
+
+    if not compiled.available():
+        return "numba is not installed (pip install \".[fast]\")"
+    pair = Pair(Particle.api(), Particle.carrier(), restitution=0.8)
+    scene = Scene("wall", cohesion or Sjkr.from_bond(bond, pair), np.geomspace(0.01, 3.0, 8),
+                  0.0, contact=contact or HertzMindlin(),
+                  rolling=rolling or ConstantDirectionalTorque(), restitution=0.8, watch=0.3)
+    model = scene.model()
+    why = compiled.why_not(model)
+    assert why is None, f"the law does not run compiled: {why}"
+    fast = FixedStep(dt=5e-8, on_unstable="raise", kernel="compiled").run(model)
+    ref = FixedStep(dt=5e-8, on_unstable="raise", kernel="numpy").run(model)
+    assert np.array_equal(fast.reason, ref.reason), (
+        f"compiled and NumPy runs end differently: {fast.reason.tolist()} against "
+        f"{ref.reason.tolist()}")
+    for key in ("detach_time", "end_time"):
+        a, b = np.nan_to_num(getattr(fast, key)), np.nan_to_num(getattr(ref, key))
+        assert np.allclose(a, b, rtol=1e-12, atol=0.0), (
+            f"compiled and NumPy {key} differ by {float(np.max(np.abs(a - b))):.3g} s")
+    return "compiled"
 
 
 def _turned(model, phi: float, spin):

@@ -67,7 +67,7 @@ class ViscousRolling(RollingResistance):
     coefficient: float = 1e-16  # N m s
 
     def torque(self, relative_angular_velocity, normal_force, pair, rolling_friction):
-        return -self.coefficient * np.asarray(relative_angular_velocity)
+        return tuple(-self.coefficient * w for w in relative_angular_velocity)
 
 
 def _wall(contact=None, rolling=None, **kw):

@@ -142,6 +142,7 @@ def test_wilson_interval():
     ("[fraction.distributions]\nspeed = 3.0\n", "is not sampled"),
     ("[fraction]\nlaw = \"glue\"\n", "glue"),
     ("[fraction]\njump = \"hard\"\n", "jump must be"),
+    ("[fraction]\nkernel = \"gpu\"\n", "kernel must be one of 'auto', 'numpy', 'compiled'"),
 ])
 def test_bad_files_say_what(text, words):
     with pytest.raises(ValueError, match=words):
@@ -158,11 +159,12 @@ def test_cli_fraction(tmp_path):
     path.write_text(_spec(**{**CLOSED, "pull_off_force": "[2.5e-8, 2.5e-7]"})
                     .replace("SAMPLES", "20000").replace("SEED", "3"))
     out = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(path), "--check",
-                          "2", "--json"], capture_output=True, text=True)
+                          "2", "--kernel", "numpy", "--json"], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
     assert [row["level"] for row in result["levels"]] == [2.5e-8, 2.5e-7]
     assert all(row["dem_check"]["runs"] == 2 for row in result["levels"])
+    assert all(row["dem_check"]["kernel"] == "numpy" for row in result["levels"])
     bad = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(tmp_path / "no")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1

@@ -181,7 +181,7 @@ class Viscous(granucoh.RollingResistance):
     name: ClassVar[str] = "viscous"
 
     def torque(self, relative_angular_velocity, normal_force, pair, rolling_friction):
-        return -1e-16 * relative_angular_velocity
+        return tuple(-1e-16 * w for w in relative_angular_velocity)
 
 
 def test_every_slot_is_selectable_by_name_in_every_command(monkeypatch, capsys, tmp_path):

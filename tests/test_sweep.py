@@ -160,6 +160,29 @@ def test_cli_sweep(tmp_path, capsys):
     assert "2 points: 0 computed, 2 already in" in capsys.readouterr().out
 
 
+def test_the_file_and_the_command_line_choose_the_path_and_the_rows_say_which_ran(tmp_path,
+                                                                               capsys):
+    """[search] kernel in the file, --kernel over it; ``kernel_used`` records the path."""
+    scene = tmp_path / "scene.toml"
+    scene.write_text(GRID.replace("[0, 10, 20, 30, 40, 50, 60, 70, 80, 90]", "[0]")
+                     .replace("[300, 500, 1000, 2000, 4000, 8000, 16000, 32000, 50000, 64000]",
+                              "[500]").replace('dt = "auto"', 'dt = "auto"\nkernel = "numpy"'))
+    out = tmp_path / "r.csv"
+    assert main(["sweep", str(scene), "--out", str(out), "--no-progress"]) == 0
+    (row,) = rows(out)
+    assert row["kernel"] == "numpy" and row["kernel_used"] == "numpy"
+    pytest.importorskip("numba")
+    other = tmp_path / "c.csv"
+    assert main(["sweep", str(scene), "--out", str(other), "--no-progress", "--kernel",
+                 "compiled"]) == 0
+    (fast,) = rows(other)
+    assert fast["kernel"] == "compiled" and fast["kernel_used"] == "compiled"
+    assert fast["key"] != row["key"]
+    assert float(fast["escape_velocity"]) == pytest.approx(float(row["escape_velocity"]),
+                                                           abs=0.002)
+    capsys.readouterr()
+
+
 @pytest.mark.parametrize("text,message", [
     ("[scene\n", "not valid TOML"),
     ("[scenery]\nkind = 'wall'\n", "unknown table(s) ['scenery']"),
@@ -167,6 +190,7 @@ def test_cli_sweep(tmp_path, capsys):
     ("[scene]\nbond = 'five hundred'\n", "[scene] bond = 'five hundred': expected a number"),
     ("[search]\ndt = 'fast'\n", "[search] dt = 'fast': expected a time in s or 'auto'"),
     ("[search]\npoints = 2.5\n", "[search] points = 2.5: expected a whole number"),
+    ("[search]\nkernel = 'gpu'\n", "[search] kernel = 'gpu': expected one of 'auto', 'numpy'"),
     ("[sweep]\nbond = 500\n", "[sweep] bond = 500: expected a non-empty list"),
     ("[sweep]\nv0 = [1, 2]\n", "[sweep] v0: cannot be swept"),
     ("[material]\nrestitution = 1.5\n", "restitution must be in (0, 1], got 1.5"),

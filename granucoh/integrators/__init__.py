@@ -7,6 +7,7 @@ integrator; :data:`INTEGRATORS` maps the command-line names to the classes.
 """
 
 from .base import Carry, Stepper
+from .compiled import KERNELS
 from .event_driven import EventDriven
 from .fixed_step import PAPER_TIME_STEP, FixedStep
 from .result import STOP_REASONS, NumericalError, RunResult, Trajectory
@@ -14,5 +15,5 @@ from .result import STOP_REASONS, NumericalError, RunResult, Trajectory
 #: Command-line names of the integrators (``--integrator``).
 INTEGRATORS = {"verlet": FixedStep, "ivp": EventDriven}
 
-__all__ = ["Carry", "EventDriven", "FixedStep", "INTEGRATORS", "NumericalError",
+__all__ = ["Carry", "EventDriven", "FixedStep", "INTEGRATORS", "KERNELS", "NumericalError",
            "PAPER_TIME_STEP", "RunResult", "STOP_REASONS", "Stepper", "Trajectory"]

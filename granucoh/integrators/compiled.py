@@ -1,51 +1,68 @@
-"""The compiled fast path of the fixed-step integrator (numba; ``pip install ".[fast]"``).
+"""The compiled fast path (numba; ``pip install ".[fast]"``): the same physics, compiled.
 
 The NumPy path (:mod:`granucoh.integrators.verlet` over
-:meth:`granucoh.model.system.System.assemble`) is the reference. Where numba is
-installed and every law of a scene supplies a compiled kernel
-(:meth:`granucoh.laws.base.Law.kernel`: all built-in laws do), ``FixedStep``
-runs the scene here instead: the same velocity Verlet, the same force assembly,
-constraint solve and stop rule, transcribed line by line in
-:mod:`granucoh.integrators._kernel`, each batch member run from start to its
-stop rule in compiled code, the members split over the cores. The numbers agree
-with the NumPy path to round-off (``tests/test_compiled.py``, every built-in law
-combination, planar and 3-D).
+:meth:`granucoh.model.system.System.assemble`) is the reference, and there is no second
+copy of the physics: for each model *structure* (its bodies, its contacts' laws and slots,
+their options, the space) :mod:`granucoh.jit` generates a kernel from the very methods the
+NumPy path runs — the laws', the slots', the geometry's — specialised and inlined into one
+function that numba compiles, with every number of the model (a coefficient, R*, a pull-off
+force) read from a parameter table. A plugin law is compiled like a built-in one; a law
+whose code leaves the kernel subset (``docs/architecture.md``) runs on NumPy, and
+``kernel="compiled"`` refuses it naming the function and line. The numbers agree with the
+NumPy path to round-off (``tests/test_compiled.py``).
 
-What runs on NumPy instead, with the reason from :func:`why_not`: a law without a
-kernel of its own (a plugin law, or a subclass of a built-in law), a recorded run
-(a trajectory), a run with a progress callback, and an undamped, frictionless
-scene (its energy watchdog is the NumPy driver's). A run whose state stops being
-finite, or whose coupled rolling constraints do not converge, is re-run on NumPy, whose
-error names the contact and its laws.
+Each batch member runs on its own from start to its stop rule; a batch of 8 or more is
+split over threads (the kernel releases the GIL), so the numbers do not depend on how many
+share it. A kernel compiles once per install (:mod:`granucoh.jit.cache`); the first use
+says so on standard error.
+
+``kernel="auto"`` takes the compiled path where numba is installed and either a command has
+asked for it (:func:`warm`: a sweep, a figure, a study), the run is large enough to pay for
+loading numba (``AUTO_WORK`` scene-steps) with its kernel compiled already, or large enough
+to pay for compiling it (``COMPILE_WORK``). What runs on NumPy instead, with the reason from
+:func:`why_not`: a law that does not compile, a recorded run, a run with a progress
+callback, and an undamped, frictionless scene (its energy watchdog is the NumPy driver's).
+A run whose state stops being finite, or whose coupled rolling constraints do not converge,
+is re-run on NumPy, whose error names the contact and its laws.
 """
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import importlib.util
+import os
 import threading
+import warnings
 
 import numpy as np
 
-from ..errors import NumericalError
-from ..laws.slots import ConstraintRolling, MindlinSpring
-from ..model.constraints import TREATMENTS, order_key
 from .driver import conservative, too_many_steps
 from .result import RunResult
 
-__all__ = ["available", "why_not", "run"]
+__all__ = ["available", "why_not", "laws_why_not", "run", "warm", "eagerly", "refused", "KERNELS",
+           "CompileNote", "kernel_for", "preferring", "resolve"]
 
 #: Where an integrator's hot loop runs (``FixedStep`` and ``EventDriven``'s ``kernel``):
-#: "auto" (compiled where it can and it pays: see :func:`worth_it`, else NumPy), "numpy" (the
-#: reference) or "compiled" (refused, with the reason, where it cannot run).
+#: "auto" (compiled where it can and it pays, else NumPy), "numpy" (the reference) or
+#: "compiled" (refused, with the reason, where it cannot run).
 KERNELS = ("auto", "numpy", "compiled")
 
 REASONS = np.array(["", "detached", "watch", "timeout"])
-#: batches smaller than this run on one thread (starting the threads costs ~0.1 ms)
+NOT_FINITE, TOO_MANY_STEPS, NOT_CONVERGED = 1, 2, 3
+#: batches smaller than this run on one thread (starting the threads costs more)
 SERIAL_BELOW = 8
-_POOL = threading.Lock()
-
+#: ``kernel="auto"`` loads numba (about a second) for a run of this many scene-steps ...
+AUTO_WORK = 2_000_000
+#: ... and compiles a kernel not compiled yet (seconds) for one of this many
+COMPILE_WORK = 20_000_000
 
 _BROKEN: list = []  # the import error of a numba that is installed but does not load
+_EAGER: list = []  # set by warm(): compile what the runs need
+
+
+class CompileNote(UserWarning):
+    """A law that does not compile runs on NumPy (``kernel="auto"``); the note says why."""
 
 
 def available() -> bool:
@@ -53,65 +70,72 @@ def available() -> bool:
     return not _BROKEN and importlib.util.find_spec("numba") is not None
 
 
-def _load(name: str):
-    """The kernel module ``name`` of this package, or None where numba does not load (an
-    installed numba built for another NumPy, say): everything then runs on NumPy."""
-    import importlib
-
-    try:
-        return importlib.import_module(f"{__package__}.{name}")
-    except ImportError as exc:
-        _BROKEN.append(exc)
-        return None
-
-
-#: ``kernel="auto"`` loads the compiled kernel (numba and the cached machine code: about a
-#: second) only for a run of at least this many scene-steps, which NumPy would take about as
-#: long over; once loaded, every run takes it.
-AUTO_WORK = 2_000_000
-
-
 def loaded() -> bool:
-    """True once the compiled kernel has been loaded in this process."""
+    """True once this process has loaded numba for a kernel."""
     import sys
 
-    return "granucoh.integrators._kernel" in sys.modules
+    return "granucoh.jit.shared" in sys.modules
 
 
-def worth_it(stepper, model) -> bool:
-    """Whether ``kernel="auto"`` takes the compiled path for this run: the kernel is loaded
-    already, or the run's steps (members x the stop rule's span / dt) reach AUTO_WORK. The
-    two paths give the same numbers to round-off, so this changes the time, not the
-    result."""
-    if loaded():
-        return True
-    if not available():
+def _numba_loads() -> bool:
+    try:
+        from ..jit import shared  # noqa: F401 - compiles nothing yet
+    except ImportError as exc:  # an installed numba built for another NumPy, say
+        _BROKEN.append(exc)
         return False
-    from .fixed_step import _per_member, run_span
-
-    if isinstance(stepper.dt, str):
-        dt = stepper.time_step(model)[0]
-    else:
-        dt = _per_member(stepper.dt, model.batch_shape) if np.ndim(stepper.dt) else stepper.dt
-    with np.errstate(over="ignore"):  # a subnormal dt: infinite work (time_step refuses it)
-        steps = np.broadcast_to(run_span(model, members=True) / dt, model.batch_shape)
-    return float(np.sum(steps)) >= AUTO_WORK
+    return True
 
 
 def warm() -> bool:
-    """Load the compiled kernel now, where numba is installed (a command about to run much
-    work calls it, so that ``kernel="auto"`` takes the fast path for every run, and the
-    load — about a second — is not charged to its first run); returns whether it is
-    loaded."""
-    if not available() or _load("_kernel") is None:
+    """Ask for the compiled path for the rest of the process: from now on ``kernel="auto"``
+    compiles what its runs need (a process about to run much work calls it: a sweep's worker,
+    a study script). Returns whether numba loads. :func:`eagerly` asks for a block only."""
+    if not available() or not _numba_loads():
         return False
-    from ..scene import Scene
-    from .fixed_step import FixedStep
-
-    for members in (1, SERIAL_BELOW):  # the one-thread and the parallel entry points
-        scene = Scene.paper("impulsive", "sjkr", 500.0, v0=np.full(members, 0.1), watch=0.1)
-        FixedStep(kernel="compiled").run(scene.model())
+    _EAGER.append(True)
     return True
+
+
+_EAGER_HERE = contextvars.ContextVar("granucoh_eager", default=False)
+
+
+@contextlib.contextmanager
+def eagerly():
+    """Within the block, ``kernel="auto"`` compiles what its runs need, as after :func:`warm`
+    (a sweep or a figure run in the caller's process); afterwards small runs stay on NumPy
+    again, so a later run's time does not depend on what ran before. Yields whether numba
+    loads."""
+    if not available() or not _numba_loads():
+        yield False
+        return
+    token = _EAGER_HERE.set(True)
+    try:
+        yield True
+    finally:
+        _EAGER_HERE.reset(token)
+
+
+_PREFERRED = contextvars.ContextVar("granucoh_kernel", default="auto")
+
+
+@contextlib.contextmanager
+def preferring(kernel: str):
+    """Within the block, a stepper whose ``kernel`` is "auto" takes ``kernel`` instead: a
+    command's ``--kernel`` for the steppers that code it calls builds itself (the figures).
+    "auto" leaves them as they are."""
+    if kernel not in KERNELS:
+        raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got "
+                         f"{kernel!r}")
+    token = _PREFERRED.set(kernel)
+    try:
+        yield
+    finally:
+        _PREFERRED.reset(token)
+
+
+def resolve(kernel: str) -> str:
+    """A stepper's ``kernel`` setting under :func:`preferring`."""
+    return _PREFERRED.get() if kernel == "auto" else kernel
 
 
 def refused(why: str) -> ValueError:
@@ -120,130 +144,211 @@ def refused(why: str) -> ValueError:
                       "'numpy'")
 
 
-def _kernel(law, pair):
-    """The law's (code, coefficients); None where its class does not define its own."""
-    if law is None:
-        return 0, ()
-    if "kernel" not in type(law).__dict__:
-        return None
-    return law.kernel(pair)
+# --- kernels, by structure ---------------------------------------------------------------------
+_KERNELS: dict = {}
+_FAILED: dict = {}
+_LOCK = threading.RLock()
 
 
-def _contact_why_not(model) -> str | None:
-    for kind, law in (("contact", model.contact), ("cohesion", model.cohesion),
-                      ("rolling", model.rolling_law if model.rolling is not None else None)):
-        if _kernel(law, model.pair) is None:
-            return f"the {kind} law {law.name!r} has no compiled kernel"
-    if model.tangential is not None and type(model.tangential) is not MindlinSpring:
-        return f"the contact law {model.contact.name!r} has its own tangential slot"
-    if model.rolling is not None and not isinstance(model.rolling, ConstraintRolling):
-        return f"the rolling law {model.rolling_law.name!r} is not a constraint law"
-    return None
+def _structure(system) -> tuple:
+    """A cheap key of what a kernel depends on (its guards decide in the end)."""
+    parts = [system.space.name]
+    for b in system.bodies:
+        parts.append((b.kind, b.fixed))
+    for c in system.contacts:
+        m = c.model
+        parts.append((c.first, c.second, type(m.contact), type(m.cohesion), type(m.rolling_law),
+                      type(m.tangential), type(m.rolling), m.damped, m.track_bond,
+                      tuple(sorted(m.contact.options().items())),
+                      tuple(sorted(m.cohesion.options().items())) if m.cohesion else ()))
+    return tuple(parts)
+
+
+class Kernel:
+    """A generated, loaded kernel: its function, parameter paths, guards and layout."""
+
+    def __init__(self, generated, module):
+        self.generated, self.module = generated, module
+        self.run = getattr(module, generated.name if generated.name == "rates" else "run")
+        self.history, self.columns = generated.history
+        self._checked = None  # the system last found to pass the guards
+
+    def fits(self, system) -> bool:
+        if self._checked is system:
+            return True
+        from ..jit.evaluate import fingerprint
+
+        try:
+            ok = all(fingerprint(path.read([system])) == value
+                     for path, value in self.generated.guards.items())
+        except Exception:  # noqa: BLE001 - a path the other model does not have
+            return False
+        if ok:
+            self._checked = system
+        return ok
+
+
+_BY_SYSTEM: dict = {}
+
+
+def kernel_for(model) -> Kernel:
+    """The compiled kernel of ``model``'s structure (generated and loaded once per process);
+    raises :class:`~granucoh.jit.values.NotCompilable` where its code does not compile."""
+    import weakref
+
+    system = model.system
+    known = _BY_SYSTEM.get(id(system))
+    if known is not None and known[0]() is system:  # this system has passed the guards
+        return known[1]
+    kernel = _kernel_for(system, model)
+    if len(_BY_SYSTEM) > 256:
+        _BY_SYSTEM.clear()
+    _BY_SYSTEM[id(system)] = (weakref.ref(system), kernel)
+    return kernel
+
+
+def _kernel_for(system, model) -> Kernel:
+    from ..jit import kernels
+
+    return _generated(_KERNELS, _structure(system), system, lambda: kernels.fixed_step(model))
+
+
+def _generated(store: dict, key, system, generate) -> Kernel:
+    """The kernel kept in ``store`` under ``key`` whose guards ``system`` passes, else the one
+    ``generate()`` gives, loaded and kept (a NotCompilable is remembered under ``key``)."""
+    from ..jit.values import NotCompilable
+
+    with _LOCK:
+        for kernel in store.get(key, ()):
+            if kernel.fits(system):
+                return kernel
+        if key in _FAILED:
+            raise NotCompilable(_FAILED[key])
+        from ..jit import cache
+
+        try:
+            generated = generate()
+        except NotCompilable as exc:
+            _FAILED[key] = str(exc)
+            raise
+        kernel = Kernel(generated, cache.load(generated.source))
+        store.setdefault(key, []).append(kernel)
+        return kernel
+
+
+def _ready(kernel) -> bool:
+    return getattr(kernel.module, "_granucoh_compiled", False) or kernel.module.READY.exists()
 
 
 def laws_why_not(model) -> str | None:
-    """Why the laws of ``model`` cannot be evaluated compiled (None: they can)."""
+    """Why the laws of ``model`` cannot run compiled (None: they can)."""
+    from ..jit.values import NotCompilable
+
     if _BROKEN:
         return f"numba is installed but does not load ({_BROKEN[0]})"
     if not available():
         return "numba is not installed (pip install \".[fast]\")"
-    system = model.system
-    for c in system.contacts:
-        if system.bodies[c.second].kind not in ("sphere", "plane"):
-            return f"contact {c.label!r}: a body of kind {system.bodies[c.second].kind!r}"
-        why = _contact_why_not(c.model)
-        if why is not None:
-            return f"contact {c.label!r}: {why}"
+    if not _numba_loads():
+        return f"numba is installed but does not load ({_BROKEN[0]})"
+    try:
+        kernel_for(model)
+    except NotCompilable as exc:
+        return f"its code does not compile: {exc}"
     return None
 
 
 def why_not(model, record: bool = False, progress=None) -> str | None:
     """Why ``model`` cannot run on the compiled fixed-step path (None: it can)."""
-    why = laws_why_not(model)
-    if why is not None:
-        return why
     if record:
         return "a recorded run (trajectory) runs on NumPy"
     if progress is not None:
         return "a run with a progress callback runs on NumPy"
     if conservative(model.system):
         return "an undamped, frictionless scene keeps the NumPy driver's energy watchdog"
-    return None
+    return laws_why_not(model)
 
 
-def _members(x, shape):
-    """A number or array of the batch shape, flat over the members (a number stays one)."""
-    a = np.asarray(x, dtype=float)
-    return a if a.ndim == 0 else np.broadcast_to(a, shape).reshape(-1)
+def work_of(stepper, model) -> float:
+    """The scene-steps a fixed-step run of ``model`` is planned to take."""
+    from .fixed_step import _per_member, run_span
+
+    if isinstance(stepper.dt, str):
+        dt = stepper.time_step(model)[0]
+    else:
+        dt = _per_member(stepper.dt, model.batch_shape) if np.ndim(stepper.dt) else stepper.dt
+    with np.errstate(over="ignore"):  # a subnormal dt: infinite work (time_step refuses it)
+        steps = np.broadcast_to(run_span(model, members=True) / dt, model.batch_shape)
+    return float(np.sum(steps))
 
 
-def _contact_arrays(system, c, shape, p):
-    """The flags (a list of N_FLAGS) of contact ``c``; its parameters into ``p`` (members,
-    N_PARAMS)."""
-    from . import _kernel as K
+def worth_it(stepper, model) -> bool:
+    """Whether ``kernel="auto"`` takes the compiled path for this run (see the module
+    notes). The two paths give the same numbers to round-off, so this changes the time, not
+    the result."""
+    if not available():
+        return False
+    work = work_of(stepper, model)  # (checks a step per member against the batch)
+    if _EAGER or _EAGER_HERE.get():
+        return True
+    if not loaded() and work < AUTO_WORK:
+        return False
+    if work >= COMPILE_WORK:
+        return True
+    from ..jit.values import NotCompilable
 
-    model, normal = c.model, c.model.normal
-    pair, bodies = model.pair, system.bodies
-    cap, (beta,) = _kernel(model.contact, pair)
-    coh, coefficients = _kernel(model.cohesion, pair)
-    if cap not in range(4) or coh not in range(5) or len(coefficients) > 4:
-        raise ValueError(f"contact {c.label!r}: a law's kernel() gave code {cap!r} / {coh!r} "
-                         f"with {len(coefficients)} coefficients, which the compiled kernel "
-                         "does not have (granucoh/integrators/_kernel.py)")
-    second = bodies[c.second]
-    kind = (K.KIND_WALL if second.kind == "plane" else K.KIND_FIXED if second.fixed
-            else K.KIND_FREE)
-    flags = [0] * K.N_FLAGS
-    for column, value in (
-            (K.FIRST, system.slot[c.first]), (K.SECOND, system.slot.get(c.second, -1)),
-            (K.KIND, kind), (K.COH, coh), (K.CAP, cap), (K.DAMPED, model.damped),
-            (K.FRICTION, model.tangential is not None), (K.ROLL, model.rolling is not None),
-            (K.TRACK, model.track_bond), (K.ROLL_ELASTIC, model.rolling_force != "cap"),
-            (K.RADIUS_LAW, normal.bonded_contact and normal.radius_from_law),
-            (K.BONDED_CONTACT, normal.bonded_contact), (K.HYSTERESIS, normal.hysteresis)):
-        flags[column] = int(value)
-    columns = {K.R_STAR: pair.effective_radius, K.E_STAR: pair.effective_modulus,
-               K.G_STAR: pair.effective_shear_modulus, K.M_STAR: pair.effective_mass,
-               K.BETA: beta, K.MU_S: pair.static_friction, K.MU_R: pair.rolling_friction,
-               K.PULL_OFF: normal.pull_off(), K.BREAK: normal.break_overlap(),
-               K.R1: bodies[c.first].radius, K.R2: second.radius,
-               K.LENS1: pair.first.radius, K.LENS2: pair.second.radius,
-               K.INV_SUM: system.inverse_inertia_sum(c)}
-    columns.update({K.C0 + k: x for k, x in enumerate(coefficients)})
-    numbers = [0.0] * K.N_PARAMS  # the numbers (every column of a single scene) at once
-    arrays = []
-    for column, value in columns.items():
-        if isinstance(value, (float, int)):
-            numbers[column] = value
+    try:
+        return _numba_loads() and _ready(kernel_for(model))
+    except NotCompilable:
+        return True  # the reason is given by why_not, once
+
+
+def note(why: str) -> None:
+    """The one-line note of ``kernel="auto"`` where a law does not compile."""
+    warnings.warn(f"this scene runs on NumPy, not compiled: {why}", CompileNote, stacklevel=4)
+
+
+# --- a run ---------------------------------------------------------------------------------------
+def _members(x, shape, members):
+    """A number or array of the batch shape, flat over the members."""
+    return np.broadcast_to(np.asarray(x, dtype=float), shape).reshape(-1) if np.ndim(x) else \
+        np.full(members, float(x))
+
+
+_TABLES: dict = {}
+
+
+def _table(kernel, system, shape, members) -> np.ndarray:
+    """The parameter table of ``system`` for ``kernel``, read once per system and batch shape
+    (a search moves its system to new speeds every round: its parameters stay)."""
+    import weakref
+
+    key = (id(system), id(kernel), shape)
+    entry = _TABLES.get(key)
+    if entry is not None and entry[0]() is system:
+        return entry[1]
+    if len(_TABLES) > 256:
+        _TABLES.clear()
+    table = _params(kernel, system, shape, members)
+    _TABLES[key] = (weakref.ref(system), table)
+    return table
+
+
+def _params(kernel, system, shape, members) -> np.ndarray:
+    """The parameter table (members, parameters), read from ``system`` along the paths."""
+    table = np.empty((members, len(kernel.generated.params)))
+    for k, path in enumerate(kernel.generated.params):
+        value = path.read([system])
+        if np.ndim(value) == 0:
+            table[:, k] = float(value)
         else:
-            arrays.append((column, value))
-    p[:] = numbers
-    for column, value in arrays:
-        p[:, column] = _members(value, shape)
-    return flags
+            table[:, k] = _members(value, shape, members)
+    return table
 
 
-def _flatten(system, shape):
-    """The contacts as the kernels take them: flags (contacts, N_FLAGS), parameters
-    (members, contacts, N_PARAMS) and each constraint contact's place in the sweeps
-    (Plan.order's key)."""
-    from . import _kernel as K
-
-    p = np.empty((int(np.prod(shape)), len(system.contacts), K.N_PARAMS))
-    flags = [_contact_arrays(system, c, shape, p[:, n]) for n, c in enumerate(system.contacts)]
-    inv = system.inv_inertia
-    key = np.zeros(len(system.contacts))
-    for n, c in enumerate(system.contacts):
-        if c.model.rolling is not None:
-            j = system.slot.get(c.second)
-            key[n] = order_key(inv[system.slot[c.first], 0], inv[j, 0] if j is not None else 0.0)
-    return np.array(flags, np.int64).reshape(-1, K.N_FLAGS), p, key
-
-
-def _state(model, members):
-    """The initial state, member first: positions, velocities, spins (members, n_free, 3),
-    springs (members, contacts, 3) and bonded flags (members, contacts)."""
-    system, state, shape = model.system, model.initial, model.batch_shape
+def _state(kernel, model, members):
+    """The initial state, member first: positions, velocities, spins (members, n_free, 3)
+    and the history columns (members, columns)."""
+    state, shape = model.initial, model.batch_shape
 
     def rows(a):
         out = np.zeros((members, a.shape[0], 3))
@@ -254,69 +359,114 @@ def _state(model, members):
         out[:, :, :a.shape[1]] = np.moveaxis(flat, -1, 0)
         return out
 
-    nc = len(system.contacts)
-    spring, bonded = np.zeros((members, nc, 3)), np.ones((members, nc), bool)
-    for n, h in enumerate(state.history):
-        for k, x in enumerate(h.get("spring", ())):
-            spring[:, n, k] = _members(x, shape)
-        if "bonded" in h:
-            bonded[:, n] = np.broadcast_to(h["bonded"], shape).reshape(-1)
-    return rows(state.position), rows(state.velocity), rows(state.spin), spring, bonded
+    history = np.zeros((members, max(kernel.columns, 1)))
+    for n, fields in enumerate(kernel.history):
+        for name, kind, column, width in fields:
+            value = state.history[n][name]
+            if kind == "flag":
+                history[:, column] = _members(np.asarray(value, dtype=float), shape, members)
+            else:
+                for q in range(width):
+                    history[:, column + q] = _members(value[q], shape, members)
+    return rows(state.position), rows(state.velocity), rows(state.spin), history
 
 
-def _per_body(a, shape, members):
-    """(n_free, 1, *batch) -> (members, n_free)."""
-    if a.ndim == 2:  # the same for every member
-        return np.repeat(a[:, 0][None, :], members, axis=0)
-    return np.moveaxis(np.broadcast_to(a[:, 0], a.shape[:1] + shape).reshape(
-        a.shape[0], members), 0, 1).copy()
+def _limits(model, members, max_steps, dt, treatment):
+    from ..model.constraints import TREATMENTS
 
-
-def _limits(model, members, max_steps, dt):
     stop, shape = model.stop, model.batch_shape
-    limits = np.empty((members, 5))
-    limits[:, 0] = _members(model.scales.time, shape)
+    limits = np.empty((members, 6))
+    limits[:, 0] = _members(model.scales.time, shape, members)
     limits[:, 1] = stop.watch
     limits[:, 2] = stop.timeout or 0.0
     limits[:, 3] = max_steps
-    limits[:, 4] = _members(dt, shape)
+    limits[:, 4] = _members(dt, shape, members)
+    limits[:, 5] = TREATMENTS.index(treatment)
     return limits
+
+
+_POOL: dict = {}
+
+
+def _after_fork() -> None:
+    """A forked worker (a sweep's) has none of the parent's threads: no pool, free locks."""
+    global _LOCK
+    _POOL.clear()
+    _LOCK = threading.RLock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork)
+
+
+_CORES: list = []
+
+
+def threads() -> int:
+    """Threads a large batch is split over: the cores this process may use
+    (``GRANUCOH_THREADS`` to set)."""
+    given = os.environ.get("GRANUCOH_THREADS")
+    if given:
+        return max(1, int(given))
+    if not _CORES:
+        _CORES.append(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                      else os.cpu_count() or 1)
+    return _CORES[0]
+
+
+def _execute(kernel, arrays, members, system, own=None) -> None:
+    """The kernel over every member: in chunks on the thread pool for a large batch (each
+    chunk with its own working arrays; ``own``: the caller's for a serial run)."""
+    from ..jit.kernels import scratch
+
+    if members < SERIAL_BELOW or threads() == 1:
+        kernel.run(0, members, *arrays, own if own is not None else scratch(system))
+        return
+    n = threads()
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = _POOL.get(n)
+    if pool is None:
+        pool = _POOL[n] = ThreadPoolExecutor(n, thread_name_prefix="granucoh")
+    edges = np.linspace(0, members, n + 1).astype(int)
+    futures = [pool.submit(kernel.run, int(lo), int(hi), *arrays, scratch(system))
+               for lo, hi in zip(edges[:-1], edges[1:]) if hi > lo]
+    for future in futures:
+        future.result()
+
+
+def _compile(kernel, arrays, system) -> None:
+    """Compile (or load) ``kernel`` for these arrays' types, in the open."""
+    if getattr(kernel.module, "_granucoh_compiled", False):
+        return
+    from ..jit import cache
+    from ..jit.kernels import scratch
+
+    cache.compile_in_the_open(kernel.module, lambda: kernel.run(0, 0, *arrays, scratch(system)),
+                              "this scene's structure")
+    kernel.module._granucoh_compiled = True
 
 
 def run(stepper, model):
     """Run ``model`` with the fixed-step ``stepper`` on the compiled path (a RunResult), or
     None where a member's state stopped being finite or its coupled rolling constraints did
     not converge (the caller re-runs the batch on NumPy, whose error says what failed)."""
-    K = _load("_kernel")
-    if K is None:
-        return None
+    kernel = kernel_for(model)
     dt, limit = stepper.time_step(model)
     system, shape = model.system, model.batch_shape
     members = int(np.prod(shape))
-    ci, cp, key = _flatten(system, shape)
-    reach = np.array([c.model.reach for c in system.contacts])
-    stop = np.array([system.index(r) if r else -1 for r in (model.stop.detach,
-                                                             model.stop.watch_after)])
-    pos, vel, spin, spring, bonded = _state(model, members)
-    args = (pos, vel, spin, spring, bonded, cp, ci, reach, key,
-            _per_body(system.inv_mass, shape, members),
-            _per_body(system.inv_inertia, shape, members), float(system.gravity),
-            TREATMENTS.index(stepper.cdt), system.space.dim, stop,
-            _limits(model, members, stepper.max_steps, dt))
-    # numba's default thread pool takes one parallel call at a time: a second thread of this
-    # process that finds it busy runs its batch on one thread instead of waiting
-    if members >= SERIAL_BELOW and _POOL.acquire(blocking=False):
-        try:
-            out = K.run_members(*args)
-        finally:
-            _POOL.release()
-    else:
-        out = K.run_serial(*args)
+    pos, vel, spin, history = _state(kernel, model, members)
+    key = np.array(system.rolling_layout[2], dtype=float)
+    out = np.full((members, 6), np.nan)
+    arrays = (pos, vel, spin, history, _table(kernel, system, shape, members),
+              _limits(model, members, stepper.max_steps, dt, stepper.cdt), key, out)
+    _compile(kernel, arrays, system)
+    _execute(kernel, arrays, members, system)
     status = out[:, 5]
-    if np.any((status == K.NOT_FINITE) | (status == K.NOT_CONVERGED)):
+    if np.any((status == NOT_FINITE) | (status == NOT_CONVERGED)):
         return None
     steps = int(np.max(out[:, 4]))
-    if np.any(status == K.TOO_MANY_STEPS):
+    if np.any(status == TOO_MANY_STEPS):
         raise too_many_steps(stepper.name, stepper.max_steps, out[:, 3], {"dt": dt})
     reason = REASONS[out[:, 0].astype(int)]
     used = stepper.used(dt, limit, "compiled")
@@ -326,49 +476,77 @@ def run(stepper, model):
                      .astype(float), used, steps, None)
 
 
-#: the switch values the compiled right-hand side gives, by name (granucoh.model.contact)
-SWITCHES = {"slip_start": 0, "slip_end": 1, "lock": 2, "turn": 3, "unlock": 4}
+_RATES: dict = {}
+
+
+def rates_kernel_for(model, slots) -> Kernel:
+    """The compiled event-driven right-hand side of ``model``'s structure (as
+    :func:`kernel_for`); ``slots`` the integrated history's layout in y."""
+    from ..jit import kernels
+
+    system = model.system
+    return _generated(_RATES, (_structure(system), tuple(slots)), system,
+                      lambda: kernels.rates(model, slots))
 
 
 class FastRates:
     """The event-driven integrator's right-hand side and event values, compiled
-    (:mod:`granucoh.integrators._rates_kernel`), for one scene of a run; build it with
-    :meth:`build` (None where the scene cannot run compiled)."""
+    (:func:`granucoh.jit.kernels.rates`), for one scene of a run; build it with
+    :meth:`build` (None where it cannot run compiled)."""
 
-    def __init__(self, model, slots, n_state, R):
+    def __init__(self, model, slots, n_state, kernel):
+        from ..jit import kernels
+
         system = model.system
-        self.R, self.n_state, self.dim = R, n_state, system.space.dim
-        self.ci, cp, self.key = _flatten(system, ())
-        self.cp = np.ascontiguousarray(cp[0])
-        self.inv_mass = _per_body(system.inv_mass, (), 1)[0]
-        self.inv_inertia = _per_body(system.inv_inertia, (), 1)[0]
-        self.gravity = float(system.gravity)
-        self.x0 = np.ascontiguousarray(model.initial.position.astype(float))
-        self.slot = np.full(len(system.contacts), -1, np.int64)
-        for n, name, i, _ in slots:
-            self.slot[n] = i
-        self.scratch = R.scratch(len(system.contacts), len(system.free))
-        R.K.coupling(self.ci, self.inv_inertia, self.scratch[8])
+        self.kernel, self.n_state, self.K = kernel, n_state, kernels
+        self.params = _params(kernel, system, (), 1)[0].copy()
+        self.x0 = np.ascontiguousarray(model.initial.position.astype(float)).reshape(
+            len(system.free), system.space.dim)
+        self.x0 = np.concatenate([self.x0, np.zeros((self.x0.shape[0], 3 - self.x0.shape[1]))],
+                                 axis=1)
+        self.key = np.array(system.rolling_layout[2], dtype=float)
+        self.scratch = kernels.scratch(system)
+        self.nc = len(system.contacts)
         self._modes, self._packed, self._key, self._value = None, None, None, None
+        arrays = self._arrays(np.zeros(n_state), np.zeros((self.nc, kernels.N_MODES)))
+        if not getattr(kernel.module, "_granucoh_compiled", False):
+            from ..jit import cache
+
+            cache.compile_in_the_open(kernel.module, lambda: kernel.run(*arrays),
+                                      "this scene's event-driven right-hand side")
+            kernel.module._granucoh_compiled = True
+
+    def _arrays(self, y, modes):
+        K = self.K
+        return (y, self.x0, self.params, modes, np.zeros(self.n_state), np.empty(self.nc),
+                np.full((self.nc, len(K.SWITCHES)), np.nan), self.key, self.scratch)
 
     @classmethod
     def build(cls, model, slots, n_state, record: bool):
-        """The compiled right-hand side of ``model``, or None: numba missing, a law without a
-        kernel, a recorded run (its power integrals are the NumPy ledger's)."""
-        if record or laws_why_not(model) is not None:
-            return None
-        R = _load("_rates_kernel")
-        return None if R is None else cls(model, slots, n_state, R)
+        """(the compiled right-hand side of ``model``, None) or (None, why not): a recorded
+        run (its power integrals are the NumPy ledger's), numba missing, a law that does not
+        compile."""
+        from ..jit.values import NotCompilable
+
+        if record:
+            return None, "a recorded run's power integrals are the NumPy ledger's"
+        if not available() or not _numba_loads():
+            return None, laws_why_not(model)
+        try:
+            kernel = rates_kernel_for(model, slots)
+        except NotCompilable as exc:
+            return None, f"its code does not compile: {exc}"
+        return cls(model, slots, n_state, kernel), None
 
     def _pack(self, modes) -> np.ndarray:
         if modes is not self._modes:  # a segment's modes are fixed; a new list, a new pack
-            R = self.R
-            packed = np.zeros((len(modes), R.N_MODES))
+            K = self.K
+            packed = np.zeros((len(modes), K.N_MODES))
             for n, m in enumerate(modes):
-                packed[n, [R.M_ACTIVE, R.M_BONDED, R.M_SLIPPING, R.M_LOCKED]] = (
-                    m.active, m.bonded, m.slipping, m.locked)
+                packed[n, [K.M_ACTIVE, K.M_BONDED, K.M_SLIPPING, K.M_LOCKED, K.M_PLASTIC]] = (
+                    m.active, m.bonded, m.slipping, m.locked, m.plastic)
                 if m.direction is not None:
-                    packed[n, R.M_DIR:R.M_DIR + len(m.direction)] = [float(x)
+                    packed[n, K.M_DIR:K.M_DIR + len(m.direction)] = [float(x)
                                                                      for x in m.direction]
             self._modes, self._packed, self._key = modes, packed, None
         return self._packed
@@ -378,14 +556,127 @@ class FastRates:
         packed = self._pack(modes)
         key = y.tobytes()
         if key != self._key:
-            dy = np.zeros(self.n_state)
-            overlap = np.empty(len(modes))
-            switches = np.empty((len(modes), len(SWITCHES)))
-            if not self.R.rates(np.ascontiguousarray(y, dtype=float), self.x0, self.slot,
-                                self.cp, self.ci, self.key, self.inv_mass, self.inv_inertia,
-                                self.gravity, self.dim, packed, dy, overlap, switches,
-                                self.scratch):
+            arrays = self._arrays(np.ascontiguousarray(y, dtype=float), packed)
+            if not self.kernel.run(*arrays):
+                from .result import NumericalError
+
                 raise NumericalError("the coupled rolling-constraint torques of the locked "
                                      "contacts did not converge")
-            self._key, self._value = key, (dy, overlap, switches)
+            self._key, self._value = key, (arrays[4], arrays[5], arrays[6])
         return self._value
+
+
+def switches() -> dict:
+    """The switch values the compiled right-hand side gives, by name (their columns)."""
+    from ..jit.kernels import SWITCHES
+
+    return SWITCHES
+
+
+# --- prepared runs: a search's rounds, only the speeds changing --------------------------------
+class Prepared:
+    """Runs of one model on the compiled path where only the impact speeds change (a
+    search's rounds): the kernel, its parameters, the state and the limits are set up once,
+    and a run sets only the velocities and the characteristic times, from the scene
+    module's ``impact(model, v0)`` — microseconds of Python around the kernel. The step and
+    its stability check are the model's at preparation; speeds above the fastest prepared
+    for return None (the caller runs them the usual way, which checks again)."""
+
+    def __init__(self, stepper, model, impact, base=None):
+        self.stepper, self.model, self.impact = stepper, model, impact
+        system, shape = model.system, model.batch_shape
+        self.shape, self.system = shape, system
+        self.members, self.rows = int(np.prod(shape)), shape[0] if shape else 1
+        dt, limit = stepper.time_step(model)
+        if base is None:
+            self.kernel = kernel_for(model)
+            self.pos, _, self.spin, self.history = _state(self.kernel, model, self.members)
+            self.table = _table(self.kernel, system, shape, self.members)
+            self.key = np.array(system.rolling_layout[2], dtype=float)
+        else:  # the same model at another step
+            self.kernel, self.pos, self.spin, self.history = (base.kernel, base.pos, base.spin,
+                                                              base.history)
+            self.table, self.key = base.table, base.key
+        self.limits = _limits(model, self.members, stepper.max_steps, dt, stepper.cdt)
+        from ..jit.kernels import scratch
+
+        self.scratch = scratch(system)  # (a prepared run's serial calls are one at a time)
+        self._lock = threading.Lock()
+        self._single = (np.zeros_like(self.pos), self.limits.copy(), np.empty((1, 6)))
+        self.top = float(np.max(model.scene.v0))
+        self.dt, self.used = dt, stepper.used(dt, limit, "compiled")
+        _compile(self.kernel, (self.pos, self.pos, self.spin, self.history, self.table,
+                               self.limits, self.key, np.zeros((self.members, 6))), system)
+
+    def restep(self, stepper) -> Prepared | None:
+        """These runs with another step (a search's next level); None where that stepper
+        would not run compiled."""
+        if resolve(stepper.kernel) == "numpy" or stepper.wants_record():
+            return None
+        return Prepared(stepper, self.model, self.impact, base=self)
+
+    def detached(self, v0):
+        """Which members detach at speeds ``v0`` (the model's batch shape, or fewer rows of
+        it: the rest padded); None where a speed is above the prepared ones or a member's
+        state stopped being finite (run it the usual way)."""
+        if not self.shape:  # a single scene
+            if np.ndim(v0) or float(v0) > self.top:
+                return None
+            return self._detached(v0)
+        if float(np.max(v0)) > self.top:
+            return None
+        rows = np.shape(v0)[0] if np.ndim(v0) else 0
+        if np.shape(v0)[1:] != self.shape[1:] or not 0 < rows <= self.rows:
+            return None
+        if rows < self.rows:  # padded with the last row's speeds (members are independent)
+            v0 = np.concatenate([v0] + [v0[-1:]] * (self.rows - rows))
+        return self._detached(v0)[:rows]
+
+    def _detached(self, v0):
+        velocity, tau = self.impact(self.model, v0)
+        if self.members == 1:  # a single run: buffers of its own, no array reductions
+            with self._lock:  # (one scratch and one set of buffers: one call at a time)
+                vel, limits, out = self._single
+                vel[0, :, :velocity.shape[1]] = velocity.reshape(velocity.shape[:2])
+                limits[:, 0] = np.reshape(tau, -1)
+                # (the kernel reads the positions, spins and history and writes only ``out``)
+                self.kernel.run(0, 1, self.pos, vel, self.spin, self.history, self.table,
+                                limits, self.key, out, self.scratch)
+                status, detached = out[0, 5], out[0, 0] == 1
+            if status == TOO_MANY_STEPS:
+                raise too_many_steps(self.stepper.name, self.stepper.max_steps, out[:, 3],
+                                     {"dt": self.dt})
+            if status != 0:
+                return None
+            return np.bool_(detached) if not self.shape else np.full(self.shape, detached)
+        vel = np.zeros_like(self.pos)
+        flat = np.broadcast_to(velocity, velocity.shape[:2] + self.shape).reshape(
+            velocity.shape[:2] + (self.members,))
+        vel[:, :, :flat.shape[1]] = np.moveaxis(flat, -1, 0)
+        limits = self.limits.copy()
+        limits[:, 0] = np.reshape(tau, -1)
+        out = np.empty((self.members, 6))
+        arrays = (self.pos, vel, self.spin, self.history, self.table, limits, self.key, out)
+        with self._lock:  # one scratch: one serial call at a time
+            _execute(self.kernel, arrays, self.members, self.system, self.scratch)
+        status = out[:, 5]
+        if np.any((status == NOT_FINITE) | (status == NOT_CONVERGED)):
+            return None
+        if np.any(status == TOO_MANY_STEPS):
+            raise too_many_steps(self.stepper.name, self.stepper.max_steps, out[:, 3],
+                                 {"dt": self.dt})
+        return (out[:, 0] == 1).reshape(self.shape)
+
+
+def prepare(stepper, model) -> Prepared | None:
+    """A :class:`Prepared` run of ``model`` where it runs compiled (``kernel="auto"`` as for
+    a run of it) and its scene module says what its speeds change; else None."""
+    impact = getattr(model.scene.builder(), "impact", None)
+    kernel = resolve(stepper.kernel)
+    if impact is None or kernel == "numpy" or stepper.wants_record():
+        return None
+    if kernel == "auto" and not worth_it(stepper, model):
+        return None
+    if why_not(model) is not None:
+        return None
+    return Prepared(stepper, model, impact)

@@ -90,6 +90,20 @@ def _blame(system, state) -> str:
     return ""
 
 
+def detach_fraction(prev, now, break_overlap):
+    """Where in the step the bond broke: the overlap interpolated linearly from ``prev`` to
+    ``now`` at the break point (0..1; both paths' stop rule)."""
+    span = np.where(prev != now, prev - now, 1.0)
+    return np.clip((prev - break_overlap) / span, 0.0, 1.0)
+
+
+def leave_fraction(prev, now):
+    """Where in the step a contact stopped touching: the zero crossing of its overlap, or
+    the step's end where it did not cross inside (both paths' stop rule)."""
+    inside = (prev > 0) & (now < 0)
+    return np.where(inside, prev / np.where(inside, prev - now, 1.0), 1.0)
+
+
 class Outcome:
     """The stop rule applied step by step, vectorised over the batch."""
 
@@ -133,9 +147,7 @@ class Outcome:
             bonded = carry.bonded[self.detach]
             if not (bonded | self.done).all():  # someone running has just come off
                 new = ~bonded & ~self.done
-                prev = self.prev_overlap
-                span = np.where(prev != now, prev - now, 1.0)
-                frac = np.clip((prev - self.break_overlap) / span, 0.0, 1.0)
+                frac = detach_fraction(self.prev_overlap, now, self.break_overlap)
                 self.detach_time = np.where(new, t0 + frac * (t - t0), self.detach_time)
                 self.detached = self.detached | new
                 self._finish(new, t, "detached")
@@ -145,8 +157,7 @@ class Outcome:
             left = np.asarray(was) & ~np.asarray(is_on)
             if left.any() and (left := left & np.isnan(self.leave) & ~self.done).any():
                 # interpolate to the zero crossing; an exact event ends the step
-                inside = (prev > 0) & (now < 0)
-                frac = np.where(inside, prev / np.where(inside, prev - now, 1.0), 1.0)
+                frac = leave_fraction(prev, now)
                 self.leave = np.where(left, t0 + frac * (t - t0), self.leave)
                 self.t_stop = np.where(left, self.leave + self.watch * self.tau, self.t_stop)
                 self._limit = None

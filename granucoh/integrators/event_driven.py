@@ -45,7 +45,7 @@ from .. import _validate as v
 from ..model.contact import ContactMode
 from ..model.system import State
 from .base import Carry, Stepper
-from .compiled import KERNELS, SWITCHES
+from .compiled import KERNELS
 from .result import NumericalError
 
 __all__ = ["EventDriven", "METHODS"]
@@ -107,8 +107,9 @@ class EventDriven(Stepper):
                 "atol": self.rtol if self.atol is None else self.atol}
 
     @classmethod
-    def from_options(cls, method="DOP853", rtol=1e-8, atol=None, **options) -> EventDriven:
-        return cls(method=method, rtol=rtol, atol=atol)
+    def from_options(cls, method="DOP853", rtol=1e-8, atol=None, kernel="auto",
+                     **options) -> EventDriven:
+        return cls(method=method, rtol=rtol, atol=atol, kernel=kernel)
 
     def refined(self) -> EventDriven | None:
         """A tenth of rtol (and of atol); ``None`` below 1e-13, where double precision ends."""
@@ -181,12 +182,13 @@ class _Run:
         from . import compiled
 
         self.fast = None
-        if cfg.kernel != "numpy":
-            self.fast = compiled.FastRates.build(model, self.slots, self.n_state, record)
-            if self.fast is None and cfg.kernel == "compiled":
-                why = ("a recorded run's power integrals are the NumPy ledger's" if record
-                       else compiled.laws_why_not(model))
+        kernel = compiled.resolve(cfg.kernel)
+        if kernel != "numpy":
+            self.fast, why = compiled.FastRates.build(model, self.slots, self.n_state, record)
+            if self.fast is None and kernel == "compiled":
                 raise compiled.refused(why)
+            if self.fast is None and "does not compile" in why:
+                compiled.note(why)
 
     def _scales(self) -> np.ndarray:
         s, nf = self.scale, self.nf
@@ -267,7 +269,8 @@ class _Run:
         """Contacts touching at t = 0 (or just about to: the carrier on the wall) start, with
         the scene's history as it stands."""
         init = self.model.initial
-        modes = [ContactMode(bonded=bool(np.asarray(h.get("bonded", False))))
+        rest = tuple(0.0 for _ in range(self.rdim))  # no rolling direction yet
+        modes = [ContactMode(bonded=bool(np.asarray(h.get("bonded", False))), direction=rest)
                  for h in init.history]
         state = self.state(y, modes)
         for n, c in enumerate(self.system.contacts):
@@ -386,6 +389,8 @@ class _Run:
                                           ("boundary", n, kinds, value, -side)))
             directions = c.model.switch_directions()
             for name, value in (f.switches or {}).items():
+                if math.isnan(value):  # not watched in this mode
+                    continue
                 scale = c.model.switch_scale(name, f, self.model.scales)
                 events.append(self._event(self._switch_fn(n, name, modes), directions[name],
                                           (name, n), value, float(np.max(scale))))
@@ -402,7 +407,9 @@ class _Run:
 
     def _switch_fn(self, n, name, modes):
         if self.fast is not None:
-            k = SWITCHES[name]
+            from .compiled import switches
+
+            k = switches()[name]
             return lambda y: float(self.fast.values(y, modes)[2][n, k])
 
         def fn(y):

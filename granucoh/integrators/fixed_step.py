@@ -192,21 +192,31 @@ class FixedStep(Stepper):
         """Run ``model`` to its stop rule (a RunResult): on the compiled path where ``kernel``
         allows and the scene can (:mod:`granucoh.integrators.compiled`), else on NumPy with
         the shared driver; ``settings["kernel"]`` says which ran."""
-        record = self.wants_record() if record is None else record
-        if self.kernel != "numpy":
-            from . import compiled
+        from . import compiled
 
-            wanted = self.kernel == "compiled" or (not record and progress is None
-                                                    and compiled.worth_it(self, model))
+        record = self.wants_record() if record is None else record
+        kernel = compiled.resolve(self.kernel)
+        if kernel != "numpy":
+            wanted = kernel == "compiled" or (not record and progress is None
+                                               and compiled.worth_it(self, model))
             why = compiled.why_not(model, record, progress) if wanted else None
             if wanted and why is None:
                 result = compiled.run(self, model)
                 if result is not None:
                     return result
-                why = compiled.laws_why_not(model)  # numba found, but it does not load
-            if self.kernel == "compiled" and why is not None:
+            if kernel == "compiled" and why is not None:
                 raise compiled.refused(why)
+            if why is not None and "does not compile" in why:
+                compiled.note(why)
         return super().run(model, record, progress)
+
+    def prepare(self, model):
+        """Runs of ``model`` that change only its impact speeds, prepared once on the
+        compiled path (:class:`granucoh.integrators.compiled.Prepared`: a search's rounds);
+        None where they would not run compiled."""
+        from . import compiled
+
+        return compiled.prepare(self, model)
 
     def used(self, dt, limit, kernel: str) -> dict:
         """The settings a run reports: the step (per member: the stepper's own array, one
@@ -264,8 +274,8 @@ class FixedStep(Stepper):
             warnings.warn(message, StabilityWarning, stacklevel=5)
 
     @classmethod
-    def from_options(cls, dt=None, **options) -> FixedStep:
-        return cls() if dt is None else cls(dt=dt)
+    def from_options(cls, dt=None, kernel: str = "auto", **options) -> FixedStep:
+        return cls(kernel=kernel) if dt is None else cls(dt=dt, kernel=kernel)
 
     def recording(self) -> FixedStep:
         return attrs.evolve(self, record_every=self.record_every or 1)

@@ -181,15 +181,6 @@ class Law(abc.ABC):
         """True if the law exerts nothing at all; such a law is not evaluated."""
         return False
 
-    def kernel(self, pair: Pair):
-        """The law's compiled kernel for the fixed-step fast path
-        (:mod:`granucoh.integrators.compiled`): ``(code, coefficients)`` — which of the
-        kernel's built-in formulas it is and its coefficients for ``pair`` (numbers or
-        arrays of the batch shape) — or ``None`` (the default): the contact then runs on
-        the NumPy path, which is always the reference. Only a class that defines this
-        method itself is taken at its word; a subclass that inherits it runs on NumPy."""
-        return None
-
     @classmethod
     def describe(cls) -> dict[str, Any]:
         """Kind, name, documentation line and parameters with units."""
@@ -465,10 +456,10 @@ class RollingResistance(Law):
     ``"direct"`` (this class): the torque follows from the current state.
         1. :meth:`torque` — the torque on the first body (N m) from the
            relative rolling angular velocity omega_1 - omega_2 (rad/s; its
-           twisting part about the normal removed), components **on the last
-           axis** (one in a planar scene, three in 3-D), the normal force of
-           the Coulomb cap (N) and the pair's mu_r. It must never drive the
-           rotation (T . omega <= 0).
+           twisting part about the normal removed), both as **tuples of
+           components** (one in a planar scene, three in 3-D), from the normal
+           force of the Coulomb cap (N) and the pair's mu_r. It must never drive
+           the rotation (T . omega <= 0).
     ``"constraint"`` (:class:`ConstraintRollingResistance`, e.g. CDT): the
         torque is a constraint — whatever keeps the contact from rolling, up
         to a limit — solved coupled over all such contacts by the engine.
@@ -481,7 +472,8 @@ class RollingResistance(Law):
 
     @abc.abstractmethod
     def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
-        """Rolling-resistance torque on the first body (N m), components on the last axis."""
+        """Rolling-resistance torque on the first body (N m), a tuple of components like
+        ``relative_angular_velocity``."""
 
     @property
     def has_history(self) -> bool:
@@ -511,10 +503,11 @@ class ConstraintRollingResistance(RollingResistance):
         """The torque magnitude at full mobilisation (N m)."""
 
     def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
-        w = np.asarray(relative_angular_velocity, dtype=float)
-        norm = np.sqrt(np.sum(w * w, axis=-1, keepdims=True))
-        unit = np.divide(w, norm, out=np.zeros_like(w), where=norm > 0)
-        return -np.asarray(self.torque_limit(normal_force, pair, rolling_friction))[..., None] * unit
+        w = tuple(relative_angular_velocity)
+        norm = np.sqrt(sum(x * x for x in w))
+        safe = np.where(norm > 0, norm, 1.0)
+        limit = self.torque_limit(normal_force, pair, rolling_friction)
+        return tuple(np.where(norm > 0, -limit * x / safe, 0.0) for x in w)
 
 
 class SpringRollingResistance(RollingResistance):

@@ -108,11 +108,6 @@ class HertzMindlin(ContactLaw):
         s_t = self.tangential_stiffness(overlap, pair, contact_radius)
         return 2.0 * SQRT_5_6 * damping_ratio(restitution) * np.sqrt(s_t * pair.effective_mass)
 
-    def kernel(self, pair: Pair):
-        """Hertz–Mindlin in the compiled kernel: its cap_force setting and the damping
-        ratio beta (the formulas above, transcribed in the kernel)."""
-        return CAP_FORCES.index(self.cap_force), (damping_ratio(pair.restitution),)
-
     def coulomb_normal_force(self, elastic, damping, net_elastic, pull_off,
                              cohesive_normal=False):
         if self.cap_force == "paper":  # Eq. 4, or Thornton & Yin under JKR

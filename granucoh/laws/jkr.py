@@ -141,10 +141,6 @@ class Jkr(CohesionLaw):
     def discontinuities(self, pair: Pair) -> tuple:
         return (self.break_overlap(pair),)
 
-    def kernel(self, pair: Pair):
-        """JKR in the compiled kernel: 3 and (F_P, delta_E, a_E)."""
-        return 3, (self.pull_off_force(pair), self.equilibrium_overlap(pair),
-                   self.equilibrium_contact_radius(pair))
 
     # --- force and energy ---------------------------------------------------
     def contact_radius(self, overlap, pair: Pair):

@@ -30,10 +30,6 @@ class ConstantDirectionalTorque(ConstraintRollingResistance):
     name: ClassVar[str] = "cdt"
     parameters: ClassVar[tuple[Parameter, ...]] = ()
 
-    def kernel(self, pair: Pair):
-        """CDT in the compiled kernel: 1 (the limit mu_r R* |F|, solved as a constraint)."""
-        return 1, ()
-
     def torque_limit(self, normal_force, pair: Pair, rolling_friction):
         """mu_r R* |F_n| (N m), Eq. 6."""
         return rolling_friction * pair.effective_radius * np.abs(normal_force)
@@ -47,7 +43,7 @@ class NoRollingResistance(RollingResistance):
     parameters: ClassVar[tuple[Parameter, ...]] = ()
 
     def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
-        return np.zeros_like(np.asarray(relative_angular_velocity, dtype=float))
+        return tuple(0.0 * np.asarray(w, dtype=float) for w in relative_angular_velocity)
 
     def is_null(self) -> bool:
         return True

@@ -91,10 +91,6 @@ class Sjkr(AdditiveCohesionLaw):
             overlap, 0.0
         )
 
-    def kernel(self, pair: Pair):
-        """SJKR in the compiled kernel: 1 (Hertz area) or 2 (lens area) and k."""
-        return (1 if self.area == "hertz" else 2), (self.cohesion_energy_density,)
-
     def cohesive_potential(self, overlap, pair: Pair):
         if self.area == "lens":
             return -self.cohesion_energy_density * lens_area_integral(overlap, pair)

@@ -274,9 +274,12 @@ class DirectRolling:
     history = ()
 
     def torque(self, omega, cap):
-        w = np.stack(np.broadcast_arrays(*omega), axis=-1)  # components on the last axis
-        t = np.asarray(self.law.torque(w, cap, self.pair, self.pair.rolling_friction))
-        return tuple(t[..., i] for i in range(len(omega)))
+        t = self.law.torque(omega, cap, self.pair, self.pair.rolling_friction)
+        if not isinstance(t, tuple) or len(t) != len(omega):
+            raise ValueError(f"rolling law {self.law.name!r}: torque() must return a tuple of "
+                             f"{len(omega)} component(s), like its relative_angular_velocity "
+                             f"argument, got {type(t).__name__}")
+        return t
 
 
 @attrs.frozen

@@ -84,11 +84,6 @@ class Vdw(AdditiveCohesionLaw):
         return np.where(z > self.outer_cutoff, 0.0,
                         np.where(z > self.inner_cutoff, far, self.contact_force(pair)))
 
-    def kernel(self, pair: Pair):
-        """VDW in the compiled kernel: 4 and (A, z_in, z_out, F_c)."""
-        return 4, (self.hamaker_constant, self.inner_cutoff, self.outer_cutoff,
-                   self.contact_force(pair))
-
     def cohesive_potential(self, overlap, pair: Pair):
         # -integral from -z_out of F_coh: A R*/6 (1/z - 1/z_out) outside z_in (A34),
         # then the constant F_c (A35-A36).

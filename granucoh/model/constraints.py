@@ -17,19 +17,24 @@ the next evaluation: stick detection) and 0 for the locked contacts of the
 event-driven integrator (no limit there: the unlock event fires when |T_c|
 reaches it).
 
-How it is solved (:class:`Plan`, built once per set of contacts):
+How it is solved, for the n contacts pending at an evaluation:
 
 * one contact: exactly, T = clamp((target - r) / A).
 * planar, several contacts: the unconstrained solution T = A^-1 (target - r)
-  (A is constant over a run), clamped, then projected Gauss–Seidel sweeps in
-  order of decreasing inertia; for two contacts one sweep is exact (a sweep
-  started from the clamped unconstrained solution fixes whichever clamps),
-  for more they run until no torque changes by more than 1e-13 of its limit.
+  (the 2 x 2 inverse in closed form, Gaussian elimination beyond), clamped, then
+  projected Gauss–Seidel sweeps in order of decreasing inertia; for two contacts one
+  sweep is exact (a sweep started from the clamped unconstrained solution fixes
+  whichever clamps), for more they run until no torque changes by more than 1e-13 of
+  its limit.
 * 3-D: projected Gauss–Seidel over the bodies (each contact's torque kept in
   its rolling plane), until converged to the same tolerance.
 
-``limiter`` and ``bare`` are the fixed-step integrator's alternatives
-(first-order regularisation, and the law as written), per contact.
+The functions below are written once for both paths: the NumPy path calls them with
+lists of batch arrays (every member at once), the compiled path (numba) with one
+member's small arrays (:mod:`granucoh.jit.kernels`). They index containers only
+(``x[c]``, ``a[c][d]``, ``alpha[b, k]``) and use NumPy's element-wise functions.
+``limiter`` and ``bare`` are the fixed-step integrator's alternatives (first-order
+regularisation, and the law as written), per contact.
 """
 
 from __future__ import annotations
@@ -38,52 +43,12 @@ import numpy as np
 
 from ..errors import NumericalError
 
-__all__ = ["Plan", "solve", "limiter", "bare", "TREATMENTS"]
+__all__ = ["coupling", "order", "solve", "limiter", "bare", "order_key", "TREATMENTS",
+           "not_converged"]
 
 TREATMENTS = ("stick", "limiter", "bare")
 MAX_SWEEPS = 200
 TOLERANCE = 1e-13
-
-
-class Plan:
-    """The fixed structure of a coupled solve: bodies, inverse inertias, A and its inverse.
-
-    ``members``: for each contact, (first slot, second slot or None, 1/I_first,
-    1/I_second or 0), the inverse inertias as arrays of the batch shape or floats.
-    """
-
-    def __init__(self, members, planar: bool):
-        order = sorted(range(len(members)), key=lambda k: order_key(*members[k][2:]))
-        self.order = order
-        self.members = members
-        self.planar = planar
-        n = len(members)
-        self.a = [[self._coupling(members[c], members[d]) for d in range(n)] for c in range(n)]
-        self.inv_diag = [1.0 / self.a[c][c] for c in range(n)]
-        self.k = self._inverse() if planar and n > 1 else None
-
-    @staticmethod
-    def _coupling(c, d):
-        """A_cd: how T_d changes the relative angular acceleration at c (1/(kg m^2))."""
-        total = 0.0
-        for body_c, sign_c, inv in ((c[0], 1.0, c[2]), (c[1], -1.0, c[3])):
-            if body_c is None:
-                continue
-            for body_d, sign_d in ((d[0], 1.0), (d[1], -1.0)):
-                if body_d == body_c:
-                    total = total + sign_c * sign_d * inv
-        return total
-
-    def _inverse(self):
-        n = len(self.members)
-        if n == 2:
-            (a, b), (c, d) = self.a
-            det = a * d - b * c
-            return [[d / det, -b / det], [-c / det, a / det]]
-        mat = np.stack([np.stack(np.broadcast_arrays(*row), axis=-1) for row in self.a],
-                       axis=-2)
-        inv = np.linalg.inv(mat)
-        return [[inv[..., i, j] for j in range(n)] for i in range(n)]
 
 
 def order_key(inv_first, inv_second) -> float:
@@ -92,95 +57,182 @@ def order_key(inv_first, inv_second) -> float:
     return -float(np.min(1.0 / (inv_first + inv_second)))
 
 
+def coupling(first, second, inv, out) -> None:
+    """A into ``out[c][d]``: how the torque at contact d changes the relative angular
+    acceleration at c. ``first[c]``, ``second[c]``: the contact's free bodies (-1 for a
+    fixed one); ``inv[b]``: body b's inverse moment of inertia."""
+    n = len(first)
+    for c in range(n):
+        for d in range(n):
+            total = 0.0
+            for side in range(2):
+                body = first[c] if side == 0 else second[c]
+                if body < 0:
+                    continue
+                sign = 1.0 if side == 0 else -1.0
+                if first[d] == body:
+                    total = total + sign * 1.0 * inv[body]
+                if second[d] == body:
+                    total = total + sign * -1.0 * inv[body]
+            out[c][d] = total
+
+
+def order(pending, n, key, out) -> None:
+    """``out[:n]``: the places 0..n-1 of the pending contacts by increasing ``key`` (a
+    stable insertion sort: the heavier contact first)."""
+    for x in range(n):
+        out[x] = x
+    for x in range(1, n):
+        moving = out[x]
+        y = x - 1
+        while y >= 0 and key[pending[out[y]]] > key[pending[moving]]:
+            out[y + 1] = out[y]
+            y -= 1
+        out[y + 1] = moving
+
+
+def largest(x) -> float:
+    """The largest value of a batch (a number: itself; the compiled path's is that)."""
+    return float(np.max(x))
+
+
 def _clamp(x, limit):
     return np.minimum(np.maximum(x, -limit), limit)
 
 
-def _solve_planar(plan: Plan, relative, targets, limits, clamp: bool):
-    """The planar solve in matrix form; returns one torque (array) per contact."""
-    n = len(plan.members)
-    need = [t - r for t, r in zip(targets, relative)]
+def _unconstrained(n, a, need, t, work, rhs) -> None:
+    """t = A^-1 need: the 1 x 1 and 2 x 2 inverses in closed form, Gaussian elimination for
+    more (A is symmetric positive definite: no pivoting)."""
     if n == 1:
-        torque = need[0] * plan.inv_diag[0]
-        return [_clamp(torque, limits[0]) if clamp else torque]
-    k = plan.k
+        t[0] = need[0] * (1.0 / a[0][0])
+        return
     if n == 2:
-        torques = [k[0][0] * need[0] + k[0][1] * need[1], k[1][0] * need[0] + k[1][1] * need[1]]
-    else:
-        torques = [sum(k[c][d] * need[d] for d in range(n)) for c in range(n)]
+        det = a[0][0] * a[1][1] - a[0][1] * a[1][0]
+        t[0] = a[1][1] / det * need[0] + -a[0][1] / det * need[1]
+        t[1] = -a[1][0] / det * need[0] + a[0][0] / det * need[1]
+        return
+    for r in range(n):
+        rhs[r] = need[r]
+        for q in range(n):
+            work[r][q] = a[r][q]
+    for r in range(n):
+        for below in range(r + 1, n):
+            f = work[below][r] / work[r][r]
+            for q in range(r, n):
+                work[below][q] = work[below][q] - f * work[r][q]
+            rhs[below] = rhs[below] - f * rhs[r]
+    for r in range(n - 1, -1, -1):
+        s = rhs[r]
+        for q in range(r + 1, n):
+            s = s - work[r][q] * t[q]
+        t[r] = s / work[r][r]
+
+
+def _planar(n, a, need, limits, t, places, clamp, work, rhs, sweeps=MAX_SWEEPS) -> bool:
+    """The planar solve into ``t``: unconstrained, clamped, then the sweeps (False where
+    ``sweeps`` of them do not converge)."""
+    _unconstrained(n, a, need, t, work, rhs)
     if not clamp:
-        return torques  # exact
-    low = [-lim for lim in limits]
-    if n == 2:  # clamped, then one sweep from the heavier contact: exact for two
-        t = [np.minimum(np.maximum(x, lo), lim) for x, lo, lim in zip(torques, low, limits)]
-        a, inv = plan.a, plan.inv_diag
-        for c in plan.order:
-            d = 1 - c
-            t[c] = np.minimum(np.maximum((need[c] - a[c][d] * t[d]) * inv[c], low[c]),
-                              limits[c])
-        return t
-    torques = [np.minimum(np.maximum(t, lo), lim) for t, lo, lim in zip(torques, low, limits)]
-    for _ in range(MAX_SWEEPS):  # three or more contacts: sweep to convergence
-        change = 0.0
-        for c in plan.order:
-            others = sum(plan.a[c][d] * torques[d] for d in range(n) if d != c)
-            new = np.minimum(np.maximum((need[c] - others) * plan.inv_diag[c], low[c]),
-                             limits[c])
-            change = max(change, float(np.max(np.abs(new - torques[c]) - TOLERANCE * limits[c])))
-            torques[c] = new
-        if change <= 0.0:
-            return torques
-    raise _not_converged(n)
+        return True
+    for x in range(n):
+        t[x] = _clamp(t[x], limits[x])
+    if n == 1:
+        return True
+    for sweep in range(sweeps):
+        change = -1.0
+        for q in range(n):
+            c = places[q]
+            others = 0.0
+            for d in range(n):
+                if d != c:
+                    others = others + a[c][d] * t[d]
+            new = _clamp((need[c] - others) * (1.0 / a[c][c]), limits[c])
+            change = max(change, largest(np.abs(new - t[c]) - TOLERANCE * limits[c]))
+            t[c] = new
+        if n == 2 or change <= 0.0:
+            return True
+    return False
 
 
-def _solve_spatial(space, plan: Plan, alpha, normals, targets, limits, clamp: bool):
-    """Projected Gauss–Seidel over the bodies (3-D); alpha updated in place; torques returned."""
-    n = len(plan.members)
-    torques = [tuple(0.0 * t for t in targets[c]) for c in range(n)]
-    for sweep in range(MAX_SWEEPS):
-        change = 0.0
-        for c in plan.order:
-            first, second, inv1, inv2 = plan.members[c]
-            rel = tuple(alpha[first, k] - (alpha[second, k] if second is not None else 0.0)
-                        for k in range(alpha.shape[1]))
-            need = space.sub(targets[c], space.rolling_part(rel, normals[c]))
-            new = space.add(torques[c], space.scale(plan.inv_diag[c], need))
+def _spatial(n, pending, first, second, inv, a_full, alpha, rolling, normals, limits, target,
+             clamp, places, t, sweeps=MAX_SWEEPS) -> bool:
+    """Projected Gauss–Seidel over the bodies (3-D) into ``t[x][k]``; alpha updated (False
+    where ``sweeps`` sweeps do not converge)."""
+    for x in range(n):
+        for k in range(3):
+            t[x][k] = 0.0 * limits[pending[x]]
+    for sweep in range(sweeps):
+        change = -1.0
+        for q in range(n):
+            x = places[q]
+            c = pending[x]
+            i, j = first[c], second[c]
+            rel0 = alpha[i, 0] - alpha[j, 0] if j >= 0 else alpha[i, 0] - 0.0
+            rel1 = alpha[i, 1] - alpha[j, 1] if j >= 0 else alpha[i, 1] - 0.0
+            rel2 = alpha[i, 2] - alpha[j, 2] if j >= 0 else alpha[i, 2] - 0.0
+            nrm = normals[c]
+            rn = rel0 * nrm[0] + rel1 * nrm[1] + rel2 * nrm[2]
+            inv_diag = 1.0 / a_full[c][c]
+            w = rolling[c]
+            x0 = t[x][0] + inv_diag * (target * w[0] - (rel0 - rn * nrm[0]))
+            x1 = t[x][1] + inv_diag * (target * w[1] - (rel1 - rn * nrm[1]))
+            x2 = t[x][2] + inv_diag * (target * w[2] - (rel2 - rn * nrm[2]))
+            size = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+            scale = limits[c] if clamp else np.maximum(size, 1e-300)
             if clamp:
-                new = space.clamp(new, limits[c])
-            diff = space.sub(new, torques[c])
-            for k, d in enumerate(diff):
-                alpha[first, k] += d * inv1
-                if second is not None:
-                    alpha[second, k] -= d * inv2
-            torques[c] = new
-            scale = limits[c] if clamp else np.maximum(space.norm(new), 1e-300)
-            change = max(change, float(np.max(space.norm(diff) - TOLERANCE * scale)))
+                shrink = np.minimum(1.0, limits[c] / np.maximum(size, 1e-300))
+                x0, x1, x2 = shrink * x0, shrink * x1, shrink * x2
+            s0, s1, s2 = x0 - t[x][0], x1 - t[x][1], x2 - t[x][2]
+            _apply(i, j, inv, alpha, 0, s0)
+            _apply(i, j, inv, alpha, 1, s1)
+            _apply(i, j, inv, alpha, 2, s2)
+            t[x][0], t[x][1], t[x][2] = x0, x1, x2
+            diff = np.sqrt(s0 * s0 + s1 * s1 + s2 * s2) - TOLERANCE * scale
+            change = max(change, largest(diff))
         if n == 1 or (sweep > 0 and change <= 0.0):
-            return torques
-    raise _not_converged(n)
+            return True
+    return False
 
 
-def _not_converged(n):
+def _apply(i, j, inv, alpha, k, torque) -> None:
+    """A torque on contact (i, j): +T on its first body, -T on its second, as alpha."""
+    alpha[i, k] = alpha[i, k] + torque * inv[i]
+    if j >= 0:
+        alpha[j, k] = alpha[j, k] - torque * inv[j]
+
+
+def solve(planar, n, pending, places, first, second, inv, a_full, alpha, rolling, normals,
+          limits, target, clamp, work, sweeps=MAX_SWEEPS) -> bool:
+    """The constraint torques of the ``n`` pending contacts (``pending[x]`` their indices,
+    ``places`` their order in the sweeps: :func:`order`), applied to ``alpha`` (free body,
+    component) in place; the torques into ``work[0]`` (``[x][k]``). ``rolling[c]``: the
+    rolling part of omega_rel of contact c; ``normals[c]`` its normal (3-D); ``target``:
+    -1/dt (stick) or 0 (the event-driven lock). False where ``sweeps`` sweeps do not
+    converge (the compiled path tries a few in line first, then all of them).
+    ``work``: (torques, A, need, limits, t, scratch, rhs), each of at least n."""
+    torques, a, need, lim, t, scratch, rhs = work
+    if not planar:
+        return _spatial(n, pending, first, second, inv, a_full, alpha, rolling, normals,
+                        limits, target, clamp, places, torques, sweeps)
+    for x in range(n):
+        c = pending[x]
+        i, j = first[c], second[c]
+        rel = alpha[i, 0] - alpha[j, 0] if j >= 0 else alpha[i, 0]
+        need[x] = target * rolling[c][0] - rel
+        lim[x] = limits[c]
+        for y in range(n):
+            a[x][y] = a_full[c][pending[y]]
+    ok = _planar(n, a, need, lim, t, places, clamp, scratch, rhs, sweeps)
+    for x in range(n):
+        c = pending[x]
+        torques[x][0] = t[x]
+        _apply(first[c], second[c], inv, alpha, 0, t[x])
+    return ok
+
+
+def not_converged(n) -> NumericalError:
     return NumericalError(f"the coupled rolling-constraint torques of {n} contacts did not "
                           f"converge in {MAX_SWEEPS} sweeps")
-
-
-def solve(space, plan: Plan, alpha, normals, relative, targets, limits, clamp: bool = True):
-    """The constraint torques (one angular vector per contact), applied to ``alpha`` in place.
-
-    ``relative`` (planar only): the rolling part of alpha_first - alpha_second at each
-    contact before the constraint torques; ``targets`` what it must become; ``limits``
-    the torque limits (ignored with ``clamp=False``).
-    """
-    if not plan.planar:
-        return _solve_spatial(space, plan, alpha, normals, targets, limits, clamp)
-    torques = _solve_planar(plan, [r[0] for r in relative], [t[0] for t in targets],
-                            limits, clamp)
-    for (first, second, inv1, inv2), t in zip(plan.members, torques):
-        alpha[first, 0] += t * inv1
-        if second is not None:
-            alpha[second, 0] -= t * inv2
-    return [(t,) for t in torques]
 
 
 def limiter(space, omega, limit, inv_sum, dt):
@@ -193,4 +245,3 @@ def bare(space, omega, limit):
     """The law as written: the limit against the direction of rotation (chatters)."""
     unit, _ = space.unit(omega)
     return space.scale(-limit, unit)
-

@@ -24,6 +24,7 @@ detachment), ``spring`` (tangential, a tangent vector) and ``rolling_spring``
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import attrs
@@ -55,13 +56,16 @@ class ContactForces:
     friction and rolling act; ``ft`` the tangential force (tangent
     coordinates) or None; ``torque`` the rolling torque on the first body
     (angular vector) or None; ``limit`` a constraint law's torque limit (its
-    torque is filled in by the coupled solve); ``history`` the new history
+    torque is filled in by the coupled solve; in the continuous form, ``locked`` says
+    whether it holds the contact, and ``torque`` is the torque while it rolls);
+    ``history`` the new history
     (fixed step) or ``rate`` its derivative (event-driven); ``switches`` the
     event-driven integrator's switch values.
     """
 
     __slots__ = ("fn", "elastic", "damping", "cap", "active", "ft", "torque", "limit",
-                 "history", "rate", "switches", "radius", "normal_stiffness", "roll_force")
+                 "history", "rate", "switches", "radius", "normal_stiffness", "roll_force",
+                 "locked")
 
     def __init__(self, fn=0.0, elastic=0.0, damping=0.0, cap=0.0, active=False, ft=None,
                  torque=None, limit=None, history=None, rate=None, switches=None, radius=None,
@@ -71,6 +75,7 @@ class ContactForces:
         self.history, self.rate, self.switches = history, rate, switches
         self.radius, self.normal_stiffness = radius, normal_stiffness
         self.roll_force = None
+        self.locked = False
 
 
 @attrs.define
@@ -108,6 +113,7 @@ class ContactModel:
     track_bond: bool
     rolling_force: str = "cap"
     reach: float = attrs.field(init=False, default=0.0, eq=False)
+    _equilibrium: Any = attrs.field(init=False, default=None, eq=False, repr=False)
 
     def __attrs_post_init__(self) -> None:
         # least overlap (m) at which this contact can exert a force (broad phase)
@@ -243,27 +249,36 @@ class ContactModel:
         out.torque = torque if everyone else space.where(out.active, torque)
 
     # --- continuous form, one mode --------------------------------------------------------
-    def _limit_rate(self, g: Geometry, bonded, value) -> float:
-        """d/dt value(overlap, cap) along the motion, by a central difference in overlap
-        (the damping part of the cap taken at the current overlap rate)."""
-        d = float(g.overlap)
+    def _limit_rate(self, g: Geometry, bonded, kind: str):
+        """d/dt of a limit (``"coulomb"``: the spring length mu_s |F_cap| / S_t the sliding
+        spring rides on; ``"mobilisation"``: a rolling spring's M_m) along the motion, by a
+        central difference in overlap (the damping part of the cap taken at the current
+        overlap rate)."""
+        d = g.overlap
         if d <= 0.0:
-            return 0.0
+            return 0.0 * d
         h = 1e-6 * d
+        up = self._limit_value(kind, Geometry(d + h, rate=g.rate), bonded)
+        down = self._limit_value(kind, Geometry(d - h, rate=g.rate), bonded)
+        return (up - down) / (2.0 * h) * g.rate
 
-        def at(delta):
-            shifted = Geometry(delta, rate=g.rate)
-            radius, _, _, cap, elastic = self._normal(shifted, bonded)
-            return value(delta, radius, cap, elastic)
-
-        return (at(d + h) - at(d - h)) / (2.0 * h) * float(g.rate)
+    def _limit_value(self, kind: str, g: Geometry, bonded):
+        radius, _, _, cap, elastic = self._normal(g, bonded)
+        if kind == "coulomb":
+            return self.pair.static_friction * cap / self.contact.tangential_stiffness(
+                g.overlap, self.pair, radius)
+        return self.rolling.law.mobilisation_limit(self._rolling_normal(cap, elastic), self.pair,
+                                                   self.pair.rolling_friction)
 
     def rates(self, space, g: Geometry, history: dict, mode: ContactMode) -> ContactForces:
-        """Forces in ``mode``, the history's time derivatives and the switch values."""
+        """Forces in ``mode``, the history's time derivatives and the switch values (every
+        switch of the contact's slots, NaN where the mode does not watch it)."""
         radius, net, damping, cap, elastic = self._normal(g, mode.bonded)
         out = ContactForces(net + damping, net, damping, cap, mode.active, radius=radius,
                             rate={}, switches={})
         out.roll_force = self._rolling_normal(cap, elastic)
+        for name in self.switch_directions():
+            out.switches[name] = math.nan
         zero_t = tuple(0.0 * g.overlap for _ in range(space.tdim))
         if self.tangential is not None:
             out.ft, out.rate["spring"] = zero_t, zero_t
@@ -277,14 +292,12 @@ class ContactModel:
         slot = self.tangential
         parts = slot.parts(g.overlap, out.radius, out.cap)
         spring = history["spring"]
-        limit_rate = 0.0
+        limit_rate = 0.0 * g.overlap
         if mode.slipping:
-            mu = self.pair.static_friction
-            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap, el: mu * cap / float(
-                self.contact.tangential_stiffness(d, self.pair, a)))
-            out.switches["slip_end"] = float(slot.slip_rate(space, spring, g.sliding, limit_rate))
+            limit_rate = self._limit_rate(g, mode.bonded, "coulomb")
+            out.switches["slip_end"] = slot.slip_rate(space, spring, g.sliding, limit_rate)
         else:
-            out.switches["slip_start"] = float(slot.stick_margin(space, spring, parts))
+            out.switches["slip_start"] = slot.stick_margin(space, spring, parts)
         out.ft, out.rate["spring"] = slot.rate(space, g.normal, g.normal_rate, spring, g.sliding,
                                                parts, mode.slipping, limit_rate)
 
@@ -294,6 +307,8 @@ class ContactModel:
         out.torque = zero_r
         if isinstance(slot, SpringRolling):
             out.rate["rolling_spring"] = zero_r
+        if isinstance(slot, ConstraintRolling):
+            out.limit = 0.0 * g.overlap
         if not mode.active:
             return
         force = out.roll_force
@@ -301,25 +316,25 @@ class ContactModel:
             out.torque = slot.torque(g.rolling, force)
         elif isinstance(slot, ConstraintRolling):
             out.limit = slot.limit(force)
-            out.torque = None  # locked: the coupled solve fills it in
-            if not mode.locked:
-                out.torque = self._rolling_limit(space, g, mode, out)
+            out.locked = mode.locked  # locked: the coupled solve gives its torque
+            out.torque = self._rolling_limit(space, g, mode, out)
         else:
             self._spring_rolling_rate(space, g, history, mode, out)
 
     @staticmethod
     def _rolling_limit(space, g, mode, out):
-        """A rolling constraint contact: the limit against the rotation. Switches: ``lock``
-        (omega_rel . d, d the rolling direction when the segment began) and, in 3-D,
-        ``turn`` (omega_rel . d - |omega_rel| / 2: the rotation has turned 60 deg from d,
-        and the segment restarts with a new d). Until the rotation is clearly along d
-        (at the start of rolling from rest) the torque acts against d."""
+        """A rolling constraint contact, while it rolls: the limit against the rotation.
+        Switches: ``lock`` (omega_rel . d, d the rolling direction when the segment began)
+        and, in 3-D, ``turn`` (omega_rel . d - |omega_rel| / 2: the rotation has turned
+        60 deg from d, and the segment restarts with a new d); NaN while locked. Until the
+        rotation is clearly along d (at the start of rolling from rest) the torque acts
+        against d."""
         unit, size = space.unit(g.rolling)
         along = space.dot(g.rolling, mode.direction)
-        out.switches["lock"] = float(along)
+        out.switches["lock"] = math.nan if mode.locked else along
         if space.rdim > 1:
-            out.switches["turn"] = float(along - 0.5 * size)
-        direction = unit if float(along) > 0.5 * float(size) > 0 else mode.direction
+            out.switches["turn"] = math.nan if mode.locked else along - 0.5 * size
+        direction = unit if along > 0.5 * size > 0 else mode.direction
         return space.scale(-out.limit, direction)
 
     def _spring_rolling_rate(self, space, g, history, mode, out):
@@ -327,15 +342,13 @@ class ContactModel:
         k_n = self.contact.normal_stiffness(g.overlap, self.pair, out.radius)
         parts = slot.parts(k_n, out.roll_force)
         spring = history["rolling_spring"]
-        limit_rate = 0.0
+        limit_rate = 0.0 * g.overlap
         if mode.plastic:
-            limit_rate = self._limit_rate(g, mode.bonded, lambda d, a, cap, el: float(
-                slot.law.mobilisation_limit(self._rolling_normal(cap, el), self.pair,
-                                            self.pair.rolling_friction)))
-            out.switches["unyield"] = float(slot.plastic_rate(space, spring, g.rolling, parts,
-                                                              limit_rate))
+            limit_rate = self._limit_rate(g, mode.bonded, "mobilisation")
+            out.switches["unyield"] = slot.plastic_rate(space, spring, g.rolling, parts,
+                                                        limit_rate)
         else:
-            out.switches["yield"] = float(slot.yield_margin(space, spring, parts))
+            out.switches["yield"] = slot.yield_margin(space, spring, parts)
         out.torque, out.rate["rolling_spring"] = slot.rate(space, g.normal, g.normal_rate, spring,
                                                            g.rolling, parts, mode.plastic,
                                                            limit_rate)
@@ -440,6 +453,11 @@ class ContactModel:
         elastic law (the Hertz law the closed forms assume); otherwise the
         root of the assembled force, found by brentq around it.
         """
+        if self._equilibrium is None:  # once: a scene at other speeds asks again
+            object.__setattr__(self, "_equilibrium", self._equilibrium_overlap())
+        return self._equilibrium
+
+    def _equilibrium_overlap(self):
         coh = self.cohesion
         if coh is None:
             return 0.0 * self.pair.effective_radius

@@ -20,7 +20,8 @@ import numpy as np
 
 from .vectors import Space
 
-__all__ = ["Geometry", "sphere_sphere", "sphere_wall", "WALL_NORMAL"]
+__all__ = ["Geometry", "sphere_sphere", "sphere_wall", "sphere_sphere_overlap",
+           "sphere_wall_overlap", "WALL_NORMAL"]
 
 #: The wall's outward normal, in the last position axis (z), per space.
 WALL_NORMAL = {"planar": (0.0, 1.0), "spatial": (0.0, 0.0, 1.0)}
@@ -66,18 +67,32 @@ class _LastAxis:
         return rel[0]
 
 
+def sphere_sphere_overlap(space: Space, first, second):
+    """The overlap (m) of two spheres (``first``, ``second`` as for :func:`sphere_sphere`)
+    and their centre separation (vector, length): what the broad phase needs."""
+    p1, _, _, r1 = first
+    p2, _, _, r2 = second
+    d = space.sub(p1, p2) if p2 is not None else p1
+    dist = np.sqrt(space.dot(d, d))
+    return r1 + r2 - dist, d, dist
+
+
+def sphere_wall_overlap(space: Space, first):
+    """The overlap (m) of a sphere with the wall z = 0: its radius less its height."""
+    return first[3] - first[0][-1]
+
+
 def sphere_sphere(space: Space, first, second, reach=None, normal_rate=False) -> Geometry:
     """Two spheres; ``first`` and ``second`` are (position, velocity, spin, radius).
 
     A fixed second body has velocity and spin ``None`` (and position ``None`` at
-    the origin), which saves the operations on zeros.
+    the origin), which saves the operations on zeros. With ``reach`` (m), a pair no batch
+    member has within reach is returned ``skipped`` (the broad phase).
     """
-    p1, v1, w1, r1 = first
-    p2, v2, w2, r2 = second
-    d = space.sub(p1, p2) if p2 is not None else p1
-    dist = np.sqrt(space.dot(d, d))
-    delta = r1 + r2 - dist
-    if reach is not None and not (delta >= reach).any():
+    _, v1, w1, r1 = first
+    _, v2, w2, r2 = second
+    delta, d, dist = sphere_sphere_overlap(space, first, second)
+    if reach is not None and not np.any(delta >= reach):
         return Geometry(delta, skipped=True)
     n = tuple(x / dist for x in d)
     half = 0.5 * delta
@@ -99,8 +114,8 @@ def sphere_wall(space: Space, first, reach=None, normal_rate=False) -> Geometry:
     """A sphere and the wall z = 0 (normal +z); ``first`` is (position, velocity, spin, radius)."""
     p1, v1, w1, r1 = first
     height = p1[-1]
-    delta = r1 - height
-    if reach is not None and not (delta >= reach).any():
+    delta = sphere_wall_overlap(space, first)
+    if reach is not None and not np.any(delta >= reach):
         return Geometry(delta, skipped=True)
     n = WALL_NORMAL[space.name]
     sliding = space.add(space.wall_tangent(v1), space.spin_slide(height, w1, n))

@@ -212,24 +212,34 @@ class System:
             return sp.scale(f.fn, n) if not wall else (None,) * (sp.dim - 1) + (f.fn,)
         return sp.wall_force(f.fn, f.ft) if wall else sp.contact_force(f.fn, f.ft, n)
 
-    def _accumulate(self, force, torque, c: Contact, g: Geometry, f: ContactForces) -> None:
-        sp = self.space
-        n = g.normal
+    def loads(self, g: Geometry, f: ContactForces) -> tuple:
+        """What a contact does to its bodies: (force on the first body, components with None
+        where there is no part; tangential torque on the first and on the second body, or
+        None; rolling torque on the first body, or None — its reaction acts on the
+        second). Both paths add them up in this order."""
+        sp, n = self.space, g.normal
         total = self.contact_force(g, f)
+        if f.ft is None:
+            return total, None, None, f.torque
+        return (total, sp.tangent_torque(g.lever_first, n, f.ft),
+                sp.tangent_torque(g.lever_second, n, f.ft), f.torque)
+
+    def _accumulate(self, force, torque, c: Contact, g: Geometry, f: ContactForces) -> None:
+        total, t1, t2, rolling = self.loads(g, f)
         i, j = self.slot[c.first], self.slot.get(c.second)
         for a, part in enumerate(total):
             if part is not None:  # a wall's normal force has no x (and y) part
                 force[i, a] += part
                 if j is not None:
                     force[j, a] -= part
-        if f.ft is not None:
-            for a, part in enumerate(sp.tangent_torque(g.lever_first, n, f.ft)):
+        if t1 is not None:
+            for a, part in enumerate(t1):
                 torque[i, a] += part
             if j is not None:
-                for a, part in enumerate(sp.tangent_torque(g.lever_second, n, f.ft)):
+                for a, part in enumerate(t2):
                     torque[j, a] += part
-        if f.torque is not None:
-            self._add_torque(torque, c, f.torque)
+        if rolling is not None:
+            self._add_torque(torque, c, rolling)
 
     def _add_torque(self, torque, c: Contact, t) -> None:
         i, j = self.slot[c.first], self.slot.get(c.second)
@@ -277,39 +287,46 @@ class System:
             self._constraints(pending, alpha, dt, treatment)
         return Evaluation(acc, alpha, results, tuple(history))
 
+    # --- rolling constraints: the shared solve of granucoh.model.constraints --------------------
     @functools.cached_property
-    def _plans(self) -> dict:
-        return {}
+    def rolling_layout(self) -> tuple:
+        """(first, second, key, A) of every contact: its free bodies' rows (-1 for a fixed
+        one), its place in the sweeps (:func:`constraints.order_key`) and the coupling
+        matrix A over all contacts (constant over a run)."""
+        first = [self.slot[c.first] for c in self.contacts]
+        second = [self.slot.get(c.second, -1) for c in self.contacts]
+        inv = [self.inv_inertia[b, 0] for b in range(len(self.free))]
+        key = [constraints.order_key(inv[i], inv[j] if j >= 0 else 0.0)
+               for i, j in zip(first, second)]
+        a = [[0.0] * len(self.contacts) for _ in self.contacts]
+        constraints.coupling(first, second, inv, a)
+        return first, second, key, a
 
-    def plan(self, indices: tuple) -> constraints.Plan:
-        """The coupled-constraint plan for these contacts (cached)."""
-        if indices not in self._plans:
-            members = []
-            for n in indices:
-                c = self.contacts[n]
-                i, j = self.slot[c.first], self.slot.get(c.second)
-                members.append((i, j, self.inv_inertia[i, 0],
-                                self.inv_inertia[j, 0] if j is not None else 0.0))
-            self._plans[indices] = constraints.Plan(members, self.space.rdim == 1)
-        return self._plans[indices]
-
-    def _solve(self, pending, alpha, targets, clamp):
-        """Coupled constraint torques of the pending contacts, applied to alpha."""
-        plan = self.plan(tuple(n for n, *_ in pending))
-        relative = None
-        if plan.planar:
-            relative = [(alpha[i, 0] - alpha[j, 0],) if j is not None else (alpha[i, 0],)
-                        for i, j, _, _ in plan.members]
-        return constraints.solve(self.space, plan, alpha, [g.normal for _, _, g, _ in pending],
-                                 relative, targets, [f.limit for *_, f in pending], clamp)
+    def _solve(self, pending, alpha, target: float, clamp: bool) -> list:
+        """The coupled torques of the pending contacts (angular vectors), applied to alpha."""
+        first, second, key, a = self.rolling_layout
+        sp, n = self.space, len(pending)
+        index = [m for m, *_ in pending]
+        rolling, normals = [None] * len(self.contacts), [None] * len(self.contacts)
+        limits = [0.0] * len(self.contacts)
+        for m, _, g, f in pending:
+            rolling[m], normals[m], limits[m] = g.rolling, g.normal, f.limit
+        inv = [self.inv_inertia[b, 0] for b in range(len(self.free))]
+        places = [0] * n
+        constraints.order(index, n, key, places)
+        work = ([[0.0] * 3 for _ in range(n)], [[0.0] * n for _ in range(n)], [0.0] * n,
+                [0.0] * n, [0.0] * n, [[0.0] * n for _ in range(n)], [0.0] * n)
+        if not constraints.solve(sp.rdim == 1, n, index, places, first, second, inv, a, alpha,
+                                 rolling, normals, limits, target, clamp, work):
+            raise constraints.not_converged(n)
+        return [tuple(work[0][x][:sp.rdim]) for x in range(n)]
 
     def _constraints(self, pending, alpha, dt, treatment) -> None:
         sp = self.space
         # dt: one step (0 at the start of a run), or one per member (an array, all > 0)
         stepping = dt > 0 if isinstance(dt, float) else bool(np.ndim(dt)) or dt > 0
         if treatment == "stick" and stepping:
-            targets = [sp.scale(-1.0 / dt, g.rolling) for _, _, g, _ in pending]
-            for (*_, f), t in zip(pending, self._solve(pending, alpha, targets, True)):
+            for (*_, f), t in zip(pending, self._solve(pending, alpha, -1.0 / dt, True)):
                 f.torque = t
             return
         for _, c, g, f in pending:
@@ -339,14 +356,14 @@ class System:
         for n, c in enumerate(self.contacts):
             g = self.geometry(state, c, broad_phase=False, normal_rate=spatial)
             f = c.model.rates(sp, g, state.history[n], modes[n])
-            if f.limit is not None and f.torque is None:  # a locked constraint contact
+            if f.limit is not None and f.locked:  # held: its torque is the coupled solve's
+                f.torque = None
                 locked.append((n, c, g, f))
             self._accumulate(force, torque, c, g, f)
             results.append((g, f))
         acc, alpha = self._accelerations(force, torque)
         if locked:
-            zero = [tuple(0.0 * g.overlap for _ in range(sp.rdim)) for _, _, g, _ in locked]
-            for (*_, f), t in zip(locked, self._solve(locked, alpha, zero, False)):
+            for (*_, f), t in zip(locked, self._solve(locked, alpha, 0.0, False)):
                 f.torque = t
                 f.switches["unlock"] = float(sp.norm(t) - f.limit)
         return Evaluation(acc, alpha, results, None)

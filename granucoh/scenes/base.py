@@ -92,6 +92,16 @@ class Model:
             raise ValueError(f"the stop rule's detachment contact {self.stop.detach!r} must be "
                              "built with track_bond=True (make_contact(..., track_bond=True))")
 
+    def at_speeds(self, v0) -> Model:
+        """This model at other impact speeds ``v0`` (the searched quantity: an array of the
+        batch shape): the scene module's ``at_speeds`` keeps the system and makes only the
+        state and scales anew; a scene without one is built again."""
+        scene = attrs.evolve(self.scene, v0=v0)
+        own = getattr(scene.builder(), "at_speeds", None)
+        if own is None or np.shape(v0) != np.shape(self.scene.v0):
+            return scene.model()
+        return attrs.evolve(own(self, v0), scene=scene)
+
     @property
     def relative_bodies(self) -> tuple[int, int | None]:
         """(slot of the detaching body, slot of the body it leaves or None if fixed): whose

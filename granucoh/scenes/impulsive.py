@@ -30,16 +30,42 @@ def build(scene) -> Model:
     bond = make_contact(scene, bodies, "api-carrier", "bond", "api", "carrier",
                         scene.api_carrier_pair(), scene.cohesion, track_bond=True)
     system = System(sp, bodies, (bond,), scene.gravity_value, scene.batch_shape())
+    return _start(scene, system, scene.v0)
+
+
+def _start(scene, system, v0) -> Model:
+    """The model of ``system`` (built for ``scene``) at API speeds ``v0``."""
+    sp = system.space
+    bond = system.contact("bond")
     d_e = bond.model.equilibrium_overlap()
     dist = scene.carrier.radius + scene.api.radius - d_e
     x, z = dist * np.cos(scene.theta), -dist * np.sin(scene.theta)
-    api, vel = ((x, z), (0.0, -scene.v0)) if sp.dim == 2 else ((x, 0.0, z), (0.0, 0.0, -scene.v0))
+    api, vel = ((x, z), (0.0, -v0)) if sp.dim == 2 else ((x, 0.0, z), (0.0, 0.0, -v0))
     state = make_state(system, [api], [vel], bonded=("bond",))
     ra = scene.api.radius
-    period = normal_period(bond.model, d_e, scene.api.mass, scene.api.radius / scene.v0)
+    period = normal_period(bond.model, d_e, scene.api.mass, scene.api.radius / v0)
     scales = Scales(time=np.broadcast_to(period, system.batch_shape).astype(float),
-                    period=period, length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0, spin=scene.v0 / scene.api.radius,
+                    period=period, length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=v0,
+                    spin=v0 / scene.api.radius,
                     torque=scene.torque_scale(), overlaps={"bond": 2.0 * d_e},
                     detach_travel=d_e - bond.model.normal.break_overlap(),
-                    detach_speed=scene.v0 * np.sin(scene.theta))
+                    detach_speed=v0 * np.sin(scene.theta))
     return Model(scene, system, state, StopRule("bond", None, scene.watch or WATCH), scales)
+
+
+def at_speeds(model, v0) -> Model:
+    """``model`` at other API speeds (an array of its batch shape): the same system."""
+    return _start(model.scene, model.system, v0)
+
+
+def impact(model, v0) -> tuple:
+    """What API speeds ``v0`` change in a run of ``model``: (the API's velocity, (1, dim,
+    *batch); tau, the normal period, which depends on v0 only where the bond has no
+    stiffness) — :func:`at_speeds`' numbers without the rest (a prepared run's)."""
+    system, scene = model.system, model.scene
+    velocity = np.zeros(model.initial.velocity.shape[:2] + system.batch_shape)
+    velocity[:, -1] = -np.asarray(v0, dtype=float)
+    bond = system.contact("bond")
+    period = normal_period(bond.model, bond.model.equilibrium_overlap(), scene.api.mass,
+                           scene.api.radius / v0)
+    return velocity, np.broadcast_to(period, system.batch_shape).astype(float)

@@ -83,7 +83,7 @@ def build(scene) -> Model:
         length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0 + spin_speed,
         spin=(scene.v0 + spin_speed) / ra, torque=scene.torque_scale(),
         overlaps={"bond": 2.0 * d_e, "carrier_wall": squeeze,
-                  "api_wall": wall._api_wall_overlap(scene, z_api - ra, squeeze)},
+                  "api_wall": wall._api_wall_overlap(scene, z_api - ra, squeeze, scene.v0)},
         detach_travel=d_e - bond.normal.break_overlap(),
         # the velocity jump's part along the bond: normal (sin theta) and tangential (at most
         # v0 sin alpha, along x), plus the spin's; alpha = 0 gives the wall scene's v0 sin theta

@@ -60,7 +60,7 @@ def contacts(scene, bodies):
                          scene.api_wall_pair(), wall_coh))
 
 
-def _api_wall_overlap(scene, gap, squeeze):
+def _api_wall_overlap(scene, gap, squeeze, v0):
     """The API–wall overlap to plan the time step for: the Hertz overlap of the API meeting
     the wall at v0, where the API's gap to the wall at t = 0 is within reach of the
     carrier's compression into the wall (1.5 times it, with margin); else the contact is not
@@ -68,37 +68,61 @@ def _api_wall_overlap(scene, gap, squeeze):
     reach = np.asarray(gap) <= 1.5 * np.asarray(squeeze)
     if not np.any(reach):
         return None
-    return np.where(reach, hertz_max_overlap(scene.api_wall_pair(), scene.v0), 0.0)
+    return np.where(reach, hertz_max_overlap(scene.api_wall_pair(), v0), 0.0)
 
 
 def build(scene) -> Model:
     sp = space_of(scene)
     bodies = standard_bodies(scene)
     system = System(sp, bodies, contacts(scene, bodies), scene.gravity_value, scene.batch_shape())
+    return _start(scene, system, scene.v0)
+
+
+def _start(scene, system, v0) -> Model:
+    """The model of ``system`` (built for ``scene``) at impact speeds ``v0``: the state and
+    scales, which alone depend on them."""
+    sp = system.space
     bond = system.contact("bond").model
     d_e = bond.equilibrium_overlap()
     rc, ra = scene.carrier.radius, scene.api.radius
     dist = rc + ra - d_e
     x, z = dist * np.cos(scene.theta), rc - dist * np.sin(scene.theta)
     if sp.dim == 2:
-        api, carrier, vel = (x, z), (0.0, rc), (0.0, -scene.v0)
+        api, carrier, vel = (x, z), (0.0, rc), (0.0, -v0)
     else:
-        api, carrier, vel = (x, 0.0, z), (0.0, 0.0, rc), (0.0, 0.0, -scene.v0)
+        api, carrier, vel = (x, 0.0, z), (0.0, 0.0, rc), (0.0, 0.0, -v0)
     state = make_state(system, [api, carrier], [vel, vel], bonded=("bond",))
     pair, wall_pair = scene.api_carrier_pair(), scene.carrier_wall_pair()
-    tau = hertz_impact_time(wall_pair, scene.v0)
-    squeeze = hertz_max_overlap(wall_pair, scene.v0)
+    tau = hertz_impact_time(wall_pair, v0)
+    squeeze = hertz_max_overlap(wall_pair, v0)
     scales = Scales(
         time=np.broadcast_to(tau, system.batch_shape).astype(float),
         period=normal_period(bond, d_e, pair.effective_mass, tau),
-        length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=scene.v0, spin=scene.v0 / ra,
+        length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=v0, spin=v0 / ra,
         torque=scene.torque_scale(),
         overlaps={"bond": 2.0 * d_e, "carrier_wall": squeeze,
-                  "api_wall": _api_wall_overlap(scene, z - ra, squeeze)},
+                  "api_wall": _api_wall_overlap(scene, z - ra, squeeze, v0)},
         detach_travel=d_e - bond.normal.break_overlap(),
-        detach_speed=scene.v0 * np.sin(scene.theta))
+        detach_speed=v0 * np.sin(scene.theta))
     stop = StopRule("bond", "carrier_wall", scene.watch or WATCH, TIMEOUT)
     return Model(scene, system, state, stop, scales)
+
+
+def at_speeds(model, v0) -> Model:
+    """``model`` at other impact speeds (an array of its batch shape): the same system, a
+    new state and scales (a search changes nothing else between its rounds)."""
+    return _start(model.scene, model.system, v0)
+
+
+def impact(model, v0) -> tuple:
+    """What impact speeds ``v0`` change in a run of ``model``: (the free bodies' velocities,
+    (n_free, dim, *batch); tau, the batch's characteristic times) — the same numbers as
+    :func:`at_speeds`' state and scales, without the rest (a prepared run's)."""
+    system = model.system
+    velocity = np.zeros(model.initial.velocity.shape[:2] + system.batch_shape)
+    velocity[:, -1] = -v0
+    tau = hertz_impact_time(model.scene.carrier_wall_pair(), v0)
+    return velocity, tau
 
 
 #: Impact durations a cross-check deck runs for: the detachment happens during the impact.
