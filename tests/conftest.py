@@ -42,3 +42,15 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(autouse=True)
+def _compiled_path_not_asked_for_after_a_test():
+    """``compiled.warm()`` lasts for the process; a test that calls it must not make the
+    tests after it compile every scene they meet."""
+    yield
+    import sys
+
+    module = sys.modules.get("granucoh.integrators.compiled")
+    if module is not None:
+        module._EAGER.clear()
