@@ -29,7 +29,13 @@ Figures:
   figures for ``import granucoh``.
 * ``sweep_batched_vs_pointwise``: the Fig. 3 sweep batched and point by point, in one run.
 * ``compiled_throughput``: scene-steps/s by batch size, planar and 3-D, NumPy path against
-  the compiled one (numba), and the kernel's compile time and cached load time.
+  the compiled one (numba); ``prepared``: the same runs as a search makes them (the model
+  prepared once, only the speeds set per run: ``FixedStep.prepare``); a plugin law against
+  the built-in one it derives from, compiled; the plain numba loop of
+  ``benchmarks/plain_loop.py`` as a yardstick; the first compile (a fresh kernel cache) and
+  the cached load, in a subprocess.
+* ``table3_compiled_seconds``: all eight Table 3 values, each certified to 0.5 %, on the
+  compiled path (kernels loaded first), with their largest error against the reference.
 * ``event_driven_vs_verlet``: two Table 3 searches by each integrator at the defaults.
 * ``map_1000``: 1000-point Bo x theta maps of the wall and the impulsive scene at the
   defaults, each as a sweep on two processes, and on a 64-point subset the batched search
@@ -260,8 +266,13 @@ def compiled_throughput(repeat, sizes=COMPILED_SIZES):
     """Scene-steps/s of the fixed step by batch size, planar and 3-D, on the NumPy path and
     the compiled one, in the same run (the wall scene at Bo = 500, v0 = 0.1 m/s, watch 3 tau:
     307 steps a member), each timed end to end (``FixedStep.run``: set-up, stability check and
-    steps), best of ``repeat``. ``compile_seconds``: the kernel's first call in a fresh cache
-    (a subprocess); ``cached_load_seconds``: the first call with the cache warm."""
+    steps), best of ``repeat``; ``prepared``: the compiled runs as a search makes them
+    (``FixedStep.prepare`` once, then only the speeds per run); ``plugin_over_builtin``: the
+    time of a Hertz-Mindlin subclass written through ``super()`` (a plugin law of the same
+    cost) over the built-in law's, compiled, batch 1024; ``plain_loop``:
+    ``benchmarks/plain_loop.py``; ``compile_seconds``: the first run in a fresh kernel cache
+    (a subprocess: numba's import, generating and compiling the kernel and the functions it
+    calls); ``cached_load_seconds``: the same with the cache warm."""
     import os
     import subprocess
     import sys
@@ -269,36 +280,110 @@ def compiled_throughput(repeat, sizes=COMPILED_SIZES):
 
     from granucoh.integrators import compiled
 
-    out = {"threads": None, "paths": {}}
+    out = {"threads": None, "paths": {}, "prepared": {}}
     if not compiled.available():
         return {**out, "note": "numba is not installed"}
-    import numba
-
-    out["threads"] = numba.get_num_threads()
+    out["threads"] = compiled.threads()
     for path in ("numpy", "compiled"):
         for planar in (True, False):
             rates = {}
             for b in sizes:
                 if path == "numpy" and b > 1024 and not planar:
                     continue  # minutes on NumPy in 3-D; the trend is clear by 1024
-                model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(b, 0.1) if b > 1 else 0.1,
-                                    watch=3.0, planar=planar).model()
+                model = _throughput_model(b, planar)
                 stepper = FixedStep(kernel=path)
                 stepper.run(model)
                 seconds, r = best_of(lambda m=model, s=stepper: s.run(m), repeat)
                 rates[str(b)] = b * r.work / seconds
             out["paths"][f"{path}_{'planar' if planar else '3d'}"] = rates
+    for planar in (True, False):
+        rates = {}
+        for b in sizes:
+            model = _throughput_model(b, planar)
+            prepared = FixedStep(kernel="compiled").prepare(model)
+            speeds = model.scene.v0
+            prepared.detached(speeds)
+            seconds, _ = best_of(lambda p=prepared, v=speeds: p.detached(v), max(repeat, 5))
+            rates[str(b)] = b * 307 / seconds
+        out["prepared"]["planar" if planar else "3d"] = rates
+    out["plugin_over_builtin"] = _plugin_over_builtin(repeat)
+    here = Path(__file__).parent
+    plain = subprocess.run([sys.executable, str(here / "plain_loop.py"), "--json"],
+                           capture_output=True, text=True, check=True)
+    out["plain_loop"] = json.loads(plain.stdout)
     probe = ("import time; t = time.perf_counter(); from granucoh.scene import Scene; "
              "from granucoh.integrators import FixedStep; "
              "FixedStep(kernel='compiled').run(Scene.paper('wall', 'sjkr', 500.0, v0=0.1)"
              ".model()); print(time.perf_counter() - t)")
     with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        env = {**os.environ, "GRANUCOH_CACHE_DIR": cache, "NUMBA_CACHE_DIR": cache}
         for key in ("compile_seconds", "cached_load_seconds"):
             run = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
                                  text=True, check=True)
             out[key] = float(run.stdout.split()[-1])
     return out
+
+
+def _throughput_model(batch, planar):
+    return Scene.paper("wall", "sjkr", 500.0, v0=np.full(batch, 0.1) if batch > 1 else 0.1,
+                       watch=3.0, planar=planar).model()
+
+
+def _plugin_over_builtin(repeat, batch=1024):
+    """Compiled run time of a plugin law over that of the built-in law it derives from, at
+    the same cost: a Hertz-Mindlin subclass whose elastic force and stiffness go through
+    ``super()`` (times 1.0), as a plugin author writes them; both runs prepared as a search
+    makes them (``FixedStep.prepare``), so the time is the kernel's. (A law that changes the
+    physics changes the run's length, and with it the time.)"""
+    from typing import ClassVar
+
+    import attrs
+
+    from granucoh.laws import HertzMindlin
+
+    @attrs.frozen
+    class Through(HertzMindlin):
+        name: ClassVar[str] = "through_super_benchmark"
+
+        def elastic_normal_force(self, overlap, pair, contact_radius=None):
+            return 1.0 * super().elastic_normal_force(overlap, pair, contact_radius)
+
+        def normal_stiffness(self, overlap, pair, contact_radius=None):
+            return 1.0 * super().normal_stiffness(overlap, pair, contact_radius)
+
+    times = {}
+    for name, law in (("builtin", HertzMindlin()), ("plugin", Through())):
+        model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(batch, 0.1), watch=3.0,
+                            contact=law).model()
+        prepared = FixedStep(kernel="compiled").prepare(model)
+        speeds = model.scene.v0
+        prepared.detached(speeds)
+        times[name], _ = best_of(lambda p=prepared, v=speeds: p.detached(v), max(repeat, 5))
+    return times["plugin"] / times["builtin"]
+
+
+def table3_compiled(repeat):
+    """All eight Table 3 values at the defaults (0.5 % each, certified) on the compiled path,
+    kernels loaded first: seconds, runs, the largest error against benchmarks/reference.json."""
+    from granucoh.integrators import compiled
+
+    if not compiled.available():
+        return {"note": "numba is not installed"}
+    ref = json.loads((HERE / "reference.json").read_text())["table3"]
+    integ = FixedStep(kernel="compiled")
+    for rolling in ("cdt", "none"):
+        find_escape_velocity(Scene.paper("wall", "sjkr", 500.0, rolling=rolling), integ)
+
+    def run():
+        return {r: [find_escape_velocity(Scene.paper("wall", "sjkr", b, rolling=r), integ)
+                    for b in TABLE3_BONDS] for r in ("cdt", "none")}
+
+    seconds, res = best_of(run, repeat)
+    err = max(abs(float(x.escape_velocity) - ref[r]["escape_velocity"][k])
+              / ref[r]["escape_velocity"][k] for r in res for k, x in enumerate(res[r]))
+    return {"seconds": seconds, "max_relative_error": err,
+            "met": all(bool(x.met) for r in res for x in res[r]),
+            "simulations": sum(x.simulations for r in res for x in res[r])}
 
 
 def event_driven_vs_verlet(repeat):
@@ -422,6 +507,9 @@ def main(argv=None):
     p.add_argument("--json", action="store_true")
     p.add_argument("--repeat", type=int, default=3)
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--only", metavar="SECTIONS",
+                   help="comma-separated sections to run, their raw figures as JSON "
+                        "(e.g. compiled,table3_compiled)")
     ns = p.parse_args(argv)
     sections = {"table3": lambda: table3(ns.repeat), "analytic": lambda: analytic_rate(ns.repeat),
                 "throughput": lambda: throughput(ns.repeat), "search": lambda: search_times(1),
@@ -430,10 +518,21 @@ def main(argv=None):
                 "beyond": lambda: beyond_the_paper(ns.repeat),
                 "sweep": sweep_batched_vs_pointwise,
                 "compiled": lambda: compiled_throughput(ns.repeat),
+                "table3_compiled": lambda: table3_compiled(ns.repeat),
                 "event_driven": lambda: event_driven_vs_verlet(1),
                 "map": map_1000}
+    if ns.only:
+        chosen = ns.only.split(",")
+        unknown = sorted(set(chosen) - set(sections))
+        if unknown:
+            p.error(f"--only {','.join(unknown)}: expected sections among "
+                    f"{', '.join(sections)}")
+        sections = {k: sections[k] for k in chosen}
     got = {name: sections[name]() for name in steps(sections, "benchmarks", "section",
                                                       ns.no_progress)}
+    if ns.only:
+        print(json.dumps({**got, "machine": machine()}, indent=1))
+        return
     t3 = got["table3"]
     rate, a_seconds = got["analytic"]
     result = {
@@ -448,6 +547,8 @@ def main(argv=None):
         "beyond_the_paper": got["beyond"],
         "sweep_batched_vs_pointwise": got["sweep"],
         "compiled_throughput": got["compiled"],
+        "table3_compiled_seconds": got["table3_compiled"].get("seconds"),
+        "table3_compiled": got["table3_compiled"],
         "event_driven_vs_verlet": got["event_driven"],
         "map_1000": got["map"],
         "machine": machine(),
@@ -493,8 +594,17 @@ def main(argv=None):
         print(f"fixed-step scene-steps/s by batch size, NumPy against compiled "
               f"({ct['threads']} threads; compile {ct['compile_seconds']:.0f} s once, then "
               f"{ct['cached_load_seconds']:.2f} s from the cache):")
-        for name, rates in ct["paths"].items():
+        for name, rates in {**ct["paths"], **{f"prepared_{k}": v
+                                              for k, v in ct["prepared"].items()}}.items():
             print(f"  {name:16s} " + "  ".join(f"{b:>5}: {r:8.3g}" for b, r in rates.items()))
+        print("  plain numba loop (benchmarks/plain_loop.py): " + "  ".join(
+            f"{b}: {r:.3g}" for b, r in ct["plain_loop"].items())
+              + f"; a plugin law compiled {ct['plugin_over_builtin']:.2f}x the built-in's time")
+    if result["table3_compiled_seconds"] is not None:
+        tc = result["table3_compiled"]
+        print(f"Table 3 on the compiled path: {tc['seconds']:.3f} s for all "
+              f"eight, certified 0.5 %: {tc['met']}, largest error "
+              f"{tc['max_relative_error']:.2%}")
     for bond, row in result["event_driven_vs_verlet"].items():
         sec = {k: row[k]["seconds"] for k in ("verlet_numpy", "verlet_compiled",
                                               "event_driven_numpy", "event_driven")}
