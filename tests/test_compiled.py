@@ -50,19 +50,20 @@ def _same(a, b, what, rtol=1e-12, work=0.0):
     assert abs(a.work - b.work) <= work * b.work, (what, a.work, b.work)
 
 
-def _scene(kind, law, options, conventions, planar):
+def _scene(kind, law, options, conventions, rolling, planar):
     """A batch that detaches some members, on each kind of contact: the wall scene's API
-    with CDT on the carrier and the wall but none on the API–wall pair (mu_r = 0: a contact
-    without a rolling slot), the impulsive scene's API on a fixed carrier without rolling
-    resistance, the oblique scene (3-D) with every contact rolling."""
+    (with CDT: on the carrier and the wall but none on the API–wall pair, mu_r = 0, a contact
+    without a rolling slot beside two with one), the impulsive scene's API on a fixed
+    carrier, the oblique scene (3-D)."""
     bond = np.array([500.0, 5000.0])
     speeds = np.linspace(0.03, 1.2, 4)[:, None, None]
-    extra = {"wall": {"theta": np.radians([0.0, 60.0])[:, None], "rolling": "cdt",
-                      "pair_coefficients": {"api_wall": {"rolling_friction": 0.0}}},
+    extra = {"wall": {"theta": np.radians([0.0, 60.0])[:, None]},
              "oblique": {"alpha": np.radians(40.0), "theta": np.radians([-30.0, 30.0])[:, None]},
-             "impulsive": {"theta": np.radians([0.0, 50.0])[:, None], "rolling": "none"}}[kind]
-    return Scene.paper(kind, law, bond, v0=speeds, planar=planar, restitution=0.8,
-                       law_options=options, conventions=conventions, **extra)
+             "impulsive": {"theta": np.radians([0.0, 50.0])[:, None]}}[kind]
+    if kind == "wall" and rolling == "cdt":
+        extra["pair_coefficients"] = {"api_wall": {"rolling_friction": 0.0}}
+    return Scene.paper(kind, law, bond, v0=speeds, rolling=rolling, planar=planar,
+                       restitution=0.8, law_options=options, conventions=conventions, **extra)
 
 
 @pytest.mark.parametrize("planar", [True, False], ids=["planar", "3d"])
@@ -70,17 +71,37 @@ def _scene(kind, law, options, conventions, planar):
                          ids=[f"{c[0]}-{c[2]}" for c in COHESION])
 def test_every_builtin_law_combination_gives_the_numpy_numbers(law, options, conventions,
                                                                planar):
+    """Every scene kind with CDT and without rolling resistance, the three CDT treatments
+    taken in turn (they are run-time settings of one kernel)."""
+    n = 0
     for kind in ("wall", "impulsive", "oblique"):
-        if kind == "oblique" and planar:
-            continue  # the oblique scene is 3-D
-        model = _scene(kind, law, options, conventions, planar).model()
-        for cdt in TREATMENTS:
+        for rolling in ("cdt", "none"):
+            if kind == "oblique" and planar:
+                continue  # the oblique scene is 3-D
+            cdt = TREATMENTS[n % 3]
+            n += 1
+            model = _scene(kind, law, options, conventions, rolling, planar).model()
             fast = FixedStep(dt=2e-7, cdt=cdt, kernel="compiled").run(model)
             ref = FixedStep(dt=2e-7, cdt=cdt, kernel="numpy").run(model)
             assert fast.integrator["kernel"] == "compiled"
             assert ref.integrator["kernel"] == "numpy"
-            _same(fast, ref, (kind, cdt))
-        assert 0 < np.count_nonzero(ref.detached) < ref.detached.size, kind
+            _same(fast, ref, (kind, rolling, cdt))
+            assert 0 < np.count_nonzero(ref.detached) < ref.detached.size, (kind, rolling)
+
+
+def test_a_prepared_single_run_gives_the_numpy_outcome():
+    """A search's prepared runs at batch 1 (their own buffers, reused run after run) and of
+    one row: the NumPy path's outcome at every speed, in any order."""
+    for v0 in (0.3, np.array([0.3])):
+        model = Scene.paper("wall", "sjkr", 500.0, v0=v0).model()
+        prepared = FixedStep(dt=2e-7, kernel="compiled").prepare(model)
+        for v in (0.3, 0.05, 0.16, 0.15, 0.3):
+            got = prepared.detached(np.full(np.shape(v0), v) if np.ndim(v0) else v)
+            ref = FixedStep(dt=2e-7, kernel="numpy").run(
+                Scene.paper("wall", "sjkr", 500.0, v0=np.full(np.shape(v0), v)
+                            if np.ndim(v0) else v).model()).detached
+            assert np.shape(got) == np.shape(ref) and np.array_equal(got, ref), (v0, v)
+        assert prepared.detached(0.31 if not np.ndim(v0) else np.array([0.31])) is None
 
 
 def test_spin_and_impact_scenes_and_gravity_give_the_numpy_numbers():

@@ -102,9 +102,9 @@ _EAGER_HERE = contextvars.ContextVar("granucoh_eager", default=False)
 @contextlib.contextmanager
 def eagerly():
     """Within the block, ``kernel="auto"`` compiles what its runs need, as after :func:`warm`
-    (a sweep or a figure run in the caller's process); afterwards small runs stay on NumPy
-    again, so a later run's time does not depend on what ran before. Yields whether numba
-    loads."""
+    (a sweep or a figure run in the caller's process); afterwards ``auto`` is back to its
+    rule (a kernel compiled already is used, nothing is compiled for a small run). Yields
+    whether numba loads."""
     if not available() or not _numba_loads():
         yield False
         return
@@ -150,9 +150,10 @@ _FAILED: dict = {}
 _LOCK = threading.RLock()
 
 
-def _structure(system) -> tuple:
-    """A cheap key of what a kernel depends on (its guards decide in the end)."""
-    parts = [system.space.name]
+def _structure(system, stop=None) -> tuple:
+    """A cheap key of what a kernel depends on (its guards decide in the end): the system's
+    structure and the stop rule's contacts (written into the fixed-step kernel)."""
+    parts = [system.space.name, None if stop is None else (stop.detach, stop.watch_after)]
     for b in system.bodies:
         parts.append((b.kind, b.fixed))
     for c in system.contacts:
@@ -196,21 +197,22 @@ def kernel_for(model) -> Kernel:
     raises :class:`~granucoh.jit.values.NotCompilable` where its code does not compile."""
     import weakref
 
-    system = model.system
-    known = _BY_SYSTEM.get(id(system))
+    system, stop = model.system, (model.stop.detach, model.stop.watch_after)
+    known = _BY_SYSTEM.get((id(system), stop))
     if known is not None and known[0]() is system:  # this system has passed the guards
         return known[1]
     kernel = _kernel_for(system, model)
     if len(_BY_SYSTEM) > 256:
         _BY_SYSTEM.clear()
-    _BY_SYSTEM[id(system)] = (weakref.ref(system), kernel)
+    _BY_SYSTEM[(id(system), stop)] = (weakref.ref(system), kernel)
     return kernel
 
 
 def _kernel_for(system, model) -> Kernel:
     from ..jit import kernels
 
-    return _generated(_KERNELS, _structure(system), system, lambda: kernels.fixed_step(model))
+    return _generated(_KERNELS, _structure(system, model.stop), system,
+                      lambda: kernels.fixed_step(model))
 
 
 def _generated(store: dict, key, system, generate) -> Kernel:
@@ -642,9 +644,9 @@ class Prepared:
                 # (the kernel reads the positions, spins and history and writes only ``out``)
                 self.kernel.run(0, 1, self.pos, vel, self.spin, self.history, self.table,
                                 limits, self.key, out, self.scratch)
-                status, detached = out[0, 5], out[0, 0] == 1
+                status, detached, end = out[0, 5], out[0, 0] == 1, out[:, 3].copy()
             if status == TOO_MANY_STEPS:
-                raise too_many_steps(self.stepper.name, self.stepper.max_steps, out[:, 3],
+                raise too_many_steps(self.stepper.name, self.stepper.max_steps, end,
                                      {"dt": self.dt})
             if status != 0:
                 return None

@@ -7,7 +7,9 @@ deciding everything its structure fixes (which law fills a slot, an option, a fl
 emitting the arithmetic on run-time numbers as flat Python, which :mod:`granucoh.jit.kernels`
 wraps into a numba kernel (fixed step: a member from start to its stop rule; event-driven:
 the right-hand side) and :mod:`granucoh.jit.cache` compiles once per install. There are no
-law codes and no second copy of any formula: a plugin law written to the kernel subset is
+law codes and no second copy of a law's, a slot's or the geometry's formula (the templates
+hold velocity Verlet's kick-drift-kick and the driver's stop rule, as the NumPy
+integrators do, and nothing of a law): a plugin law written to the kernel subset is
 compiled exactly like a built-in one, and one that is not runs on NumPy.
 
 Modules: :mod:`~granucoh.jit.values` (what the evaluator works with),

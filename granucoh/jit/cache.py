@@ -2,7 +2,7 @@
 
 A generated kernel is a Python file named after the hash of its source, in the kernel
 cache (``$GRANUCOH_CACHE_DIR``, else ``~/.cache/granucoh``, one folder per granucoh and
-numba version); numba keeps its machine code beside it (``cache=True``), so every later
+numba version and version of the shared compiled code); numba keeps its machine code beside it (``cache=True``), so every later
 process — the test suite included — loads it in a fraction of a second. A file is written
 once and never rewritten (numba's cache is keyed on the file's time stamp).
 
@@ -15,10 +15,12 @@ time). How long compiles take on this machine is remembered for the next estimat
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.util
 import json
 import os
+import secrets
 import sys
 import threading
 import time
@@ -56,9 +58,23 @@ def directory() -> Path:
         version = "source"
     import numba
 
-    folder = root / f"kernels-{version}-numba{numba.__version__}"
+    folder = root / f"kernels-{version}-numba{numba.__version__}-{_shared_hash()}"
     folder.mkdir(parents=True, exist_ok=True)
     return folder
+
+
+@functools.lru_cache(maxsize=None)
+def _shared_hash() -> str:
+    """A hash of the compiled code every kernel imports (``jit/shared.py`` and
+    ``model/constraints.py``): numba's cache of a kernel does not see a change to a function
+    it calls, so a change there (a source tree, an editable install) takes a new folder."""
+    from ..model import constraints
+    from . import shared
+
+    digest = hashlib.sha256()
+    for module in (shared, constraints):
+        digest.update(Path(module.__file__).read_bytes())
+    return digest.hexdigest()[:12]
 
 
 def load(source: str):
@@ -69,9 +85,14 @@ def load(source: str):
             return _MODULES[name]
         path = directory() / f"{name}.py"
         if not path.exists():
-            partial = path.with_suffix(f".{os.getpid()}.tmp")
+            partial = path.with_suffix(f".{os.getpid()}-{secrets.token_hex(4)}.tmp")
             partial.write_text(source)
-            os.replace(partial, path)  # atomic: another process may write the same file
+            try:  # written once: another process may be writing the same file, and
+                os.link(partial, path)  # a rewrite's new time stamp would void numba's cache
+            except FileExistsError:
+                pass
+            finally:
+                partial.unlink()
         spec = importlib.util.spec_from_file_location(name, path)
         module = importlib.util.module_from_spec(spec)
         sys.modules[name] = module
