@@ -224,13 +224,16 @@ def _prepared(scene: Scene, speeds: np.ndarray, integrator, rows: int):
     prepare = getattr(integrator, "prepare", None)
     if prepare is None:
         return None
-    key = (id(scene), integrator)
+    from .integrators import compiled
+
+    # (the path a stepper of kernel "auto" takes depends on compiled.preferring)
+    key = (id(scene), integrator, compiled.resolve(getattr(integrator, "kernel", "auto")))
     entry = _PREPARED.get(key)
     if entry is not None and entry[0] is scene:
         return entry[1]
     if len(_PREPARED) > 64:
         _PREPARED.clear()
-    earlier = next((p for (sid, _), (sc, p) in _PREPARED.items() if sid == id(scene)
+    earlier = next((p for (sid, *_), (sc, p) in _PREPARED.items() if sid == id(scene)
                     and sc is scene and p is not None), None)
     if earlier is not None and earlier.rows >= rows:
         prepared = earlier.restep(integrator)

@@ -70,14 +70,21 @@ def _scene(kind, law, options, conventions, rolling, planar):
 @pytest.mark.parametrize("law,options,conventions", COHESION,
                          ids=[f"{c[0]}-{c[2]}" for c in COHESION])
 def test_every_builtin_law_combination_gives_the_numpy_numbers(law, options, conventions,
-                                                               planar):
+                                                               planar, request):
     """Every scene kind with CDT and without rolling resistance, the three CDT treatments
-    taken in turn (they are run-time settings of one kernel)."""
+    taken in turn (they are run-time settings of one kernel). The other conventions change
+    the laws' options, not the scene's structure: by default they run the wall and oblique
+    scenes with CDT and the impulsive one without (every kind of contact, with and without a
+    rolling slot), the whole product with --run-slow (each combination is a kernel to
+    compile: about a minute more on two cores with the cache empty)."""
+    everything = conventions == "paper" or request.config.getoption("--run-slow")
     n = 0
     for kind in ("wall", "impulsive", "oblique"):
         for rolling in ("cdt", "none"):
             if kind == "oblique" and planar:
                 continue  # the oblique scene is 3-D
+            if not everything and (rolling == "none") != (kind == "impulsive"):
+                continue
             cdt = TREATMENTS[n % 3]
             n += 1
             model = _scene(kind, law, options, conventions, rolling, planar).model()
@@ -87,6 +94,20 @@ def test_every_builtin_law_combination_gives_the_numpy_numbers(law, options, con
             assert ref.integrator["kernel"] == "numpy"
             _same(fast, ref, (kind, rolling, cdt))
             assert 0 < np.count_nonzero(ref.detached) < ref.detached.size, (kind, rolling)
+
+
+def test_a_search_under_preferring_numpy_runs_on_numpy_after_a_compiled_one():
+    """A search's prepared runs are kept per path: a command's --kernel numpy
+    (compiled.preferring) is honoured even where the same scene and stepper ran compiled."""
+    from granucoh.escape import find_escape_velocity
+
+    scene, stepper = Scene.paper("wall", "sjkr", 500.0), FixedStep()
+    with compiled.preferring("compiled"):
+        fast = find_escape_velocity(scene, stepper)
+    with compiled.preferring("numpy"):
+        ref = find_escape_velocity(scene, stepper)
+    assert fast.integrator["kernel"] == "compiled" and ref.integrator["kernel"] == "numpy"
+    assert float(fast.escape_velocity) == pytest.approx(float(ref.escape_velocity), rel=1e-12)
 
 
 def test_a_prepared_single_run_gives_the_numpy_outcome():
@@ -293,6 +314,34 @@ def test_the_kit_checks_a_law_on_the_compiled_path():
     loop = NotASubsetSjkr(Scene.paper("wall", "sjkr", 500.0).cohesion.cohesion_energy_density)
     with pytest.raises(AssertionError, match="does not run compiled: .*cohesive_force, line"):
         testing.check_law_compiles(cohesion=loop)
+
+
+def test_generated_code_numba_refuses_runs_on_numpy_with_the_reason(monkeypatch):
+    """Where numba's own compile fails on the generated code (a bug of the generator or a
+    numba limit), ``auto`` runs on NumPy with the one-line note and "compiled" refuses it;
+    never numba's traceback."""
+    from numba.core.errors import TypingError
+
+    from granucoh.jit import cache
+
+    def broken(module, compile_now, what):
+        raise TypingError("Cannot unify float64 and none")
+
+    # a structure of its own (an option no other test of this process compiles in 3-D here)
+    model = Scene.paper("impulsive", "jkr", 700.0, v0=np.array([0.1, 0.2]), planar=False,
+                        law_options={"cohesion": {"break_at": "pull_off_force"}},
+                        rolling="none").model()
+    kernel = compiled.kernel_for(model)
+    if getattr(kernel.module, "_granucoh_compiled", False):
+        pytest.skip("this structure was compiled earlier in the process")
+    monkeypatch.setattr(cache, "compile_in_the_open", broken)
+    with pytest.raises(ValueError, match="cannot run this scene: .*numba cannot compile .*"
+                                         "TypingError: Cannot unify"):
+        FixedStep(kernel="compiled").run(model)
+    compiled.warm()
+    with pytest.warns(compiled.CompileNote, match="numba cannot compile"):
+        assert FixedStep().run(model).integrator["kernel"] == "numpy"
+    kernel.failed = None  # (the process's later tests compile it for real)
 
 
 def test_a_kernel_is_reused_only_for_models_of_the_same_structure():

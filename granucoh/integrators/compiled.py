@@ -173,6 +173,7 @@ class Kernel:
         self.run = getattr(module, generated.name if generated.name == "rates" else "run")
         self.history, self.columns = generated.history
         self._checked = None  # the system last found to pass the guards
+        self.failed = None  # why numba did not compile the generated code, where it did not
 
     def fits(self, system) -> bool:
         if self._checked is system:
@@ -253,10 +254,10 @@ def laws_why_not(model) -> str | None:
     if not _numba_loads():
         return f"numba is installed but does not load ({_BROKEN[0]})"
     try:
-        kernel_for(model)
+        failed = getattr(kernel_for(model), "failed", None)
     except NotCompilable as exc:
         return f"its code does not compile: {exc}"
-    return None
+    return f"its code does not compile: {failed}" if failed else None
 
 
 def why_not(model, record: bool = False, progress=None) -> str | None:
@@ -441,11 +442,22 @@ def _compile(kernel, arrays, system) -> None:
     """Compile (or load) ``kernel`` for these arrays' types, in the open."""
     if getattr(kernel.module, "_granucoh_compiled", False):
         return
+    from numba.core.errors import NumbaError
+
     from ..jit import cache
     from ..jit.kernels import scratch
+    from ..jit.values import NotCompilable
 
-    cache.compile_in_the_open(kernel.module, lambda: kernel.run(0, 0, *arrays, scratch(system)),
-                              "this scene's structure")
+    if kernel.failed:
+        raise NotCompilable(kernel.failed)
+    try:
+        cache.compile_in_the_open(kernel.module,
+                                  lambda: kernel.run(0, 0, *arrays, scratch(system)),
+                                  "this scene's structure")
+    except NumbaError as exc:  # generated code numba does not take: NumPy, with the reason
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        kernel.failed = f"numba cannot compile its generated kernel ({type(exc).__name__}: {first})"
+        raise NotCompilable(kernel.failed) from None
     kernel.module._granucoh_compiled = True
 
 
@@ -681,4 +693,9 @@ def prepare(stepper, model) -> Prepared | None:
         return None
     if why_not(model) is not None:
         return None
-    return Prepared(stepper, model, impact)
+    from ..jit.values import NotCompilable
+
+    try:
+        return Prepared(stepper, model, impact)
+    except NotCompilable:
+        return None  # the run the usual way notes or refuses it

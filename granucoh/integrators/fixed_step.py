@@ -201,7 +201,12 @@ class FixedStep(Stepper):
                                                and compiled.worth_it(self, model))
             why = compiled.why_not(model, record, progress) if wanted else None
             if wanted and why is None:
-                result = compiled.run(self, model)
+                from ..jit.values import NotCompilable
+
+                try:
+                    result = compiled.run(self, model)
+                except NotCompilable as exc:  # numba did not take the generated code
+                    result, why = None, f"its code does not compile: {exc}"
                 if result is not None:
                     return result
             if kernel == "compiled" and why is not None:
