@@ -53,6 +53,7 @@ import attrs
 import numpy as np
 
 from . import _validate as v
+from ._identity import ByIdentity
 from .analytic import escape_velocity as analytic_escape_velocity
 from .integrators.fixed_step import FixedStep, StepBudgetError
 from .results import setting_text
@@ -194,26 +195,21 @@ def _plain(a):
         if a.ndim == 1 else a.tolist()
 
 
-_MODELS: dict = {}
+_MODELS = ByIdentity(64)
 
 
 def _model(scene: Scene, speeds: np.ndarray):
     """The model of ``scene`` at ``speeds``: the last one built for this scene and batch shape
     moved to them (its system kept: a search changes only the speeds between rounds), or a
     new one."""
-    key = (id(scene), np.shape(speeds))
-    last = _MODELS.get(key)
-    if last is not None and last[0] is scene:
-        model = last[1].at_speeds(speeds)
-    else:
-        model = attrs.evolve(scene, v0=speeds).model()
-    if len(_MODELS) > 64:
-        _MODELS.clear()
-    _MODELS[key] = (scene, model)
-    return model
+    last = _MODELS.get(scene, np.shape(speeds))
+    model = (attrs.evolve(scene, v0=speeds).model() if last is None
+             else last.at_speeds(speeds))
+    return _MODELS.put(scene, np.shape(speeds), model)
 
 
-_PREPARED: dict = {}
+_PREPARED = ByIdentity(64)
+_NONE = object()  # (a scene the integrator has no prepared runs for)
 
 
 def _prepared(scene: Scene, speeds: np.ndarray, integrator, rows: int):
@@ -227,21 +223,17 @@ def _prepared(scene: Scene, speeds: np.ndarray, integrator, rows: int):
     from .integrators import compiled
 
     # (the path a stepper of kernel "auto" takes depends on compiled.preferring)
-    key = (id(scene), integrator, compiled.resolve(getattr(integrator, "kernel", "auto")))
-    entry = _PREPARED.get(key)
-    if entry is not None and entry[0] is scene:
-        return entry[1]
-    if len(_PREPARED) > 64:
-        _PREPARED.clear()
-    earlier = next((p for (sid, *_), (sc, p) in _PREPARED.items() if sid == id(scene)
-                    and sc is scene and p is not None), None)
+    key = (integrator, compiled.resolve(getattr(integrator, "kernel", "auto")))
+    known = _PREPARED.get(scene, key, _NONE)
+    if known is not _NONE:
+        return known
+    earlier = next((p for p in _PREPARED.values_of(scene) if p is not None), None)
     if earlier is not None and earlier.rows >= rows:
         prepared = earlier.restep(integrator)
     else:
         padded = np.concatenate([speeds] + [speeds[-1:]] * max(rows - len(speeds), 0))
         prepared = prepare(_model(scene, padded))
-    _PREPARED[key] = (scene, prepared)
-    return prepared
+    return _PREPARED.put(scene, key, prepared)
 
 
 def _outcomes(scene: Scene, speeds: np.ndarray, integrator, used: dict,

@@ -29,6 +29,8 @@ import math
 import attrs
 import numpy as np
 
+from ._identity import ByIdentity
+
 __all__ = ["Mode", "StabilityReport", "stability", "member_limits", "describe_member",
            "StabilityWarning"]
 
@@ -160,7 +162,7 @@ def _expected(model):
             yield c, delta
 
 
-_REPORTS: dict = {}
+_REPORTS = ByIdentity(1024)  # per system and overlaps (kept while the system lives)
 
 
 def stability(model) -> StabilityReport:
@@ -171,26 +173,14 @@ def stability(model) -> StabilityReport:
     at given overlaps is made once (a search asks again every round, its system the same).
     """
     expected = [(c, _worst(delta)) for c, delta in _expected(model)]
-    memo = _memo(model.system)
     key = tuple((c.label, delta) for c, delta in expected)
-    if key not in memo:
+    report = _REPORTS.get(model.system, key)
+    if report is None:
         modes = []
         for c, delta in expected:
             modes.extend(m for m in _modes_of(model.system, c, delta) if m.stiffness > 0)
-        memo[key] = StabilityReport(tuple(modes))
-    return memo[key]
-
-
-def _memo(system) -> dict:
-    """The reports made for ``system`` so far (kept while the system lives)."""
-    import weakref
-
-    entry = _REPORTS.get(id(system))
-    if entry is None or entry[0]() is not system:
-        if len(_REPORTS) > 256:
-            _REPORTS.clear()
-        entry = _REPORTS[id(system)] = (weakref.ref(system), {})
-    return entry[1]
+        report = _REPORTS.put(model.system, key, StabilityReport(tuple(modes)))
+    return report
 
 
 def member_limits(model) -> np.ndarray:

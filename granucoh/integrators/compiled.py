@@ -37,11 +37,12 @@ import warnings
 
 import numpy as np
 
+from .._identity import ByIdentity
 from .driver import conservative, too_many_steps
 from .result import RunResult
 
-__all__ = ["available", "why_not", "laws_why_not", "run", "warm", "eagerly", "refused", "KERNELS",
-           "CompileNote", "kernel_for", "preferring", "resolve"]
+__all__ = ["available", "why_not", "laws_why_not", "run", "warm", "eagerly", "refused",
+           "KERNELS", "CompileNote", "kernel_for", "preferring", "resolve", "check_kernel"]
 
 #: Where an integrator's hot loop runs (``FixedStep`` and ``EventDriven``'s ``kernel``):
 #: "auto" (compiled where it can and it pays, else NumPy), "numpy" (the reference) or
@@ -118,14 +119,19 @@ def eagerly():
 _PREFERRED = contextvars.ContextVar("granucoh_kernel", default="auto")
 
 
+def check_kernel(kernel, name: str = "kernel") -> None:
+    """A ``kernel`` setting must be one of :data:`KERNELS` (``name`` says where it came from)."""
+    if kernel not in KERNELS:
+        raise ValueError(f"{name} must be one of {', '.join(map(repr, KERNELS))}, got "
+                         f"{kernel!r}")
+
+
 @contextlib.contextmanager
 def preferring(kernel: str):
     """Within the block, a stepper whose ``kernel`` is "auto" takes ``kernel`` instead: a
     command's ``--kernel`` for the steppers that code it calls builds itself (the figures).
     "auto" leaves them as they are."""
-    if kernel not in KERNELS:
-        raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got "
-                         f"{kernel!r}")
+    check_kernel(kernel)
     token = _PREFERRED.set(kernel)
     try:
         yield
@@ -190,23 +196,17 @@ class Kernel:
         return ok
 
 
-_BY_SYSTEM: dict = {}
+_BY_SYSTEM = ByIdentity(256)  # the kernel whose guards a system (and stop rule) has passed
 
 
 def kernel_for(model) -> Kernel:
     """The compiled kernel of ``model``'s structure (generated and loaded once per process);
     raises :class:`~granucoh.jit.values.NotCompilable` where its code does not compile."""
-    import weakref
-
     system, stop = model.system, (model.stop.detach, model.stop.watch_after)
-    known = _BY_SYSTEM.get((id(system), stop))
-    if known is not None and known[0]() is system:  # this system has passed the guards
-        return known[1]
-    kernel = _kernel_for(system, model)
-    if len(_BY_SYSTEM) > 256:
-        _BY_SYSTEM.clear()
-    _BY_SYSTEM[(id(system), stop)] = (weakref.ref(system), kernel)
-    return kernel
+    known = _BY_SYSTEM.get(system, stop)
+    if known is not None:
+        return known
+    return _BY_SYSTEM.put(system, stop, _kernel_for(system, model))
 
 
 def _kernel_for(system, model) -> Kernel:
@@ -317,22 +317,15 @@ def _members(x, shape, members):
         np.full(members, float(x))
 
 
-_TABLES: dict = {}
+_TABLES = ByIdentity(256)
 
 
 def _table(kernel, system, shape, members) -> np.ndarray:
     """The parameter table of ``system`` for ``kernel``, read once per system and batch shape
     (a search moves its system to new speeds every round: its parameters stay)."""
-    import weakref
-
-    key = (id(system), id(kernel), shape)
-    entry = _TABLES.get(key)
-    if entry is not None and entry[0]() is system:
-        return entry[1]
-    if len(_TABLES) > 256:
-        _TABLES.clear()
-    table = _params(kernel, system, shape, members)
-    _TABLES[key] = (weakref.ref(system), table)
+    table = _TABLES.get(system, (id(kernel), shape))
+    if table is None:
+        table = _TABLES.put(system, (id(kernel), shape), _params(kernel, system, shape, members))
     return table
 
 
