@@ -342,14 +342,12 @@ def make_integrator(integrator: str = "verlet", dt: float | None = None, method:
     """An integrator by its command-line name (:data:`granucoh.integrators.INTEGRATORS`):
     ``"verlet"`` (fixed step; dt None is "auto") or ``"ivp"`` (solve_ivp with events);
     ``kernel`` where its hot loop runs: "auto", "numpy" or "compiled"."""
-    from .integrators import INTEGRATORS, KERNELS
+    from .integrators import INTEGRATORS, compiled
 
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(map(repr, INTEGRATORS))}, "
                          f"got {integrator!r}")
-    if kernel not in KERNELS:
-        raise ValueError(f"kernel must be one of {', '.join(map(repr, KERNELS))}, got "
-                         f"{kernel!r}")
+    compiled.check_kernel(kernel)
     return INTEGRATORS[integrator].from_options(dt=dt, method=method, rtol=rtol, atol=atol,
                                                 kernel=kernel)
 

@@ -207,11 +207,9 @@ def _check_settings(s: dict, source: str) -> None:
     if isinstance(c, bool) or not isinstance(c, (int, float)) or not 0.5 <= c < 1:
         raise ValueError(f"{where} confidence must be in [0.5, 1), got {c!r}")
     from .impact import JUMPS
-    from .integrators import KERNELS
+    from .integrators import compiled
 
-    if s["kernel"] not in KERNELS:
-        raise ValueError(f"{where} kernel must be one of {', '.join(map(repr, KERNELS))}, got "
-                         f"{s['kernel']!r}")
+    compiled.check_kernel(s["kernel"], f"{where} kernel")
     if s["jump"] not in JUMPS:
         raise ValueError(f"{where} jump must be one of {', '.join(map(repr, JUMPS))}, got "
                          f"{s['jump']!r}")
