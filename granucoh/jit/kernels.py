@@ -457,7 +457,7 @@ def _invoke_solve(t: _Template, pending: tuple, code: list, target, clamp: bool,
             return Seq([Static(0.0)] * shape[0], True)
         return Seq([zeros(*shape[1:]) for _ in range(shape[0])], True)
 
-    work = Seq([zeros(n, 3), zeros(n, n), zeros(n), zeros(n), zeros(n), zeros(n, n), zeros(n)])
+    work = Seq([zeros(*shape) for shape in constraints.work_shapes(n)])
     ev.reset(code)
     ok = ev.invoke(constraints.solve, Static(t.rdim == 1), Static(n), Static(pending),
                    Static(tuple(places)), Static(tuple(first)), Static(tuple(second)),
@@ -717,8 +717,7 @@ def scratch(system):
     nc, nf = max(len(system.contacts), 1), max(len(system.free), 1)
     return (np.zeros((nf, 3)), np.zeros((nc, 3)), np.zeros((nc, 3)), np.zeros(nc),
             np.zeros(nc, dtype=np.int64), np.zeros(nc, dtype=np.int64), np.zeros(nf),
-            np.zeros((nc, nc)), (np.zeros((nc, 3)), np.zeros((nc, nc)), np.zeros(nc),
-                                 np.zeros(nc), np.zeros(nc), np.zeros((nc, nc)), np.zeros(nc)))
+            np.zeros((nc, nc)), tuple(np.zeros(shape) for shape in constraints.work_shapes(nc)))
 
 
 def fixed_step(model) -> Generated:

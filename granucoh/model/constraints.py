@@ -201,6 +201,12 @@ def _apply(i, j, inv, alpha, k, torque) -> None:
         alpha[j, k] = alpha[j, k] - torque * inv[j]
 
 
+def work_shapes(n: int) -> tuple:
+    """The shapes of :func:`solve`'s ``work`` for ``n`` contacts: (torques, A, need, limits,
+    t, scratch, rhs)."""
+    return ((n, 3), (n, n), (n,), (n,), (n,), (n, n), (n,))
+
+
 def solve(planar, n, pending, places, first, second, inv, a_full, alpha, rolling, normals,
           limits, target, clamp, work, sweeps=MAX_SWEEPS) -> bool:
     """The constraint torques of the ``n`` pending contacts (``pending[x]`` their indices,
@@ -209,7 +215,8 @@ def solve(planar, n, pending, places, first, second, inv, a_full, alpha, rolling
     rolling part of omega_rel of contact c; ``normals[c]`` its normal (3-D); ``target``:
     -1/dt (stick) or 0 (the event-driven lock). False where ``sweeps`` sweeps do not
     converge (the compiled path tries a few in line first, then all of them).
-    ``work``: (torques, A, need, limits, t, scratch, rhs), each of at least n."""
+    ``work``: (torques, A, need, limits, t, scratch, rhs), of :func:`work_shapes` for at
+    least n."""
     torques, a, need, lim, t, scratch, rhs = work
     if not planar:
         return _spatial(n, pending, first, second, inv, a_full, alpha, rolling, normals,

@@ -314,8 +314,7 @@ class System:
         inv = [self.inv_inertia[b, 0] for b in range(len(self.free))]
         places = [0] * n
         constraints.order(index, n, key, places)
-        work = ([[0.0] * 3 for _ in range(n)], [[0.0] * n for _ in range(n)], [0.0] * n,
-                [0.0] * n, [0.0] * n, [[0.0] * n for _ in range(n)], [0.0] * n)
+        work = tuple(np.zeros(shape).tolist() for shape in constraints.work_shapes(n))
         if not constraints.solve(sp.rdim == 1, n, index, places, first, second, inv, a, alpha,
                                  rolling, normals, limits, target, clamp, work):
             raise constraints.not_converged(n)
