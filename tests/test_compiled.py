@@ -152,6 +152,14 @@ def test_auto_takes_the_compiled_path_and_the_escape_velocity_is_unchanged():
     assert float(fast.error_estimate) == pytest.approx(float(ref.error_estimate), rel=1e-9)
 
 
+@pytest.mark.parametrize("given", ["0", "-2", "two", "1.5"])
+def test_a_bad_thread_count_is_refused_naming_it(monkeypatch, given):
+    monkeypatch.setenv("GRANUCOH_THREADS", given)
+    with pytest.raises(ValueError, match=f"GRANUCOH_THREADS must be a whole number >= 1, got "
+                                         f"'{given}'"):
+        compiled.threads()
+
+
 def test_the_numbers_do_not_depend_on_the_thread_count(monkeypatch):
     model = Scene.paper("wall", "sjkr", 500.0, v0=np.linspace(0.05, 0.5, 64),
                         theta=np.radians(30.0)).model()

@@ -403,7 +403,10 @@ def threads() -> int:
     (``GRANUCOH_THREADS`` to set)."""
     given = os.environ.get("GRANUCOH_THREADS")
     if given:
-        return max(1, int(given))
+        n = int(given) if given.strip().isdigit() else 0
+        if n < 1:
+            raise ValueError(f"GRANUCOH_THREADS must be a whole number >= 1, got {given!r}")
+        return n
     if not _CORES:
         _CORES.append(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
                       else os.cpu_count() or 1)
