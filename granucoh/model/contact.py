@@ -220,8 +220,8 @@ class ContactModel:
             out.history["bonded"] = self.normal.advance(g.overlap, bonded)
         if self.tangential is not None:
             parts = self.tangential.parts(g.overlap, radius, cap)
-            ft, spring, _ = self.tangential.step(space, g.normal, history["spring"], g.sliding,
-                                                 dt, parts)
+            ft, spring, _ = self.tangential.step(space, _plane(g), history["spring"],
+                                                 g.sliding, dt, parts)
             if not everyone:
                 ft, spring = space.where(active, ft), space.where(active, spring)
             out.ft, out.history["spring"] = ft, spring
@@ -242,8 +242,8 @@ class ContactModel:
         else:
             out.normal_stiffness = self.contact.normal_stiffness(g.overlap, self.pair, out.radius)
             parts = slot.parts(out.normal_stiffness, force)
-            torque, spring = slot.step(space, g.normal, history["rolling_spring"], g.rolling,
-                                       dt, parts)
+            torque, spring = slot.step(space, _plane(g), history["rolling_spring"],
+                                       g.rolling, dt, parts)
             out.history["rolling_spring"] = spring if everyone else space.where(out.active,
                                                                                 spring)
         out.torque = torque if everyone else space.where(out.active, torque)
@@ -518,3 +518,9 @@ def _check_combination(contact, cohesion, rolling) -> None:
         raise ContactBuildError(f"rolling law {rolling.name!r} has style {style!r}, which no "
                                 f"slot takes (with contact law {contact.name!r}); expected "
                                 "'direct', 'constraint' or 'spring'")
+
+
+def _plane(g: Geometry):
+    """The normal a slot's spring is transported to, or None where the tangent plane never
+    turns (a wall: the spring already lies in it, and transporting it changes nothing)."""
+    return None if g.fixed else g.normal

@@ -35,13 +35,15 @@ class Geometry:
     """
 
     __slots__ = ("normal", "overlap", "_rate", "sliding", "lever_first", "lever_second",
-                 "rolling", "normal_rate", "skipped", "_relative", "_space")
+                 "rolling", "normal_rate", "skipped", "_relative", "_space", "fixed")
 
     def __init__(self, overlap, normal=None, rate=None, sliding=None, lever_first=None,
                  lever_second=None, rolling=None, normal_rate=None, skipped=False,
-                 relative=None, space=None):
+                 relative=None, space=None, fixed=False):
         self.overlap = overlap
         self.normal = normal
+        #: the tangent plane never turns (a wall): a spring in it needs no transport
+        self.fixed = fixed
         self._rate = rate
         self._relative, self._space = relative, space
         self.sliding = sliding
@@ -121,4 +123,4 @@ def sphere_wall(space: Space, first, reach=None, normal_rate=False) -> Geometry:
     sliding = space.add(space.wall_tangent(v1), space.spin_slide(height, w1, n))
     n_dot = space.scale(0.0, n) if normal_rate else None
     return Geometry(delta, n, None, sliding, height, 0.0, space.rolling_part(w1, n), n_dot,
-                    relative=(v1[-1],), space=_LastAxis)
+                    relative=(v1[-1],), space=_LastAxis, fixed=True)

@@ -117,7 +117,8 @@ class Space:
         raise NotImplementedError
 
     def transport(self, xi, n):
-        """A tangential spring carried into the tangent plane of n, keeping its length."""
+        """A tangential spring carried into the tangent plane of n, keeping its length
+        (n None: a plane that does not turn, where the spring already lies)."""
         raise NotImplementedError
 
     def rolling_part(self, w, n):
@@ -235,6 +236,8 @@ class _Spatial(Space):
         return t
 
     def transport(self, xi, n):
+        if n is None:
+            return xi
         # project onto the new tangent plane and restore the length (LIGGGHTS/LAMMPS)
         along = _dot(xi, n)
         proj = tuple(a - along * b for a, b in zip(xi, n))
