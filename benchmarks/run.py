@@ -36,6 +36,9 @@ Figures:
   the cached load, in a subprocess.
 * ``table3_compiled_seconds``: all eight Table 3 values, each certified to 0.5 %, on the
   compiled path (kernels loaded first), with their largest error against the reference.
+* ``fraction_dem_seconds``: ``granucoh fraction examples/scenes/inhaler.toml`` at its defaults
+  (the DEM method, three levels at half-width 0.01, compiled path, kernels loaded first),
+  end to end, once; with each level's sample count and fraction. Target: <= 60 s.
 * ``event_driven_vs_verlet``: two Table 3 searches by each integrator at the defaults.
 * ``map_1000``: 1000-point Bo x theta maps of the wall and the impulsive scene at the
   defaults, each as a sweep on two processes, and on a 64-point subset the batched search
@@ -386,6 +389,22 @@ def table3_compiled(repeat):
             "simulations": sum(x.simulations for r in res for x in res[r])}
 
 
+def fraction_dem():
+    """The example inhaler file's detached fraction by DEM at its defaults, timed once."""
+    from granucoh.fraction import load, run
+
+    spec = load(HERE.parent / "examples" / "scenes" / "inhaler.toml")
+    small = load(HERE.parent / "examples" / "scenes" / "inhaler.toml",
+                 {"half_width": 0.2, "check": 1})
+    run(small)  # the kernels loaded (compiled once per install) before the clock starts
+    start = time.perf_counter()
+    result = run(spec)
+    seconds = time.perf_counter() - start
+    return {"seconds": seconds, "levels": [
+        {k: row[k] for k in ("level", "samples", "fraction", "interval", "kernel")}
+        for row in result["levels"]]}
+
+
 def event_driven_vs_verlet(repeat):
     """Table 3's searches with RF at Bo = 500 and 5000 at the default accuracy (0.5 % with
     the error estimate) by Verlet (dt = "auto") on the NumPy and the compiled path, and by the
@@ -519,6 +538,7 @@ def main(argv=None):
                 "sweep": sweep_batched_vs_pointwise,
                 "compiled": lambda: compiled_throughput(ns.repeat),
                 "table3_compiled": lambda: table3_compiled(ns.repeat),
+                "fraction_dem": fraction_dem,
                 "event_driven": lambda: event_driven_vs_verlet(1),
                 "map": map_1000}
     if ns.only:
@@ -549,6 +569,8 @@ def main(argv=None):
         "compiled_throughput": got["compiled"],
         "table3_compiled_seconds": got["table3_compiled"].get("seconds"),
         "table3_compiled": got["table3_compiled"],
+        "fraction_dem_seconds": got["fraction_dem"]["seconds"],
+        "fraction_dem": got["fraction_dem"],
         "event_driven_vs_verlet": got["event_driven"],
         "map_1000": got["map"],
         "machine": machine(),
@@ -605,6 +627,10 @@ def main(argv=None):
         print(f"Table 3 on the compiled path: {tc['seconds']:.3f} s for all "
               f"eight, certified 0.5 %: {tc['met']}, largest error "
               f"{tc['max_relative_error']:.2%}")
+    fd = result["fraction_dem"]
+    print(f"the inhaler file's fraction by DEM, three levels at half-width 0.01: "
+          f"{fd['seconds']:.1f} s (target <= 60 s); " + ", ".join(
+              f"{r['level']:g}: {r['fraction']:.4f} of {r['samples']:,}" for r in fd["levels"]))
     for bond, row in result["event_driven_vs_verlet"].items():
         sec = {k: row[k]["seconds"] for k in ("verlet_numpy", "verlet_compiled",
                                               "event_driven_numpy", "event_driven")}

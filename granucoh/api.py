@@ -471,11 +471,13 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
 
 
 
-def fraction(file: str, progress=None, **overrides: Any) -> dict[str, Any]:
+def fraction(file: str, progress=None, report=None, **overrides: Any) -> dict[str, Any]:
     """The detached fraction of a scene file's impact distribution (:mod:`granucoh.fraction`):
-    per level, the fraction, its Wilson interval and the DEM check; ``overrides`` replace
-    [fraction] settings (samples, seed, check, confidence, jump, kernel)."""
+    per level, the fraction by DEM with its interval, the step check and the analytic
+    shortcut's bias (or, ``method="analytic"``, the shortcut with its DEM check);
+    ``overrides`` replace [fraction] settings (method, half_width, max_samples, samples,
+    seed, check, confidence, jump, kernel); ``report(line)`` gets the time estimate."""
     from .fraction import load, run
 
     return _plain({"granucoh_version": version(), "file": file,
-                   **run(load(file, overrides), progress)})
+                   **run(load(file, overrides), progress, report)})

@@ -421,14 +421,23 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sweep_parser(sub)
 
     p = sub.add_parser("fraction", help="detached fraction for an impact distribution "
-                                        "(scene file; Monte Carlo with a DEM check)")
+                                        "(scene file; DEM runs of sampled impacts)")
     p.add_argument("file", metavar="SCENE.toml", help="scene file with a [fraction] table")
+    p.add_argument("--method", choices=("dem", "analytic"),
+                   help="dem: the share of DEM runs that detach (default); analytic: the "
+                        "analytic shortcut, with its bias against DEM on --check samples")
+    p.add_argument("--half-width", type=_number("--half-width", within=(1e-4, 0.5)),
+                   metavar="H", help="dem: samples until the interval's half-width is H "
+                                     "(default the file's, else 0.01)")
+    p.add_argument("--max-samples", type=_count("--max-samples", 1_000_000), metavar="N",
+                   help="dem: at most N samples per level (default the file's, else 20,000)")
     p.add_argument("--samples", type=_count("--samples", 100_000_000), metavar="N",
-                   help="Monte Carlo samples per level (default: the file's, else 1e6)")
+                   help="analytic: samples per level (default the file's, else 1e6)")
     p.add_argument("--seed", type=int, metavar="S", help="random seed (default the file's)")
     p.add_argument("--check", type=int, metavar="K",
-                   help="DEM runs on a random subset per level (0: none; default the file's)")
-    _add_kernel_option(p, None, " of the DEM check (wins over the file's [fraction] kernel)")
+                   help="dem: K samples rerun at half the step; analytic: K samples run by DEM "
+                        "(0: none; default the file's, else 32)")
+    _add_kernel_option(p, None, " of the DEM runs (wins over the file's [fraction] kernel)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _add_progress_option(p)
 
@@ -564,21 +573,55 @@ def _print_simulate(result: dict) -> None:
 def _print_fraction(result: dict) -> None:
     st = result["settings"]
     key = result["level_key"]
-    print(f"{result['file']}: law {st['law']}, {st['samples']:,} samples per level, API "
-          f"positions {result['positions']}, {result['model']}; "
-          f"{st['confidence']:.0%} Wilson intervals")
+    dem = st["method"] == "dem"
+    count = (f"until the half-width is {st['half_width']:g} (at most {st['max_samples']:,})"
+             if dem else f"{st['samples']:,} samples per level")
+    print(f"{result['file']}: law {st['law']}, {result['model']}, {count}; API positions "
+          f"{result['positions']}; {st['confidence']:.0%} intervals")
     for row in result["levels"]:
         lo, hi = row["interval"]
         head = f"{key} = {row['level']:g}: " if key else ""
-        print(f"  {head}detached fraction {row['fraction']:.4f} [{lo:.4f}, {hi:.4f}]")
+        if dem:
+            print(f"  {head}detached fraction {row['fraction']:.4f} [{lo:.4f}, {hi:.4f}] "
+                  f"(DEM, {row['samples']:,} APIs, {row['space']}, kernel {row['kernel']})")
+            if row["failed"]:
+                runs = "run" if row["failed"] == 1 else "runs"
+                print(f"    {row['failed']} {runs} failed (the state stopped being finite or the "
+                      "coupled rolling constraints did not converge): the interval covers "
+                      "either verdict for them")
+            if not row["half_width_reached"]:
+                print(f"    the half-width {st['half_width']:g} is not reached within "
+                      f"max_samples = {st['max_samples']:,}")
+            disc = row["discretisation"]
+            if disc["runs"] and disc["flips"]:
+                d_lo, d_hi = disc["interval"]
+                print(f"    step check: {disc['flips']} of {disc['runs']} verdicts change at "
+                      f"half the step: shift {disc['difference']:+.4f} [{d_lo:+.4f}, "
+                      f"{d_hi:+.4f}], folded into the interval")
+            elif disc["runs"]:
+                print(f"    step check: none of {disc['runs']} verdicts changes at half the "
+                      f"step (the rate of change below {disc['flip_rate_upper']:.1%})")
+            bias = row["analytic"]["bias"]
+            b_lo, b_hi = bias["interval"]
+            print(f"    the analytic shortcut on the same samples: {row['analytic']['fraction']:.4f}"
+                  f", bias {bias['difference']:+.4f} [{b_lo:+.4f}, {b_hi:+.4f}]")
+            if row["pressed_share"] > 0:
+                print(f"    {row['pressed_share']:.1%} of the APIs lie in the cap under the "
+                      "contact point, pressed between carrier and wall: counted as staying")
+            continue
+        print(f"  {head}detached fraction {row['fraction']:.4f} [{lo:.4f}, {hi:.4f}] "
+              "(analytic shortcut, sampling error only)")
         check = row.get("dem_check")
         if check and not check["runs"]:
             print("    DEM check: no sample the DEM scene can start (all in the cap under the "
                   "contact point)")
         if check and check["runs"]:
-            print(f"    DEM check, {check['runs']} random samples: DEM detaches "
-                  f"{check['dem_detached']}, the analytic model {check['analytic_detached']}; "
-                  f"same verdict {check['agree']}/{check['runs']} ({check['agreement']:.0%})")
+            bias = check["bias"]
+            b_lo, b_hi = bias["interval"]
+            print(f"    its bias against DEM on {check['runs']} random samples: "
+                  f"{bias['difference']:+.4f} [{b_lo:+.4f}, {b_hi:+.4f}] (DEM detaches "
+                  f"{check['dem_detached']}, the shortcut {check['analytic_detached']}; same "
+                  f"verdict {check['agree']}/{check['runs']})")
 
 
 def _print_export(result: dict) -> None:
@@ -747,12 +790,15 @@ def _run(ns: argparse.Namespace):
                                                    bar.update(tally.simulations - bar.n))))
         return result, _print_escape
     if ns.command == "fraction":
-        overrides = {k: getattr(ns, k) for k in ("samples", "seed", "check", "kernel")
+        overrides = {k: getattr(ns, k) for k in ("method", "half_width", "max_samples",
+                                                  "samples", "seed", "check", "kernel")
                      if getattr(ns, k) is not None}
-        bar = _bar(ns, "fraction", "step")
+        bar = _bar(ns, "fraction", "batch")
         with _closing(bar):
             result = api.fraction(ns.file, progress=None if bar is None else (
-                lambda what: (bar.set_postfix_str(what), bar.update(1))), **overrides)
+                lambda what: (bar.set_postfix_str(what), bar.update(1))),
+                report=None if ns.no_progress else (
+                    lambda line: print(f"granucoh: {line}", file=sys.stderr)), **overrides)
         return result, _print_fraction
     if ns.command == "export":
         options = _dem_args(ns)

@@ -1,25 +1,42 @@
-"""The detached fraction for an inhaler's impact distribution: Monte Carlo over impacts.
+"""The detached fraction for an inhaler's impact distribution, by DEM.
 
 ``granucoh fraction SCENE.toml`` answers the paper's Sec. 4.8 question — at the impacts
 inside an inhaler, which share of the API comes off? — for distributions of impact speed,
 impact angle, API radius and adhesion (pull-off force or Bond number), with the API
-positions uniform over the carrier's surface. Each sample is one API at one impact, judged
-by the analytical model (:mod:`granucoh.impact`: the carrier's velocity jump and Eq. 24's
-energy balance); the fraction comes with a Wilson score interval at the stated confidence,
-whose half-width shrinks as 1/sqrt(samples). A random subset is then run by DEM (the
-oblique scene, which is the wall scene at alpha = 0) and the agreement reported: the
-analytical shortcut is only as good as that check says.
+positions uniform over the carrier's surface (or as the file gives them).
+
+``method = "dem"`` (the default): each sample is one DEM run of the oblique scene (the
+wall scene at alpha = 0; planar for normal impacts, where the API's azimuth does not
+matter), at the step ``dt="auto"`` gives it as a scene of its own, run in batches on the
+fastest path. The fraction is the share of runs in which the API detaches, with the Wilson
+score interval of those runs; samples are drawn in blocks until the interval's half-width
+is ``half_width`` (or ``max_samples``). ``check`` of the samples are rerun at half the step:
+where a verdict changes, the shift (with its paired interval) is folded into the interval.
+An API drawn in the cap under the contact point is pressed between carrier and wall, where
+the scene cannot start it: it stays (as in :mod:`granucoh.mixture`), and its share is
+reported. Beside each fraction: the
+analytic shortcut on the same samples and its bias against DEM (a paired interval), and
+the map of runs and detachments by the API's polar position and the impact angle.
+
+``method = "analytic"``: each sample is judged by the analytical model
+(:mod:`granucoh.impact`: the carrier's velocity jump and Eq. 24's energy balance), over
+``samples`` samples — quick screening; its interval is sampling error only, so ``check``
+samples are run by DEM and the shortcut's bias against them reported.
 
 A scene file::
 
     [fraction]
     law = "jkr"            # any registered cohesion law
-    samples = 1000000
+    method = "dem"         # or "analytic"
+    half_width = 0.01      # dem: the interval's half-width to reach
+    max_samples = 20000    # dem: at most this many DEM runs per level
+    batch = 1024           # dem: runs per batch (changes the speed, not the numbers)
+    samples = 1000000      # analytic: samples per level
     seed = 2026
     confidence = 0.95
-    check = 32             # DEM runs on a random subset (0: none)
-    jump = "paper"         # the velocity jump: "paper" (the carrier stops) or "rigid"
-    kernel = "auto"        # where the DEM check runs: "auto", "numpy" or "compiled"
+    check = 32             # dem: reruns at half the step; analytic: DEM runs (0: none)
+    jump = "paper"         # the analytic velocity jump: "paper" (the carrier stops) or "rigid"
+    kernel = "auto"        # where the DEM runs go: "auto", "numpy" or "compiled"
 
     [fraction.distributions]
     v0 = { dist = "uniform", loc = 3.0, scale = 1.0 }    # m/s
@@ -27,11 +44,13 @@ A scene file::
     api_radius = 2.5e-6                                  # m
     carrier_radius = 100e-6                              # m
     pull_off_force = [2.5e-9, 25e-9, 250e-9]             # a list: one fraction per value
+    # theta_deg, phi_deg: the API's elevation below the equator and azimuth (default:
+    # uniform over the surface)
 
 A table ``{dist = NAME, ...}`` is a ``scipy.stats`` distribution with its parameters
 (``loc``, ``scale``, shape parameters by name); samples outside the physical range are
 refused, not clipped. Exactly one of ``pull_off_force`` (N) and ``bond`` sets the
-adhesion. At most one key may be a list.
+adhesion. At most one key may be a list. A setting only the other method reads is refused.
 """
 
 from __future__ import annotations
@@ -50,19 +69,29 @@ from .materials import PHYSICAL_RANGES
 __all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "escape_ratios",
            "DEFAULTS"]
 
-DEFAULTS = {"law": "jkr", "samples": 1_000_000, "seed": 2026, "confidence": 0.95, "check": 32,
+DEFAULTS = {"law": "jkr", "method": "dem", "half_width": 0.01, "max_samples": 20_000,
+            "batch": 1024, "samples": 1_000_000, "seed": 2026, "confidence": 0.95, "check": 32,
             "jump": "paper", "kernel": "auto"}
-KEYS = ("v0", "alpha_deg", "api_radius", "carrier_radius", "pull_off_force", "bond")
+METHODS = ("dem", "analytic")
+#: the settings only one method reads (given for the other: refused, naming the one that would)
+ONLY = {"half_width": "dem", "max_samples": "dem", "batch": "dem", "samples": "analytic"}
+KEYS = ("v0", "alpha_deg", "api_radius", "carrier_radius", "pull_off_force", "bond",
+        "theta_deg", "phi_deg")
 #: The physical range of each sampled quantity (the command line's: radii and the Bond
 #: number from granucoh.materials and granucoh.bond, v0 and alpha as for an impact scene).
-RANGES = {"v0": (1e-6, 1e3), "alpha_deg": (0.0, 89.0),
+RANGES = {"v0": (1e-6, 1e3), "alpha_deg": (0.0, 89.0), "theta_deg": (-90.0, 90.0),
+          "phi_deg": (0.0, 360.0),
           "api_radius": PHYSICAL_RANGES["radius"], "carrier_radius": PHYSICAL_RANGES["radius"],
           "pull_off_force": (1e-15, 1e-3), "bond": BOND_RANGE}
 DEFAULT_DISTRIBUTIONS = {"v0": {"dist": "uniform", "loc": 3.0, "scale": 1.0},
                          "alpha_deg": 0.0, "api_radius": 2.5e-6, "carrier_radius": 100e-6,
                          "pull_off_force": [2.5e-9, 25e-9, 250e-9]}
 MAX_SAMPLES = 100_000_000
+MAX_DEM_SAMPLES = 1_000_000
 MAX_CHECK = 1024
+#: DEM samples are drawn and judged in blocks of this many (the stop rule looks after each
+#: block, whatever the batch size, so the numbers do not depend on ``batch``)
+BLOCK = 256
 
 
 class FractionSpec:
@@ -156,6 +185,12 @@ def parse(text: str, source: str = "<string>", overrides: dict | None = None) ->
                              f"{', '.join(DEFAULTS)} or the [fraction.distributions] table")
         settings[key] = val
     _check_settings(settings, source)
+    for key, method in ONLY.items():
+        if key in table and settings["method"] != method:
+            other = ("the DEM count follows half_width, up to max_samples" if method ==
+                     "analytic" else "the analytic method's count is samples")
+            raise ValueError(f"{source}: [fraction] {key} is read by method = {method!r} only "
+                             f"(this file's method is {settings['method']!r}: {other})")
     dists = dict(DEFAULT_DISTRIBUTIONS)
     if given is not None:
         if not isinstance(given, dict):
@@ -196,7 +231,14 @@ def _check_settings(s: dict, source: str) -> None:
     if not isinstance(s["law"], str):
         raise ValueError(f"{where} law must be a law name, got {s['law']!r}")
     get_law("cohesion", s["law"])  # a clear error for an unknown law
-    for key, lo, hi in (("samples", 1, MAX_SAMPLES), ("check", 0, MAX_CHECK)):
+    if s["method"] not in METHODS:
+        raise ValueError(f"{where} method must be one of {', '.join(map(repr, METHODS))}, got "
+                         f"{s['method']!r}")
+    hw = s["half_width"]
+    if isinstance(hw, bool) or not isinstance(hw, (int, float)) or not 1e-4 <= hw <= 0.5:
+        raise ValueError(f"{where} half_width must be in [0.0001, 0.5], got {hw!r}")
+    for key, lo, hi in (("samples", 1, MAX_SAMPLES), ("check", 0, MAX_CHECK),
+                        ("max_samples", BLOCK, MAX_DEM_SAMPLES), ("batch", BLOCK, 65_536)):
         val = s[key]
         if isinstance(val, bool) or not isinstance(val, int) or not lo <= val <= hi:
             raise ValueError(f"{where} {key} must be a whole number in [{lo}, {hi:,}], got "
@@ -249,10 +291,14 @@ def _draw(spec: FractionSpec, key: str, level, n: int, rng) -> np.ndarray:
 
 
 def _samples(spec: FractionSpec, level_key, level, n: int, rng) -> dict:
+    """n samples; the API's position uniform over the carrier's surface unless the file
+    gives theta_deg (elevation below the equator) or phi_deg (azimuth)."""
     s = {key: _draw(spec, key, level if key == level_key else None, n, rng)
          for key in spec.distributions}
-    s["theta"] = np.arcsin(rng.uniform(-1.0, 1.0, n))  # uniform on the sphere: elevation
-    s["phi"] = rng.uniform(0.0, 2.0 * math.pi, n)
+    theta = s.pop("theta_deg", None)
+    phi = s.pop("phi_deg", None)
+    s["theta"] = np.radians(theta) if theta is not None else np.arcsin(rng.uniform(-1.0, 1.0, n))
+    s["phi"] = np.radians(phi) if phi is not None else rng.uniform(0.0, 2.0 * math.pi, n)
     return s
 
 
@@ -318,71 +364,293 @@ def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
     return {"level_key": key, "ratios": out}
 
 
-def _check_indices(s: dict, k: int, rng) -> np.ndarray:
-    """k random samples the DEM scene can start: anywhere on the carrier (the oblique scene
-    takes the whole sphere) but the cap under the contact point, where the API would start
-    inside the wall (the wall scene's limit on theta, with margin for the overlap)."""
+def _runnable(s: dict) -> np.ndarray:
+    """The samples the DEM scene can start: anywhere on the carrier (the oblique scene takes
+    the whole sphere) but the cap under the contact point, where the API would start inside
+    the wall (the wall scene's limit on theta at zero overlap, less a margin)."""
     from .scenes.wall import highest_sin_theta
 
-    # at zero overlap, less a margin: stricter than the scene's own limit at delta_E > 0
-    ok = np.sin(s["theta"]) <= highest_sin_theta(s["carrier_radius"], s["api_radius"], 0.0) - 1e-6
-    idx = np.flatnonzero(ok)
+    return np.sin(s["theta"]) <= highest_sin_theta(s["carrier_radius"], s["api_radius"],
+                                                   0.0) - 1e-6
+
+
+def _check_indices(s: dict, k: int, rng) -> np.ndarray:
+    """k random samples of ``s`` the DEM scene can start (:func:`_runnable`)."""
+    idx = np.flatnonzero(_runnable(s))
     return np.sort(rng.choice(idx, size=min(k, idx.size), replace=False)) if idx.size else idx
 
 
-def _dem_check(spec: FractionSpec, s: dict, idx: np.ndarray, analytic: np.ndarray) -> dict:
-    """One batched DEM run of the chosen samples (the oblique scene, 3-D where needed)."""
-    from .api import make_scene, make_integrator
+def _select(s: dict, idx) -> dict:
+    return {k: np.asarray(val)[idx] for k, val in s.items()}
 
+
+def _dem(spec: FractionSpec, s: dict, refine: int = 1) -> tuple[np.ndarray, np.ndarray, dict]:
+    """The DEM verdicts of the samples ``s`` (one batched run of the oblique scene, each
+    member at the step it would get as a scene of its own, divided by ``refine``):
+    (detached, failed — the runs whose state stopped being finite or whose coupled
+    rolling constraints did not converge —, the run's settings)."""
+    from .errors import NumericalError
+    from .integrators import FixedStep, compiled
+    from .integrators.fixed_step import member_time_steps
+    from .jit.values import NotCompilable
+
+    model = _dem_model(spec, s)
+    dt = member_time_steps(model) / refine
+    stepper = FixedStep(dt=dt, kernel=spec.settings["kernel"])
+    kernel = compiled.resolve(stepper.kernel)
+    used = {"dt": [float(np.min(dt)), float(np.max(dt))],
+            "space": "planar" if model.system.space.rdim == 1 else "3-D"}
+    if kernel != "numpy" and compiled.available() and compiled.why_not(model) is None:
+        try:  # every member's own outcome: a failed run fails alone
+            res, failed = compiled.run(stepper, model, partial=True)
+            return (np.asarray(res.detached, bool).reshape(-1) & ~failed.reshape(-1),
+                    failed.reshape(-1), {**used, "kernel": "compiled"})
+        except NotCompilable as exc:
+            if kernel == "compiled":
+                raise compiled.refused(f"its code does not compile: {exc}") from None
+    elif kernel == "compiled":
+        stepper.run(model)  # the one-line refusal
+    try:
+        res = stepper.run(model)
+        out = np.asarray(res.detached, dtype=bool).reshape(-1)
+        return out, np.zeros(out.size, bool), {**used, "kernel": res.integrator.get("kernel")}
+    except NumericalError:
+        n = s["v0"].size
+        if n == 1:
+            return np.zeros(1, bool), np.ones(1, bool), {**used, "kernel": "numpy"}
+        halves = [_dem(spec, _select(s, part), refine) for part in
+                  (slice(0, n // 2), slice(n // 2, n))]  # the failed runs, by bisection
+        return (np.concatenate([h[0] for h in halves]), np.concatenate([h[1] for h in halves]),
+                {**used, "kernel": halves[0][2]["kernel"]})
+
+
+def _dem_model(spec: FractionSpec, s: dict):
+    from .api import make_scene
+
+    _, _, bond = _law_and_pair(spec.settings["law"], s)
+    # a normal impact of a spinless carrier is symmetric about the wall normal: the API's
+    # azimuth does not matter, and at phi = 0 the scene is planar (3x faster)
+    normal = np.all(s["alpha_deg"] == 0.0)
+    phi = np.zeros_like(s["phi"]) if normal else s["phi"]
+    return make_scene(scene="oblique", law=spec.settings["law"], bond=bond, v0=s["v0"],
+                      theta_deg=np.degrees(s["theta"]), alpha_deg=s["alpha_deg"],
+                      phi_deg=np.degrees(phi), api_radius=s["api_radius"],
+                      carrier_radius=s["carrier_radius"]).model()
+
+
+def _dem_check(spec: FractionSpec, s: dict, idx: np.ndarray, analytic: np.ndarray) -> dict:
+    """The analytic method's check: the chosen samples by DEM, and the analytic verdict's
+    bias against it with its interval (paired: Newcombe's method 10)."""
     if idx.size == 0:
         return {"runs": 0}
-    pick = {k: np.asarray(val)[idx] for k, val in s.items()}
-    _, _, bond = _law_and_pair(spec.settings["law"], pick)
-    scene = make_scene(scene="oblique", law=spec.settings["law"], bond=bond, v0=pick["v0"],
-                       theta_deg=np.degrees(pick["theta"]), alpha_deg=pick["alpha_deg"],
-                       phi_deg=np.degrees(pick["phi"]), api_radius=pick["api_radius"],
-                       carrier_radius=pick["carrier_radius"])
-    res = make_integrator(kernel=spec.settings["kernel"]).run(scene.model())
-    dem = np.asarray(res.detached)
-    ours = analytic[idx]
-    return {"runs": int(idx.size), "dem_detached": int(dem.sum()),
+    dem, failed, used = _dem(spec, _select(s, idx))
+    ours = analytic[idx][~failed]
+    dem = dem[~failed]
+    if dem.size == 0:
+        return {"runs": 0, "failed": int(failed.sum())}
+    return {"runs": int(dem.size), "failed": int(failed.sum()), "dem_detached": int(dem.sum()),
             "analytic_detached": int(ours.sum()), "agree": int((dem == ours).sum()),
             "agreement": float((dem == ours).mean()),
             "analytic_only": int((ours & ~dem).sum()), "dem_only": int((dem & ~ours).sum()),
-            "dt": res.integrator.get("dt"), "kernel": res.integrator.get("kernel")}
+            "bias": paired_difference(ours, dem, spec.settings["confidence"]), **used}
 
 
-def run(spec: FractionSpec, progress=None) -> dict:
+def paired_difference(a, b, confidence: float) -> dict:
+    """The difference of two proportions measured on the same samples (``a`` and ``b``
+    boolean arrays), mean(a) - mean(b), with Newcombe's hybrid score interval for paired
+    data (Newcombe 1998, Stat. Med. 17:873, method 10: the two Wilson intervals combined
+    with the correlation of the pairs)."""
+    a, b = np.asarray(a, dtype=bool), np.asarray(b, dtype=bool)
+    n = a.size
+    both, a_only = int((a & b).sum()), int((a & ~b).sum())
+    b_only, neither = int((~a & b).sum()), int((~a & ~b).sum())
+    p1, p2 = (both + a_only) / n, (both + b_only) / n
+    l1, u1 = wilson_interval(both + a_only, n, confidence)
+    l2, u2 = wilson_interval(both + b_only, n, confidence)
+    margins = (both + a_only) * (b_only + neither) * (both + b_only) * (a_only + neither)
+    phi = (both * neither - a_only * b_only) / math.sqrt(margins) if margins > 0 else 0.0
+    d = p1 - p2
+    lo = d - math.sqrt(max((p1 - l1) ** 2 - 2 * phi * (p1 - l1) * (u2 - p2) + (u2 - p2) ** 2,
+                           0.0))
+    hi = d + math.sqrt(max((u1 - p1) ** 2 - 2 * phi * (u1 - p1) * (p2 - l2) + (p2 - l2) ** 2,
+                           0.0))
+    return {"difference": d, "interval": [max(-1.0, lo), min(1.0, hi)], "runs": n,
+            "discordant": [a_only, b_only]}
+
+
+def _bounds(detached: int, n: int, failed: int, confidence: float, half: bool = False):
+    """The Wilson interval of ``detached`` of ``n`` runs, widened to cover the ``failed``
+    runs whatever their verdicts (all kept, all detached); or (``half``) its half-width."""
+    lo = wilson_interval(detached, n + failed, confidence)[0]
+    hi = wilson_interval(detached + failed, n + failed, confidence)[1]
+    return (hi - lo) / 2 if half else (lo, hi)
+
+
+#: the map's bins: the API's elevation below the carrier's equator (90: facing the wall)
+MAP_THETA_EDGES = np.linspace(-90.0, 90.0, 13)
+
+
+def _map(theta_deg, alpha_deg, detached, analytic) -> dict:
+    """Runs and detachments (by DEM, and by the analytic shortcut on the same samples) by
+    the API's polar position and the impact angle."""
+    lo, hi = float(np.min(alpha_deg)), float(np.max(alpha_deg))
+    alpha_edges = np.array([lo, lo + 1.0]) if hi == lo else np.linspace(lo, hi, 7)
+    runs, _, _ = np.histogram2d(theta_deg, alpha_deg, (MAP_THETA_EDGES, alpha_edges))
+    hits, _, _ = np.histogram2d(theta_deg[detached], alpha_deg[detached],
+                                (MAP_THETA_EDGES, alpha_edges))
+    shortcut, _, _ = np.histogram2d(theta_deg[analytic], alpha_deg[analytic],
+                                    (MAP_THETA_EDGES, alpha_edges))
+    return {"theta_deg_edges": MAP_THETA_EDGES.tolist(), "alpha_deg_edges": alpha_edges.tolist(),
+            "runs": runs.astype(int).tolist(), "detached": hits.astype(int).tolist(),
+            "analytic_detached": shortcut.astype(int).tolist()}
+
+
+def _dem_level(spec: FractionSpec, key, level, rng, check_rng, progress, report) -> dict:
+    """One level by DEM: blocks of samples until the Wilson half-width is reached (or
+    max_samples), the batch run at once on the fastest path; then the discretisation check,
+    ``check`` of the samples again at half the step."""
+    import time
+
+    st = spec.settings
+    conf, target = st["confidence"], st["half_width"]
+    per_batch = max(1, st["batch"] // BLOCK)
+    n = detached = lost = 0
+    kept, started, done, first = [], time.perf_counter(), False, True
+    while not done:
+        blocks = [_samples(spec, key, level, BLOCK, rng) for _ in range(per_batch)]
+        runnable = [_runnable(b) for b in blocks]
+        joined = {k: np.concatenate([b[k][ok] for b, ok in zip(blocks, runnable)])
+                  for k in blocks[0]}
+        if joined["v0"].size:
+            verdict, failed, used = _dem(spec, joined)
+        elif n == 0:
+            raise ValueError(f"{spec.source}: every API of {per_batch * BLOCK} samples lies in "
+                             "the cap under the contact point, pressed between carrier and "
+                             "wall, where the DEM scene cannot start it; give theta_deg "
+                             "below that cap")
+        at = 0
+        for b, ok in zip(blocks, runnable):
+            # an API in the cap under the contact point is pressed between carrier and
+            # wall: it stays (as in granucoh.mixture), and is not run
+            m = int(ok.sum())
+            v, f = np.zeros(BLOCK, bool), np.zeros(BLOCK, bool)
+            v[ok], f[ok] = verdict[at:at + m], failed[at:at + m]
+            at += m
+            keep = ~f
+            kept.append((_select(b, keep), v[keep], _verdicts(spec, b)[keep], ok[keep]))
+            n, detached, lost = n + int(keep.sum()), detached + int(v.sum()), lost + int(f.sum())
+            if n + lost >= st["max_samples"] or (
+                    n and _bounds(detached, n, lost, conf, True) <= target):
+                done = True
+                break
+        if progress is not None:
+            progress("dem")
+        if report is not None and first:  # the time estimate, after the first batch
+            first, ran = False, per_batch * BLOCK
+            seconds, p = time.perf_counter() - started, detached / n
+            need = min(st["max_samples"],
+                       max(n, int(_z(conf) ** 2 * max(p * (1 - p), 1.0 / n) / target**2)))
+            if need > ran:
+                report(f"{key + ' = ' + format(level, 'g') if key else 'fraction'}: {ran:,} DEM "
+                       f"runs in {seconds:.1f} s; about {need:,} for a half-width of "
+                       f"{target:g}: about {seconds * (need - ran) / ran:.0f} s more")
+    s = {k: np.concatenate([b[k] for b, *_ in kept]) for k in kept[0][0]}
+    verdict = np.concatenate([x[1] for x in kept])
+    analytic = np.concatenate([x[2] for x in kept])
+    ran = np.concatenate([x[3] for x in kept])
+    lo, hi = _bounds(detached, n, lost, conf)
+    row = {"level": level, "method": "dem", "samples": n, "detached": detached,
+           "fraction": detached / n, "sampling_interval": list(wilson_interval(detached, n, conf)),
+           "failed": lost, "pressed_share": float(1.0 - ran.mean()),
+           "half_width_reached": _bounds(detached, n, lost, conf, True) <= target, **used,
+           "analytic": {"fraction": float(analytic.mean()),
+                        "bias": paired_difference(analytic, verdict, conf)},
+           "map": _map(np.degrees(s["theta"]), s["alpha_deg"], verdict, analytic)}
+    pick = np.flatnonzero(ran)
+    row["discretisation"] = disc = _discretisation(spec, _select(s, pick), verdict[pick],
+                                                   st["check"], check_rng)
+    if disc.get("flips"):  # not negligible: the half-step shift folded in
+        d_lo, d_hi = disc["interval"]
+        lo, hi = max(0.0, lo + min(0.0, d_lo)), min(1.0, hi + max(0.0, d_hi))
+    row["interval"] = [lo, hi]
+    row["standard_error"] = math.sqrt(max(row["fraction"] * (1 - row["fraction"]), 0.0) / n)
+    if progress is not None:
+        progress("check")
+    return row
+
+
+def _z(confidence: float) -> float:
+    from scipy.stats import norm
+
+    return float(norm.ppf(0.5 + confidence / 2))
+
+
+def _discretisation(spec: FractionSpec, s: dict, verdict, k: int, rng) -> dict:
+    """``k`` random samples rerun at half the step: how many verdicts flip, and the shift of
+    the fraction (half step minus full) with its paired interval."""
+    if k == 0:
+        return {"runs": 0}
+    idx = np.sort(rng.choice(verdict.size, size=min(k, verdict.size), replace=False))
+    fine, failed, used = _dem(spec, _select(s, idx), refine=2)
+    idx, fine = idx[~failed], fine[~failed]
+    if idx.size == 0:
+        return {"runs": 0, "failed": int(failed.sum())}
+    coarse = verdict[idx]
+    conf = spec.settings["confidence"]
+    shift = paired_difference(fine, coarse, conf)
+    flips = int((fine != coarse).sum())
+    return {"runs": int(idx.size), "failed": int(failed.sum()), "flips": flips,
+            "flip_rate_upper": wilson_interval(flips, idx.size, conf)[1],
+            "difference": shift["difference"], "interval": shift["interval"],
+            "dt": used["dt"]}
+
+
+def _analytic_level(spec: FractionSpec, key, level, rng, check_rng, progress) -> dict:
+    """One level by the analytic shortcut (granucoh.impact) over ``samples`` samples, its
+    bias measured against DEM on ``check`` of them."""
+    st = spec.settings
+    n, detached = st["samples"], 0
+    kept = None
+    for s in _chunks(spec, key, level, n, rng):
+        verdict = _verdicts(spec, s)
+        detached += int(verdict.sum())
+        if kept is None:
+            kept = (s, verdict)
+        if progress is not None:
+            progress("samples")
+    lo, hi = wilson_interval(detached, n, st["confidence"])
+    row = {"level": level, "method": "analytic", "samples": n, "detached": detached,
+           "fraction": detached / n, "interval": [lo, hi], "standard_error": math.sqrt(
+               max(detached / n * (1 - detached / n), 0.0) / n)}
+    if st["check"]:
+        idx = _check_indices(kept[0], st["check"], check_rng)
+        row["dem_check"] = _dem_check(spec, kept[0], idx, kept[1])
+        if progress is not None:
+            progress("dem")
+    return row
+
+
+def run(spec: FractionSpec, progress=None, report=None) -> dict:
     """The detached fraction per level (see the module notes); ``progress(step)`` after
-    each chunk of samples and each DEM check."""
+    each batch of runs or chunk of samples and each check, ``report(line)`` with the time
+    estimate after a level's first DEM batch."""
     st = spec.settings
     key, values = spec.levels()
     out = []
     for level, rng, check_rng in zip(values, *_generators(st["seed"], values)):
-        n, detached = st["samples"], 0
-        kept = None
-        for s in _chunks(spec, key, level, n, rng):
-            verdict = _verdicts(spec, s)
-            detached += int(verdict.sum())
-            if kept is None:
-                kept = (s, verdict)
-            if progress is not None:
-                progress("samples")
-        lo, hi = wilson_interval(detached, n, st["confidence"])
-        row = {"level": level, "samples": n, "detached": detached, "fraction": detached / n,
-               "interval": [lo, hi], "standard_error": math.sqrt(
-                   max(detached / n * (1 - detached / n), 0.0) / n)}
-        if st["check"]:
-            idx = _check_indices(kept[0], st["check"], check_rng)
-            row["dem_check"] = _dem_check(spec, kept[0], idx, kept[1])
-            if progress is not None:
-                progress("dem")
-        out.append(row)
+        if st["method"] == "dem":
+            out.append(_dem_level(spec, key, level, rng, check_rng, progress, report))
+        else:
+            out.append(_analytic_level(spec, key, level, rng, check_rng, progress))
+    dem = st["method"] == "dem"
     return {"level_key": key, "levels": out, "settings": dict(st),
             "distributions": {k: (d if isinstance(d, (float, list)) else
                                   {"dist": d.dist.name, **d.kwds})
                               for k, d in spec.distributions.items()},
-            "positions": "uniform on the carrier's surface",
-            "model": f"granucoh.impact, jump={st['jump']!r}",
+            "positions": ("as the file gives" if "theta_deg" in spec.distributions else
+                          "uniform on the carrier's surface"),
+            "model": ("DEM (the oblique scene, fixed step, each run at its own auto step)"
+                      if dem else f"granucoh.impact, jump={st['jump']!r}"),
             "units": {"v0": "m/s", "api_radius": "m", "carrier_radius": "m",
-                      "pull_off_force": "N", "alpha_deg": "deg"}}
+                      "pull_off_force": "N", "alpha_deg": "deg", "theta_deg": "deg",
+                      "phi_deg": "deg"}}

@@ -408,29 +408,48 @@ def repeated(out: Path, v0: float = 0.08, alpha_deg: float = 30.0, n: int = 5,
     return [figures._finish_single(fig, ax, out / "repeated.png", fontsize=8)]
 
 
-def fraction(out: Path, samples: int = 200_000):
-    """Beyond the paper: the distribution behind the detached fraction — v_e / v0 of every
-    Monte Carlo sample of the inhaler scene file's defaults (the paper's Sec. 4.8 setting),
-    per adhesion level; the share left of 1 comes off."""
-    from .fraction import escape_ratios, parse
+def fraction(out: Path, half_width: float = 0.01):
+    """Beyond the paper: where on the carrier the API comes off — the detached share by DEM
+    against the API's position (its elevation below the equator, 90° facing the wall), per
+    adhesion level, for the inhaler scene file's defaults (the paper's Sec. 4.8 setting),
+    beside the analytic shortcut's share of the same samples."""
+    from .fraction import parse, run
 
-    spec = parse("", "the defaults")
-    data = escape_ratios(spec, samples)
-    fig, ax = plt.subplots(figsize=(7.2, 4.6))
-    bins = np.logspace(-3, 2, 101)
-    for (level, ratio), color in zip(data["ratios"].items(), ("C0", "C1", "C3")):
-        share = float(np.mean(ratio < 1))
-        ax.hist(np.clip(ratio, bins[0], bins[-1]), bins=bins, histtype="step", color=color,
-                weights=np.full(ratio.size, 1.0 / ratio.size), log=True,
-                label=f"pull-off {level * 1e9:g} nN: {share:.1%} come off")
-    ax.axvline(1.0, color="k", lw=1)
-    ax.set_xscale("log")
-    ax.set_xlabel("v_e / v0 of each sampled API and impact (< 1: it comes off)")
-    ax.set_ylabel("share of the samples per bin (bins 1/20 decade)")
-    ax.set_title("The detached fraction's distribution: JKR, R_API = 2.5 µm, R_C = 100 µm,\n"
-                 "v0 uniform in 3–4 m/s, normal impacts, APIs anywhere (analytic, paper jump)",
-                 fontsize=9)
-    return [figures._finish_single(fig, ax, out / "fraction.png", fontsize=8)]
+    spec = parse(f"[fraction]\nhalf_width = {half_width!r}\n", "the defaults")
+    result = run(spec)
+    fig, ax = plt.subplots(figsize=(7.2, 5.6))
+    for dem in (True, False):  # the legend's columns: DEM, then the shortcut
+        for row, color in zip(result["levels"], ("C0", "C1", "C3")):
+            grid = row["map"]
+            edges = np.asarray(grid["theta_deg_edges"])
+            mid = 0.5 * (edges[1:] + edges[:-1])
+            runs = np.asarray(grid["runs"])[:, 0]
+            seen = runs > 0
+            hits = np.asarray(grid["detached" if dem else "analytic_detached"])[:, 0]
+            lo, hi = row["interval"]
+            label = (f"pull-off {row['level'] * 1e9:g} nN, DEM: {row['fraction']:.1%} "
+                     f"[{lo:.1%}, {hi:.1%}] come off" if dem else
+                     f"the analytic shortcut: {row['analytic']['fraction']:.1%}")
+            ax.plot(mid[seen], hits[seen] / runs[seen], "o-" if dem else "--", color=color,
+                    ms=4, lw=1.5 if dem else 1, label=label)
+    from .scenes.wall import highest_sin_theta
+
+    cap = math.degrees(math.asin(highest_sin_theta(100e-6, 2.5e-6, 0.0)))
+    ax.axvspan(cap, 90.0, color="0.85", zorder=0)
+    ax.text(0.5 * (cap + 90.0), 0.5, "pressed between carrier\nand wall: stays", rotation=90,
+            ha="center", va="center", fontsize=7, color="0.3")
+    ax.set_xlabel("API position: elevation below the carrier's equator (deg; 90 faces the "
+                  "wall, -90 the far pole)")
+    ax.set_ylabel("detached share of the runs in the bin")
+    ax.set_xlim(-90, 90)
+    ax.set_ylim(-0.02, 1.05)
+    ax.set_title("Where the API comes off: JKR, R_API = 2.5 µm, R_C = 100 µm, normal impacts "
+                 "at\n3–4 m/s, APIs anywhere; DEM runs (solid) and the analytic shortcut "
+                 "(dashed, same samples)", fontsize=9)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.14))
+    fig.tight_layout()
+    return [figures._save(fig, out / "fraction.png")]
 
 
 FIGURES: dict[str, Callable[[Path], list]] = {

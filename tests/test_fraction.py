@@ -80,8 +80,8 @@ def test_the_leading_side_gets_the_friction_jump_along_its_bond(sjkr):
 
 def _spec(**dist):
     body = "\n".join(f"{k} = {v}" for k, v in dist.items())
-    return ("[fraction]\nlaw = \"jkr\"\ncheck = 0\nsamples = SAMPLES\nseed = SEED\n"
-            "[fraction.distributions]\n" + body + "\n")
+    return ("[fraction]\nlaw = \"jkr\"\nmethod = \"analytic\"\ncheck = 0\nsamples = SAMPLES\n"
+            "seed = SEED\n[fraction.distributions]\n" + body + "\n")
 
 
 CLOSED = dict(v0=3.5, alpha_deg=0.0, api_radius=2.5e-6, carrier_radius=100e-6,
@@ -146,11 +146,28 @@ def test_wilson_interval():
 ])
 def test_bad_files_say_what(text, words):
     with pytest.raises(ValueError, match=words):
-        run(parse(text.replace("[fraction]\n", "[fraction]\ncheck = 0\n", 1)))
+        run(parse(text.replace("[fraction]\n", "[fraction]\ncheck = 0\nmethod = \"analytic\"\n",
+                               1)))
+
+
+@pytest.mark.parametrize("text, words", [
+    ("[fraction]\nsamples = 100\n", "samples is read by method = 'analytic' only"),
+    ("[fraction]\nmethod = \"analytic\"\nhalf_width = 0.02\n",
+     "half_width is read by method = 'dem' only"),
+    ("[fraction]\nmethod = \"analytic\"\nmax_samples = 500\n", "max_samples is read by"),
+    ("[fraction]\nmethod = \"mc\"\n", "method must be one of 'dem', 'analytic'"),
+    ("[fraction]\nhalf_width = 0.0\n", r"half_width must be in \[0.0001, 0.5\]"),
+    ("[fraction]\nmax_samples = 10\n", "max_samples must be a whole number in"),
+    ("[fraction.distributions]\ntheta_deg = 95.0\n", r"theta_deg must be in \[-90, 90\]"),
+])
+def test_settings_of_the_other_method_and_bad_dem_settings_are_refused(text, words):
+    with pytest.raises(ValueError, match=words):
+        parse(text)
 
 
 def test_bond_instead_of_pull_off_force():
-    spec = parse("[fraction]\nsamples = 100\ncheck = 0\n[fraction.distributions]\nbond = 500\n")
+    spec = parse("[fraction]\nmethod = \"analytic\"\nsamples = 100\ncheck = 0\n"
+                 "[fraction.distributions]\nbond = 500\n")
     assert "pull_off_force" not in spec.distributions and run(spec)["levels"][0]["samples"] == 100
 
 
@@ -160,11 +177,15 @@ def test_cli_fraction(tmp_path):
                     .replace("SAMPLES", "20000").replace("SEED", "3"))
     out = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(path), "--check",
                           "2", "--kernel", "numpy", "--json"], capture_output=True, text=True)
+    # the file says method = "analytic": its DEM check reports the shortcut's bias
     assert out.returncode == 0, out.stderr
     result = json.loads(out.stdout)
     assert [row["level"] for row in result["levels"]] == [2.5e-8, 2.5e-7]
     assert all(row["dem_check"]["runs"] == 2 for row in result["levels"])
     assert all(row["dem_check"]["kernel"] == "numpy" for row in result["levels"])
+    for row in result["levels"]:
+        c = row["dem_check"]
+        assert c["bias"]["difference"] == (c["analytic_detached"] - c["dem_detached"]) / c["runs"]
     bad = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(tmp_path / "no")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
@@ -197,3 +218,103 @@ def test_chunks_and_level_order_change_no_number(monkeypatch):
     assert all(np.mean(ratios[k] < 1) == f for k, f in rows.items())
     flipped = run(parse(text.replace("[2.5e-8, 2.5e-7]", "[2.5e-7, 2.5e-8]")))["levels"]
     assert {r["level"]: r["fraction"] for r in flipped} == rows
+
+# --- the DEM estimator ------------------------------------------------------------------
+
+def _dem_spec(dist: dict, **settings) -> str:
+    head = "\n".join(f"{k} = {v}" for k, v in {"law": '"sjkr"', "seed": 4, **settings}.items())
+    body = "\n".join(f"{k} = {v}" for k, v in dist.items())
+    return f"[fraction]\n{head}\n[fraction.distributions]\n{body}\n"
+
+
+def test_one_speed_and_one_position_give_exactly_what_escape_says():
+    """All mass at one impact speed and one API position: the DEM fraction is 0 below the
+    escape velocity granucoh escape finds there and 1 above it, with an interval that
+    holds it."""
+    from granucoh import api
+
+    ve = api.escape(scene="wall", law="sjkr", bond=500.0, theta_deg=30.0)["escape_velocity"]
+    text = _dem_spec({"v0": f"[{0.8 * ve!r}, {1.25 * ve!r}]", "alpha_deg": 0.0,
+                      "theta_deg": 30.0, "api_radius": 5e-6, "carrier_radius": 100e-6,
+                      "bond": 500.0}, batch=256, check=0)
+    below, above = run(parse(text))["levels"]
+    assert (below["fraction"], above["fraction"]) == (0.0, 1.0)
+    assert below["interval"][0] == 0.0 and above["interval"][1] == 1.0
+    assert below["samples"] == above["samples"] == 256  # one block reaches the half-width
+    assert below["pressed_share"] == 0.0 and below["space"] == "planar"
+
+
+LEVEL = {"v0": '{ dist = "uniform", loc = 3.0, scale = 1.0 }', "alpha_deg": 0.0,
+         "api_radius": 2.5e-6, "carrier_radius": 100e-6, "pull_off_force": 2.5e-8}
+
+
+def test_dem_fraction_holds_together():
+    """Its interval holds it, the map adds up to it, the batch size changes no number, and
+    the shortcut's bias is its own fraction less DEM's on the same samples."""
+    text = _dem_spec(LEVEL, law='"jkr"', half_width=0.06, check=8)
+    row = run(parse(text))["levels"][0]
+    lo, hi = row["interval"]
+    assert lo < row["fraction"] < hi and (hi - lo) / 2 <= 0.06 and row["half_width_reached"]
+    grid = row["map"]
+    assert np.sum(grid["runs"]) == row["samples"] and np.sum(grid["detached"]) == row["detached"]
+    assert row["analytic"]["bias"]["difference"] == pytest.approx(
+        row["analytic"]["fraction"] - row["fraction"], abs=1e-12)
+    assert row["discretisation"]["runs"] == 8
+    # APIs in the cap under the contact point are pressed between carrier and wall: stay
+    assert 0.0 < row["pressed_share"] < 0.05
+    assert np.asarray(grid["runs"])[-1, 0] > 0 and np.asarray(grid["detached"])[-1, 0] == 0
+    other = run(parse(text.replace("[fraction]\n", "[fraction]\nbatch = 512\n")))["levels"][0]
+    assert {k: other[k] for k in ("samples", "detached", "interval")} == \
+        {k: row[k] for k in ("samples", "detached", "interval")}
+
+
+def test_the_shortcuts_reported_bias_matches_a_direct_comparison():
+    """The analytic method's DEM check (64 of its samples) gives the shortcut's bias with an
+    interval; the direct comparison — the DEM method's fraction against the shortcut's on
+    the same, many more samples — lies inside it."""
+    shortcut = run(parse(_dem_spec(LEVEL, law='"jkr"', method='"analytic"', samples=20000,
+                                   check=64)))["levels"][0]
+    bias = shortcut["dem_check"]["bias"]
+    direct = run(parse(_dem_spec(LEVEL, law='"jkr"', half_width=0.03, check=0)))["levels"][0]
+    difference = direct["analytic"]["fraction"] - direct["fraction"]
+    assert bias["interval"][0] <= difference <= bias["interval"][1]
+    assert bias["interval"][0] > 0.2  # the shortcut detaches far too many here
+
+
+@pytest.mark.slow
+def test_dem_fraction_lies_within_its_interval_of_ten_times_the_samples():
+    coarse = run(parse(_dem_spec(LEVEL, law='"jkr"', half_width=0.04, check=0)))["levels"][0]
+    fine = run(parse(_dem_spec(LEVEL, law='"jkr"', seed=99, half_width=0.0001,
+                               max_samples=10 * coarse["samples"], check=0)))["levels"][0]
+    assert fine["samples"] >= 10 * coarse["samples"] - 256
+    assert coarse["interval"][0] <= fine["fraction"] <= coarse["interval"][1]
+
+
+def test_a_position_inside_the_pressed_cap_is_refused():
+    text = _dem_spec({**LEVEL, "theta_deg": 85.0}, law='"jkr"', batch=256, check=0)
+    with pytest.raises(ValueError, match="every API of 256 samples lies in the cap"):
+        run(parse(text))
+
+
+def test_paired_difference_covers_the_truth():
+    """Newcombe's paired interval: about its nominal coverage for correlated pairs."""
+    from granucoh.fraction import paired_difference
+
+    rng = np.random.default_rng(0)
+    covered = 0
+    for _ in range(300):
+        u = rng.uniform(size=60)
+        a, b = u < 0.5, u < 0.3  # P(a) - P(b) = 0.2, strongly correlated
+        lo, hi = paired_difference(a, b, 0.95)["interval"]
+        covered += lo <= 0.2 <= hi
+    assert 0.90 <= covered / 300 <= 0.995
+    same = paired_difference(a, a, 0.95)
+    assert same["difference"] == 0.0 and same["discordant"] == [0, 0]
+
+
+def test_failed_runs_widen_the_interval_to_either_verdict():
+    from granucoh.fraction import _bounds
+
+    assert _bounds(10, 100, 0, 0.95) == wilson_interval(10, 100, 0.95)
+    lo, hi = _bounds(10, 100, 5, 0.95)
+    assert lo == wilson_interval(10, 105, 0.95)[0] and hi == wilson_interval(15, 105, 0.95)[1]

@@ -457,10 +457,12 @@ def _compile(kernel, arrays, system) -> None:
     kernel.module._granucoh_compiled = True
 
 
-def run(stepper, model):
+def run(stepper, model, partial: bool = False):
     """Run ``model`` with the fixed-step ``stepper`` on the compiled path (a RunResult), or
     None where a member's state stopped being finite or its coupled rolling constraints did
-    not converge (the caller re-runs the batch on NumPy, whose error says what failed)."""
+    not converge (the caller re-runs the batch on NumPy, whose error says what failed).
+    ``partial``: (the RunResult, a mask of those failed members) instead, the failed
+    members' entries meaningless."""
     kernel = kernel_for(model)
     dt, limit = stepper.time_step(model)
     system, shape = model.system, model.batch_shape
@@ -473,17 +475,21 @@ def run(stepper, model):
     _compile(kernel, arrays, system)
     _execute(kernel, arrays, members, system)
     status = out[:, 5]
-    if np.any((status == NOT_FINITE) | (status == NOT_CONVERGED)):
+    failed = (status == NOT_FINITE) | (status == NOT_CONVERGED)
+    if np.any(failed) and not partial:
         return None
+    if np.any(failed):  # the failed members' rows are not results: no reason, no steps
+        out[failed, 0], out[failed, 4] = 0, 0
     steps = int(np.max(out[:, 4]))
     if np.any(status == TOO_MANY_STEPS):
         raise too_many_steps(stepper.name, stepper.max_steps, out[:, 3], {"dt": dt})
     reason = REASONS[out[:, 0].astype(int)]
     used = stepper.used(dt, limit, "compiled")
-    return RunResult((reason == "detached").reshape(shape), out[:, 1].reshape(shape),
-                     out[:, 3].reshape(shape), out[:, 2].reshape(shape),
-                     reason.reshape(shape), np.broadcast_to(model.scales.time, shape)
-                     .astype(float), used, steps, None)
+    result = RunResult((reason == "detached").reshape(shape), out[:, 1].reshape(shape),
+                       out[:, 3].reshape(shape), out[:, 2].reshape(shape),
+                       reason.reshape(shape), np.broadcast_to(model.scales.time, shape)
+                       .astype(float), used, steps, None)
+    return (result, failed.reshape(shape)) if partial else result
 
 
 _RATES: dict = {}

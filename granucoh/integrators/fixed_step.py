@@ -112,6 +112,24 @@ def auto_time_step(model, limit) -> float:
     return dt
 
 
+def member_time_steps(model) -> np.ndarray:
+    """The step ``dt="auto"`` takes for each member of a batch as a scene of its own
+    (:func:`auto_time_step` per member: the member's own stability limit and detachment
+    travel and speed), for the whole batch at once by array arithmetic (which can differ
+    from the scalar one in the last bit; :meth:`FixedStep.resolved` builds each member
+    instead)."""
+    shape = model.batch_shape
+    dt = AUTO_FRACTION * np.broadcast_to(member_limits(model), shape)
+    travel, speed = model.scales.detach_travel, model.scales.detach_speed
+    if travel is not None and speed is not None:
+        travel, speed = (np.broadcast_to(np.asarray(x, dtype=float), shape) for x in (travel,
+                                                                                 speed))
+        moving = speed > 0
+        dt = np.where(moving, np.minimum(dt, travel / (DETACH_STEPS * np.where(moving, speed,
+                                                                               1.0))), dt)
+    return np.array(dt, dtype=float)
+
+
 def run_span(model, members: bool = False):
     """The scene time (s) a run is planned to last: the stop rule's watch, plus one
     characteristic time for the contact whose end starts it (the budget and the work a run
