@@ -1,4 +1,4 @@
-"""Regenerate the gallery's figure of the detached fraction's distribution (granucoh.gallery; same as `granucoh figure fraction`).
+"""Regenerate the gallery's figure of where on the carrier the API comes off, by DEM (granucoh.gallery; same as `granucoh figure fraction`; about 40 s).
 
 Writes into the directory given as the first argument (default examples/figures/).
 """

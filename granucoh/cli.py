@@ -570,6 +570,18 @@ def _print_simulate(result: dict) -> None:
               "frames)")
 
 
+def _run_fraction(ns: argparse.Namespace) -> dict:
+    overrides = {k: getattr(ns, k) for k in ("method", "half_width", "max_samples", "samples",
+                                              "seed", "check", "kernel")
+                 if getattr(ns, k) is not None}
+    bar = _bar(ns, "fraction", "batch")
+    with _closing(bar):
+        return api.fraction(ns.file, progress=None if bar is None else (
+            lambda what: (bar.set_postfix_str(what), bar.update(1))),
+            report=None if ns.no_progress else (
+                lambda line: print(f"granucoh: {line}", file=sys.stderr)), **overrides)
+
+
 def _print_fraction(result: dict) -> None:
     st = result["settings"]
     key = result["level_key"]
@@ -585,10 +597,10 @@ def _print_fraction(result: dict) -> None:
             print(f"  {head}detached fraction {row['fraction']:.4f} [{lo:.4f}, {hi:.4f}] "
                   f"(DEM, {row['samples']:,} APIs, {row['space']}, kernel {row['kernel']})")
             if row["failed"]:
-                runs = "run" if row["failed"] == 1 else "runs"
+                runs, them = ("run", "it") if row["failed"] == 1 else ("runs", "them")
                 print(f"    {row['failed']} {runs} failed (the state stopped being finite or the "
                       "coupled rolling constraints did not converge): the interval covers "
-                      "either verdict for them")
+                      f"either verdict for {them}")
             if not row["half_width_reached"]:
                 print(f"    the half-width {st['half_width']:g} is not reached within "
                       f"max_samples = {st['max_samples']:,}")
@@ -790,16 +802,7 @@ def _run(ns: argparse.Namespace):
                                                    bar.update(tally.simulations - bar.n))))
         return result, _print_escape
     if ns.command == "fraction":
-        overrides = {k: getattr(ns, k) for k in ("method", "half_width", "max_samples",
-                                                  "samples", "seed", "check", "kernel")
-                     if getattr(ns, k) is not None}
-        bar = _bar(ns, "fraction", "batch")
-        with _closing(bar):
-            result = api.fraction(ns.file, progress=None if bar is None else (
-                lambda what: (bar.set_postfix_str(what), bar.update(1))),
-                report=None if ns.no_progress else (
-                    lambda line: print(f"granucoh: {line}", file=sys.stderr)), **overrides)
-        return result, _print_fraction
+        return _run_fraction(ns), _print_fraction
     if ns.command == "export":
         options = _dem_args(ns)
         return api.export(ns.code, ns.out, run=ns.run, v0=ns.v0, **options), _print_export

@@ -2,8 +2,8 @@
 
 ``granucoh fraction SCENE.toml`` answers the paper's Sec. 4.8 question — at the impacts
 inside an inhaler, which share of the API comes off? — for distributions of impact speed,
-impact angle, API radius and adhesion (pull-off force or Bond number), with the API
-positions uniform over the carrier's surface (or as the file gives them).
+impact angle, the carrier's spin, API radius and adhesion (pull-off force or Bond number),
+with the API positions uniform over the carrier's surface (or as the file gives them).
 
 ``method = "dem"`` (the default): each sample is one DEM run of the oblique scene (the
 wall scene at alpha = 0; planar for normal impacts, where the API's azimuth does not
@@ -45,7 +45,8 @@ A scene file::
     carrier_radius = 100e-6                              # m
     pull_off_force = [2.5e-9, 25e-9, 250e-9]             # a list: one fraction per value
     # theta_deg, phi_deg: the API's elevation below the equator and azimuth (default:
-    # uniform over the surface)
+    # uniform over the surface); spin_x, spin_y, spin_z: the carrier's spin as it reaches
+    # the wall (rad/s, y normal to the plane of incidence; default none)
 
 A table ``{dist = NAME, ...}`` is a ``scipy.stats`` distribution with its parameters
 (``loc``, ``scale``, shape parameters by name); samples outside the physical range are
@@ -76,11 +77,12 @@ METHODS = ("dem", "analytic")
 #: the settings only one method reads (given for the other: refused, naming the one that would)
 ONLY = {"half_width": "dem", "max_samples": "dem", "batch": "dem", "samples": "analytic"}
 KEYS = ("v0", "alpha_deg", "api_radius", "carrier_radius", "pull_off_force", "bond",
-        "theta_deg", "phi_deg")
+        "theta_deg", "phi_deg", "spin_x", "spin_y", "spin_z")
+SPINS = ("spin_x", "spin_y", "spin_z")
 #: The physical range of each sampled quantity (the command line's: radii and the Bond
 #: number from granucoh.materials and granucoh.bond, v0 and alpha as for an impact scene).
 RANGES = {"v0": (1e-6, 1e3), "alpha_deg": (0.0, 89.0), "theta_deg": (-90.0, 90.0),
-          "phi_deg": (0.0, 360.0),
+          "phi_deg": (0.0, 360.0), **{k: (-1e5, 1e5) for k in ("spin_x", "spin_y", "spin_z")},
           "api_radius": PHYSICAL_RANGES["radius"], "carrier_radius": PHYSICAL_RANGES["radius"],
           "pull_off_force": (1e-15, 1e-3), "bond": BOND_RANGE}
 DEFAULT_DISTRIBUTIONS = {"v0": {"dist": "uniform", "loc": 3.0, "scale": 1.0},
@@ -297,6 +299,8 @@ def _samples(spec: FractionSpec, level_key, level, n: int, rng) -> dict:
          for key in spec.distributions}
     theta = s.pop("theta_deg", None)
     phi = s.pop("phi_deg", None)
+    for k in SPINS:  # the carrier's spin as it reaches the wall (rad/s), none unless given
+        s.setdefault(k, np.zeros(n))
     s["theta"] = np.radians(theta) if theta is not None else np.arcsin(rng.uniform(-1.0, 1.0, n))
     s["phi"] = np.radians(phi) if phi is not None else rng.uniform(0.0, 2.0 * math.pi, n)
     return s
@@ -323,7 +327,7 @@ def _ratios(spec: FractionSpec, s: dict) -> np.ndarray:
 
     law, pair, _ = _law_and_pair(spec.settings["law"], s)
     return energy_ratio(law, pair, s["v0"], np.radians(s["alpha_deg"]), s["theta"], s["phi"],
-                        jump=spec.settings["jump"])
+                        spin=tuple(s[k] for k in SPINS), jump=spec.settings["jump"])
 
 
 def _verdicts(spec: FractionSpec, s: dict) -> np.ndarray:
@@ -430,12 +434,13 @@ def _dem_model(spec: FractionSpec, s: dict):
     _, _, bond = _law_and_pair(spec.settings["law"], s)
     # a normal impact of a spinless carrier is symmetric about the wall normal: the API's
     # azimuth does not matter, and at phi = 0 the scene is planar (3x faster)
-    normal = np.all(s["alpha_deg"] == 0.0)
+    spin = tuple(s[k] for k in SPINS)
+    normal = np.all(s["alpha_deg"] == 0.0) and not any(np.any(w != 0.0) for w in spin)
     phi = np.zeros_like(s["phi"]) if normal else s["phi"]
     return make_scene(scene="oblique", law=spec.settings["law"], bond=bond, v0=s["v0"],
                       theta_deg=np.degrees(s["theta"]), alpha_deg=s["alpha_deg"],
                       phi_deg=np.degrees(phi), api_radius=s["api_radius"],
-                      carrier_radius=s["carrier_radius"]).model()
+                      carrier_radius=s["carrier_radius"], spin=spin).model()
 
 
 def _dem_check(spec: FractionSpec, s: dict, idx: np.ndarray, analytic: np.ndarray) -> dict:
@@ -505,17 +510,18 @@ def _map(theta_deg, alpha_deg, detached, analytic) -> dict:
             "analytic_detached": shortcut.astype(int).tolist()}
 
 
-def _dem_level(spec: FractionSpec, key, level, rng, check_rng, progress, report) -> dict:
-    """One level by DEM: blocks of samples until the Wilson half-width is reached (or
-    max_samples), the batch run at once on the fastest path; then the discretisation check,
-    ``check`` of the samples again at half the step."""
+def _dem_blocks(spec: FractionSpec, key, level, rng, progress, report):
+    """DEM runs of blocks of samples until the Wilson half-width is reached (or
+    max_samples), each batch of blocks run at once on the fastest path: the kept blocks
+    (samples, DEM verdicts, the shortcut's verdicts, ran), the counts (runs, detached,
+    failed) and the runs' settings."""
     import time
 
     st = spec.settings
     conf, target = st["confidence"], st["half_width"]
     per_batch = max(1, st["batch"] // BLOCK)
     n = detached = lost = 0
-    kept, started, done, first = [], time.perf_counter(), False, True
+    kept, started, done, used = [], time.perf_counter(), False, {}
     while not done:
         blocks = [_samples(spec, key, level, BLOCK, rng) for _ in range(per_batch)]
         runnable = [_runnable(b) for b in blocks]
@@ -545,15 +551,30 @@ def _dem_level(spec: FractionSpec, key, level, rng, check_rng, progress, report)
                 break
         if progress is not None:
             progress("dem")
-        if report is not None and first:  # the time estimate, after the first batch
-            first, ran = False, per_batch * BLOCK
-            seconds, p = time.perf_counter() - started, detached / n
-            need = min(st["max_samples"],
-                       max(n, int(_z(conf) ** 2 * max(p * (1 - p), 1.0 / n) / target**2)))
-            if need > ran:
-                report(f"{key + ' = ' + format(level, 'g') if key else 'fraction'}: {ran:,} DEM "
-                       f"runs in {seconds:.1f} s; about {need:,} for a half-width of "
-                       f"{target:g}: about {seconds * (need - ran) / ran:.0f} s more")
+        if report is not None and len(kept) <= per_batch:  # after the first batch
+            _estimate(spec, key, level, n, detached, per_batch * BLOCK,
+                      time.perf_counter() - started, report)
+    return kept, (n, detached, lost), used
+
+
+def _estimate(spec, key, level, n, detached, ran, seconds, report) -> None:
+    """The time estimate of a level from its first batch (where more runs are needed)."""
+    st = spec.settings
+    p, target = detached / n, st["half_width"]
+    need = min(st["max_samples"],
+               max(n, int(_z(st["confidence"]) ** 2 * max(p * (1 - p), 1.0 / n) / target**2)))
+    if need > ran:
+        report(f"{key + ' = ' + format(level, 'g') if key else 'fraction'}: {ran:,} DEM runs "
+               f"in {seconds:.1f} s; about {need:,} for a half-width of {target:g}: about "
+               f"{seconds * (need - ran) / ran:.0f} s more")
+
+
+def _dem_level(spec: FractionSpec, key, level, rng, check_rng, progress, report) -> dict:
+    """One level by DEM (:func:`_dem_blocks`), then the discretisation check: ``check`` of
+    the runs again at half the step."""
+    st = spec.settings
+    conf, target = st["confidence"], st["half_width"]
+    kept, (n, detached, lost), used = _dem_blocks(spec, key, level, rng, progress, report)
     s = {k: np.concatenate([b[k] for b, *_ in kept]) for k in kept[0][0]}
     verdict = np.concatenate([x[1] for x in kept])
     analytic = np.concatenate([x[2] for x in kept])
@@ -653,4 +674,4 @@ def run(spec: FractionSpec, progress=None, report=None) -> dict:
                       if dem else f"granucoh.impact, jump={st['jump']!r}"),
             "units": {"v0": "m/s", "api_radius": "m", "carrier_radius": "m",
                       "pull_off_force": "N", "alpha_deg": "deg", "theta_deg": "deg",
-                      "phi_deg": "deg"}}
+                      "phi_deg": "deg", **{k: "rad/s" for k in SPINS}}}

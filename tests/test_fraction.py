@@ -318,3 +318,18 @@ def test_failed_runs_widen_the_interval_to_either_verdict():
     assert _bounds(10, 100, 0, 0.95) == wilson_interval(10, 100, 0.95)
     lo, hi = _bounds(10, 100, 5, 0.95)
     assert lo == wilson_interval(10, 105, 0.95)[0] and hi == wilson_interval(15, 105, 0.95)[1]
+
+
+def test_oblique_spinning_impacts_run_in_3d_and_map_over_the_impact_angle():
+    dist = {**LEVEL, "alpha_deg": '{ dist = "uniform", loc = 0.0, scale = 60.0 }',
+            "spin_y": '{ dist = "uniform", loc = -2000.0, scale = 4000.0 }'}
+    row = run(parse(_dem_spec(dist, law='"jkr"', half_width=0.2, batch=256, check=0)))[
+        "levels"][0]
+    # a run whose 3-D rolling constraints do not converge fails alone, and widens the interval
+    assert row["space"] == "3-D" and row["samples"] + row["failed"] == 256
+    runs = np.asarray(row["map"]["runs"])
+    assert runs.shape == (12, 6) and runs.sum() == row["samples"] and (runs.sum(axis=0) > 0).all()
+    if row["failed"]:
+        lo, hi = row["interval"]
+        assert lo <= row["detached"] / (row["samples"] + row["failed"]) and \
+            hi >= (row["detached"] + row["failed"]) / (row["samples"] + row["failed"])
