@@ -163,17 +163,17 @@ def _time_step(text: str):
 _time_step.__name__ = "--dt"
 
 
-def _count(name: str, most: int | None = None):
+def _count(name: str, most: int | None = None, least: int = 1):
     def parse(text: str) -> int:
         try:
             value = int(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"must be a whole number, got {text[:40]!r}") \
                 from None
-        if value < 1:
-            raise argparse.ArgumentTypeError(f"must be >= 1, got {text!r}")
+        if value < least:
+            raise argparse.ArgumentTypeError(f"must be >= {least}, got {text!r}")
         if most is not None and value > most:
-            raise argparse.ArgumentTypeError(f"must be in [1, {most}], got {text[:40]!r}")
+            raise argparse.ArgumentTypeError(f"must be in [{least}, {most}], got {text[:40]!r}")
         return value
 
     parse.__name__ = name
@@ -429,14 +429,15 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--half-width", type=_number("--half-width", within=(1e-4, 0.5)),
                    metavar="H", help="dem: samples until the interval's half-width is H "
                                      "(default the file's, else 0.01)")
-    p.add_argument("--max-samples", type=_count("--max-samples", 1_000_000), metavar="N",
-                   help="dem: at most N samples per level (default the file's, else 20,000)")
+    p.add_argument("--max-samples", type=_count("--max-samples", 1_000_000, 256), metavar="N",
+                   help="dem: at most N samples per level, in whole blocks of 256 (default the "
+                        "file's, else 20,000)")
     p.add_argument("--samples", type=_count("--samples", 100_000_000), metavar="N",
                    help="analytic: samples per level (default the file's, else 1e6)")
     p.add_argument("--seed", type=int, metavar="S", help="random seed (default the file's)")
     p.add_argument("--check", type=int, metavar="K",
-                   help="dem: K samples rerun at half the step; analytic: K samples run by DEM "
-                        "(0: none; default the file's, else 32)")
+                   help="dem: K runs again at half the step; analytic: K samples run by DEM "
+                        "(0: none; default the file's, else 256)")
     _add_kernel_option(p, None, " of the DEM runs (wins over the file's [fraction] kernel)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     _add_progress_option(p)
@@ -598,25 +599,20 @@ def _print_fraction(result: dict) -> None:
                   f"(DEM, {row['samples']:,} APIs, {row['space']}, kernel {row['kernel']})")
             if row["failed"]:
                 runs, them = ("run", "it") if row["failed"] == 1 else ("runs", "them")
-                print(f"    {row['failed']} {runs} failed (the state stopped being finite or the "
-                      "coupled rolling constraints did not converge): the interval covers "
-                      f"either verdict for {them}")
+                print(f"    {row['failed']} {runs} failed (a non-finite state, rolling "
+                      "constraints that did not converge, or over the step budget): the "
+                      f"interval covers either verdict for {them}")
             if not row["half_width_reached"]:
-                print(f"    the half-width {st['half_width']:g} is not reached within "
-                      f"max_samples = {st['max_samples']:,}")
-            disc = row["discretisation"]
-            if disc["runs"] and disc["flips"]:
-                d_lo, d_hi = disc["interval"]
-                print(f"    step check: {disc['flips']} of {disc['runs']} verdicts change at "
-                      f"half the step: shift {disc['difference']:+.4f} [{d_lo:+.4f}, "
-                      f"{d_hi:+.4f}], folded into the interval")
-            elif disc["runs"]:
-                print(f"    step check: none of {disc['runs']} verdicts changes at half the "
-                      f"step (the rate of change below {disc['flip_rate_upper']:.1%})")
+                print(f"    the half-width {st['half_width']:g} is not reached: " + (
+                    "the step check's shift widens the interval" if
+                    row["discretisation"].get("flips") else
+                    f"max_samples = {st['max_samples']:,} runs are not enough"))
+            _print_step_check(row["discretisation"])
             bias = row["analytic"]["bias"]
             b_lo, b_hi = bias["interval"]
-            print(f"    the analytic shortcut on the same samples: {row['analytic']['fraction']:.4f}"
-                  f", bias {bias['difference']:+.4f} [{b_lo:+.4f}, {b_hi:+.4f}]")
+            print(f"    the analytic shortcut: {row['analytic']['fraction']:.4f}; its bias "
+                  f"against DEM on the {row['analytic']['runs']:,} APIs DEM ran: "
+                  f"{bias['difference']:+.4f} [{b_lo:+.4f}, {b_hi:+.4f}]")
             if row["pressed_share"] > 0:
                 print(f"    {row['pressed_share']:.1%} of the APIs lie in the cap under the "
                       "contact point, pressed between carrier and wall: counted as staying")
@@ -625,8 +621,9 @@ def _print_fraction(result: dict) -> None:
               "(analytic shortcut, sampling error only)")
         check = row.get("dem_check")
         if check and not check["runs"]:
-            print("    DEM check: no sample the DEM scene can start (all in the cap under the "
-                  "contact point)")
+            print("    DEM check: " + (f"all {check['failed']} runs failed" if check["failed"]
+                                       else "no sample the DEM scene can start (all in the "
+                                            "cap under the contact point)"))
         if check and check["runs"]:
             bias = check["bias"]
             b_lo, b_hi = bias["interval"]
@@ -634,6 +631,22 @@ def _print_fraction(result: dict) -> None:
                   f"{bias['difference']:+.4f} [{b_lo:+.4f}, {b_hi:+.4f}] (DEM detaches "
                   f"{check['dem_detached']}, the shortcut {check['analytic_detached']}; same "
                   f"verdict {check['agree']}/{check['runs']})")
+
+
+def _print_step_check(disc: dict) -> None:
+    if not disc["runs"]:
+        print("    no step check (check = 0): how much the step moves the fraction is not "
+              "measured")
+    elif disc["flips"]:
+        d_lo, d_hi = disc["interval"]
+        failed = f", {disc['failed']} failing there" if disc["failed"] else ""
+        verb = "changes" if disc["flips"] == 1 else "change"
+        print(f"    step check: {disc['flips']} of {disc['runs']} verdicts {verb} at half the "
+              f"step{failed}: shift {disc['difference']:+.4f} [{d_lo:+.4f}, {d_hi:+.4f}], "
+              "folded into the interval")
+    else:
+        print(f"    step check: none of {disc['runs']} verdicts changes at half the step (the "
+              f"rate of change below {disc['flip_rate_upper']:.1%})")
 
 
 def _print_export(result: dict) -> None:

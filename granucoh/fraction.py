@@ -29,12 +29,12 @@ A scene file::
     law = "jkr"            # any registered cohesion law
     method = "dem"         # or "analytic"
     half_width = 0.01      # dem: the interval's half-width to reach
-    max_samples = 20000    # dem: at most this many DEM runs per level
-    batch = 1024           # dem: runs per batch (changes the speed, not the numbers)
+    max_samples = 20000    # dem: at most this many samples per level (in whole blocks of 256)
+    batch = 1024           # dem: samples per batch, a multiple of 256 (the speed, not the numbers)
     samples = 1000000      # analytic: samples per level
     seed = 2026
     confidence = 0.95
-    check = 32             # dem: reruns at half the step; analytic: DEM runs (0: none)
+    check = 256            # dem: reruns at half the step; analytic: DEM runs (0: none)
     jump = "paper"         # the analytic velocity jump: "paper" (the carrier stops) or "rigid"
     kernel = "auto"        # where the DEM runs go: "auto", "numpy" or "compiled"
 
@@ -71,7 +71,7 @@ __all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "escape_ra
            "DEFAULTS"]
 
 DEFAULTS = {"law": "jkr", "method": "dem", "half_width": 0.01, "max_samples": 20_000,
-            "batch": 1024, "samples": 1_000_000, "seed": 2026, "confidence": 0.95, "check": 32,
+            "batch": 1024, "samples": 1_000_000, "seed": 2026, "confidence": 0.95, "check": 256,
             "jump": "paper", "kernel": "auto"}
 METHODS = ("dem", "analytic")
 #: the settings only one method reads (given for the other: refused, naming the one that would)
@@ -192,7 +192,7 @@ def parse(text: str, source: str = "<string>", overrides: dict | None = None) ->
             other = ("the DEM count follows half_width, up to max_samples" if method ==
                      "analytic" else "the analytic method's count is samples")
             raise ValueError(f"{source}: [fraction] {key} is read by method = {method!r} only "
-                             f"(this file's method is {settings['method']!r}: {other})")
+                             f"(the method here is {settings['method']!r}: {other})")
     dists = dict(DEFAULT_DISTRIBUTIONS)
     if given is not None:
         if not isinstance(given, dict):
@@ -239,6 +239,9 @@ def _check_settings(s: dict, source: str) -> None:
     hw = s["half_width"]
     if isinstance(hw, bool) or not isinstance(hw, (int, float)) or not 1e-4 <= hw <= 0.5:
         raise ValueError(f"{where} half_width must be in [0.0001, 0.5], got {hw!r}")
+    if isinstance(s["batch"], int) and s["batch"] % BLOCK:
+        raise ValueError(f"{where} batch must be a multiple of {BLOCK} (samples are drawn in "
+                         f"blocks of {BLOCK}), got {s['batch']!r}")
     for key, lo, hi in (("samples", 1, MAX_SAMPLES), ("check", 0, MAX_CHECK),
                         ("max_samples", BLOCK, MAX_DEM_SAMPLES), ("batch", BLOCK, 65_536)):
         val = s[key]
@@ -445,25 +448,42 @@ def _dem_model(spec: FractionSpec, s: dict):
 
 def _dem_check(spec: FractionSpec, s: dict, idx: np.ndarray, analytic: np.ndarray) -> dict:
     """The analytic method's check: the chosen samples by DEM, and the analytic verdict's
-    bias against it with its interval (paired: Newcombe's method 10)."""
+    bias against it with its interval (paired: Newcombe's method 10; a run that fails
+    counts as either verdict, the interval covering both)."""
     if idx.size == 0:
-        return {"runs": 0}
+        return {"runs": 0, "failed": 0}
     dem, failed, used = _dem(spec, _select(s, idx))
-    ours = analytic[idx][~failed]
-    dem = dem[~failed]
-    if dem.size == 0:
+    ours, ok = analytic[idx], ~failed
+    if not ok.any():
         return {"runs": 0, "failed": int(failed.sum())}
+    conf = spec.settings["confidence"]
+    bias = _either(lambda d: paired_difference(ours, d, conf), dem, failed)
+    ours, dem = ours[ok], dem[ok]
     return {"runs": int(dem.size), "failed": int(failed.sum()), "dem_detached": int(dem.sum()),
             "analytic_detached": int(ours.sum()), "agree": int((dem == ours).sum()),
             "agreement": float((dem == ours).mean()),
             "analytic_only": int((ours & ~dem).sum()), "dem_only": int((dem & ~ours).sum()),
-            "bias": paired_difference(ours, dem, spec.settings["confidence"]), **used}
+            "bias": bias, **used}
+
+
+def _either(measure, verdict, failed) -> dict:
+    """``measure(verdict)`` (a paired difference) over the runs that did not fail, its
+    interval widened to hold it with the failed runs all detached and all staying."""
+    if not failed.any():
+        return measure(verdict)
+    low, high = measure(verdict & ~failed), measure(verdict | failed)
+    out = dict(low)
+    out["interval"] = [min(low["interval"][0], high["interval"][0]),
+                       max(low["interval"][1], high["interval"][1])]
+    out["difference"] = 0.5 * (low["difference"] + high["difference"])
+    out["failed"] = int(failed.sum())
+    return out
 
 
 def paired_difference(a, b, confidence: float) -> dict:
     """The difference of two proportions measured on the same samples (``a`` and ``b``
     boolean arrays), mean(a) - mean(b), with Newcombe's hybrid score interval for paired
-    data (Newcombe 1998, Stat. Med. 17:873, method 10: the two Wilson intervals combined
+    data (Newcombe 1998, Stat. Med. 17:2635, method 10: the two Wilson intervals combined
     with the correlation of the pairs)."""
     a, b = np.asarray(a, dtype=bool), np.asarray(b, dtype=bool)
     n = a.size
@@ -496,8 +516,8 @@ MAP_THETA_EDGES = np.linspace(-90.0, 90.0, 13)
 
 
 def _map(theta_deg, alpha_deg, detached, analytic) -> dict:
-    """Runs and detachments (by DEM, and by the analytic shortcut on the same samples) by
-    the API's polar position and the impact angle."""
+    """Samples and detachments (by DEM — a pressed API staying — and by the analytic
+    shortcut on the same samples) by the API's polar position and the impact angle."""
     lo, hi = float(np.min(alpha_deg)), float(np.max(alpha_deg))
     alpha_edges = np.array([lo, lo + 1.0]) if hi == lo else np.linspace(lo, hi, 7)
     runs, _, _ = np.histogram2d(theta_deg, alpha_deg, (MAP_THETA_EDGES, alpha_edges))
@@ -506,7 +526,7 @@ def _map(theta_deg, alpha_deg, detached, analytic) -> dict:
     shortcut, _, _ = np.histogram2d(theta_deg[analytic], alpha_deg[analytic],
                                     (MAP_THETA_EDGES, alpha_edges))
     return {"theta_deg_edges": MAP_THETA_EDGES.tolist(), "alpha_deg_edges": alpha_edges.tolist(),
-            "runs": runs.astype(int).tolist(), "detached": hits.astype(int).tolist(),
+            "samples": runs.astype(int).tolist(), "detached": hits.astype(int).tolist(),
             "analytic_detached": shortcut.astype(int).tolist()}
 
 
@@ -529,7 +549,7 @@ def _dem_blocks(spec: FractionSpec, key, level, rng, progress, report):
                   for k in blocks[0]}
         if joined["v0"].size:
             verdict, failed, used = _dem(spec, joined)
-        elif n == 0:
+        elif not kept:
             raise ValueError(f"{spec.source}: every API of {per_batch * BLOCK} samples lies in "
                              "the cap under the contact point, pressed between carrier and "
                              "wall, where the DEM scene cannot start it; give theta_deg "
@@ -549,6 +569,13 @@ def _dem_blocks(spec: FractionSpec, key, level, rng, progress, report):
                     n and _bounds(detached, n, lost, conf, True) <= target):
                 done = True
                 break
+        if n == 0:
+            from .errors import NumericalError
+
+            raise NumericalError(f"{spec.source}: every DEM run of the first {len(kept) * BLOCK}"
+                                 " samples failed (the state stopped being finite, the coupled "
+                                 "rolling constraints did not converge, or the step budget was "
+                                 "exceeded); try kernel = \"numpy\" to see the first failure")
         if progress is not None:
             progress("dem")
         if report is not None and len(kept) <= per_batch:  # after the first batch
@@ -582,10 +609,12 @@ def _dem_level(spec: FractionSpec, key, level, rng, check_rng, progress, report)
     lo, hi = _bounds(detached, n, lost, conf)
     row = {"level": level, "method": "dem", "samples": n, "detached": detached,
            "fraction": detached / n, "sampling_interval": list(wilson_interval(detached, n, conf)),
-           "failed": lost, "pressed_share": float(1.0 - ran.mean()),
-           "half_width_reached": _bounds(detached, n, lost, conf, True) <= target, **used,
-           "analytic": {"fraction": float(analytic.mean()),
-                        "bias": paired_difference(analytic, verdict, conf)},
+           "failed": lost, "pressed_share": float(1.0 - ran.mean()), **used,
+           # the shortcut against DEM where DEM ran (a pressed API is DEM's by convention)
+           "analytic": {"fraction": float(analytic.mean()), "runs": int(ran.sum()),
+                        "fraction_of_runs": float(analytic[ran].mean()),
+                        "dem_fraction_of_runs": float(verdict[ran].mean()),
+                        "bias": paired_difference(analytic[ran], verdict[ran], conf)},
            "map": _map(np.degrees(s["theta"]), s["alpha_deg"], verdict, analytic)}
     pick = np.flatnonzero(ran)
     row["discretisation"] = disc = _discretisation(spec, _select(s, pick), verdict[pick],
@@ -594,6 +623,7 @@ def _dem_level(spec: FractionSpec, key, level, rng, check_rng, progress, report)
         d_lo, d_hi = disc["interval"]
         lo, hi = max(0.0, lo + min(0.0, d_lo)), min(1.0, hi + max(0.0, d_hi))
     row["interval"] = [lo, hi]
+    row["half_width_reached"] = (hi - lo) / 2 <= target
     row["standard_error"] = math.sqrt(max(row["fraction"] * (1 - row["fraction"]), 0.0) / n)
     if progress is not None:
         progress("check")
@@ -607,19 +637,17 @@ def _z(confidence: float) -> float:
 
 
 def _discretisation(spec: FractionSpec, s: dict, verdict, k: int, rng) -> dict:
-    """``k`` random samples rerun at half the step: how many verdicts flip, and the shift of
-    the fraction (half step minus full) with its paired interval."""
-    if k == 0:
-        return {"runs": 0}
+    """``k`` random runs again at half the step: how many verdicts change (a run that fails
+    at half the step counts as changed), and the shift of the fraction (half step minus
+    full) with its paired interval (a failed rerun taken as either verdict)."""
+    if k == 0 or verdict.size == 0:
+        return {"runs": 0, "failed": 0}
     idx = np.sort(rng.choice(verdict.size, size=min(k, verdict.size), replace=False))
     fine, failed, used = _dem(spec, _select(s, idx), refine=2)
-    idx, fine = idx[~failed], fine[~failed]
-    if idx.size == 0:
-        return {"runs": 0, "failed": int(failed.sum())}
     coarse = verdict[idx]
     conf = spec.settings["confidence"]
-    shift = paired_difference(fine, coarse, conf)
-    flips = int((fine != coarse).sum())
+    shift = _either(lambda f: paired_difference(f, coarse, conf), fine, failed)
+    flips = int(((fine != coarse) | failed).sum())
     return {"runs": int(idx.size), "failed": int(failed.sum()), "flips": flips,
             "flip_rate_upper": wilson_interval(flips, idx.size, conf)[1],
             "difference": shift["difference"], "interval": shift["interval"],

@@ -423,7 +423,7 @@ def fraction(out: Path, half_width: float = 0.01):
             grid = row["map"]
             edges = np.asarray(grid["theta_deg_edges"])
             mid = 0.5 * (edges[1:] + edges[:-1])
-            runs = np.asarray(grid["runs"])[:, 0]
+            runs = np.asarray(grid["samples"])[:, 0]
             seen = runs > 0
             hits = np.asarray(grid["detached" if dem else "analytic_detached"])[:, 0]
             lo, hi = row["interval"]
@@ -449,7 +449,41 @@ def fraction(out: Path, half_width: float = 0.01):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, ncol=2, loc="upper center", bbox_to_anchor=(0.5, -0.14))
     fig.tight_layout()
-    return [figures._save(fig, out / "fraction.png")]
+    return [figures._save(fig, out / "fraction.png"), _fraction_oblique(out, 2 * half_width)]
+
+
+def _fraction_oblique(out: Path, half_width: float) -> Path:
+    """The same against the impact angle too: 25 nN, impacts at 3–4 m/s and 0–60° (3-D
+    runs, the API anywhere), the detached share by DEM and by the shortcut per polar
+    position and impact angle."""
+    from .fraction import parse, run
+
+    spec = parse(f"[fraction]\nhalf_width = {half_width!r}\nmax_samples = 8192\n"
+                 "[fraction.distributions]\n"
+                 "alpha_deg = { dist = \"uniform\", loc = 0.0, scale = 60.0 }\n"
+                 "pull_off_force = 2.5e-8\n", "the oblique defaults")
+    row = run(spec)["levels"][0]
+    grid = row["map"]
+    samples = np.asarray(grid["samples"], dtype=float)
+    failed = f", {row['failed']} failed" if row["failed"] else ""
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 4.4), sharey=True, layout="constrained")
+    for ax, key, name in zip(axes, ("detached", "analytic_detached"),
+                             (f"DEM: {row['fraction']:.1%} come off", "the analytic shortcut: "
+                              f"{row['analytic']['fraction']:.1%}")):
+        share = np.where(samples > 0, np.asarray(grid[key]) / np.maximum(samples, 1), np.nan)
+        mesh = ax.pcolormesh(grid["alpha_deg_edges"], grid["theta_deg_edges"], share,
+                             vmin=0, vmax=1, cmap="viridis")
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel("impact angle α (deg)")
+    axes[0].set_ylabel("API position: elevation below the equator (deg)")
+    fig.colorbar(mesh, ax=axes, label="detached share of the APIs in the cell")
+    fig.suptitle(f"Where the API comes off in oblique impacts: JKR, 25 nN, R_API = 2.5 µm, "
+                 f"R_C = 100 µm,\n3–4 m/s at 0–60°, APIs anywhere ({row['samples']:,} DEM "
+                 f"runs, 3-D{failed}; top row: pressed between carrier and wall)", fontsize=9)
+    path = out / "fraction_oblique.png"
+    fig.savefig(path, dpi=110)  # constrained layout (the shared colour bar), not tight
+    plt.close(fig)
+    return path
 
 
 FIGURES: dict[str, Callable[[Path], list]] = {

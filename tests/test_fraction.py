@@ -256,13 +256,16 @@ def test_dem_fraction_holds_together():
     lo, hi = row["interval"]
     assert lo < row["fraction"] < hi and (hi - lo) / 2 <= 0.06 and row["half_width_reached"]
     grid = row["map"]
-    assert np.sum(grid["runs"]) == row["samples"] and np.sum(grid["detached"]) == row["detached"]
-    assert row["analytic"]["bias"]["difference"] == pytest.approx(
-        row["analytic"]["fraction"] - row["fraction"], abs=1e-12)
+    assert np.sum(grid["samples"]) == row["samples"]
+    assert np.sum(grid["detached"]) == row["detached"]
+    shortcut = row["analytic"]  # against DEM where DEM ran
+    assert shortcut["bias"]["difference"] == pytest.approx(
+        shortcut["fraction_of_runs"] - shortcut["dem_fraction_of_runs"], abs=1e-12)
+    assert shortcut["runs"] == round(row["samples"] * (1 - row["pressed_share"]))
     assert row["discretisation"]["runs"] == 8
     # APIs in the cap under the contact point are pressed between carrier and wall: stay
     assert 0.0 < row["pressed_share"] < 0.05
-    assert np.asarray(grid["runs"])[-1, 0] > 0 and np.asarray(grid["detached"])[-1, 0] == 0
+    assert np.asarray(grid["samples"])[-1, 0] > 0 and np.asarray(grid["detached"])[-1, 0] == 0
     other = run(parse(text.replace("[fraction]\n", "[fraction]\nbatch = 512\n")))["levels"][0]
     assert {k: other[k] for k in ("samples", "detached", "interval")} == \
         {k: row[k] for k in ("samples", "detached", "interval")}
@@ -276,7 +279,7 @@ def test_the_shortcuts_reported_bias_matches_a_direct_comparison():
                                    check=64)))["levels"][0]
     bias = shortcut["dem_check"]["bias"]
     direct = run(parse(_dem_spec(LEVEL, law='"jkr"', half_width=0.03, check=0)))["levels"][0]
-    difference = direct["analytic"]["fraction"] - direct["fraction"]
+    difference = direct["analytic"]["bias"]["difference"]
     assert bias["interval"][0] <= difference <= bias["interval"][1]
     assert bias["interval"][0] > 0.2  # the shortcut detaches far too many here
 
@@ -312,12 +315,44 @@ def test_paired_difference_covers_the_truth():
     assert same["difference"] == 0.0 and same["discordant"] == [0, 0]
 
 
-def test_failed_runs_widen_the_interval_to_either_verdict():
-    from granucoh.fraction import _bounds
+def test_a_failed_run_is_not_dropped_the_interval_covers_either_verdict(monkeypatch):
+    """A stand-in DEM that detaches every second run and fails every tenth: the failed runs
+    are counted apart, and the interval holds the fraction with them all kept and all
+    detached."""
+    import granucoh.fraction as fr
 
-    assert _bounds(10, 100, 0, 0.95) == wilson_interval(10, 100, 0.95)
-    lo, hi = _bounds(10, 100, 5, 0.95)
-    assert lo == wilson_interval(10, 105, 0.95)[0] and hi == wilson_interval(15, 105, 0.95)[1]
+    def fake(spec, s, refine=1):
+        i = np.arange(s["v0"].size)
+        return (i % 2 == 0) & (i % 10 != 0), i % 10 == 0, {"dt": [1e-9, 1e-9],
+                                                            "space": "planar", "kernel": "x"}
+
+    monkeypatch.setattr(fr, "_dem", fake)
+    row = run(parse(_dem_spec(LEVEL, law='"jkr"', batch=256, max_samples=512, half_width=1e-4,
+                              check=0)))["levels"][0]
+    n, failed, detached = row["samples"], row["failed"], row["detached"]
+    assert failed > 0 and n + failed == 512
+    lo, hi = row["interval"]
+    assert lo == wilson_interval(detached, n + failed, 0.95)[0]
+    assert hi == wilson_interval(detached + failed, n + failed, 0.95)[1]
+    assert not row["half_width_reached"]
+
+
+def test_cli_fraction_by_dem(tmp_path):
+    path = tmp_path / "f.toml"
+    path.write_text(_dem_spec(LEVEL, law='"jkr"'))
+    out = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(path),
+                          "--half-width", "0.1", "--max-samples", "256", "--check", "4"],
+                         capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert "detached fraction" in lines[1] and "(DEM, 256 APIs, planar" in lines[1]
+    assert any(line.strip().startswith("step check:") for line in lines)
+    assert any("its bias against DEM on the" in line for line in lines)
+    for args, words in ((["--max-samples", "100"], "--max-samples: must be >= 256"),
+                        (["--samples", "5"], "samples is read by method = 'analytic' only")):
+        bad = subprocess.run([sys.executable, "-m", "granucoh", "fraction", str(path), *args],
+                             capture_output=True, text=True)
+        assert bad.returncode == 2 and words in bad.stderr, bad.stderr
 
 
 def test_oblique_spinning_impacts_run_in_3d_and_map_over_the_impact_angle():
@@ -327,7 +362,7 @@ def test_oblique_spinning_impacts_run_in_3d_and_map_over_the_impact_angle():
         "levels"][0]
     # a run whose 3-D rolling constraints do not converge fails alone, and widens the interval
     assert row["space"] == "3-D" and row["samples"] + row["failed"] == 256
-    runs = np.asarray(row["map"]["runs"])
+    runs = np.asarray(row["map"]["samples"])
     assert runs.shape == (12, 6) and runs.sum() == row["samples"] and (runs.sum(axis=0) > 0).all()
     if row["failed"]:
         lo, hi = row["interval"]

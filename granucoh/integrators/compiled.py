@@ -461,8 +461,8 @@ def run(stepper, model, partial: bool = False):
     """Run ``model`` with the fixed-step ``stepper`` on the compiled path (a RunResult), or
     None where a member's state stopped being finite or its coupled rolling constraints did
     not converge (the caller re-runs the batch on NumPy, whose error says what failed).
-    ``partial``: (the RunResult, a mask of those failed members) instead, the failed
-    members' entries meaningless."""
+    ``partial``: (the RunResult, a mask of the failed members — those, and any over the
+    step budget) instead, the failed members' entries meaningless."""
     kernel = kernel_for(model)
     dt, limit = stepper.time_step(model)
     system, shape = model.system, model.batch_shape
@@ -478,6 +478,8 @@ def run(stepper, model, partial: bool = False):
     failed = (status == NOT_FINITE) | (status == NOT_CONVERGED)
     if np.any(failed) and not partial:
         return None
+    if partial:  # a member over the step budget fails alone too
+        failed |= status == TOO_MANY_STEPS
     if np.any(failed):  # the failed members' rows are not results: no reason, no steps
         out[failed, 0], out[failed, 4] = 0, 0
     steps = int(np.max(out[:, 4]))
