@@ -394,8 +394,9 @@ def _select(s: dict, idx) -> dict:
 def _dem(spec: FractionSpec, s: dict, refine: int = 1) -> tuple[np.ndarray, np.ndarray, dict]:
     """The DEM verdicts of the samples ``s`` (one batched run of the oblique scene, each
     member at the step it would get as a scene of its own, divided by ``refine``):
-    (detached, failed — the runs whose state stopped being finite or whose coupled
-    rolling constraints did not converge —, the run's settings)."""
+    (detached, failed — the runs whose state stopped being finite, whose coupled
+    rolling constraints did not converge or that ran over the step budget —, the run's
+    settings)."""
     from .errors import NumericalError
     from .integrators import FixedStep, compiled
     from .integrators.fixed_step import member_time_steps
