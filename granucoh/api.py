@@ -24,6 +24,7 @@ from .plugins import available_laws, get_law, registry
 __all__ = [
     "version",
     "make_scene",
+    "scene_bond",
     "make_integrator",
     "escape",
     "simulate",
@@ -112,6 +113,29 @@ def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
                                         **check_options(cls, options)})
 
 
+#: The Bond number of every command when neither it nor a surface energy is given (Table 3).
+DEFAULT_BOND = 500.0
+
+
+def _bond_default(bond, surface_energy, law: str):
+    """``bond``, or the paper's :data:`DEFAULT_BOND` where neither it nor a surface energy
+    is given and the law takes a strength (not ``none``)."""
+    if bond is not None or surface_energy is not None:
+        return bond
+    return DEFAULT_BOND if getattr(get_law("cohesion", law), "takes_strength", True) else None
+
+
+def _law_bond(law: str, bond, surface_energy, pair: Pair, conventions, options: dict):
+    """The Bond number of ``law`` on ``pair``: ``bond``, or the one the surface energy gives
+    (:func:`granucoh.bond.bond_for_surface_energy`); exactly one of them, or neither (500)."""
+    from .conventions import get
+    from .scene import _convention_defaults, _given_bond
+
+    cls = get_law("cohesion", law)
+    return _given_bond(cls, _bond_default(bond, surface_energy, law), surface_energy, pair,
+                       {**_convention_defaults(cls, get(conventions)), **options})
+
+
 def _plain(value: Any) -> Any:
     """NumPy scalars and arrays to plain Python for JSON."""
     if isinstance(value, np.ndarray):
@@ -150,10 +174,11 @@ def _bulk(m: Material, body: str = "api") -> dict:
     return {k: getattr(m, k) for k in BODY_KEYS[body]}
 
 
-def bond_pair(pair: Pair) -> dict:
+def bond_pair(pair: Pair, name: str = "api_carrier") -> dict:
     """What the Bond number is defined on (Eqs. 13-15): the API–carrier pair's E*, R* and
-    the API's weight, whatever the wall is made of."""
-    return {"pair": "api_carrier", "effective_modulus": pair.effective_modulus,
+    the API's weight, whatever the wall is made of (the sphere scene: the sphere–wall pair,
+    ``name`` "api_wall", and the sphere's weight)."""
+    return {"pair": name, "effective_modulus": pair.effective_modulus,
             "effective_radius": pair.effective_radius,
             "api_weight": pair.first.mass * STANDARD_GRAVITY}
 
@@ -190,12 +215,16 @@ _SHORT_NAMES = {
 }
 
 
-def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: float = 5.0e-6,
+def cohesion_parameters(law: str = "sjkr", bond: float | None = None,
+                        api_radius: float = 5.0e-6,
                         carrier_radius: float = 100.0e-6, material: Material | None = None,
                         contact: str = "hertz_mindlin", conventions: str = "paper",
                         materials: dict | None = None, law_options: dict | None = None,
+                        surface_energy: float | None = None,
                         **options: Any) -> dict[str, Any]:
-    """Cohesion-law parameters from a Bond number (Eqs. 13–15, A38–A47; Tables 2 and 4).
+    """Cohesion-law parameters from a Bond number (Eqs. 13–15, A38–A47; Tables 2 and 4),
+    default 500, or from a surface energy ``surface_energy`` (J/m^2, per surface: the Bond
+    number at which the law's pull-off force is JKR's 3 pi gamma R*).
 
     Returns
     -------
@@ -210,6 +239,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
     _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material, materials)
     options = _parsed_options(law, {**(law_options or {}), **options})
+    bond = _law_bond(law, bond, surface_energy, pair, conventions, options)
     obj = cohesion_law(law, bond, pair, conventions, **options)
     coefficients = obj.parameter_values()
     result: dict[str, Any] = {
@@ -233,17 +263,19 @@ def cohesion_parameters(law: str = "sjkr", bond: float = 500.0, api_radius: floa
         units[p.name] = units[_SHORT_NAMES.get(p.name, p.name)] = p.unit
     result["units"] = units
     result["inputs"] = _inputs(law, bond, pair, {**obj.options(), **options},
-                               material=material or Material())
+                               material=material or Material(), surface_energy=surface_energy)
     return _plain(result)
 
 
-def analytic_escape(law: str = "sjkr", bond: float = 500.0,
+def analytic_escape(law: str = "sjkr", bond: float | None = None,
                     theta_deg: Iterable[float] = (0.0, 90.0), api_radius: float = 5.0e-6,
                     carrier_radius: float = 100.0e-6, material: Material | None = None,
                     path: str = "paper", contact: str = "hertz_mindlin",
                     conventions: str = "paper", materials: dict | None = None,
-                    law_options: dict | None = None, **options: Any) -> dict[str, Any]:
-    """Analytical escape velocity at the given angles (Eq. 24 = A54), in m/s.
+                    law_options: dict | None = None, surface_energy: float | None = None,
+                    **options: Any) -> dict[str, Any]:
+    """Analytical escape velocity at the given angles (Eq. 24 = A54), in m/s; the cohesion
+    law from ``bond`` (default 500) or ``surface_energy`` as in :func:`cohesion_parameters`.
 
     ``theta_deg`` in degrees, 0 (equator) to 90 (south pole); ``path`` is
     ``"paper"`` (Eq. 19 as printed) or ``"to_break"`` (see
@@ -255,6 +287,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
     _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material, materials)
     options = _parsed_options(law, {**(law_options or {}), **options})
+    bond = _law_bond(law, bond, surface_energy, pair, conventions, options)
     obj = cohesion_law(law, bond, pair, conventions, **options)
     ve = analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
     return _plain({
@@ -268,7 +301,7 @@ def analytic_escape(law: str = "sjkr", bond: float = 500.0,
         "spin_escape_rate": _spin_rates(obj, pair),
         "units": {"theta_deg": "deg", "escape_velocity": "m/s", "spin_escape_rate": "rad/s"},
         "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path,
-                          material=material or Material()),
+                          material=material or Material(), surface_energy=surface_energy),
     })
 
 
@@ -282,13 +315,15 @@ def _spin_rates(law, pair) -> dict:
         return {"note": str(exc)}
 
 
-#: The scene part of every DEM command, with its defaults (the paper's Table 1 and Table 3).
+#: The scene part of every DEM command, with its defaults (the paper's Table 1 and Table 3;
+#: ``bond`` None is the paper's 500 unless ``surface_energy`` is given).
 SCENE_DEFAULTS = {
-    "scene": "wall", "law": "sjkr", "bond": 500.0, "v0": 1.0, "theta_deg": 0.0,
+    "scene": "wall", "law": "sjkr", "bond": None, "v0": 1.0, "theta_deg": 0.0,
     "contact": "hertz_mindlin", "rolling": "cdt", "restitution": None, "friction": None,
     "rolling_friction": None, "api_radius": 5.0e-6, "carrier_radius": 100.0e-6,
     "material": None, "gravity": False, "conventions": "paper", "law_options": None,
     "materials": None, "pairs": None, "alpha_deg": 0.0, "phi_deg": 0.0, "spin": (0.0, 0.0, 0.0),
+    "surface_energy": None,
 }
 #: The integrator part: name, the fixed step's dt (None: "auto"), solve_ivp's method and rtol.
 INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8,
@@ -309,10 +344,26 @@ def _split(kwargs: dict, *tables: dict) -> list[dict]:
 
 def make_scene(**spec: Any):
     """A :class:`~granucoh.scene.Scene` from the CLI's vocabulary (angles in degrees; laws
-    by their registered names); keys and defaults: :data:`SCENE_DEFAULTS`."""
+    by their registered names; the cohesion law from ``bond`` or, with ``bond=None``, from
+    ``surface_energy``); keys and defaults: :data:`SCENE_DEFAULTS`."""
     from .scene import Scene
 
     (s,) = _split(spec, SCENE_DEFAULTS)
+    return Scene.paper(**_paper_arguments(s))
+
+
+def scene_bond(**spec: Any) -> float:
+    """The Bond number :func:`make_scene` builds the cohesion law from: ``bond``, or the one
+    that gives the ``surface_energy``'s pull-off force on the scene's cohesion pair
+    (:func:`granucoh.bond.bond_for_surface_energy`)."""
+    from .scene import Scene
+
+    (s,) = _split(spec, SCENE_DEFAULTS)
+    return Scene.paper_bond(**_paper_arguments(s))
+
+
+def _paper_arguments(s: dict) -> dict:
+    """:meth:`Scene.paper`'s arguments from the CLI's vocabulary, angles checked."""
     from .scene import theta_low
 
     theta = np.asarray(s["theta_deg"], dtype=float)
@@ -326,15 +377,17 @@ def make_scene(**spec: Any):
         raise ValueError(f"alpha must be in [0, 89] degrees (0 a normal impact), got "
                          f"{_plain(alpha)}")
     mats = body_materials(s["material"], s["materials"])
-    return Scene.paper(s["scene"], s["law"], s["bond"], v0=s["v0"], theta=np.radians(theta),
-                       rolling=s["rolling"], api=Particle(s["api_radius"], mats["api"]),
-                       carrier=Particle(s["carrier_radius"], mats["carrier"]),
-                       wall=Wall(mats["wall"]), pair_coefficients=s["pairs"],
-                       alpha=np.radians(alpha), phi=np.radians(s["phi_deg"]), spin=s["spin"],
-                       restitution=s["restitution"], static_friction=s["friction"],
-                       rolling_friction=s["rolling_friction"], gravity=s["gravity"],
-                       contact=s["contact"], conventions=s["conventions"],
-                       law_options=dict(s["law_options"] or {}))
+    return dict(kind=s["scene"], law=s["law"],
+                bond=_bond_default(s["bond"], s["surface_energy"], s["law"]),
+                surface_energy=s["surface_energy"], v0=s["v0"], theta=np.radians(theta),
+                rolling=s["rolling"], api=Particle(s["api_radius"], mats["api"]),
+                carrier=Particle(s["carrier_radius"], mats["carrier"]),
+                wall=Wall(mats["wall"]), pair_coefficients=s["pairs"],
+                alpha=np.radians(alpha), phi=np.radians(s["phi_deg"]), spin=s["spin"],
+                restitution=s["restitution"], static_friction=s["friction"],
+                rolling_friction=s["rolling_friction"], gravity=s["gravity"],
+                contact=s["contact"], conventions=s["conventions"],
+                law_options=dict(s["law_options"] or {}))
 
 
 def make_integrator(integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
@@ -353,21 +406,30 @@ def make_integrator(integrator: str = "verlet", dt: float | None = None, method:
 
 
 def _scene_inputs(sc, s: dict) -> dict:
-    pair = sc.api_carrier_pair()
-    pairs = {name: {k: getattr(getattr(sc, f"{name}_pair")(), k) for k in PAIR_COEFFICIENTS}
-             for name in PAIR_NAMES}
+    from .scene import cohesion_pair_name
+
+    pair = sc.cohesion_pair()
+    pairs = {name: {k: getattr(pair_, k) for k in PAIR_COEFFICIENTS}
+             for name, pair_ in sc._pairs.items()}  # the pairs the scene uses
     law_options = {**sc.cohesion.options(), "contact": sc.contact.options(),
                    "rolling": sc.rolling.options()}
-    return _inputs(s["law"], s["bond"], pair, law_options,
-                   scene=s["scene"], theta_deg=s["theta_deg"], alpha_deg=s["alpha_deg"],
-                   phi_deg=s["phi_deg"], spin=list(sc.spin), contact=s["contact"],
-                   contact_options=sc.contact.options(), rolling=s["rolling"],
-                   # as given: every contact at once (None: from the materials)
-                   restitution=sc.restitution, static_friction=sc.static_friction,
-                   rolling_friction=sc.rolling_friction, gravity=s["gravity"],
-                   conventions=sc.conventions.as_dict(), pairs=pairs,
-                   material=s["material"] or Material(),
-                   wall=sc.wall.material)
+    out = _inputs(s["law"], s["bond"], pair, law_options,
+                  surface_energy=s["surface_energy"], scene=s["scene"],
+                  theta_deg=s["theta_deg"], alpha_deg=s["alpha_deg"],
+                  phi_deg=s["phi_deg"], spin=list(sc.spin), contact=s["contact"],
+                  contact_options=sc.contact.options(), rolling=s["rolling"],
+                  # as given: every contact at once (None: from the materials)
+                  restitution=sc.restitution, static_friction=sc.static_friction,
+                  rolling_friction=sc.rolling_friction, gravity=s["gravity"],
+                  conventions=sc.conventions.as_dict(), pairs=pairs,
+                  material=s["material"] or Material(),
+                  wall=sc.wall.material)
+    # the scene's own bodies (the cohesion pair of the sphere scene is the sphere and the
+    # wall), and what its Bond number is defined on
+    out["carrier_radius"] = sc.carrier.radius
+    out["materials"].update(api=_bulk(sc.api.material), carrier=_bulk(sc.carrier.material))
+    out["bond_pair"] = _plain(bond_pair(pair, cohesion_pair_name(sc.kind)))
+    return out
 
 
 def escape(progress=None, **options: Any) -> dict[str, Any]:
@@ -382,6 +444,7 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
 
     s, i, q = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS)
     sc = make_scene(**{**s, "v0": 1.0})
+    s["bond"] = scene_bond(**s)
     integ = make_integrator(**i)
     res = find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
                                method=q["search"], points=q["points"], levels=q["levels"],
@@ -416,6 +479,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         check_target(animate)  # before the run, not after it
     s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
     sc = make_scene(**s)
+    s["bond"] = scene_bond(**s)
     integ = make_integrator(**i)
     integ = integ.recording() if hasattr(integ, "recording") else integ
     model = sc.model()
@@ -464,6 +528,7 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
         raise ValueError(f"export compares at a fixed time step: integrator must be 'verlet', "
                          f"got {i['integrator']!r}")
     sc = make_scene(**s)
+    s["bond"] = scene_bond(**s)
     res = export_deck(sc, code, out, dt=i["dt"], run=run, kernel=i["kernel"])
     return _plain({"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
                    "bond": s["bond"], "theta_deg": s["theta_deg"], **res,

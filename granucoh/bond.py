@@ -9,6 +9,12 @@ How F_E fixes each law's coefficient is the law's own business
 (``CohesionLaw.from_bond``): SJKR sets the force at the elastic–cohesive
 equilibrium (Eqs. 13–15), JKR the pull-off force (A42), VDW the constant
 contact force F_c (A46–A47).
+
+A surface energy gamma (J/m^2, per surface: the work of adhesion is 2 gamma) gives every law
+the Bond number at which its pull-off force is JKR's, 3 pi gamma R* (Johnson, Kendall &
+Roberts 1971): JKR then has exactly this gamma, VDW the same pull-off force (its own
+gamma = A / (24 pi z_in^2) is 3/4 of it, as the paper's Sec. 4.7 maps the Bond number), SJKR
+the cohesion energy density with this pull-off force (:func:`bond_for_surface_energy`).
 """
 
 from __future__ import annotations
@@ -18,7 +24,8 @@ import numpy as np
 from . import _validate as v
 from .materials import STANDARD_GRAVITY, Pair
 
-__all__ = ["reference_force", "bond_number", "check_bond"]
+__all__ = ["reference_force", "bond_number", "check_bond", "jkr_pull_off_force",
+           "bond_for_pull_off", "bond_for_surface_energy"]
 
 
 #: Admissible Bond numbers: from a hundredth of the API's weight to 1e9 times it (the
@@ -43,3 +50,58 @@ def reference_force(bond, pair: Pair):
 def bond_number(force, pair: Pair):
     """Bo = F / (m g) of the lighter body (-): the inverse of :func:`reference_force`."""
     return v.require_positive("force", force) / (pair.lightest_mass * STANDARD_GRAVITY)
+
+
+#: Iterations of the pull-off match (one suffices where the pull-off force is proportional
+#: to the Bond number, as in every built-in law).
+PULL_OFF_ITERATIONS = 60
+
+
+def jkr_pull_off_force(surface_energy, pair: Pair):
+    """F_P = 3 pi gamma R* (N), JKR's pull-off force for surface energy gamma per surface
+    (Johnson, Kendall & Roberts 1971; Eq. A42)."""
+    gamma = v.require_positive("surface_energy", surface_energy)
+    v.check_value("surface_energy", surface_energy, bool(np.all(np.isfinite(gamma))),
+                  "finite (J/m^2)")
+    return 3.0 * np.pi * gamma * pair.effective_radius
+
+
+def bond_for_pull_off(law_cls, force, pair: Pair, options: dict | None = None, *,
+                      name: str = "pull_off_force", given=None):
+    """The Bond number at which ``law_cls.from_bond(bond, pair, **options)`` has the pull-off
+    force ``force`` (N): the fixed point of Bo <- Bo F / F_P(Bo) from Bo = F / (m g), exact
+    after one step where F_P is proportional to Bo. ``name`` and ``given`` name the quantity
+    the user gave, for the error where the match leaves the Bond number's range."""
+    options = options or {}
+    target = np.asarray(force, dtype=float)
+    shown = force if given is None else given
+    low, high = (b * pair.lightest_mass * STANDARD_GRAVITY for b in BOND_RANGE)
+    bond = target / (pair.lightest_mass * STANDARD_GRAVITY)
+    for _ in range(PULL_OFF_ITERATIONS):
+        if np.any((bond < BOND_RANGE[0]) | (bond > BOND_RANGE[1])) or not np.all(
+                np.isfinite(bond)):
+            break
+        pull_off = np.asarray(law_cls.from_bond(bond, pair, **options).pull_off_force(pair))
+        ratio = target / pull_off
+        if np.all(np.abs(ratio - 1.0) <= 4.0 * np.finfo(float).eps):
+            return bond if bond.ndim else float(bond)
+        bond = bond * ratio
+    scale = target / bond  # the pull-off force a unit Bond number gives, near the end
+    lo, hi = (float(np.min(scale)) * BOND_RANGE[0], float(np.max(scale)) * BOND_RANGE[1])
+    if name == "surface_energy":
+        lo, hi = (x / (3.0 * np.pi * pair.effective_radius) for x in (lo, hi))
+    unit = "J/m^2" if name == "surface_energy" else "N"
+    if np.all(np.isfinite(bond)) and np.all((bond >= BOND_RANGE[0]) & (bond <= BOND_RANGE[1])):
+        raise ValueError(f"{name} = {v._show(shown)} {unit}: the {law_cls.name} law's pull-off "
+                         f"force did not settle on it in {PULL_OFF_ITERATIONS} iterations")
+    raise ValueError(f"{name} must be in [{lo:.3g}, {hi:.3g}] {unit} for the {law_cls.name} "
+                     f"law on this pair (Bond numbers {BOND_RANGE[0]:g} to {BOND_RANGE[1]:g}), "
+                     f"got {v._show(shown)}")
+
+
+def bond_for_surface_energy(law_cls, surface_energy, pair: Pair, options: dict | None = None):
+    """The Bond number at which ``law_cls`` has JKR's pull-off force 3 pi gamma R* for the
+    surface energy ``surface_energy`` (J/m^2, per surface) on ``pair``."""
+    force = jkr_pull_off_force(surface_energy, pair)
+    return bond_for_pull_off(law_cls, force, pair, options, name="surface_energy",
+                             given=surface_energy)

@@ -23,6 +23,8 @@ from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as
 
 RADIUS_RANGE, DENSITY_RANGE, MODULUS_RANGE = (PHYSICAL_RANGES[k] for k in (
     "radius", "density", "youngs_modulus"))
+#: The API's radius when --api-radius is not given (Table 1, m).
+API_RADIUS = 5e-6
 
 
 class _Parser(argparse.ArgumentParser):
@@ -63,13 +65,20 @@ def _number(name: str, *, positive: bool = False, non_negative: bool = False,
 def _add_pair_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--law", required=True, metavar="NAME",
                    help="cohesion law (see `granucoh laws`), e.g. sjkr, jkr, vdw")
-    p.add_argument("--bond", required=True, type=_number("--bond", within=BOND_RANGE),
-                   metavar="BO", help="Bond number: adhesion force / API weight (Eq. 14), in "
-                                      f"[{BOND_RANGE[0]:g}, {BOND_RANGE[1]:g}]")
+    strength = p.add_mutually_exclusive_group()
+    strength.add_argument("--bond", type=_number("--bond", within=BOND_RANGE),
+                          metavar="BO", help="Bond number: adhesion force / API weight (Eq. "
+                          f"14; the sphere's own in the sphere scene), in [{BOND_RANGE[0]:g}, "
+                          f"{BOND_RANGE[1]:g}]; or --surface-energy")
+    strength.add_argument("--surface-energy", type=_number("--surface-energy", positive=True),
+                          metavar="J_M2",
+                          help="surface energy gamma per surface in J/m^2, instead of --bond: "
+                               "every law gets JKR's pull-off force 3 pi gamma R* (jkr: this "
+                               "gamma exactly)")
     p.add_argument("--api-radius", type=_number("--api-radius", within=RADIUS_RANGE, unit="m"),
-                   default=5e-6, metavar="M",
-                   help=f"API radius in m, in [{RADIUS_RANGE[0]:g}, {RADIUS_RANGE[1]:g}] "
-                        "(default 5e-6, Table 1)")
+                   metavar="M",
+                   help=f"API radius in m (the sphere's in the sphere scene), in "
+                        f"[{RADIUS_RANGE[0]:g}, {RADIUS_RANGE[1]:g}] (default 5e-6, Table 1)")
     p.add_argument("--carrier-radius", default=100e-6, metavar="M",
                    type=_number("--carrier-radius", within=RADIUS_RANGE, unit="m"),
                    help=f"carrier radius in m, in [{RADIUS_RANGE[0]:g}, {RADIUS_RANGE[1]:g}] "
@@ -195,14 +204,18 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
                         "pole")
     p.add_argument("--alpha", type=_number("--alpha", within=(0.0, 89.0), unit="deg"),
                    default=0.0, metavar="DEG",
-                   help="oblique scene: impact angle from the wall normal, in [0, 89] (0 the "
-                        "paper's normal impact)")
+                   help="oblique and sphere scenes: impact angle from the wall normal, in "
+                        "[0, 89] (0 the paper's normal impact)")
     p.add_argument("--phi", type=_number("--phi"), default=0.0, metavar="DEG",
                    help="oblique scene: the API's azimuth, 0 in the plane of incidence on the "
                         "side the carrier slides towards, 180 the trailing side")
     p.add_argument("--spin", type=_vector("--spin"), default=(0.0, 0.0, 0.0), metavar="WX,WY,WZ",
                    help="oblique scene: the carrier's initial angular velocity in rad/s (the "
-                        "API co-rotating); y is normal to the plane of incidence")
+                        "API co-rotating); sphere scene: the sphere's; y is normal to the "
+                        "plane of incidence")
+    p.add_argument("--radius", type=_number("--radius", within=RADIUS_RANGE, unit="m"),
+                   metavar="M", help="sphere scene: the sphere's radius in m (default the "
+                                     "API's, 5e-6; the same as --api-radius there)")
     p.add_argument("--rolling", default="cdt", metavar="NAME",
                    help="rolling resistance law: cdt (default) or none, or a plugin's")
     p.add_argument("--restitution", type=_number("--restitution"), metavar="E",
@@ -242,14 +255,31 @@ def _add_kernel_option(p: argparse.ArgumentParser, default: str | None = "auto",
 
 
 def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
-    return dict(scene=ns.scene, law=ns.law, bond=ns.bond, theta_deg=ns.theta,
+    return dict(scene=ns.scene, law=ns.law, bond=ns.bond, surface_energy=ns.surface_energy,
+                theta_deg=ns.theta,
                 alpha_deg=ns.alpha, phi_deg=ns.phi, spin=ns.spin,
                 rolling=ns.rolling, restitution=ns.restitution, friction=ns.friction,
                 rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
-                method=ns.method, rtol=ns.rtol, kernel=ns.kernel, api_radius=ns.api_radius,
+                method=ns.method, rtol=ns.rtol, kernel=ns.kernel, api_radius=_radius(ns),
                 carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity,
                 contact=ns.contact, conventions=ns.conventions, law_options=_law_options(ns),
                 materials=_nested(ns.material), pairs=_nested(ns.pair))
+
+
+def _radius(ns: argparse.Namespace) -> float:
+    """The API's radius: --api-radius (default 5e-6 m), or --radius in a scene of one
+    sphere (the sphere scene: its SEARCHED names the body)."""
+    if getattr(ns, "radius", None) is None:
+        return API_RADIUS if ns.api_radius is None else ns.api_radius
+    from . import scenes
+
+    if "body" not in (scenes.searched(ns.scene) or {}):  # a scene of one named sphere
+        raise ValueError(f"--radius is the sphere scene's sphere radius; the {ns.scene} "
+                         "scene's particles take --api-radius and --carrier-radius")
+    if ns.api_radius is not None:
+        raise ValueError("give one of --radius and --api-radius (the same sphere radius in "
+                         "the sphere scene)")
+    return ns.radius
 
 
 def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
@@ -331,13 +361,29 @@ def _add_v0(p: argparse.ArgumentParser) -> None:
                                        "scenes the spin rate in rad/s, in [1e-3, 1e7]")
 
 
+def _check_strength(ns: argparse.Namespace) -> None:
+    """--bond or --surface-energy for a law with a strength; neither for --law none."""
+    if not hasattr(ns, "bond"):
+        return
+    from .plugins import get_law
+
+    takes = getattr(get_law("cohesion", ns.law), "takes_strength", True)
+    given = ns.bond is not None or ns.surface_energy is not None
+    if takes and not given:
+        raise ValueError(f"give --bond or --surface-energy: the strength of cohesion law "
+                         f"{ns.law!r}")
+    if given and not takes:
+        raise ValueError(f"cohesion law {ns.law!r} has no strength: give neither --bond nor "
+                         "--surface-energy")
+
+
 def _check_v0(ns: argparse.Namespace) -> None:
     """--v0 within the range of what it means in this scene."""
     if getattr(ns, "v0", None) is None:
         return
     from . import scenes
 
-    spin = scenes.searched(ns.scene) is not None
+    spin = (scenes.searched(ns.scene) or {}).get("unit") == "rad/s"
     lo, hi = SPIN_RANGE if spin else V0_RANGE
     if not lo <= ns.v0 <= hi:
         unit = "rad/s (a spin rate in this scene)" if spin else "m/s"
@@ -527,8 +573,10 @@ def _print_escape(result: dict) -> None:
         f", {result['conventions']} conventions"
     searched = result.get("searched", {"symbol": "v_e", "unit": "m/s"})
     unit = searched["unit"]
+    where = ("" if "body" in searched  # a scene of one body: no API position
+             else f"theta = {result['theta_deg']:g} deg, ")
     print(f"{result['scene']} scene, {result['law']}, Bo = {result['bond']:g}, "
-          f"theta = {result['theta_deg']:g} deg, {contact}rolling {result['rolling']}{conv}: "
+          f"{where}{contact}rolling {result['rolling']}{conv}: "
           f"{searched['symbol']} = "
           f"{with_error(result['escape_velocity'], result['error_estimate'], unit)}")
     parts = result["error_parts"]
@@ -556,10 +604,14 @@ def _speeds_text(speeds: list, most: int = 6) -> str:
 
 
 def _print_simulate(result: dict) -> None:
-    state = (f"detached at t = {result['detach_time']:.4g} s" if result["detached"]
-             else "stayed attached")
-    what = ("omega", "rad/s") if "searched" in result else ("v0", "m/s")
-    print(f"{result['scene']} scene, {what[0]} = {result['v0']:g} {what[1]}: API {state}; "
+    searched = result.get("searched", {})
+    happened, stayed = searched.get("happened", "detached"), searched.get("not_happened",
+                                                                          "stayed attached")
+    state = (f"{happened} at t = {result['detach_time']:.4g} s" if result["detached"]
+             else stayed)
+    what = ("omega", "rad/s") if searched.get("unit") == "rad/s" else ("v0", "m/s")
+    print(f"{result['scene']} scene, {what[0]} = {result['v0']:g} {what[1]}: "
+          f"{searched.get('body', 'API')} {state}; "
           f"run ended at "
           f"t = {result['end_time']:.4g} s ({result['stop_reason']}); energy drift "
           f"{result['energy_drift']:.2g}")
@@ -784,10 +836,11 @@ def _run(ns: argparse.Namespace):
     if ns.command == "laws":
         return api.law_catalogue(), _print_laws
     if ns.command == "params":
-        return api.cohesion_parameters(ns.law, ns.bond, ns.api_radius, ns.carrier_radius,
+        return api.cohesion_parameters(ns.law, ns.bond, _radius(ns), ns.carrier_radius,
                                        _material(ns), ns.contact, ns.conventions,
                                        materials=_no_wall(ns),
-                                       law_options=_cohesion_options(ns)), _print_params
+                                       law_options=_cohesion_options(ns),
+                                       surface_energy=ns.surface_energy), _print_params
     if ns.command == "sweep":
         from .sweep import load_scene_file, run_sweep
 
@@ -828,11 +881,11 @@ def _run(ns: argparse.Namespace):
                                       bar.set_postfix_str(f"t = {t:.3g} s"),
                                       bar.update(steps - bar.n))))
         return result, _print_simulate
-    return api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), ns.api_radius,
+    return api.analytic_escape(ns.law, ns.bond, ns.theta or (0.0, 90.0), _radius(ns),
                                ns.carrier_radius, _material(ns), path=ns.path,
                                contact=ns.contact, conventions=ns.conventions,
-                               materials=_no_wall(ns),
-                               law_options=_cohesion_options(ns)), _print_analytic
+                               materials=_no_wall(ns), law_options=_cohesion_options(ns),
+                               surface_energy=ns.surface_energy), _print_analytic
 
 
 def _closing(bar):
@@ -865,6 +918,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         _check_outputs(ns)
         _check_v0(ns)
+        _check_strength(ns)
         result, show = _run(ns)
     except KeyboardInterrupt:
         return _fail(EXIT_INTERRUPTED, "interrupted; everything finished so far is written")

@@ -291,11 +291,16 @@ def _hold_bracket(scene, integrator, lo, hi, max_expand, used, rows=2):
         if not (lo_bad.any() or hi_bad.any()):
             return lo, hi, sims
         if attempt == max_expand:
+            from . import scenes
+
+            words = scenes.searched(scene.kind) or {}
+            who = f"the {words.get('body', 'API')}"
             raise BracketError(
                 f"the bracket does not hold after {max_expand} widenings: at v0 = "
-                f"{_plain(np.where(lo_bad, lo, np.nan))} m/s the API already detaches and at "
-                f"v0 = {_plain(np.where(hi_bad, hi, np.nan))} m/s it still stays "
-                "(None: that end holds)")
+                f"{_plain(np.where(lo_bad, lo, np.nan))} {words.get('unit', 'm/s')} {who} "
+                f"already {words.get('happens', 'detaches')} and at v0 = "
+                f"{_plain(np.where(hi_bad, hi, np.nan))} {words.get('unit', 'm/s')} it is "
+                f"still {words.get('not_happened', 'attached')} (None: that end holds)")
         lo, hi = (np.where(lo_bad, 0.5 * lo, np.where(hi_bad, hi, lo)),
                   np.where(lo_bad, lo, np.where(hi_bad, 2.0 * hi, hi)))
     return lo, hi, sims

@@ -159,6 +159,65 @@ def _spin(value) -> tuple:
     return parts
 
 
+class _ScenePairs(dict):
+    """A scene's pairs by name; a pair the scene does not use is refused, naming it."""
+
+    def __init__(self, kind: str, pairs: dict) -> None:
+        super().__init__(pairs)
+        self.kind = kind
+
+    def __missing__(self, name: str):
+        raise ValueError(f"the {self.kind} scene has no {name} contact (its pairs: "
+                         f"{', '.join(self)})")
+
+
+def cohesion_pair_name(kind: str) -> str:
+    """The pair a scene's cohesion law is built on: its module's ``COHESION_PAIR``
+    (``"api_wall"`` in the sphere scene), else ``"api_carrier"``."""
+    from . import scenes
+
+    return getattr(scenes.get(kind), "COHESION_PAIR", "api_carrier")
+
+
+def _split_law_options(law_cls, conventions: Conventions, given) -> tuple[dict, dict]:
+    """(the cohesion law's options: the conventions' defaults and those given, checked;
+    the contact and rolling slots' options) from ``law_options``."""
+    given = dict(given or {})
+    given.update(given.pop("cohesion", None) or {})  # "cohesion.KEY" = "KEY"
+    slot_options = {slot: given.pop(slot) for slot in ("contact", "rolling") if slot in given}
+    return ({**_convention_defaults(law_cls, conventions), **check_options(law_cls, given)},
+            slot_options)
+
+
+def _paper_cohesion_pair(kind: str, api, carrier, kwargs: dict) -> Pair:
+    """The pair :meth:`Scene.paper` builds the cohesion law on (:func:`cohesion_pair_name`),
+    with the coefficients ``kwargs`` give it."""
+    name = cohesion_pair_name(kind)
+    bodies = {"api_carrier": (api, carrier), "api_wall": (api, kwargs.get("wall", Wall()))}
+    return _pair_of(name, *bodies[name], _resolved(
+        name, _pair_coefficients(kwargs.get("pair_coefficients")), kwargs))
+
+
+def _given_bond(law_cls, bond, surface_energy, pair: Pair, law_options: dict):
+    """The Bond number given, or the one the surface energy gives (exactly one of them)."""
+    from .bond import bond_for_surface_energy
+
+    if not getattr(law_cls, "takes_strength", True):  # a law without one (none)
+        if bond is not None or surface_energy is not None:
+            raise ValueError(f"cohesion law {law_cls.name!r} has no strength: give neither "
+                             f"bond nor surface_energy, got bond = {bond!r}, surface_energy "
+                             f"= {surface_energy!r}")
+        return None
+    if surface_energy is None:
+        if bond is None:
+            raise ValueError("give bond (a Bond number) or surface_energy (J/m^2)")
+        return bond
+    if bond is not None:
+        raise ValueError(f"give one of bond and surface_energy, got bond = {bond!r} and "
+                         f"surface_energy = {surface_energy!r}")
+    return bond_for_surface_energy(law_cls, surface_energy, pair, law_options)
+
+
 def _kind(instance, attribute, value):
     from . import scenes
 
@@ -296,7 +355,7 @@ class Scene:
 
     def torque_scale(self) -> float:
         """mu_r R* F_E: the scale of rolling torques (N m), for tolerances; 1 without one."""
-        pair = self.api_carrier_pair()
+        pair = self.cohesion_pair()
         scale = float(np.max(np.asarray(pair.rolling_friction) * pair.effective_radius
                              * self.cohesion.reference_force(pair)))
         return scale or 1.0
@@ -310,10 +369,12 @@ class Scene:
 
     @functools.cached_property
     def _pairs(self) -> dict:
+        """The pairs the scene uses (its module's ``PAIRS``, default all three)."""
         bodies = {"api_carrier": (self.api, self.carrier),
                   "carrier_wall": (self.carrier, self.wall), "api_wall": (self.api, self.wall)}
-        return {name: _pair_of(name, first, second, self.coefficients(name))
-                for name, (first, second) in bodies.items()}
+        used = getattr(self.builder(), "PAIRS", PAIR_NAMES)
+        return _ScenePairs(self.kind, {name: _pair_of(name, *bodies[name], self.coefficients(name))
+                                       for name in used})
 
     def api_carrier_pair(self) -> Pair:
         return self._pairs["api_carrier"]
@@ -324,20 +385,26 @@ class Scene:
     def api_wall_pair(self) -> Pair:
         return self._pairs["api_wall"]
 
+    def cohesion_pair(self) -> Pair:
+        """The pair the cohesion law is built on and its Bond number refers to: the
+        API–carrier pair, or the one the scene module names (``COHESION_PAIR``: the sphere
+        scene's sphere–wall pair)."""
+        return self._pairs[cohesion_pair_name(self.kind)]
+
     @classmethod
     def paper(cls, kind: str = "wall", law: str = "sjkr", bond=500.0, v0=1.0, theta=0.0,
-              rolling: str = "cdt", **kwargs: Any) -> Scene:
+              rolling: str = "cdt", surface_energy=None, **kwargs: Any) -> Scene:
         """The paper's set-up (Table 1) with registered laws by name, the cohesion law
-        built from a Bond number. ``contact`` may be a name or a law object."""
+        built from a Bond number, or from a surface energy ``surface_energy`` (J/m^2, per
+        surface; then ``bond`` must be None: :func:`granucoh.bond.bond_for_surface_energy`).
+        ``contact`` may be a name or a law object."""
         from .plugins import get_law
 
         api, carrier = kwargs.pop("api", Particle.api()), kwargs.pop("carrier", Particle.carrier())
         conv = conventions_get(kwargs.setdefault("conventions", PAPER))
         law_cls = get_law("cohesion", law)
-        given = dict(kwargs.pop("law_options", None) or {})
-        given.update(given.pop("cohesion", None) or {})  # "cohesion.KEY" = "KEY"
-        slot_options = {slot: given.pop(slot) for slot in ("contact", "rolling") if slot in given}
-        law_options = {**_convention_defaults(law_cls, conv), **check_options(law_cls, given)}
+        law_options, slot_options = _split_law_options(law_cls, conv,
+                                                       kwargs.pop("law_options", None))
         contact = kwargs.get("contact", "hertz_mindlin")
         if isinstance(contact, str):
             contact_cls = get_law("contact", contact)
@@ -346,8 +413,8 @@ class Scene:
                 **_slot_options(contact_cls, slot_options.get("contact"))})
         elif slot_options.get("contact"):
             raise ValueError("contact options need the contact law by name, not an object")
-        pair = _pair_of("api_carrier", api, carrier, _resolved(
-            "api_carrier", _pair_coefficients(kwargs.get("pair_coefficients")), kwargs))
+        pair = _paper_cohesion_pair(kind, api, carrier, kwargs)
+        bond = _given_bond(law_cls, bond, surface_energy, pair, law_options)
         cohesion = law_cls.from_bond(bond, pair, **law_options)
         if isinstance(rolling, str):
             rolling_cls = get_law("rolling", rolling)
@@ -356,6 +423,20 @@ class Scene:
             raise ValueError("rolling options need the rolling law by name, not an object")
         return cls(kind, cohesion, v0, theta, api=api, carrier=carrier, rolling=rolling,
                    **kwargs)
+
+    @staticmethod
+    def paper_bond(kind: str = "wall", law: str = "sjkr", bond=None, surface_energy=None,
+                   **kwargs: Any) -> float:
+        """The Bond number :meth:`paper` builds the cohesion law from with these arguments:
+        ``bond`` itself, or the one ``surface_energy`` gives on the scene's cohesion pair."""
+        from .plugins import get_law
+
+        api, carrier = kwargs.pop("api", Particle.api()), kwargs.pop("carrier", Particle.carrier())
+        conv = conventions_get(kwargs.get("conventions", PAPER))
+        law_cls = get_law("cohesion", law)
+        law_options, _ = _split_law_options(law_cls, conv, kwargs.pop("law_options", None))
+        return _given_bond(law_cls, bond, surface_energy,
+                           _paper_cohesion_pair(kind, api, carrier, kwargs), law_options)
 
     def model(self):
         """The built scene (:class:`granucoh.scenes.Model`): system, initial state, stop rule

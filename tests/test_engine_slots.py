@@ -265,7 +265,9 @@ def test_nothing_outside_the_scene_modules_asks_which_scene_it_is():
             continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Compare):
-                names = [n.attr for n in ast.walk(node) if isinstance(n, ast.Attribute)]
+                # a body's kind ("sphere", "plane") is its geometry, not a scene's name
+                names = [n.attr for n in ast.walk(node) if isinstance(n, ast.Attribute)
+                         and "bod" not in ast.unparse(n.value)]
                 assert "kind" not in names or not any(
                     isinstance(c, ast.Constant) and c.value in scenes.BUILTIN
                     for c in ast.walk(node)), f"{rel}:{node.lineno} tests the scene kind"

@@ -154,7 +154,7 @@ def test_a_plugin_that_exits_or_has_malformed_metadata_is_isolated():
 
 
 def test_unknown_law_and_kind():
-    with pytest.raises(ValueError, match="unknown cohesion law 'dmt'; registered cohesion laws: jkr, sjkr, vdw"):
+    with pytest.raises(ValueError, match="unknown cohesion law 'dmt'; registered cohesion laws: jkr, none, sjkr, vdw"):
         granucoh.get_law("cohesion", "dmt")
     with pytest.raises(ValueError, match="kind must be one of contact, cohesion, rolling"):
         granucoh.get_law("adhesion", "sjkr")

@@ -15,6 +15,7 @@ from .base import (
 )
 from .hertz_mindlin import HertzMindlin
 from .jkr import Jkr
+from .none import NoCohesion
 from .rolling import ConstantDirectionalTorque, NoRollingResistance
 from .sjkr import Sjkr
 from .vdw import Vdw
@@ -28,6 +29,7 @@ __all__ = [
     "HertzMindlin",
     "Jkr",
     "Law",
+    "NoCohesion",
     "NoRollingResistance",
     "Option",
     "Parameter",

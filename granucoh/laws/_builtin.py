@@ -10,6 +10,7 @@ from __future__ import annotations
 from ..plugins import hookimpl
 from .hertz_mindlin import HertzMindlin
 from .jkr import Jkr
+from .none import NoCohesion
 from .rolling import ConstantDirectionalTorque, NoRollingResistance
 from .sjkr import Sjkr
 from .vdw import Vdw
@@ -17,4 +18,5 @@ from .vdw import Vdw
 
 @hookimpl
 def granucoh_register_laws():
-    return [HertzMindlin, Sjkr, Jkr, Vdw, ConstantDirectionalTorque, NoRollingResistance]
+    return [HertzMindlin, Sjkr, Jkr, Vdw, NoCohesion, ConstantDirectionalTorque,
+            NoRollingResistance]

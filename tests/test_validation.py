@@ -1,0 +1,287 @@
+"""Validation against published benchmarks, through the sphere scene (``--scene sphere``).
+
+* Thornton & Ning (1998), Powder Technol. 99:154-162: the sticking velocity of a JKR sphere
+  on a wall, from the exact energy balance, ½ m v_s² = 7.0922 (Γ⁵R⁴/E*²)^(1/3), Γ = 2γ,
+  with the break at point C (the paper's convention) or at the force minimum (LAMMPS'),
+  computed here by an independent quadrature of JKR's parametric force–overlap curve.
+* Chung & Ooi (2011), Granular Matter 13:643-656: a sphere's oblique impact on a rigid
+  plane (their Test No. 4), against the published curves as the Kratos DEM test suite
+  distributes them, rigid-body Coulomb impact and an independent integration.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+
+import attrs
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from granucoh.cli import main
+from granucoh.integrators import FixedStep
+from granucoh.materials import Material, Particle, Wall
+
+# --- Chung & Ooi (2011): a sphere striking a rigid plane obliquely -----------------------
+
+ALUMINA = Material(density=4000.0, youngs_modulus=3.8e11, poisson_ratio=0.23, restitution=0.98,
+                   static_friction=0.092, rolling_friction=0.0)
+
+
+def _oblique(angles_deg, integrator=None):
+    from granucoh.laws import NoCohesion, NoRollingResistance
+    from granucoh.scene import Scene
+
+    sphere = Particle(2.5e-3, ALUMINA)
+    rigid = Wall(attrs.evolve(ALUMINA, youngs_modulus=math.inf))
+    scene = Scene("sphere", NoCohesion(), v0=3.9, alpha=np.radians(angles_deg), api=sphere,
+                  wall=rigid, rolling=NoRollingResistance())
+    # dt "auto" resolves the unloading in 8 steps; 200 a contact for the published curves
+    run = (integrator or FixedStep(dt=3e-8, record_every=50)).run(scene.model(), record=True)
+    assert np.all(run.reason == "detached")  # every member left the wall
+    tr = run.trajectory  # the last sample is the rebound, the contact just ended
+    return tr.vx[-1, :, 0], tr.vz[-1, :, 0], tr.omega[-1, :, 0]
+
+
+def _mindlin_reference(angles_deg, steps=40_000):
+    """An independent integration of the same contact, from Eqs. 4-5 as written (not from
+    granucoh's code): a sphere on a rigid plane, Hertz normal force with the Tsuji-type
+    dashpot, a Mindlin spring 8 G* a with Coulomb sliding at mu_s |F_n| (spring rescaled to
+    the limit while sliding), symplectic Euler at 40,000 steps per contact."""
+    m_ = ALUMINA
+    r = 2.5e-3
+    mass = 4 / 3 * math.pi * r**3 * m_.density
+    inertia = 0.4 * mass * r**2
+    e_star = m_.youngs_modulus / (1 - m_.poisson_ratio**2)
+    g_star = m_.youngs_modulus / (2 * (2 - m_.poisson_ratio) * (1 + m_.poisson_ratio))
+    ln_e = math.log(m_.restitution)
+    beta = -ln_e / math.sqrt(ln_e**2 + math.pi**2)
+    a_ = np.radians(angles_deg)
+    u, vz = 3.9 * np.sin(a_), -3.9 * np.cos(a_)
+    delta, xi, w = np.zeros_like(u), np.zeros_like(u), np.zeros_like(u)
+    dt = 3.2e-6 / steps * 2.0  # the impact lasts about 6e-6 s
+    done = np.zeros(u.shape, bool)
+    for _ in range(2 * steps):
+        a = np.sqrt(r * np.maximum(delta, 0.0))
+        s_n, s_t = 2 * e_star * a, 8 * g_star * a
+        f_n = np.where(delta > 0, 4 / 3 * e_star * a * delta
+                       + 2 * math.sqrt(5 / 6) * beta * np.sqrt(s_n * mass) * (-vz), 0.0)
+        v_c = u - w * r  # slip velocity of the contact point
+        xi = np.where(delta > 0, xi + v_c * dt, 0.0)
+        limit = m_.static_friction * np.abs(f_n)
+        stick = s_t * np.abs(xi) <= limit
+        c_t = 2 * math.sqrt(5 / 6) * beta * np.sqrt(s_t * mass)
+        xi = np.where(stick, xi, np.sign(xi) * limit / np.where(s_t > 0, s_t, 1.0))
+        f_t = np.where(stick, -s_t * xi - c_t * v_c, -np.sign(xi) * limit)
+        f_t = np.where(delta > 0, f_t, 0.0)
+        vz = np.where(done, vz, vz + f_n / mass * dt)
+        u = np.where(done, u, u + f_t / mass * dt)
+        w = np.where(done, w, w - r * f_t / inertia * dt)
+        delta = delta - vz * dt
+        done |= (delta < 0) & (vz > 0)
+    return u, vz, w
+
+
+#: Chung & Ooi (2011), incident-angle test, alumina: the published curves (their theory and
+#: DEM), digitised from the paper's figures as distributed with Kratos DEMApplication
+#: (test_examples/basic_benchmarks/paper_data/benchmark4_graph1.dat and _graph2.dat).
+#: (incident angle deg, tangential restitution v_t'/v_t) and (deg, |spin| rad/s).
+PUBLISHED_ET = [(5.168, 0.9481), (10.158, 0.6870), (14.990, 0.6244), (20.059, 0.6161),
+                (25.050, 0.6343), (30.119, 0.6837), (35.030, 0.7372), (40.020, 0.7809),
+                (50.0, 0.8451), (59.980, 0.8929), (69.960, 0.9316), (80.020, 0.9662),
+                (85.010, 0.9827)]
+PUBLISHED_SPIN = [(4.951, 19.27), (10.079, 213.00), (14.970, 377.83), (19.941, 510.55),
+                  (24.911, 599.39), (29.961, 616.51), (34.931, 582.26), (39.980, 544.80),
+                  (50.0, 457.03), (60.020, 357.49), (69.961, 246.18), (80.059, 126.30),
+                  (85.030, 63.15)]
+
+
+def test_chung_ooi_oblique_impact_on_a_rigid_plane():
+    """Chung & Ooi's incident-angle benchmark (their Test No. 4). Published curves: e_t
+    within 2 % at every angle, the spin within 4 % (or 6 rad/s, 1 % of its range, where it
+    is small). Above tan(alpha) = 7/2 mu (1 + e) the sphere slides throughout, and rigid-body
+    Coulomb impact, v_t' = v_t - mu (1 + e) v_n and R w' = 5/2 mu (1 + e) v_n, is exact
+    whatever the contact's stiffness (e from the run's own rebound). Below it tangential
+    compliance decides (Maw, Barber & Fawcett 1976); every angle is also checked against an
+    independent integration of Eqs. 4-5."""
+    et_angles = np.array([a for a, _ in PUBLISHED_ET])
+    spin_angles = np.array([a for a, _ in PUBLISHED_SPIN])
+    angles = np.concatenate([et_angles, spin_angles])
+    vx, vz, w = _oblique(angles)
+    a = np.radians(angles)
+    vt, vn = 3.9 * np.sin(a), 3.9 * np.cos(a)
+    e_t, n = vx / vt, len(et_angles)
+    assert e_t[:n] == pytest.approx([v for _, v in PUBLISHED_ET], rel=0.02)
+    assert w[n:] == pytest.approx([v for _, v in PUBLISHED_SPIN], rel=0.04, abs=6.0)
+    e_n = vz / vn
+    assert e_n == pytest.approx(0.98, rel=0.01)  # the damping gives e, within 1 %
+    mu, r = 0.092, 2.5e-3
+    sliding = np.tan(a) > 3.5 * mu * (1 + e_n) * 1.1  # clear of the transition
+    assert sliding.sum() >= 12 and (~sliding).sum() >= 12
+    rigid_et = 1 - mu * (1 + e_n) / np.tan(a)
+    rigid_w = 2.5 * mu * (1 + e_n) * vn / r  # spin about +y: rolling towards +x
+    assert e_t[sliding] == pytest.approx(rigid_et[sliding], rel=0.01)
+    assert w[sliding] == pytest.approx(rigid_w[sliding], rel=0.01)
+    u_ref, vz_ref, w_ref = _mindlin_reference(angles)
+    assert vz == pytest.approx(vz_ref, rel=0.005)
+    assert vx == pytest.approx(u_ref, rel=0.02, abs=0.002 * 3.9)
+    assert w == pytest.approx(w_ref, rel=0.02, abs=0.002 * 3.9 / r)
+
+
+
+
+def test_chung_ooi_from_the_command_line(tmp_path):
+    """The same benchmark at one angle as a user runs it: `simulate --scene sphere` with the
+    alumina sphere on a rigid wall gives, in the CSV's last row, the rebound of the Python
+    run above (the same numbers) and the published spin near 30 degrees."""
+    out = tmp_path / "c.csv"
+    assert main(["simulate", "--scene", "sphere", "--law", "none", "--rolling", "none",
+                 "--radius", "2.5e-3", "--density", "4000", "--youngs-modulus", "3.8e11",
+                 "--poisson-ratio", "0.23", "--material", "wall:youngs_modulus=inf",
+                 "--restitution", "0.98", "--friction", "0.092", "--alpha", "29.961",
+                 "--v0", "3.9", "--dt", "3e-8", "--out", str(out)]) == 0
+    with open(out) as f:
+        last = list(csv.DictReader(f))[-1]
+    vx, vz, w = _oblique(np.array([29.961]))
+    assert float(last["sphere_vx"]) == pytest.approx(float(vx[0]), rel=1e-9)
+    assert float(last["sphere_vz"]) == pytest.approx(float(vz[0]), rel=1e-9)
+    assert float(last["sphere_omega"]) == pytest.approx(float(w[0]), rel=1e-9)
+    assert float(last["sphere_omega"]) == pytest.approx(616.51, rel=0.04)
+
+
+# --- Thornton & Ning (1998): the sticking velocity of a JKR sphere ------------------------
+
+#: The default sphere: the paper's API (Table 1) on a wall of the same material.
+R, DENSITY, E, NU = 5e-6, 1500.0, 5e6, 0.2
+#: The surface energy per surface of the issue's case: Bond number 525 on the sphere's weight.
+GAMMA = 8.58375e-5
+
+
+def jkr_sticking_velocity(gamma, break_at="max_separation"):
+    """v_s from the energy balance of a JKR sphere on a wall, by quadrature of JKR's
+    parametric curve (Johnson 1985, Sec. 5.5), independent of granucoh's JKR law: the
+    sphere, bonded from the touch, returns to zero overlap at its impact speed (the bonded
+    branch is conservative), then must climb to the break against the attraction,
+    ½ m v_s² = -∫ F dδ from δ = 0 to the break. delta(a) = a²/R* - sqrt(2 pi Γ a / E*),
+    F(a) = 4 E* a³ / (3 R*) - sqrt(8 pi Γ E* a³), Γ = 2 gamma; the break at point C
+    (dδ/da = 0) or at the force minimum (dF/da = 0)."""
+    e_star = E / (2.0 * (1.0 - NU**2))  # two equal materials
+    work_of_adhesion = 2.0 * gamma
+    mass = 4.0 / 3.0 * math.pi * R**3 * DENSITY
+    force = (lambda a: 4 * e_star * a**3 / (3 * R)
+             - math.sqrt(8 * math.pi * work_of_adhesion * e_star * a**3))
+    slope = lambda a: 2 * a / R - 0.5 * math.sqrt(2 * math.pi * work_of_adhesion / (e_star * a))
+    touch = (2 * math.pi * work_of_adhesion * R**2 / e_star) ** (1 / 3)  # delta = 0
+    factor = 1 / 8 if break_at == "max_separation" else 9 / 8
+    end = (factor * math.pi * work_of_adhesion * R**2 / e_star) ** (1 / 3)
+    work = quad(lambda a: -force(a) * slope(a), end, touch, epsabs=0, epsrel=1e-12)[0]
+    return math.sqrt(2.0 * work / mass), work / (work_of_adhesion**5 * R**4 / e_star**2) ** (1 / 3)
+
+
+def test_the_quadrature_gives_thornton_and_nings_constant():
+    v_s, constant = jkr_sticking_velocity(GAMMA)
+    assert constant == pytest.approx(7.0922, abs=5e-5)  # their Eq. (28)
+    assert v_s == pytest.approx(0.0065772, rel=2e-5)  # the issue's value
+    assert jkr_sticking_velocity(GAMMA, "pull_off_force")[0] == pytest.approx(0.0046222,
+                                                                              rel=2e-5)
+
+
+@pytest.mark.parametrize("conventions, break_at", [("paper", "max_separation"),
+                                                   ("lammps", "pull_off_force")])
+def test_sticking_velocity_from_the_command_line(capsys, conventions, break_at):
+    """`escape --scene sphere --law jkr --surface-energy` gives Thornton & Ning's sticking
+    velocity within its own error estimate, at either break point."""
+    assert main(["escape", "--scene", "sphere", "--law", "jkr", "--surface-energy",
+                 str(GAMMA), "--conventions", conventions, "--json"]) == 0
+    r = json.loads(capsys.readouterr().out)
+    exact, _ = jkr_sticking_velocity(GAMMA, break_at)
+    assert r["searched"]["symbol"] == "v_s" and r["sticking_velocity"] == r["escape_velocity"]
+    assert r["met"] and abs(r["escape_velocity"] - exact) <= r["error_estimate"]
+    assert r["bond"] == pytest.approx(525.0, rel=1e-12)  # gamma on the sphere's own weight
+    assert r["inputs"]["surface_energy"] == GAMMA
+
+
+def test_sticking_velocity_on_every_path():
+    """The event-driven search and the compiled fixed step give it too, each within its own
+    error; the compiled and NumPy fixed steps give the same number."""
+    from granucoh.escape import find_escape_velocity
+    from granucoh.integrators import EventDriven
+    from granucoh.scene import Scene
+
+    scene = Scene.paper("sphere", "jkr", None, surface_energy=GAMMA, rolling="none")
+    exact, _ = jkr_sticking_velocity(GAMMA)
+    numpy_ = find_escape_velocity(scene, FixedStep(kernel="numpy"))
+    ivp = find_escape_velocity(scene, EventDriven(kernel="numpy"))
+    for r in (numpy_, ivp):
+        assert abs(float(r.escape_velocity) - exact) <= float(r.error_estimate)
+    pytest.importorskip("numba")
+    fast = find_escape_velocity(scene, FixedStep(kernel="compiled"))
+    assert float(fast.escape_velocity) == float(numpy_.escape_velocity)
+
+
+def test_a_sphere_without_cohesion_rebounds_at_its_impact_speed():
+    """Hertz alone, e = 1: the normal rebound speed is the impact speed (energy conserved to
+    the step's accuracy), and the search says there is no sticking velocity."""
+    from granucoh.escape import BracketError, find_escape_velocity
+    from granucoh.scene import Scene
+
+    scene = Scene.paper("sphere", "none", None, v0=0.1, rolling="none")
+    run = FixedStep(dt=2e-9).run(scene.model(), record=True)
+    assert bool(run.detached)
+    assert float(run.trajectory.vz[-1, 0]) == pytest.approx(0.1, rel=1e-3)
+    with pytest.raises(BracketError, match="the sphere already rebounds"):
+        find_escape_velocity(scene, max_expand=2)
+
+
+# --- a surface energy instead of a Bond number --------------------------------------------
+
+@pytest.mark.parametrize("law", ["sjkr", "jkr", "vdw"])
+def test_a_surface_energy_gives_every_law_jkrs_pull_off_force(law):
+    from granucoh import api
+    from granucoh.bond import bond_for_surface_energy
+    from granucoh.plugins import get_law
+
+    pair = api.paper_pair()
+    bond = bond_for_surface_energy(get_law("cohesion", law), 1e-4, pair)
+    built = api.cohesion_law(law, bond, pair)
+    assert built.pull_off_force(pair) == pytest.approx(3 * math.pi * 1e-4 * pair.effective_radius,
+                                                       rel=1e-13)
+    if law == "jkr":
+        assert built.surface_energy == pytest.approx(1e-4, rel=1e-15)
+    r = api.cohesion_parameters(law, surface_energy=1e-4)
+    assert r["bond"] == bond and r["inputs"]["surface_energy"] == 1e-4
+
+
+def test_a_surface_energy_out_of_range_or_beside_a_bond_is_refused():
+    from granucoh.scene import Scene
+
+    with pytest.raises(ValueError, match=r"surface_energy must be in \[.* J/m\^2 for the jkr law"):
+        Scene.paper("sphere", "jkr", None, surface_energy=1e3)
+    with pytest.raises(ValueError, match="give one of bond and surface_energy"):
+        Scene.paper("sphere", "jkr", 500, surface_energy=1e-4)
+    with pytest.raises(ValueError, match="cohesion law 'none' has no strength"):
+        Scene.paper("sphere", "none", 500)
+    with pytest.raises(ValueError, match="the sphere scene has no carrier_wall contact"):
+        Scene.paper("sphere", "jkr", 500).carrier_wall_pair()
+    with pytest.raises(ValueError, match="no carrier_wall pair to give coefficients to"):
+        Scene.paper("sphere", "jkr", 500,
+                    pair_coefficients={"carrier_wall": {"static_friction": 0.1}})
+    with pytest.raises(ValueError, match="theta has no meaning in the sphere scene"):
+        Scene.paper("sphere", "jkr", 500, theta=0.1)
+
+
+def test_the_sphere_scene_is_the_same_planar_and_in_3d():
+    """A spin about y keeps the impact planar; the same scene in 3-D gives the same rebound."""
+    from granucoh.scene import Scene
+
+    scene = Scene.paper("sphere", "jkr", None, surface_energy=GAMMA, v0=0.01,
+                        alpha=math.radians(30), spin=(0.0, 500.0, 0.0))
+    flat = FixedStep(dt=2e-9).run(scene.model(), record=True)
+    full = FixedStep(dt=2e-9).run(attrs.evolve(scene, planar=False).model(), record=True)
+    assert scene.model().state_size < attrs.evolve(scene, planar=False).model().state_size
+    assert bool(flat.detached) and bool(full.detached)
+    for name in ("vx", "vz", "omega"):
+        assert getattr(full.trajectory, name)[-1, 0] == pytest.approx(
+            getattr(flat.trajectory, name)[-1, 0], rel=1e-9, abs=1e-12)
