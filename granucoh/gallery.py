@@ -486,12 +486,112 @@ def _fraction_oblique(out: Path, half_width: float) -> Path:
     return path
 
 
+#: Surface energies (J/m^2) of the sticking-velocity comparison, and impact speeds over v_s.
+STICKING_GAMMA = (2e-5, 8.58375e-5, 3e-4, 1e-3)
+REBOUND_SPEEDS = (1.01, 1.03, 1.1, 1.25, 1.5, 2.0, 3.0, 5.0)
+
+
+def validation(out: Path):
+    """The sphere scene against Thornton & Ning (1998) — the sticking velocity over surface
+    energy and the rebound above it, at both JKR break points — and Chung & Ooi (2011)'s
+    Test 4 (``docs/validation.md``)."""
+    return [_validation_sticking(out), _validation_chung_ooi(out)]
+
+
+def _validation_sticking(out: Path):
+    from .api import make_scene
+    from .validation import jkr_rebound_coefficient, jkr_sticking_velocity
+
+    fig, (ax_s, ax_d, ax_e) = plt.subplots(1, 3, figsize=(15, 4.3))
+    gamma = np.array(STICKING_GAMMA)
+    for conventions, break_at, color, marker in (("paper", "max_separation", "C0", "o"),
+                                                 ("lammps", "pull_off_force", "C3", "s")):
+        scene = make_scene(scene="sphere", law="jkr", surface_energy=gamma, rolling="none",
+                           conventions=conventions)
+        pair = scene.api_wall_pair()
+        exact = np.array([jkr_sticking_velocity(pair.effective_radius, scene.api.mass,
+                                                pair.effective_modulus, g, break_at)[0]
+                          for g in gamma])
+        res = find_escape_velocity(scene)
+        where = "point C" if break_at == "max_separation" else "force minimum"
+        fine = np.geomspace(gamma[0], gamma[-1], 50)
+        ax_s.loglog(fine, exact[0] * (fine / gamma[0]) ** (5 / 6), color=color, lw=1,
+                    label=f"Thornton & Ning, break at {where}")
+        ax_s.errorbar(gamma, res.escape_velocity, yerr=res.error_estimate, fmt=marker,
+                      color=color, capsize=2, label=f"DEM ({conventions} conventions)")
+        shift = 1.0 if marker == "o" else 1.1  # side by side
+        ax_d.errorbar(gamma * shift, 100 * (res.escape_velocity / exact - 1),
+                      yerr=100 * res.error_estimate / exact, fmt=marker, color=color, capsize=3,
+                      label=f"break at {where}")
+        # the rebound above v_s at the issue's surface energy (gamma[1]), e = 1
+        v0 = exact[1] * np.array(REBOUND_SPEEDS)
+        single = make_scene(scene="sphere", law="jkr", surface_energy=float(gamma[1]),
+                            rolling="none", conventions=conventions, v0=v0)
+        run = FixedStep(dt=2e-9).run(single.model(), record=True)
+        e_n = np.where(run.detached, run.trajectory.vz[-1, :, 0] / v0, 0.0)
+        ratio = np.linspace(1.0, REBOUND_SPEEDS[-1], 400)
+        ax_e.plot(ratio, jkr_rebound_coefficient(ratio, 1.0), color=color, lw=1,
+                  label=f"√(1 − (v_s/v0)²), break at {where}")
+        ax_e.plot(REBOUND_SPEEDS, e_n, marker, color=color, mfc="none",
+                  label=f"DEM ({conventions})")
+    ax_s.set_xlabel("surface energy γ per surface (J/m²)")
+    ax_s.set_ylabel("sticking velocity v_s (m/s)")
+    ax_s.set_title("sticking velocity: DEM search (error bars) and the exact balance",
+                   fontsize=10)
+    ax_d.axhline(0.0, color="k", lw=0.8)
+    ax_d.set_xscale("log")
+    ax_d.set_xlabel("surface energy γ per surface (J/m²)")
+    ax_d.set_ylabel("DEM / exact − 1 (%)")
+    ax_d.set_title("the difference, with the search's own error estimate", fontsize=10)
+    ax_e.set_xlabel("impact speed over the exact sticking velocity, v0 / v_s")
+    ax_e.set_ylabel("normal restitution v_z' / v0")
+    ax_e.set_title(f"rebound above v_s, γ = {gamma[1]:g} J/m² (dt = 2 ns)", fontsize=10)
+    for ax in (ax_s, ax_d, ax_e):
+        ax.grid(alpha=0.3, which="both")
+        ax.legend(fontsize=7)
+    fig.suptitle("A JKR sphere (the paper's API, R = 5 µm, E = 5 MPa) on a wall of its "
+                 "material: granucoh against Thornton & Ning (1998)", fontsize=10)
+    return figures._save(fig, out / "validation_sticking.png")
+
+
+def _validation_chung_ooi(out: Path):
+    from .validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS,
+                             CHUNG_OOI_SPEED, CHUNG_OOI_SPIN, chung_ooi_rebound)
+
+    angles = np.linspace(4.0, 88.0, 43)
+    vx, vz, w = chung_ooi_rebound(angles)
+    a = np.radians(angles)
+    vt, vn = CHUNG_OOI_SPEED * np.sin(a), CHUNG_OOI_SPEED * np.cos(a)
+    mu, e_n = CHUNG_OOI_MATERIAL.static_friction, vz / vn
+    sliding = np.tan(a) > 3.5 * mu * (1 + e_n)  # gross sliding throughout the impact
+    fig, (ax_t, ax_w) = plt.subplots(1, 2, figsize=(11, 4.3))
+    ax_t.plot(angles, vx / vt, "-", color="C0", label="granucoh (sphere scene)")
+    ax_t.plot(angles[sliding], (1 - mu * (1 + e_n) / np.tan(a))[sliding], "--", color="k",
+              lw=1, label="rigid-body Coulomb impact (sliding)")
+    ax_t.plot(*zip(*CHUNG_OOI_ET), "o", mfc="none", color="C3",
+              label="Chung & Ooi (2011), published")
+    ax_w.plot(angles, w, "-", color="C0", label="granucoh (sphere scene)")
+    ax_w.plot(angles[sliding], (2.5 * mu * (1 + e_n) * vn / CHUNG_OOI_RADIUS)[sliding], "--",
+              color="k", lw=1, label="rigid-body Coulomb impact (sliding)")
+    ax_w.plot(*zip(*CHUNG_OOI_SPIN), "o", mfc="none", color="C3",
+              label="Chung & Ooi (2011), published")
+    ax_t.set_ylabel("tangential restitution v_t' / v_t")
+    ax_w.set_ylabel("rebound spin ω' (rad/s)")
+    for ax in (ax_t, ax_w):
+        ax.set_xlabel("incident angle from the wall normal (deg)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    fig.suptitle("Chung & Ooi (2011) Test 4: an alumina sphere (R = 2.5 mm) at 3.9 m/s on a "
+                 "rigid plane, μ = 0.092, e = 0.98", fontsize=10)
+    return figures._save(fig, out / "validation_chung_ooi.png")
+
+
 FIGURES: dict[str, Callable[[Path], list]] = {
     "table2": table2, "table3": table3, "table4": table4, "fig2": fig2, "fig3": fig3,
     "fig4": figs4_5, "fig7": fig7, "fig8": fig8, "fig9": fig9, "fig10": fig10,
     "fig11": fig11, "figA2": figA2, "figA4": figA4, "wall_modulus": wall_modulus,
     "oblique": oblique, "detachment_map": detachment_map, "repeated": repeated,
-    "fraction": fraction,
+    "fraction": fraction, "validation": validation,
 }
 
 

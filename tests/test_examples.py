@@ -48,7 +48,7 @@ def test_table3_study(tmp_path, monkeypatch, capsys):
 @pytest.mark.parametrize("name", ["05_table2.py", "06_table4.py", "07_fig2.py", "08_fig3.py",
                                   "09_fig7.py", "10_fig10.py", "11_fig11.py", "12_figA2.py",
                                   "13_figA4.py", "14_table3_png.py", "15_wall_modulus.py",
-                                  "17_detachment_map.py",
+                                  "17_detachment_map.py", "20_validation.py",
                                   pytest.param("19_fraction.py", marks=pytest.mark.slow)])
 def test_gallery_example_scripts(name, tmp_path, monkeypatch, capsys):
     # 19_fraction.py: about 30,000 DEM runs (40 s)

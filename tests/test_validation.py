@@ -7,6 +7,9 @@
 * Chung & Ooi (2011), Granular Matter 13:643-656: a sphere's oblique impact on a rigid
   plane (their Test No. 4), against the published curves as the Kratos DEM test suite
   distributes them, rigid-body Coulomb impact and an independent integration.
+
+The references and published data live in :mod:`granucoh.validation` (the gallery's
+``validation`` figure draws the same comparisons).
 """
 
 from __future__ import annotations
@@ -18,39 +21,21 @@ import math
 import attrs
 import numpy as np
 import pytest
-from scipy.integrate import quad
 
+from granucoh import validation
 from granucoh.cli import main
 from granucoh.integrators import FixedStep
-from granucoh.materials import Material, Particle, Wall
+from granucoh.validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_SPIN,
+                                 chung_ooi_rebound)
 
 # --- Chung & Ooi (2011): a sphere striking a rigid plane obliquely -----------------------
-
-ALUMINA = Material(density=4000.0, youngs_modulus=3.8e11, poisson_ratio=0.23, restitution=0.98,
-                   static_friction=0.092, rolling_friction=0.0)
-
-
-def _oblique(angles_deg, integrator=None):
-    from granucoh.laws import NoCohesion, NoRollingResistance
-    from granucoh.scene import Scene
-
-    sphere = Particle(2.5e-3, ALUMINA)
-    rigid = Wall(attrs.evolve(ALUMINA, youngs_modulus=math.inf))
-    scene = Scene("sphere", NoCohesion(), v0=3.9, alpha=np.radians(angles_deg), api=sphere,
-                  wall=rigid, rolling=NoRollingResistance())
-    # dt "auto" resolves the unloading in 8 steps; 200 a contact for the published curves
-    run = (integrator or FixedStep(dt=3e-8, record_every=50)).run(scene.model(), record=True)
-    assert np.all(run.reason == "detached")  # every member left the wall
-    tr = run.trajectory  # the last sample is the rebound, the contact just ended
-    return tr.vx[-1, :, 0], tr.vz[-1, :, 0], tr.omega[-1, :, 0]
-
 
 def _mindlin_reference(angles_deg, steps=40_000):
     """An independent integration of the same contact, from Eqs. 4-5 as written (not from
     granucoh's code): a sphere on a rigid plane, Hertz normal force with the Tsuji-type
     dashpot, a Mindlin spring 8 G* a with Coulomb sliding at mu_s |F_n| (spring rescaled to
     the limit while sliding), symplectic Euler at 40,000 steps per contact."""
-    m_ = ALUMINA
+    m_ = CHUNG_OOI_MATERIAL
     r = 2.5e-3
     mass = 4 / 3 * math.pi * r**3 * m_.density
     inertia = 0.4 * mass * r**2
@@ -84,20 +69,6 @@ def _mindlin_reference(angles_deg, steps=40_000):
     return u, vz, w
 
 
-#: Chung & Ooi (2011), incident-angle test, alumina: the published curves (their theory and
-#: DEM), digitised from the paper's figures as distributed with Kratos DEMApplication
-#: (test_examples/basic_benchmarks/paper_data/benchmark4_graph1.dat and _graph2.dat).
-#: (incident angle deg, tangential restitution v_t'/v_t) and (deg, |spin| rad/s).
-PUBLISHED_ET = [(5.168, 0.9481), (10.158, 0.6870), (14.990, 0.6244), (20.059, 0.6161),
-                (25.050, 0.6343), (30.119, 0.6837), (35.030, 0.7372), (40.020, 0.7809),
-                (50.0, 0.8451), (59.980, 0.8929), (69.960, 0.9316), (80.020, 0.9662),
-                (85.010, 0.9827)]
-PUBLISHED_SPIN = [(4.951, 19.27), (10.079, 213.00), (14.970, 377.83), (19.941, 510.55),
-                  (24.911, 599.39), (29.961, 616.51), (34.931, 582.26), (39.980, 544.80),
-                  (50.0, 457.03), (60.020, 357.49), (69.961, 246.18), (80.059, 126.30),
-                  (85.030, 63.15)]
-
-
 def test_chung_ooi_oblique_impact_on_a_rigid_plane():
     """Chung & Ooi's incident-angle benchmark (their Test No. 4). Published curves: e_t
     within 2 % at every angle, the spin within 4 % (or 6 rad/s, 1 % of its range, where it
@@ -106,15 +77,15 @@ def test_chung_ooi_oblique_impact_on_a_rigid_plane():
     whatever the contact's stiffness (e from the run's own rebound). Below it tangential
     compliance decides (Maw, Barber & Fawcett 1976); every angle is also checked against an
     independent integration of Eqs. 4-5."""
-    et_angles = np.array([a for a, _ in PUBLISHED_ET])
-    spin_angles = np.array([a for a, _ in PUBLISHED_SPIN])
+    et_angles = np.array([a for a, _ in CHUNG_OOI_ET])
+    spin_angles = np.array([a for a, _ in CHUNG_OOI_SPIN])
     angles = np.concatenate([et_angles, spin_angles])
-    vx, vz, w = _oblique(angles)
+    vx, vz, w = chung_ooi_rebound(angles)
     a = np.radians(angles)
     vt, vn = 3.9 * np.sin(a), 3.9 * np.cos(a)
     e_t, n = vx / vt, len(et_angles)
-    assert e_t[:n] == pytest.approx([v for _, v in PUBLISHED_ET], rel=0.02)
-    assert w[n:] == pytest.approx([v for _, v in PUBLISHED_SPIN], rel=0.04, abs=6.0)
+    assert e_t[:n] == pytest.approx([v for _, v in CHUNG_OOI_ET], rel=0.02)
+    assert w[n:] == pytest.approx([v for _, v in CHUNG_OOI_SPIN], rel=0.04, abs=6.0)
     e_n = vz / vn
     assert e_n == pytest.approx(0.98, rel=0.01)  # the damping gives e, within 1 %
     mu, r = 0.092, 2.5e-3
@@ -144,7 +115,7 @@ def test_chung_ooi_from_the_command_line(tmp_path):
                  "--v0", "3.9", "--dt", "3e-8", "--out", str(out)]) == 0
     with open(out) as f:
         last = list(csv.DictReader(f))[-1]
-    vx, vz, w = _oblique(np.array([29.961]))
+    vx, vz, w = chung_ooi_rebound(np.array([29.961]))
     assert float(last["sphere_vx"]) == pytest.approx(float(vx[0]), rel=1e-9)
     assert float(last["sphere_vz"]) == pytest.approx(float(vz[0]), rel=1e-9)
     assert float(last["sphere_omega"]) == pytest.approx(float(w[0]), rel=1e-9)
@@ -160,24 +131,11 @@ GAMMA = 8.58375e-5
 
 
 def jkr_sticking_velocity(gamma, break_at="max_separation"):
-    """v_s from the energy balance of a JKR sphere on a wall, by quadrature of JKR's
-    parametric curve (Johnson 1985, Sec. 5.5), independent of granucoh's JKR law: the
-    sphere, bonded from the touch, returns to zero overlap at its impact speed (the bonded
-    branch is conservative), then must climb to the break against the attraction,
-    ½ m v_s² = -∫ F dδ from δ = 0 to the break. delta(a) = a²/R* - sqrt(2 pi Γ a / E*),
-    F(a) = 4 E* a³ / (3 R*) - sqrt(8 pi Γ E* a³), Γ = 2 gamma; the break at point C
-    (dδ/da = 0) or at the force minimum (dF/da = 0)."""
+    """Thornton & Ning's balance for the default sphere (granucoh.validation's quadrature of
+    JKR's parametric curve, independent of granucoh's JKR law), from the material's numbers."""
     e_star = E / (2.0 * (1.0 - NU**2))  # two equal materials
-    work_of_adhesion = 2.0 * gamma
     mass = 4.0 / 3.0 * math.pi * R**3 * DENSITY
-    force = (lambda a: 4 * e_star * a**3 / (3 * R)
-             - math.sqrt(8 * math.pi * work_of_adhesion * e_star * a**3))
-    slope = lambda a: 2 * a / R - 0.5 * math.sqrt(2 * math.pi * work_of_adhesion / (e_star * a))
-    touch = (2 * math.pi * work_of_adhesion * R**2 / e_star) ** (1 / 3)  # delta = 0
-    factor = 1 / 8 if break_at == "max_separation" else 9 / 8
-    end = (factor * math.pi * work_of_adhesion * R**2 / e_star) ** (1 / 3)
-    work = quad(lambda a: -force(a) * slope(a), end, touch, epsabs=0, epsrel=1e-12)[0]
-    return math.sqrt(2.0 * work / mass), work / (work_of_adhesion**5 * R**4 / e_star**2) ** (1 / 3)
+    return validation.jkr_sticking_velocity(R, mass, e_star, gamma, break_at)
 
 
 def test_the_quadrature_gives_thornton_and_nings_constant():
