@@ -227,7 +227,8 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--pair", action="append", type=_assignment("--pair"), default=[],
                    metavar="PAIR:KEY=VALUE",
                    help="one contact pair's own coefficient, repeatable: PAIR api_carrier, "
-                        "carrier_wall or api_wall; KEY restitution, static_friction or "
+                        "carrier_wall or api_wall (head_on scene: api_carrier, carrier_carrier "
+                        "or api_api); KEY restitution, static_friction or "
                         "rolling_friction; e.g. carrier_wall:static_friction=0.3 (wins over "
                         "the three flags above)")
     p.add_argument("--gravity", action="store_true", help="gravity on (off in the paper)")

@@ -25,6 +25,7 @@ import numpy as np
 from . import _validate as v
 
 __all__ = ["Material", "Particle", "Wall", "Pair", "STANDARD_GRAVITY", "BODY_KEYS", "PAIR_NAMES",
+           "WALL_PAIR_NAMES",
            "PAIR_COEFFICIENTS"]
 
 #: Gravitational acceleration used by the Bond number, Eq. 14 / A38 (m/s^2).
@@ -44,8 +45,11 @@ PHYSICAL_RANGES = {"radius": (1e-8, 1e-2), "density": (10.0, 1e5),
 BODY_KEYS = {"api": ("density", "youngs_modulus", "poisson_ratio"),
              "carrier": ("density", "youngs_modulus", "poisson_ratio"),
              "wall": ("youngs_modulus", "poisson_ratio")}
-#: The contact pairs of a scene by name, and the coefficients one pair may set on its own.
-PAIR_NAMES = ("api_carrier", "carrier_wall", "api_wall")
+#: The contact pairs of a scene by name, and the coefficients one pair may set on its own
+#: (the head_on scene's carriers and APIs meet each other: carrier_carrier, api_api).
+PAIR_NAMES = ("api_carrier", "carrier_wall", "api_wall", "carrier_carrier", "api_api")
+#: The pairs of the wall scenes (a sweep file's contacts.PAIR.KEY columns).
+WALL_PAIR_NAMES = PAIR_NAMES[:3]
 PAIR_COEFFICIENTS = ("restitution", "static_friction", "rolling_friction")
 
 

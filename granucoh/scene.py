@@ -54,7 +54,7 @@ from .laws.hertz_mindlin import HertzMindlin
 from .laws.rolling import ConstantDirectionalTorque
 from .conventions import PAPER, Conventions
 from .conventions import get as conventions_get
-from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY,
+from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY, WALL_PAIR_NAMES,
                         AmbiguousCoefficientError, Material, Pair, Particle, Wall,
                         cache_key, check_coefficients)
 
@@ -340,6 +340,11 @@ class Scene:
                      ("restitution", "static_friction", "rolling_friction")
                      if getattr(self, k) is not None}
         check_coefficients(**overrides)
+        used = getattr(self.builder(), "PAIRS", WALL_PAIR_NAMES)
+        others = [pair for pair in self.pair_coefficients if pair not in used]
+        if others:
+            raise ValueError(f"the {self.kind} scene's contact pairs are {', '.join(used)}: no "
+                             f"{others[0]} pair to give coefficients to")
         self.builder().validate(self)
 
     def builder(self):
@@ -371,8 +376,9 @@ class Scene:
     def _pairs(self) -> dict:
         """The pairs the scene uses (its module's ``PAIRS``, default all three)."""
         bodies = {"api_carrier": (self.api, self.carrier),
-                  "carrier_wall": (self.carrier, self.wall), "api_wall": (self.api, self.wall)}
-        used = getattr(self.builder(), "PAIRS", PAIR_NAMES)
+                  "carrier_wall": (self.carrier, self.wall), "api_wall": (self.api, self.wall),
+                  "carrier_carrier": (self.carrier, self.carrier), "api_api": (self.api, self.api)}
+        used = getattr(self.builder(), "PAIRS", WALL_PAIR_NAMES)
         return _ScenePairs(self.kind, {name: _pair_of(name, *bodies[name], self.coefficients(name))
                                        for name in used})
 
@@ -384,6 +390,11 @@ class Scene:
 
     def api_wall_pair(self) -> Pair:
         return self._pairs["api_wall"]
+
+    def pair(self, name: str) -> Pair:
+        """The pair ``name`` (:data:`PAIR_NAMES`) of this scene's bodies, with its
+        coefficients; a pair the scene does not use is refused, naming it."""
+        return self._pairs[name]
 
     def cohesion_pair(self) -> Pair:
         """The pair the cohesion law is built on and its Bond number refers to: the

@@ -62,7 +62,7 @@ import attrs
 import numpy as np
 
 from ._validate import require_count
-from .materials import BODY_KEYS, PAIR_COEFFICIENTS, PAIR_NAMES
+from .materials import BODY_KEYS, PAIR_COEFFICIENTS, WALL_PAIR_NAMES
 
 __all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "solve_point",
            "SWEEPABLE", "COLUMNS"]
@@ -84,7 +84,8 @@ SWEEPABLE = {"bond": float, "theta_deg": float, "alpha_deg": float, "phi_deg": f
 _TABLES = {"scene": _SCENE, "material": _MATERIAL, "particles": _PARTICLES, "search": _SEARCH}
 #: Tables of tables: [materials.BODY] and [contacts.PAIR]; each key is a point key
 #: "materials.wall.youngs_modulus", "contacts.carrier_wall.static_friction" (None: not set).
-_NESTED = {"materials": BODY_KEYS, "contacts": {pair: PAIR_COEFFICIENTS for pair in PAIR_NAMES}}
+_NESTED = {"materials": BODY_KEYS,
+           "contacts": {pair: PAIR_COEFFICIENTS for pair in WALL_PAIR_NAMES}}
 NESTED_KEYS = tuple(f"{table}.{who}.{key}" for table, spec in _NESTED.items()
                     for who, keys in spec.items() for key in keys)
 SWEEPABLE.update({key: float for key in NESTED_KEYS})

@@ -494,7 +494,7 @@ def _turned(model, phi: float, spin):
     vel = [(c * v[k, 0] - s * v[k, 1], s * v[k, 0] + c * v[k, 1], v[k, 2])
            for k in range(v.shape[0])]
     spins = [tuple(spin)] + [(0.0, 0.0, 0.0)] * (p.shape[0] - 1)
-    state = make_state(model.system, pos, vel, spins, bonded=(model.stop.detach,))
+    state = make_state(model.system, pos, vel, spins, bonded=model.stop.detach_roles)
     return _attrs.evolve(model, initial=state)
 
 

@@ -102,3 +102,17 @@ def test_auto_time_step():
     assert FixedStep().run(pole).integrator["dt"] == pytest.approx(travel / (8 * 0.016))
     with pytest.raises(ValueError, match="dt must be a time in s .* or 'auto', got 'fast'"):
         FixedStep(dt="fast")
+
+
+def test_a_scene_cannot_leave_a_contact_out_of_the_stability_limit():
+    """Every contact must have an entry in Scales.overlaps (None: it cannot form); a scene
+    that forgets one is refused when its model is built, naming the role."""
+    import attrs
+
+    model = Scene.paper("wall", "sjkr", 500).model()
+    forgot = {k: x for k, x in model.scales.overlaps.items() if k != "api_wall"}
+    with pytest.raises(ValueError, match=r"no entry for the contact role\(s\) \['api_wall'\]"):
+        attrs.evolve(model, scales=attrs.evolve(model.scales, overlaps=forgot))
+    said = {**forgot, "api_wall": None}  # said not to form: allowed, and out of the limit
+    kept = attrs.evolve(model, scales=attrs.evolve(model.scales, overlaps=said))
+    assert {m.contact for m in stability(kept).modes} == {"api-carrier", "carrier-wall"}

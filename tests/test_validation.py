@@ -243,3 +243,55 @@ def test_the_sphere_scene_is_the_same_planar_and_in_3d():
     for name in ("vx", "vz", "omega"):
         assert getattr(full.trajectory, name)[-1, 0] == pytest.approx(
             getattr(flat.trajectory, name)[-1, 0], rel=1e-9, abs=1e-12)
+
+
+# --- Chung & Ooi (2011): normal impacts ----------------------------------------------------
+
+def _normal_impacts(material, restitution, dt=2e-8, record_every=50):
+    """The sphere (R 2.5 mm) at 3.9 m/s normal to a rigid plane, no friction or cohesion:
+    one batched run over ``restitution``."""
+    from granucoh.laws import NoCohesion, NoRollingResistance
+    from granucoh.materials import Particle, Wall
+    from granucoh.scene import Scene
+
+    scene = Scene("sphere", NoCohesion(), v0=3.9, api=Particle(2.5e-3, material),
+                  wall=Wall(attrs.evolve(material, youngs_modulus=math.inf)),
+                  rolling=NoRollingResistance(), restitution=restitution)
+    run = FixedStep(dt=dt, record_every=record_every).run(scene.model(), record=True)
+    assert np.all(run.reason == "detached")
+    return scene, run
+
+
+ALUMINIUM_OXIDE = attrs.evolve(CHUNG_OOI_MATERIAL, restitution=1.0, static_friction=0.0)
+CAST_IRON = attrs.evolve(ALUMINIUM_OXIDE, density=7000.0, youngs_modulus=1.0e11,
+                         poisson_ratio=0.25)
+
+
+@pytest.mark.parametrize("material", [ALUMINIUM_OXIDE, CAST_IRON],
+                         ids=["aluminium_oxide", "cast_iron"])
+def test_chung_ooi_normal_impact_with_different_restitution(material):
+    """Their Test No. 3: the rebound speed over the impact speed is the restitution given,
+    0.2 to 1 (to 0.003: the damping model's own departure from it, Thornton et al. 2013)."""
+    given = np.array([0.2, 0.4, 0.6, 0.8, 1.0])
+    _, run = _normal_impacts(material, given)
+    measured = run.trajectory.vz[-1, :, 0] / 3.9
+    assert measured == pytest.approx(given, abs=3e-3)
+    assert measured[-1] == pytest.approx(1.0, abs=1e-6)  # elastic: energy kept
+
+
+def test_an_elastic_normal_impact_follows_hertz_theory():
+    """The elastic normal impact (their Test No. 1's check, here on a rigid plane): the
+    largest overlap (15 m v² / (16 E* sqrt(R)))^(2/5), the largest force 4/3 E* sqrt(R)
+    delta_max^1.5 and the contact time 2.868 (m² / (R E*² v))^(1/5) (Johnson 1985, Sec. 11.4),
+    written out here from the material's numbers."""
+    scene, run = _normal_impacts(ALUMINIUM_OXIDE, 1.0, dt=1e-9, record_every=1)
+    m, r, v = scene.api.mass, 2.5e-3, 3.9
+    e_star = 3.8e11 / (1.0 - 0.23**2)  # a rigid plane: the sphere's own E / (1 - nu^2)
+    delta = (15.0 * m * v**2 / (16.0 * e_star * math.sqrt(r))) ** 0.4
+    tr = run.trajectory
+    overlap = tr.overlap["sphere-wall"]
+    assert overlap.max() == pytest.approx(delta, rel=1e-5)
+    assert tr.normal_force["sphere-wall"].max() == pytest.approx(
+        4.0 / 3.0 * e_star * math.sqrt(r) * delta**1.5, rel=1e-4)
+    duration = 2.868 * (m**2 / (r * e_star**2 * v)) ** 0.2
+    assert float(run.detach_time) == pytest.approx(duration, rel=2e-4)

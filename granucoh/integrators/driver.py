@@ -97,6 +97,13 @@ def detach_fraction(prev, now, break_overlap):
     return np.clip((prev - break_overlap) / span, 0.0, 1.0)
 
 
+def _first_break(bonded, fracs):
+    """Where in the step the first of several bonds broke: the least fraction over the
+    broken ones (0 where none broke)."""
+    least = np.min(np.where(np.stack(bonded), np.inf, np.stack(fracs)), axis=0)
+    return np.where(np.isfinite(least), least, 0.0)
+
+
 def leave_fraction(prev, now):
     """Where in the step a contact stopped touching: the zero crossing of its overlap, or
     the step's end where it did not cross inside (both paths' stop rule)."""
@@ -111,7 +118,8 @@ class Outcome:
         shape, stop, system = model.batch_shape, model.stop, model.system
         self.tau = np.broadcast_to(model.scales.time, shape).astype(float)
         self.watch = stop.watch
-        self.detach = system.index(stop.detach) if stop.detach else None
+        # the detaching contacts (the first break ends a member's run)
+        self.detach = tuple(system.index(role) for role in stop.detach_roles)
         self.watched = system.index(stop.watch_after) if stop.watch_after else None
         self.t_stop = (np.full(shape, np.inf) if self.watched is not None
                        else stop.watch * self.tau)
@@ -124,16 +132,16 @@ class Outcome:
         self.leave = np.full(shape, np.nan)
         self.end = np.full(shape, np.nan)
         self.reason = np.full(shape, "", dtype=object)
-        self.break_overlap = np.broadcast_to(
-            system.contacts[self.detach].model.normal.break_overlap()
-            if self.detach is not None else 0.0, shape).astype(float)
+        self.break_overlap = np.stack([np.broadcast_to(
+            system.contacts[i].model.normal.break_overlap(), shape).astype(float)
+            for i in self.detach]) if self.detach else np.zeros((0, *shape))
         self._limit = None
         self._remember(carry)
 
     def _remember(self, carry: Carry) -> None:
         self.prev_t = carry.t
-        if self.detach is not None:
-            self.prev_overlap = carry.overlap[self.detach]
+        if self.detach:
+            self.prev_overlap = [carry.overlap[i] for i in self.detach]
         if self.watched is not None:
             self.prev_touch = carry.overlap[self.watched], carry.active[self.watched]
 
@@ -142,12 +150,15 @@ class Outcome:
         nobody)."""
         t, t0 = carry.t, self.prev_t
         self._finished = None
-        if self.detach is not None:
-            now = carry.overlap[self.detach]
-            bonded = carry.bonded[self.detach]
-            if not (bonded | self.done).all():  # someone running has just come off
-                new = ~bonded & ~self.done
-                frac = detach_fraction(self.prev_overlap, now, self.break_overlap)
+        if self.detach:
+            bonded = [carry.bonded[i] for i in self.detach]
+            held = bonded[0] if len(bonded) == 1 else np.logical_and.reduce(bonded)
+            if not (held | self.done).all():  # someone running has just come off
+                new = ~held & ~self.done
+                fracs = [detach_fraction(self.prev_overlap[k], carry.overlap[i],
+                                         self.break_overlap[k])
+                         for k, i in enumerate(self.detach)]
+                frac = fracs[0] if len(fracs) == 1 else _first_break(bonded, fracs)
                 self.detach_time = np.where(new, t0 + frac * (t - t0), self.detach_time)
                 self.detached = self.detached | new
                 self._finish(new, t, "detached")
@@ -178,7 +189,7 @@ class Outcome:
         self._limit = None
 
     PER_MEMBER = ("tau", "t_stop", "t_cap", "done", "detached", "detach_time", "leave", "end",
-                  "reason", "break_overlap")
+                  "reason")
 
     def take(self, keep, carry: Carry) -> Outcome:
         """The outcome of the members at ``keep`` (flat), carried on from ``carry``."""
@@ -186,6 +197,7 @@ class Outcome:
         sub.__dict__.update(self.__dict__)
         for name in self.PER_MEMBER:
             setattr(sub, name, getattr(self, name).reshape(-1)[keep])
+        sub.break_overlap = self.break_overlap.reshape(len(self.detach), -1)[:, keep]
         sub.all_done, sub._limit = False, None
         sub._remember(carry)
         return sub

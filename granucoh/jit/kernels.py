@@ -466,6 +466,27 @@ def _invoke_solve(t: _Template, pending: tuple, code: list, target, clamp: bool,
     return ok, alpha, work
 
 
+#: The most sets of held constraint contacts whose solve is written out in line (all 7 of a
+#: three-contact scene); a scene of more contacts writes out the smallest sets up to this
+#: many, and the others go to the compiled general solve (the same numbers), so that the
+#: source and its compile time grow with the contacts, not with 2^contacts.
+INLINE_SETS = 7
+
+
+def _inlined_sets(held: list) -> list[tuple]:
+    """The sets of held contacts solved in line: by size, whole sizes while they fit
+    :data:`INLINE_SETS`."""
+    import itertools
+
+    out = []
+    for size in range(1, len(held) + 1):
+        sets = list(itertools.combinations(held, size))
+        if len(out) + len(sets) > INLINE_SETS:
+            break
+        out += sets
+    return out
+
+
 def _inline_solve(t: _Template, pending: tuple) -> list[str]:
     """The stick solve for a pending set known here, inlined from constraints.solve (source
     lines): exact for one or two planar contacts and one in 3-D, up to INLINE_SWEEPS sweeps
@@ -510,18 +531,15 @@ def _solve_lines(t: _Template) -> list[str]:
     """The coupled stick solve (source lines): for every set of constraint contacts within
     reach, the solve inlined where it is exact in a fixed number of operations, else the
     compiled general one."""
-    import itertools
-
     held = [n for n, x in enumerate(t.constraint) if x]
     lines, keyword = [], "if"
-    for size in range(1, len(held) + 1):
-        for pending in itertools.combinations(held, size):
-            code = _inline_solve(t, pending)
-            if code is None:
-                continue
-            test = " and ".join(f"in{n}" if n in pending else f"not in{n}" for n in held)
-            lines += [f"{keyword} {test}:", *_indent(code)]
-            keyword = "elif"
+    for pending in _inlined_sets(held):
+        code = _inline_solve(t, pending)
+        if code is None:
+            continue
+        test = " and ".join(f"in{n}" if n in pending else f"not in{n}" for n in held)
+        lines += [f"{keyword} {test}:", *_indent(code)]
+        keyword = "elif"
     any_held = " or ".join(f"in{n}" for n in held)
     lines += [f"{keyword} {any_held}:" if keyword == "elif" else f"if {any_held}:",
               "    done = False"]  # more than it solves exactly: the compiled general solve
@@ -626,19 +644,26 @@ def _stop_rule(t: _Template) -> tuple[list[str], list[str], list[str]]:
     """(set-up, source lines after the first evaluation, source lines after every step): the
     driver's stop rule for one member, with the driver's own interpolation formulas."""
     ev, system, stop = t.ev, t.system, t.model.stop
-    detach = system.index(stop.detach) if stop.detach else None
+    detach = [system.index(role) for role in stop.detach_roles]
     watched = system.index(stop.watch_after) if stop.watch_after else None
     start, each = [], []
-    if detach is not None:
-        start.append(f"prev_overlap = d{detach}")
-        brk = ev.method(ev.get(ev.get(t.contacts[detach], "model"), "normal"), "break_overlap")
-        code = []
-        ev.reset(code)
-        frac = ev.assign(ev.invoke(driver.detach_fraction, var("prev_overlap"),
-                                   var(f"d{detach}"), brk))
-        lines = [ast.unparse(ast.fix_missing_locations(s)) for s in code]
-        each += [f"if not h{detach}_bonded:", *_indent(lines),
-                 f"    detach_time = time0 + {ast.unparse(frac.expr)} * (time - time0)",
+    if len(detach) == 1:
+        (d,) = detach
+        start.append(f"prev_overlap = d{d}")
+        lines, frac = _detach_fraction(t, d, "prev_overlap")
+        each += [f"if not h{d}_bonded:", *_indent(lines),
+                 f"    detach_time = time0 + {frac} * (time - time0)",
+                 "    reason = 1", "    end = time", "    break"]
+    elif detach:  # the first of several bonds to break ends the run (as the driver's)
+        start += [f"prev_overlap{d} = d{d}" for d in detach]
+        broken = " or ".join(f"not h{d}_bonded" for d in detach)
+        body = ["first = np.inf"]
+        for d in detach:
+            lines, frac = _detach_fraction(t, d, f"prev_overlap{d}")
+            body += [f"if not h{d}_bonded:", *_indent(lines),
+                     f"    first = min(first, {frac})"]
+        each += [f"if {broken}:", *_indent(body),
+                 "    detach_time = time0 + first * (time - time0)",
                  "    reason = 1", "    end = time", "    break"]
     if watched is not None:
         start += [f"prev_touch = d{watched}", f"was_on = on{watched}"]
@@ -650,8 +675,10 @@ def _stop_rule(t: _Template) -> tuple[list[str], list[str], list[str]]:
                  f"    leave = time0 + {ast.unparse(frac.expr)} * (time - time0)",
                  "    t_stop = leave + watch * tau",
                  f"prev_touch = d{watched}", f"was_on = on{watched}"]
-    if detach is not None:
-        each.append(f"prev_overlap = d{detach}")
+    if len(detach) == 1:
+        each.append(f"prev_overlap = d{detach[0]}")
+    else:
+        each += [f"prev_overlap{d} = d{d}" for d in detach]
     each += ["if time >= t_stop or time >= t_cap:", "    reason = 2 if time >= t_stop else 3",
              "    end = time", "    break"]
     first_watch = "np.inf" if watched is not None else "watch * tau"
@@ -659,6 +686,17 @@ def _stop_rule(t: _Template) -> tuple[list[str], list[str], list[str]]:
     setup = [f"t_stop = {first_watch}", f"t_cap = {cap}", "prev_overlap = 0.0",
              "prev_touch = 0.0", "was_on = False"]
     return setup, start, each
+
+
+def _detach_fraction(t: _Template, d: int, previous: str) -> tuple[list[str], str]:
+    """(source lines, expression) of the driver's interpolation of where in the step
+    contact ``d``'s bond broke, from the overlap ``previous`` before the step."""
+    ev = t.ev
+    brk = ev.method(ev.get(ev.get(t.contacts[d], "model"), "normal"), "break_overlap")
+    code = []
+    ev.reset(code)
+    frac = ev.assign(ev.invoke(driver.detach_fraction, var(previous), var(f"d{d}"), brk))
+    return [ast.unparse(ast.fix_missing_locations(s)) for s in code], ast.unparse(frac.expr)
 
 
 def _state_lines(t: _Template) -> list[str]:
@@ -835,24 +873,21 @@ def _solve_value_lines(t: _Template, pending: tuple, target, clamp: bool, after)
 def _rates_solve_lines(t: _Template) -> list[str]:
     """The held constraint contacts: the coupled torques that hold them (target 0, no limit)
     and their unlock switch |T| - limit (System.rates), for each set of held contacts."""
-    import itertools
-
     held = [n for n, x in enumerate(t.constraint) if x]
     lines, keyword = [], "if"
     unlock = SWITCHES["unlock"]
-    for size in range(1, len(held) + 1):
-        for pending in itertools.combinations(held, size):
-            def after(x, torque, pending=pending):
-                norm = torque[0] if t.rdim == 1 else \
-                    "np.sqrt(" + " + ".join(f"({v}) * ({v})" for v in torque) + ")"
-                size_ = f"np.absolute({norm})" if t.rdim == 1 else norm
-                return [f"SWITCH[{pending[x]}, {unlock}] = {size_} - lim{pending[x]}"]
-            code = _solve_value_lines(t, pending, Static(0.0), False, after)
-            if code is None:
-                continue
-            test = " and ".join(f"held{n}" if n in pending else f"not held{n}" for n in held)
-            lines += [f"{keyword} {test}:", *_indent(code)]
-            keyword = "elif"
+    for pending in _inlined_sets(held):
+        def after(x, torque, pending=pending):
+            norm = torque[0] if t.rdim == 1 else \
+                "np.sqrt(" + " + ".join(f"({v}) * ({v})" for v in torque) + ")"
+            size_ = f"np.absolute({norm})" if t.rdim == 1 else norm
+            return [f"SWITCH[{pending[x]}, {unlock}] = {size_} - lim{pending[x]}"]
+        code = _solve_value_lines(t, pending, Static(0.0), False, after)
+        if code is None:
+            continue
+        test = " and ".join(f"held{n}" if n in pending else f"not held{n}" for n in held)
+        lines += [f"{keyword} {test}:", *_indent(code)]
+        keyword = "elif"
     general = ["npend = 0"]
     for n in held:
         general += [f"if held{n}:", f"    PEND[npend] = {n}", "    npend += 1"]

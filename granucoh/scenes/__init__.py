@@ -7,7 +7,7 @@ A scene module defines ``NAME`` (str), ``SUMMARY`` (one line),
 initial state, stop rule, scales); optionally ``deck_start(scene)``, where
 the bodies start in another code's input script (:mod:`granucoh.export`; the
 wall scene has it). The built-in ones (``wall``,
-``impulsive``, ``slide``, ``oblique``, ``spin``, ``spin_steady``, ``sphere``) come in through the same ``granucoh`` entry point
+``impulsive``, ``slide``, ``oblique``, ``spin``, ``spin_steady``, ``sphere``, ``head_on``) come in through the same ``granucoh`` entry point
 as the built-in laws; a plugin returns its scene modules from the hook
 ``granucoh_register_scenes``, and :func:`register` adds one at run time.
 """
@@ -22,7 +22,8 @@ from .base import Model, Scales, StopRule
 __all__ = ["Model", "Scales", "StopRule", "register", "get", "names", "searched", "BUILTIN",
            "check_builder"]
 
-BUILTIN = ("wall", "impulsive", "slide", "oblique", "spin", "spin_steady", "sphere")
+BUILTIN = ("wall", "impulsive", "slide", "oblique", "spin", "spin_steady", "sphere",
+           "head_on")
 _EXTRA: dict[str, Any] = {}
 
 

@@ -30,18 +30,26 @@ __all__ = ["Model", "StopRule", "Scales", "standard_bodies", "make_contact", "ma
 class StopRule:
     """When a run ends, in the scene's characteristic time tau (``Scales.time``).
 
-    ``detach``: role of the contact whose break is the API's detachment (the
-    run ends there; None: no detachment). ``watch_after``: role of the
+    ``detach``: role of the contact whose break is the API's detachment, or a tuple of
+    roles, the first of whose breaks ends the run (two carriers' bonds in a head-on impact);
+    None: no detachment. ``watch_after``: role of the
     contact whose end starts the watch clock (the carrier leaving the wall);
     None: the clock starts at t = 0. The run ends ``watch`` tau after that, or
     ``timeout`` tau after the start if the contact never ends (None: no
     separate time-out).
     """
 
-    detach: str | None
+    detach: str | tuple[str, ...] | None
     watch_after: str | None
     watch: float
     timeout: float | None = None
+
+    @property
+    def detach_roles(self) -> tuple[str, ...]:
+        """The roles whose break is a detachment (empty: none)."""
+        if self.detach is None:
+            return ()
+        return (self.detach,) if isinstance(self.detach, str) else tuple(self.detach)
 
 
 @attrs.frozen
@@ -54,7 +62,8 @@ class Scales:
     ``spin``, ``torque`` the natural scales of positions, velocities, angular
     velocities and rolling torques; ``overlaps`` the overlap (m) at which
     each contact (by role) is stiffest in this scene, for the stability
-    limit (None: the contact is not expected to form); ``detach_travel`` the overlap
+    limit (None: the contact is not expected to form; a contact without an entry is
+    refused when the model is built); ``detach_travel`` the overlap
     the detaching contact covers from rest to its break point (m) and ``detach_speed``
     the speed it covers it at (m/s; None or 0: no constraint), from which the fixed
     step takes the time step that resolves the detachment.
@@ -82,15 +91,22 @@ class Model:
     scales: Scales
 
     def __attrs_post_init__(self) -> None:
-        for role in (self.stop.detach, self.stop.watch_after):
+        missing = [c.role for c in self.system.contacts if c.role not in self.scales.overlaps]
+        if missing:  # every contact in the stability limit, or said not to form
+            raise ValueError(f"scene {getattr(self.scene, 'kind', self.scene)!r}: Scales."
+                             f"overlaps has no entry for the contact role(s) {missing}: give "
+                             "each contact the overlap at which it is stiffest in this scene, "
+                             "or None where it cannot form, so that the stability limit "
+                             "covers every contact")
+        for role in (*self.stop.detach_roles, self.stop.watch_after):
             if role is not None and self.system.index(role) is None:
                 raise ValueError(f"the stop rule names the contact role {role!r}, which the "
                                  f"system does not have (roles: "
                                  f"{[c.role for c in self.system.contacts]})")
-        if self.stop.detach is not None and not self.system.contact(
-                self.stop.detach).model.track_bond:
-            raise ValueError(f"the stop rule's detachment contact {self.stop.detach!r} must be "
-                             "built with track_bond=True (make_contact(..., track_bond=True))")
+        for role in self.stop.detach_roles:
+            if not self.system.contact(role).model.track_bond:
+                raise ValueError(f"the stop rule's detachment contact {role!r} must be built "
+                                 "with track_bond=True (make_contact(..., track_bond=True))")
 
     def at_speeds(self, v0) -> Model:
         """This model at other impact speeds ``v0`` (the searched quantity: an array of the
@@ -107,7 +123,7 @@ class Model:
         """(slot of the detaching body, slot of the body it leaves or None if fixed): whose
         relative speed a trajectory reports."""
         system = self.system
-        role = self.stop.detach or system.contacts[0].role
+        role = (self.stop.detach_roles or (system.contacts[0].role,))[0]
         c = system.contact(role)
         return system.slot[c.first], system.slot.get(c.second)
 
@@ -125,8 +141,9 @@ class Model:
 
     def describe(self) -> dict[str, Any]:
         d = {"scene": self.scene.kind, **self.system.describe()}
-        d["detachment_contact"] = (self.system.contact(self.stop.detach).label
-                                   if self.stop.detach else None)
+        labels = [self.system.contact(role).label for role in self.stop.detach_roles]
+        d["detachment_contact"] = (None if not labels else labels[0] if len(labels) == 1
+                                   else labels)
         return d
 
 

@@ -52,10 +52,6 @@ def validate(scene) -> None:
         if np.any(np.asarray(value) != 0):
             raise ValueError(f"{name} has no meaning in the sphere scene (one sphere, no "
                              f"carrier): leave it 0, got {v._show(np.degrees(value))} deg")
-    others = sorted(set(scene.pair_coefficients) - set(PAIRS))
-    if others:
-        raise ValueError(f"the sphere scene has one contact, api_wall (the sphere and the "
-                         f"wall): no {others[0]} pair to give coefficients to")
     if scene.wall_cohesion:
         raise ValueError("wall_cohesion: in the sphere scene the cohesion law always acts "
                          "between the sphere and the wall; leave it False")
