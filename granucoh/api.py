@@ -17,7 +17,7 @@ import numpy as np
 from . import analytic
 from .bond import reference_force
 from .laws.base import CohesionLaw
-from .materials import (BODY_KEYS, PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY, Material,
+from .materials import (BODY_KEYS, PAIR_COEFFICIENTS, STANDARD_GRAVITY, Material,
                         Pair, Particle, Wall)
 from .plugins import available_laws, get_law, registry
 

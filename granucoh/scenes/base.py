@@ -246,6 +246,21 @@ def overlap_under_load(model: ContactModel, load):
     return hi if hi.ndim else float(hi)
 
 
+def refuse_unused(scene, why: str, angles: tuple = (), spin: bool = False) -> None:
+    """Refuse the settings this scene has no use for, naming each: the angles ``angles``
+    (fields of the scene, rad) where not 0, and with ``spin`` a spin; ``why`` says why."""
+    from .. import _validate as v
+
+    for name in angles:
+        value = getattr(scene, name)
+        if np.any(np.asarray(value) != 0):
+            raise ValueError(f"{name} has no meaning in the {scene.kind} scene ({why}): leave "
+                             f"it 0, got {v._show(np.degrees(value))} deg")
+    if spin and any(np.any(np.asarray(w) != 0) for w in scene.spin):
+        raise ValueError(f"spin has no meaning in the {scene.kind} scene ({why}): leave it "
+                         "unset")
+
+
 def space_of(scene) -> Space:
     from ..model.vectors import space
 

@@ -26,7 +26,7 @@ from ..analytic import escape_velocity as analytic_escape_velocity
 from ..model.system import Body, System
 from . import wall
 from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
-                   make_state, normal_period, space_of)
+                   make_state, normal_period, refuse_unused, space_of)
 
 NAME = "head_on"
 SUMMARY = "two carriers, each with an API at theta, collide head-on at the relative speed v0"
@@ -39,13 +39,8 @@ BONDS = ("bond_a", "bond_b")
 def validate(scene) -> None:
     """At t = 0 only the carriers touch: each API clear of the contact plane (the wall
     scene's condition), and no angle or spin of the oblique scene."""
-    for name, value in (("alpha", scene.alpha), ("phi", scene.phi)):
-        if np.any(np.asarray(value) != 0):
-            raise ValueError(f"{name} has no meaning in the head_on scene (a normal impact of "
-                             f"two carriers): leave it 0")
-    if any(np.any(np.asarray(w) != 0) for w in scene.spin):
-        raise ValueError("spin has no meaning in the head_on scene (the carriers do not spin "
-                         "at the start): leave it unset")
+    refuse_unused(scene, "a normal impact of two carriers, not spinning at the start",
+                  ("alpha", "phi"), spin=True)
     if scene.wall_cohesion:
         raise ValueError("wall_cohesion: the head_on scene has no wall")
     wall.validate(scene)

@@ -24,11 +24,10 @@ import math
 
 import numpy as np
 
-from .. import _validate as v
 from ..model.system import Body, System
 from ..model.vectors import space
 from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
-                   make_state, normal_period)
+                   make_state, normal_period, refuse_unused)
 
 NAME = "sphere"
 SUMMARY = ("one sphere (the API's particle) strikes the wall at v0 and angle alpha, optionally "
@@ -48,10 +47,7 @@ WATCH = 4.0
 
 def validate(scene) -> None:
     """The sphere scene has no API on a carrier: theta and phi do not apply."""
-    for name, value in (("theta", scene.theta), ("phi", scene.phi)):
-        if np.any(np.asarray(value) != 0):
-            raise ValueError(f"{name} has no meaning in the sphere scene (one sphere, no "
-                             f"carrier): leave it 0, got {v._show(np.degrees(value))} deg")
+    refuse_unused(scene, "one sphere, no carrier", ("theta", "phi"))
     if scene.wall_cohesion:
         raise ValueError("wall_cohesion: in the sphere scene the cohesion law always acts "
                          "between the sphere and the wall; leave it False")

@@ -21,10 +21,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import _validate as v
 from ..model.system import System
-from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period, space_of,
-                   standard_bodies)
+from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period,
+                   refuse_unused, space_of, standard_bodies)
 
 NAME = "spin"
 SUMMARY = ("a free carrier spinning at omega = v0 (rad/s), the API co-rotating from its "
@@ -41,10 +40,7 @@ START = "sudden"
 def validate(scene) -> None:
     if not scene.planar:
         raise ValueError("the spin scene is planar (spin about y, the API in the x-z plane)")
-    for name, value in (("alpha", scene.alpha), ("phi", scene.phi)):
-        if np.any(np.asarray(value) != 0):
-            raise ValueError(f"{name} has no meaning in the spin scenes (no wall, the spin "
-                             f"about y): leave it 0, got {v._show(np.degrees(value))} deg")
+    refuse_unused(scene, "no wall, the spin about y", ("alpha", "phi"))
     if any(np.any(np.asarray(w) != 0) for w in scene.spin):
         raise ValueError("spin: in the spin scenes the spin rate is v0 (rad/s, about y) and "
                          "the search's variable; leave --spin unset")
