@@ -40,6 +40,16 @@ def check_target(path) -> str:
     return "pillow"
 
 
+def check_scene(model) -> None:
+    """Refuse a scene the animation cannot draw (it draws an API on its carrier), before the
+    run, pointing to ParaView."""
+    names = [b.name for b in model.system.bodies]
+    if "api" not in names or "api-carrier" not in [c.label for c in model.system.contacts]:
+        raise ValueError(f"--animate draws an API on its carrier; the {model.scene.kind} "
+                         f"scene's bodies are {', '.join(names)}: write a ParaView series "
+                         "with --vtk instead")
+
+
 def _frame_data(result):
     """Per sample: API and carrier centres (x, z), the carrier's (fixed at the origin if it
     is not free)."""

@@ -132,6 +132,9 @@ def _law_bond(law: str, bond, surface_energy, pair: Pair, conventions, options: 
     from .scene import _convention_defaults, _given_bond
 
     cls = get_law("cohesion", law)
+    if not getattr(cls, "takes_strength", True):
+        raise ValueError(f"cohesion law {law!r} has no parameters and no escape velocity: "
+                         "params and analytic need a cohesion law")
     return _given_bond(cls, _bond_default(bond, surface_energy, law), surface_energy, pair,
                        {**_convention_defaults(cls, get(conventions)), **options})
 
@@ -155,10 +158,15 @@ def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], *,
     """What a result was computed with: ``material`` the shared one given (default the
     API's), each body's own, and ``wall`` where the command has a wall."""
     walls = {"wall": _bulk(wall, "wall")} if wall is not None else {}
+    # as given: a surface energy in place of the Bond number leaves "bond" None (the result
+    # can be computed again from its inputs), the Bond number it gave beside it
+    given = extra.get("surface_energy") is not None
+    equivalent = {"equivalent_bond": bond} if given else {}
     return _plain({
         "law": law,
         "law_options": options,
-        "bond": bond,
+        "bond": None if given else bond,
+        **equivalent,
         "api_radius": pair.first.radius,
         "carrier_radius": pair.second.radius,
         "material": attrs.asdict(material or pair.first.material),
@@ -362,6 +370,22 @@ def scene_bond(**spec: Any) -> float:
     return Scene.paper_bond(**_paper_arguments(s))
 
 
+def _check_bodies(s: dict) -> None:
+    """Refuse a body's material or radius for a body the scene does not have (its module's
+    BODIES; the sphere scene has no carrier, the head-on scene no wall)."""
+    from . import scenes
+
+    if not isinstance(s["scene"], str):
+        return
+    bodies = getattr(scenes.get(s["scene"]), "BODIES", ("api", "carrier", "wall"))
+    given = [b for b in (s["materials"] or {}) if b not in bodies]
+    if s["carrier_radius"] != SCENE_DEFAULTS["carrier_radius"] and "carrier" not in bodies:
+        given.insert(0, "carrier (carrier_radius)")
+    if given:
+        raise ValueError(f"the {s['scene']} scene's bodies are {', '.join(bodies)}: it has no "
+                         f"{given[0]} to set")
+
+
 def _paper_arguments(s: dict) -> dict:
     """:meth:`Scene.paper`'s arguments from the CLI's vocabulary, angles checked."""
     from .scene import theta_low
@@ -376,6 +400,7 @@ def _paper_arguments(s: dict) -> dict:
     if not np.all(np.isfinite(alpha)) or np.any((alpha < 0) | (alpha > 89)):
         raise ValueError(f"alpha must be in [0, 89] degrees (0 a normal impact), got "
                          f"{_plain(alpha)}")
+    _check_bodies(s)
     mats = body_materials(s["material"], s["materials"])
     return dict(kind=s["scene"], law=s["law"],
                 bond=_bond_default(s["bond"], s["surface_energy"], s["law"]),
@@ -483,6 +508,10 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     integ = make_integrator(**i)
     integ = integ.recording() if hasattr(integ, "recording") else integ
     model = sc.model()
+    if animate is not None:
+        from .animation import check_scene
+
+        check_scene(model)  # before the run, not after it
     res = integ.run(model, record=True, progress=progress)
     if out is not None:
         res.trajectory.to_csv(out)

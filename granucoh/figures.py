@@ -58,28 +58,40 @@ def plot_histories(result, model, path, index: tuple = ()):
     t = traj.time / tau
     fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
     (ax_v, ax_d), (ax_w, ax_r) = axes
-    wall = "carrier-wall" in traj.overlap
+    system = model.system
+    # the detaching contact (the API's bond; the sphere's wall contact), and the carrier's or
+    # the sphere's contact with the wall, shaded where it touches
+    bond = system.contact((model.stop.detach_roles or (system.contacts[0].role,))[0])
+    body = system.bodies[bond.first].name
+    wall = next((c.label for c in system.contacts if system.bodies[c.second].kind == "plane"
+                 and c.first != bond.first), None)
     for ax in axes.flat:
         if wall:
-            for a, b in _contact_spans(t, traj.overlap["carrier-wall"][sel]):
+            for a, b in _contact_spans(t, traj.overlap[wall][sel]):
                 ax.axvspan(a, b, color="0.9", zorder=0)
         ax.grid(alpha=0.3)
     for b, name in enumerate(traj.bodies):
         ax_v.plot(t, traj.vz[sel][:, b] / v0, label=name)
     ax_v.set_ylabel("vertical velocity / v0")
     ax_v.legend()
-    ax_d.plot(t, traj.overlap["api-carrier"][sel] * 1e9, color="C1")
-    ax_d.set_ylabel("API–carrier overlap (nm)")
-    ax_w.plot(t, traj.omega[sel][:, 0], color="C1")
-    ax_w.set_ylabel("API angular velocity (rad/s)")
+    ax_d.plot(t, traj.overlap[bond.label][sel] * 1e9, color="C1")
+    ax_d.set_ylabel(f"{bond.label} overlap (nm)")
+    ax_w.plot(t, traj.omega[sel][:, traj.bodies.index(body)], color="C1")
+    ax_w.set_ylabel(f"{body} angular velocity (rad/s)")
+    other = system.bodies[bond.second]
     ax_r.plot(t, traj.relative_speed[sel] / v0, color="C1")
-    ax_r.set_ylabel("API speed relative to carrier / v0")
+    ax_r.set_ylabel(f"{body} speed" + ("" if other.fixed else f" relative to {other.name}")
+                    + " / v0")
     for ax in (ax_w, ax_r):
-        ax.set_xlabel("t / tau" + (" (carrier–wall contact time)" if wall else ""))
+        ax.set_xlabel("t / tau" + (f" ({wall} contact time)" if wall else ""))
     s = model.scene
-    outcome = "detached" if bool(np.asarray(result.detached)[index]) else "stays attached"
+    from . import scenes
+
+    words = scenes.searched(s.kind) or {}
+    outcome = (words.get("happened", "detached") if bool(np.asarray(result.detached)[index])
+               else words.get("not_happened", "stays attached"))
     fig.suptitle(f"{s.kind} scene, {s.cohesion.name}, rolling {s.rolling.name}, "
-                 f"v0 = {v0:g} m/s: API {outcome}")
+                 f"v0 = {v0:g} m/s: {words.get('body', 'API')} {outcome}")
     return _save(fig, path)
 
 

@@ -340,6 +340,11 @@ class Scene:
                      ("restitution", "static_friction", "rolling_friction")
                      if getattr(self, k) is not None}
         check_coefficients(**overrides)
+        if not getattr(type(self.cohesion), "takes_strength", True) and not getattr(
+                self.builder(), "WITHOUT_COHESION", False):
+            raise ValueError(f"cohesion law {self.cohesion.name!r} leaves the API unbonded: "
+                             f"the {self.kind} scene needs a cohesion law ('none' is for a "
+                             "scene without a bond, such as the sphere scene)")
         used = getattr(self.builder(), "PAIRS", WALL_PAIR_NAMES)
         others = [pair for pair in self.pair_coefficients if pair not in used]
         if others:

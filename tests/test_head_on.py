@@ -72,3 +72,28 @@ def test_head_on_from_the_command_line(capsys):
     assert main(["escape", "--scene", "head_on", "--law", "sjkr", "--bond", "500",
                  "--pair", "carrier_wall:static_friction=0.2"]) == 2
     assert "no carrier_wall pair to give coefficients to" in capsys.readouterr().err
+
+
+def test_a_batch_without_a_detachment_drops_its_finished_members():
+    """The slide scene has no detaching contact: members that finish early leave the batch
+    (the driver's take) without a break overlap to carry."""
+    v0 = np.linspace(0.01, 0.2, 20)
+    batch = FixedStep(kernel="numpy").run(Scene.paper("slide", "sjkr", 500, v0=v0,
+                                                      gravity=True).model())
+    alone = FixedStep(kernel="numpy").run(Scene.paper("slide", "sjkr", 500, v0=0.2,
+                                                      gravity=True).model())
+    assert np.all(batch.reason == "watch")
+    assert batch.end_time[-1] == alone.end_time
+
+
+def test_the_event_driven_search_handles_the_mirror_bonds():
+    """The two bonds cross their boundaries at one instant (mirror images): the event-driven
+    search takes the other contact's side from where it is going, as reconcile does, and
+    agrees with the fixed step within their errors (it had restarted without end)."""
+    from granucoh.integrators import EventDriven
+
+    scene = Scene.paper("head_on", "jkr", 700)
+    ivp = find_escape_velocity(scene, EventDriven(kernel="numpy"))
+    verlet = find_escape_velocity(scene, FixedStep(kernel="numpy"))
+    assert abs(float(ivp.escape_velocity) - float(verlet.escape_velocity)) <= float(
+        ivp.error_estimate + verlet.error_estimate)

@@ -158,7 +158,8 @@ def test_sticking_velocity_from_the_command_line(capsys, conventions, break_at):
     assert r["searched"]["symbol"] == "v_s" and r["sticking_velocity"] == r["escape_velocity"]
     assert r["met"] and abs(r["escape_velocity"] - exact) <= r["error_estimate"]
     assert r["bond"] == pytest.approx(525.0, rel=1e-12)  # gamma on the sphere's own weight
-    assert r["inputs"]["surface_energy"] == GAMMA
+    assert r["inputs"]["surface_energy"] == GAMMA  # as given: no Bond number beside it
+    assert r["inputs"]["bond"] is None and r["inputs"]["equivalent_bond"] == r["bond"]
 
 
 def test_sticking_velocity_on_every_path():
@@ -189,8 +190,10 @@ def test_a_sphere_without_cohesion_rebounds_at_its_impact_speed():
     run = FixedStep(dt=2e-9).run(scene.model(), record=True)
     assert bool(run.detached)
     assert float(run.trajectory.vz[-1, 0]) == pytest.approx(0.1, rel=1e-3)
+    with pytest.raises(ValueError, match="the sphere rebounds at every speed"):
+        find_escape_velocity(scene)
     with pytest.raises(BracketError, match="the sphere already rebounds"):
-        find_escape_velocity(scene, max_expand=2)
+        find_escape_velocity(scene, bracket=(0.01, 0.1), max_expand=2)
 
 
 # --- a surface energy instead of a Bond number --------------------------------------------
@@ -295,3 +298,32 @@ def test_an_elastic_normal_impact_follows_hertz_theory():
         4.0 / 3.0 * e_star * math.sqrt(r) * delta**1.5, rel=1e-4)
     duration = 2.868 * (m**2 / (r * e_star**2 * v)) ** 0.2
     assert float(run.detach_time) == pytest.approx(duration, rel=2e-4)
+
+
+def test_what_the_sphere_scene_does_not_have_is_refused(capsys, tmp_path):
+    """A carrier's radius or material, a wall in the head-on scene, `none` where an API needs
+    a bond, the animation of a scene without an API on a carrier: one line each, exit 2."""
+    out = str(tmp_path / "x.csv")
+    for args, message in (
+            (["escape", "--scene", "sphere", "--law", "jkr", "--bond", "500",
+              "--carrier-radius", "5e-5"], "it has no carrier (carrier_radius) to set"),
+            (["escape", "--scene", "sphere", "--law", "jkr", "--bond", "500", "--material",
+              "carrier:density=3000"], "it has no carrier to set"),
+            (["escape", "--scene", "head_on", "--law", "jkr", "--bond", "500", "--material",
+              "wall:youngs_modulus=1e9"], "it has no wall to set"),
+            (["escape", "--scene", "wall", "--law", "none"], "leaves the API unbonded"),
+            (["analytic", "--law", "none"], "has no parameters and no escape velocity"),
+            (["simulate", "--scene", "sphere", "--law", "jkr", "--bond", "500", "--v0", "0.01",
+              "--out", out, "--animate", str(tmp_path / "a.gif")], "write a ParaView series")):
+        assert main(args) == 2, args
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and message in err[0], (args, err)
+
+
+def test_the_history_plot_of_the_new_scenes(tmp_path):
+    for args in (["--scene", "sphere", "--law", "jkr", "--bond", "500", "--v0", "0.01"],
+                 ["--scene", "head_on", "--law", "sjkr", "--bond", "500", "--v0", "0.05"]):
+        png = tmp_path / "p.png"
+        assert main(["simulate", *args, "--out", str(tmp_path / "p.csv"), "--plot",
+                     str(png)]) == 0
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -197,7 +197,7 @@ class Outcome:
         sub.__dict__.update(self.__dict__)
         for name in self.PER_MEMBER:
             setattr(sub, name, getattr(self, name).reshape(-1)[keep])
-        sub.break_overlap = self.break_overlap.reshape(len(self.detach), -1)[:, keep]
+        sub.break_overlap = self.break_overlap.reshape(len(self.detach), self.done.size)[:, keep]
         sub.all_done, sub._limit = False, None
         sub._remember(carry)
         return sub

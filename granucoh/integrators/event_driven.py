@@ -375,16 +375,17 @@ class _Run:
     def make_events(self, y0, modes, fired) -> list:
         _, ev = self.evaluate(y0, modes)
         events = []
+        eps = 1e-9 * self.scale["length"]  # as reconcile's edge
         for n, c in enumerate(self.system.contacts):
             g, f = ev.contacts[n]
             for value, kinds in c.model.normal.boundaries(modes[n].bonded):
                 g0 = float(g.overlap) - value
                 if fired is not None and fired[:2] == ("boundary", n) and fired[3] == value:
                     side = fired[4]  # the side the state just crossed to
-                elif g0 != 0.0:
+                elif abs(g0) > eps:
                     side = float(np.sign(g0))
-                else:
-                    side = float(np.sign(float(g.rate))) or 1.0
+                else:  # on the edge (two contacts crossing at one instant: mirror images)
+                    side = float(np.sign(float(g.rate))) or 1.0  # where it is going
                 events.append(self._event(self._overlap_fn(n, value, modes), -side,
                                           ("boundary", n, kinds, value, -side)))
             directions = c.model.switch_directions()

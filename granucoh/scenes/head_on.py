@@ -31,6 +31,8 @@ from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap
 NAME = "head_on"
 SUMMARY = "two carriers, each with an API at theta, collide head-on at the relative speed v0"
 PAIRS = ("api_carrier", "carrier_carrier", "api_api")
+#: Two of each (A and B) of these bodies, and no wall: a wall's material is refused.
+BODIES = ("api", "carrier")
 WATCH = 1.0
 TIMEOUT = 50.0
 BONDS = ("bond_a", "bond_b")

@@ -35,7 +35,12 @@ SUMMARY = ("one sphere (the API's particle) strikes the wall at v0 and angle alp
 #: The one pair of the scene (the API's particle is the sphere), which the cohesion law is
 #: built on (Scene.paper reads it).
 PAIRS = ("api_wall",)
+#: The bodies of the scene (the API particle is the sphere): a carrier's material or radius
+#: is refused.
+BODIES = ("api", "wall")
 COHESION_PAIR = "api_wall"
+#: The sphere may meet the wall without cohesion (cohesion law ``none``).
+WITHOUT_COHESION = True
 #: What the search's v0 means here: the smallest speed at which the sphere rebounds.
 SEARCHED = {"name": "sticking velocity", "symbol": "v_s", "key": "sticking_velocity",
             "unit": "m/s", "happened": "rebounded", "happens": "rebounds",
@@ -138,7 +143,14 @@ def default_bracket(scene):
     """[v/4, 2 v] around the speed whose kinetic energy equals the cohesion energy (the work
     to break the bond from its equilibrium); a law without cohesion: [1e-4, 1] m/s."""
     pair = scene.api_wall_pair()
-    energy = np.asarray(scene.cohesion.cohesion_energy(pair), dtype=float)
+    law = scene.cohesion
+    if (np.all(np.asarray(pair.restitution) == 1.0) and not law.has_hysteresis
+            and np.all(np.asarray(law.break_overlap(pair)) == 0.0)):
+        raise ValueError(f"the sphere rebounds at every speed: with restitution 1 and cohesion "
+                         f"law {law.name!r} (no hysteresis, no attraction beyond contact) its "
+                         "normal impact loses no energy, so there is no sticking velocity; "
+                         "give --restitution below 1 or a law with hysteresis (jkr)")
+    energy = np.asarray(law.cohesion_energy(pair), dtype=float)
     est = np.where(energy > 0, np.sqrt(2.0 * np.abs(energy) / scene.api.mass), 0.0)
     est = np.broadcast_to(est, np.shape(scene.v0) or np.shape(est))
     return np.where(est > 0, 0.25 * est, 1e-4), np.where(est > 0, 2.0 * est, 1.0)
