@@ -378,8 +378,10 @@ def _check_bodies(s: dict) -> None:
     if not isinstance(s["scene"], str):
         return
     bodies = getattr(scenes.get(s["scene"]), "BODIES", ("api", "carrier", "wall"))
-    given = [b for b in (s["materials"] or {}) if b not in bodies]
-    if s["carrier_radius"] != SCENE_DEFAULTS["carrier_radius"] and "carrier" not in bodies:
+    materials = s["materials"] if isinstance(s["materials"], dict) else {}
+    given = [b for b in materials if b in BODY_KEYS and b not in bodies]  # unknown: below
+    if "carrier" not in bodies and np.any(
+            np.asarray(s["carrier_radius"]) != SCENE_DEFAULTS["carrier_radius"]):
         given.insert(0, "carrier (carrier_radius)")
     if given:
         raise ValueError(f"the {s['scene']} scene's bodies are {', '.join(bodies)}: it has no "
