@@ -25,8 +25,8 @@ import pytest
 from granucoh import validation
 from granucoh.cli import main
 from granucoh.integrators import FixedStep
-from granucoh.validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_SPIN,
-                                 chung_ooi_rebound)
+from granucoh.validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS,
+                                 CHUNG_OOI_SPIN, chung_ooi_rebound)
 
 # --- Chung & Ooi (2011): a sphere striking a rigid plane obliquely -----------------------
 
@@ -327,3 +327,40 @@ def test_the_history_plot_of_the_new_scenes(tmp_path):
         assert main(["simulate", *args, "--out", str(tmp_path / "p.csv"), "--plot",
                      str(png)]) == 0
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+# --- Chung & Ooi (2011): impacts with spin --------------------------------------------------
+
+@pytest.mark.parametrize("spin", [(0.0, -2000.0, 0.0), (0.0, 0.0, 0.0)], ids=["planar", "3d"])
+def test_a_spinning_sphere_in_gross_sliding_follows_rigid_body_coulomb_impact(spin):
+    """Their impacts with spin (Nos. 6–8) in the regime with an exact answer: a sphere
+    spinning fast enough slides throughout the impact, and rigid-body Coulomb impact gives
+    the rebound exactly whatever the contact's stiffness: v_t' = v_t - mu (1 + e) v_n along
+    the slip, omega' R = omega R - 5/2 mu (1 + e) v_n (e from the run's own rebound). Planar
+    (spin about y) and 3-D (the same spin about x: the slip along y)."""
+    from granucoh.laws import NoCohesion, NoRollingResistance
+    from granucoh.materials import Particle, Wall
+    from granucoh.scene import Scene
+
+    r, v_n, mu = CHUNG_OOI_RADIUS, 0.2, CHUNG_OOI_MATERIAL.static_friction
+    omega = 2000.0  # rad/s: omega R = 5 m/s against 7/2 mu (1 + e) v_n = 0.13 m/s
+    spins = (0.0, -omega, 0.0) if spin[1] else (omega, 0.0, 0.0)
+    scene = Scene("sphere", NoCohesion(), v0=v_n, api=Particle(r, CHUNG_OOI_MATERIAL),
+                  wall=Wall(attrs.evolve(CHUNG_OOI_MATERIAL, youngs_modulus=math.inf)),
+                  rolling=NoRollingResistance(), spin=spins)
+    model = scene.model()
+    assert model.planar == bool(spin[1])
+    run = FixedStep(dt=5e-8, record_every=20).run(model, record=True)
+    assert run.reason == "detached"
+    tr = run.trajectory
+    e_n = float(tr.vz[-1, 0]) / v_n
+    assert e_n == pytest.approx(0.98, rel=0.01)
+    jump = mu * (1.0 + e_n) * v_n
+    if model.planar:  # omega_y < 0: the contact point (0, 0, -R) slips at -omega_y R > 0
+        assert float(tr.vx[-1, 0]) == pytest.approx(-jump, rel=2e-3)  # along x: friction -x
+        assert float(tr.omega[-1, 0]) * r == pytest.approx(-omega * r + 2.5 * jump, rel=1e-4)
+    else:  # omega_x > 0: the contact point (0, 0, -R) slips towards +y, friction pushes -y
+        assert float(tr.vy[-1, 0]) == pytest.approx(-jump, rel=2e-3)
+        assert float(tr.angular_velocity[-1, 0, 0]) * r == pytest.approx(
+            omega * r - 2.5 * jump, rel=1e-4)
+        assert float(tr.vx[-1, 0]) == pytest.approx(0.0, abs=1e-9)
