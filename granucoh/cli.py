@@ -810,8 +810,24 @@ def _writable_folder(option: str, path: str) -> None:
         raise ValueError(f"{option} {_shorten(path, 120)!r}: {existing!r} is not writable")
 
 
+def _distinct(*named) -> None:
+    """Refuse two of a command's files (outputs, or an output and its input) that are one
+    file: the second would overwrite the first (before the run, naming both)."""
+    seen: dict[str, str] = {}
+    for flag, path in named:
+        if path is None:
+            continue
+        key = os.path.normcase(os.path.realpath(path))
+        if key in seen:
+            raise ValueError(f"{seen[key]} and {flag} name the same file "
+                             f"{_shorten(path, 120)!r}: each needs its own")
+        seen[key] = flag
+
+
 def _check_outputs(ns: argparse.Namespace) -> None:
     if ns.command == "simulate":
+        _distinct(("--out", ns.out), ("--plot", ns.plot), ("--animate", ns.animate),
+                  ("--vtk", ns.vtk))
         _writable_file("--out", ns.out)
         _writable_file("--plot", ns.plot)
         if ns.plot is not None and os.path.splitext(ns.plot)[1].lower() not in PLOT_SUFFIXES:
@@ -827,6 +843,7 @@ def _check_outputs(ns: argparse.Namespace) -> None:
             _writable_file("--animate", ns.animate)
             check_target(ns.animate)
     elif ns.command == "sweep":
+        _distinct(("the scene file", ns.file), ("--out", ns.out))
         _writable_file("--out", ns.out)
     elif ns.command in ("figure", "export"):
         _writable_folder("--out", ns.out)

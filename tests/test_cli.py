@@ -282,3 +282,22 @@ def test_progress_bars_on_a_terminal_only(capsys, monkeypatch, tmp_path):
     assert main(["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0.1", "--dt", "1e-8",
                  "--out", str(tmp_path / "r.csv")]) == 0
     assert "step" in capsys.readouterr().err
+
+
+def test_two_outputs_or_an_output_and_its_input_that_are_one_file_are_refused(capsys, tmp_path):
+    """`simulate --out X --plot X` had written the CSV, then the PNG over it, exit 0; a sweep
+    writing over its own scene file: refused before any run, naming both."""
+    same = str(tmp_path / "x.png")
+    base = ["simulate", "--law", "sjkr", "--bond", "500", "--v0", "0.1"]
+    for extra, flags in ((["--out", same, "--plot", same], "--out and --plot"),
+                         (["--out", same, "--animate", str(tmp_path / "." / "x.png")],
+                          "--out and --animate")):
+        assert main([*base, *extra]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and f"{flags} name the same file" in err[0]
+    assert not (tmp_path / "x.png").exists()
+    scene = tmp_path / "s.toml"
+    scene.write_text('[scene]\\nkind = "wall"\\n')
+    assert main(["sweep", str(scene), "--out", str(scene)]) == 2
+    assert "the scene file and --out name the same file" in capsys.readouterr().err
+    assert scene.read_text() == '[scene]\\nkind = "wall"\\n'
