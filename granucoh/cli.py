@@ -143,10 +143,14 @@ def _assignment(name: str):
     return parse
 
 
-def _nested(items: list) -> dict:
-    """[(who, key, value), ...] -> {who: {key: value}} (the last of repeated keys wins)."""
+def _nested(items: list, flag: str) -> dict:
+    """[(who, key, value), ...] -> {who: {key: value}}; a key given twice is refused (every
+    repeatable option: one value a key)."""
     out: dict = {}
     for who, key, value in items:
+        if key in out.get(who, {}):
+            raise ValueError(f"{flag} {who}:{key} is given twice ({out[who][key]:g} and "
+                             f"{value:g}): give each key once")
         out.setdefault(who, {})[key] = value
     return out
 
@@ -255,7 +259,20 @@ def _add_kernel_option(p: argparse.ArgumentParser, default: str | None = "auto",
                         "--json records which ran")
 
 
+def _unused_rolling(ns: argparse.Namespace) -> None:
+    """Refuse a rolling friction with --rolling none, which has no rolling resistance."""
+    if ns.rolling != "none":
+        return
+    given = ["--rolling-friction"] if ns.rolling_friction is not None else []
+    given += [f"--pair {who}:rolling_friction" for who, key, _ in ns.pair
+              if key == "rolling_friction"]
+    if given:
+        raise ValueError(f"{given[0]} is not used: --rolling none has no rolling resistance "
+                         "(a rolling law, e.g. --rolling cdt, would use it)")
+
+
 def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
+    _unused_rolling(ns)
     return dict(scene=ns.scene, law=ns.law, bond=ns.bond, surface_energy=ns.surface_energy,
                 theta_deg=ns.theta,
                 alpha_deg=ns.alpha, phi_deg=ns.phi, spin=ns.spin,
@@ -264,7 +281,8 @@ def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
                 method=ns.method, rtol=ns.rtol, kernel=ns.kernel, api_radius=_radius(ns),
                 carrier_radius=ns.carrier_radius, material=_material(ns), gravity=ns.gravity,
                 contact=ns.contact, conventions=ns.conventions, law_options=_law_options(ns),
-                materials=_nested(ns.material), pairs=_nested(ns.pair))
+                materials=_nested(ns.material, "--material"),
+                pairs=_nested(ns.pair, "--pair"))
 
 
 def _radius(ns: argparse.Namespace) -> float:
@@ -286,9 +304,12 @@ def _radius(ns: argparse.Namespace) -> float:
 def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
     """--law-option entries (cohesion keys at the top, contact./rolling. ones nested) with
     the old flags as aliases of the cohesion law's options."""
+    flags = {"break_at": "--jkr-break", "inner_cutoff": "--z-in", "outer_cutoff": "--z-out",
+             "hamaker_constant": "--hamaker"}
     aliases = {"break_at": ns.jkr_break, "inner_cutoff": ns.z_in,
                "outer_cutoff": ns.z_out, "hamaker_constant": ns.hamaker}
     out: dict[str, Any] = {k: v for k, v in aliases.items() if v is not None}
+    given: set = set()
     for text in ns.law_option:
         key, eq, value = text.partition("=")
         if not eq or not key.strip():
@@ -297,9 +318,17 @@ def _law_options(ns: argparse.Namespace) -> dict[str, Any]:
         if dot and slot not in ("contact", "rolling", "cohesion"):
             raise ValueError(f"--law-option {_shorten(key, 60)!r}: the slot must be contact, "
                              "rolling or cohesion")
+        where = slot if slot in ("contact", "rolling") else "cohesion"
+        if (where, name) in given:
+            raise ValueError(f"--law-option {_shorten(key.strip(), 60)} is given twice: give "
+                             "each key once")
+        given.add((where, name))
         if slot in ("contact", "rolling"):
             out.setdefault(slot, {})[name] = value
         else:
+            if name in flags and aliases[name] is not None:
+                raise ValueError(f"{flags[name]} and --law-option {name}= both set the cohesion "
+                                 f"law's {name}: give one of them")
             out[name] = value
     return out
 
@@ -739,7 +768,7 @@ def _strict_json(value: Any) -> Any:
 def _no_wall(ns: argparse.Namespace) -> dict:
     """--material for params and analytic: the API and carrier only (the wall enters neither
     the Bond number nor Eq. 24)."""
-    materials = _nested(ns.material)
+    materials = _nested(ns.material, "--material")
     if "wall" in materials:
         raise ValueError(f"--material wall:...: the wall does not enter `{ns.command}` (the "
                          "Bond number and Eq. 24 are defined on the API-carrier pair); use it "
