@@ -85,6 +85,13 @@ BAD = [
     (["escape", "--law", "jkr", "--bond", "5", "--radius", "1e-5"],
      "--radius is the sphere scene's sphere radius"),
     (["params", "--law", "dmt", "--bond", "5"], "unknown cohesion law 'dmt'"),
+    (["escape", "--law", "sjkr", "--bond", "5", "--alpha", "30"],
+     "alpha has no meaning in the wall scene (a normal impact, the carrier not spinning: the "
+     "oblique scene has them): leave it 0, got 30.0 deg"),
+    (["escape", "--scene", "impulsive", "--law", "sjkr", "--bond", "5", "--spin", "0,1,0"],
+     "spin has no meaning in the impulsive scene"),
+    (["simulate", "--scene", "slide", "--law", "sjkr", "--bond", "5", "--gravity", "--phi",
+      "10", "--v0", "0.1", "--out", "/tmp/slide.csv"], "phi has no meaning in the slide scene"),
     (["params", "--law", "jkr", "--bond", "5", "--jkr-break", "max_separation",
       "--law-option", "break_at=pull_off_force"],
      "--jkr-break and --law-option break_at= both set the cohesion law's break_at"),

@@ -255,7 +255,7 @@ def refuse_unused(scene, why: str, angles: tuple = (), spin: bool = False) -> No
         value = getattr(scene, name)
         if np.any(np.asarray(value) != 0):
             raise ValueError(f"{name} has no meaning in the {scene.kind} scene ({why}): leave "
-                             f"it 0, got {v._show(np.degrees(value))} deg")
+                             f"it 0, got {v._show(np.round(np.degrees(value), 9))} deg")
     if spin and any(np.any(np.asarray(w) != 0) for w in scene.spin):
         raise ValueError(f"spin has no meaning in the {scene.kind} scene ({why}): leave it "
                          "unset")

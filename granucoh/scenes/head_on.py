@@ -45,7 +45,7 @@ def validate(scene) -> None:
                   ("alpha", "phi"), spin=True)
     if scene.wall_cohesion:
         raise ValueError("wall_cohesion: the head_on scene has no wall")
-    wall.validate(scene)
+    wall.start_clear(scene)
 
 
 def _bodies(scene) -> tuple[Body, ...]:

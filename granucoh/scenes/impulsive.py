@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.system import System
-from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period, space_of,
-                   standard_bodies)
+from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period,
+                   refuse_unused, space_of, standard_bodies)
 
 NAME = "impulsive"
 SUMMARY = "carrier held fixed, the API given v0 towards the absent wall (Figs. 6, 8)"
@@ -21,7 +21,8 @@ WATCH = 3.0
 
 
 def validate(scene) -> None:
-    return None
+    refuse_unused(scene, "the API moves at v0 towards the fixed carrier", ("alpha", "phi"),
+                  spin=True)
 
 
 def build(scene) -> Model:

@@ -32,7 +32,7 @@ SUMMARY = "carrier and API reach the wall at speed v0 and angle alpha, optionall
 
 def validate(scene) -> None:
     """At t = 0 only the carrier may touch the wall (as in the wall scene)."""
-    wall.validate(scene)
+    wall.start_clear(scene)
 
 
 def _planar(scene) -> bool:

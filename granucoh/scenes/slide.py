@@ -15,7 +15,7 @@ from .. import _validate as v
 from ..materials import STANDARD_GRAVITY
 from ..model.system import System
 from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period,
-                   overlap_under_load, space_of, standard_bodies)
+                   overlap_under_load, refuse_unused, space_of, standard_bodies)
 
 NAME = "slide"
 SUMMARY = "Appendix A: a sphere on the wall under gravity, launched sliding"
@@ -23,6 +23,8 @@ WATCH = 2.0
 
 
 def validate(scene) -> None:
+    refuse_unused(scene, "a sphere launched sliding along x, not spinning", ("alpha", "phi"),
+                  spin=True)
     if not scene.gravity:
         raise ValueError("gravity must be True in the slide scene (Appendix A: the sphere is "
                          "pressed on the wall by its weight), got False")

@@ -18,7 +18,7 @@ import numpy as np
 from .. import _validate as v
 from ..model.system import System
 from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
-                   make_state, normal_period, space_of, standard_bodies)
+                   make_state, normal_period, refuse_unused, space_of, standard_bodies)
 
 NAME = "wall"
 SUMMARY = "carrier and API move together at v0 onto a flat wall (Fig. 1, Table 3)"
@@ -33,6 +33,14 @@ def highest_sin_theta(carrier_radius, api_radius, overlap):
 
 
 def validate(scene) -> None:
+    """A normal impact of a spinless carrier (the oblique scene has alpha, phi and spin), and
+    at t = 0 only the carrier touching the wall."""
+    refuse_unused(scene, "a normal impact, the carrier not spinning: the oblique scene has "
+                  "them", ("alpha", "phi"), spin=True)
+    start_clear(scene)
+
+
+def start_clear(scene) -> None:
     """At t = 0 only the carrier may touch the wall."""
     pair = scene.api_carrier_pair()
     d_e = scene.cohesion.equilibrium_overlap(pair)
