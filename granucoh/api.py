@@ -24,7 +24,6 @@ from .plugins import available_laws, get_law, registry
 __all__ = [
     "version",
     "make_scene",
-    "scene_bond",
     "make_integrator",
     "escape",
     "simulate",
@@ -154,10 +153,14 @@ def _plain(value: Any) -> Any:
 
 def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], *,
             material: Material | None = None, wall: Material | None = None,
+            particles: tuple | None = None, pair_name: str = "api_carrier",
             **extra: Any) -> dict:
     """What a result was computed with: ``material`` the shared one given (default the
-    API's), each body's own, and ``wall`` where the command has a wall."""
+    API's), each body's own, and ``wall`` where the command has a wall; ``particles`` the
+    API and the carrier where ``pair`` (the pair ``pair_name`` the Bond number is defined on)
+    is not theirs (the sphere scene's sphere–wall pair)."""
     walls = {"wall": _bulk(wall, "wall")} if wall is not None else {}
+    api, carrier = particles or (pair.first, pair.second)
     # as given: a surface energy in place of the Bond number leaves "bond" None (the result
     # can be computed again from its inputs), the Bond number it gave beside it
     given = extra.get("surface_energy") is not None
@@ -167,12 +170,12 @@ def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], *,
         "law_options": options,
         "bond": None if given else bond,
         **equivalent,
-        "api_radius": pair.first.radius,
-        "carrier_radius": pair.second.radius,
-        "material": attrs.asdict(material or pair.first.material),
-        "materials": {"api": _bulk(pair.first.material), "carrier": _bulk(pair.second.material),
+        "api_radius": api.radius,
+        "carrier_radius": carrier.radius,
+        "material": attrs.asdict(material or api.material),
+        "materials": {"api": _bulk(api.material), "carrier": _bulk(carrier.material),
                       **walls},
-        "bond_pair": bond_pair(pair),
+        "bond_pair": bond_pair(pair, pair_name),
         "gravity": STANDARD_GRAVITY,
         **extra,
     })
@@ -360,14 +363,15 @@ def make_scene(**spec: Any):
     return Scene.paper(**_paper_arguments(s))
 
 
-def scene_bond(**spec: Any) -> float:
-    """The Bond number :func:`make_scene` builds the cohesion law from: ``bond``, or the one
-    that gives the ``surface_energy``'s pull-off force on the scene's cohesion pair
-    (:func:`granucoh.bond.bond_for_surface_energy`)."""
+def _scene_and_bond(s: dict) -> tuple:
+    """(the scene of the filled-in scene options ``s``, the Bond number its cohesion law is
+    built from: ``bond``, or the one the ``surface_energy`` gives on the scene's cohesion pair,
+    :func:`granucoh.bond.bond_for_surface_energy`, found once)."""
     from .scene import Scene
 
-    (s,) = _split(spec, SCENE_DEFAULTS)
-    return Scene.paper_bond(**_paper_arguments(s))
+    args = _paper_arguments(s)
+    bond = Scene.paper_bond(**args)
+    return Scene.paper(**{**args, "bond": bond, "surface_energy": None}), bond
 
 
 def _check_bodies(s: dict) -> None:
@@ -440,23 +444,18 @@ def _scene_inputs(sc, s: dict) -> dict:
              for name, pair_ in sc._pairs.items()}  # the pairs the scene uses
     law_options = {**sc.cohesion.options(), "contact": sc.contact.options(),
                    "rolling": sc.rolling.options()}
-    out = _inputs(s["law"], s["bond"], pair, law_options,
-                  surface_energy=s["surface_energy"], scene=s["scene"],
-                  theta_deg=s["theta_deg"], alpha_deg=s["alpha_deg"],
-                  phi_deg=s["phi_deg"], spin=list(sc.spin), contact=s["contact"],
-                  contact_options=sc.contact.options(), rolling=s["rolling"],
-                  # as given: every contact at once (None: from the materials)
-                  restitution=sc.restitution, static_friction=sc.static_friction,
-                  rolling_friction=sc.rolling_friction, gravity=s["gravity"],
-                  conventions=sc.conventions.as_dict(), pairs=pairs,
-                  material=s["material"] or Material(),
-                  wall=sc.wall.material)
-    # the scene's own bodies (the cohesion pair of the sphere scene is the sphere and the
-    # wall), and what its Bond number is defined on
-    out["carrier_radius"] = sc.carrier.radius
-    out["materials"].update(api=_bulk(sc.api.material), carrier=_bulk(sc.carrier.material))
-    out["bond_pair"] = _plain(bond_pair(pair, cohesion_pair_name(sc.kind)))
-    return out
+    return _inputs(s["law"], s["bond"], pair, law_options,
+                   surface_energy=s["surface_energy"], scene=s["scene"],
+                   theta_deg=s["theta_deg"], alpha_deg=s["alpha_deg"],
+                   phi_deg=s["phi_deg"], spin=list(sc.spin), contact=s["contact"],
+                   contact_options=sc.contact.options(), rolling=s["rolling"],
+                   # as given: every contact at once (None: from the materials)
+                   restitution=sc.restitution, static_friction=sc.static_friction,
+                   rolling_friction=sc.rolling_friction, gravity=s["gravity"],
+                   conventions=sc.conventions.as_dict(), pairs=pairs,
+                   material=s["material"] or Material(),
+                   wall=sc.wall.material, particles=(sc.api, sc.carrier),
+                   pair_name=cohesion_pair_name(sc.kind))
 
 
 def escape(progress=None, **options: Any) -> dict[str, Any]:
@@ -470,8 +469,7 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
     from .escape import find_escape_velocity
 
     s, i, q = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS)
-    sc = make_scene(**{**s, "v0": 1.0})
-    s["bond"] = scene_bond(**s)
+    sc, s["bond"] = _scene_and_bond({**s, "v0": 1.0})
     integ = make_integrator(**i)
     res = find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
                                method=q["search"], points=q["points"], levels=q["levels"],
@@ -505,8 +503,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
 
         check_target(animate)  # before the run, not after it
     s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
-    sc = make_scene(**s)
-    s["bond"] = scene_bond(**s)
+    sc, s["bond"] = _scene_and_bond(s)
     integ = make_integrator(**i)
     integ = integ.recording() if hasattr(integ, "recording") else integ
     model = sc.model()
@@ -558,8 +555,7 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
     if i["integrator"] != "verlet":
         raise ValueError(f"export compares at a fixed time step: integrator must be 'verlet', "
                          f"got {i['integrator']!r}")
-    sc = make_scene(**s)
-    s["bond"] = scene_bond(**s)
+    sc, s["bond"] = _scene_and_bond(s)
     res = export_deck(sc, code, out, dt=i["dt"], run=run, kernel=i["kernel"])
     return _plain({"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
                    "bond": s["bond"], "theta_deg": s["theta_deg"], **res,

@@ -75,8 +75,7 @@ def bond_for_pull_off(law_cls, force, pair: Pair, options: dict | None = None, *
     options = options or {}
     target = np.asarray(force, dtype=float)
     shown = force if given is None else given
-    low, high = (b * pair.lightest_mass * STANDARD_GRAVITY for b in BOND_RANGE)
-    bond = target / (pair.lightest_mass * STANDARD_GRAVITY)
+    bond = np.asarray(bond_number(target, pair))
     for _ in range(PULL_OFF_ITERATIONS):
         if np.any((bond < BOND_RANGE[0]) | (bond > BOND_RANGE[1])) or not np.all(
                 np.isfinite(bond)):

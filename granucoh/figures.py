@@ -61,7 +61,7 @@ def plot_histories(result, model, path, index: tuple = ()):
     system = model.system
     # the detaching contact (the API's bond; the sphere's wall contact), and the carrier's or
     # the sphere's contact with the wall, shaded where it touches
-    bond = system.contact((model.stop.detach_roles or (system.contacts[0].role,))[0])
+    bond = model.detaching_contact
     body = system.bodies[bond.first].name
     wall = next((c.label for c in system.contacts if system.bodies[c.second].kind == "plane"
                  and c.first != bond.first), None)

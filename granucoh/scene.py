@@ -189,11 +189,18 @@ def _split_law_options(law_cls, conventions: Conventions, given) -> tuple[dict, 
             slot_options)
 
 
+def _pair_bodies(api, carrier, wall) -> dict:
+    """The two bodies of each pair by name (:data:`PAIR_NAMES`)."""
+    return {"api_carrier": (api, carrier), "carrier_wall": (carrier, wall),
+            "api_wall": (api, wall), "carrier_carrier": (carrier, carrier),
+            "api_api": (api, api)}
+
+
 def _paper_cohesion_pair(kind: str, api, carrier, kwargs: dict) -> Pair:
     """The pair :meth:`Scene.paper` builds the cohesion law on (:func:`cohesion_pair_name`),
     with the coefficients ``kwargs`` give it."""
     name = cohesion_pair_name(kind)
-    bodies = {"api_carrier": (api, carrier), "api_wall": (api, kwargs.get("wall", Wall()))}
+    bodies = _pair_bodies(api, carrier, kwargs.get("wall", Wall()))
     return _pair_of(name, *bodies[name], _resolved(
         name, _pair_coefficients(kwargs.get("pair_coefficients")), kwargs))
 
@@ -380,9 +387,7 @@ class Scene:
     @functools.cached_property
     def _pairs(self) -> dict:
         """The pairs the scene uses (its module's ``PAIRS``, default all three)."""
-        bodies = {"api_carrier": (self.api, self.carrier),
-                  "carrier_wall": (self.carrier, self.wall), "api_wall": (self.api, self.wall),
-                  "carrier_carrier": (self.carrier, self.carrier), "api_api": (self.api, self.api)}
+        bodies = _pair_bodies(self.api, self.carrier, self.wall)
         used = getattr(self.builder(), "PAIRS", WALL_PAIR_NAMES)
         return _ScenePairs(self.kind, {name: _pair_of(name, *bodies[name], self.coefficients(name))
                                        for name in used})

@@ -119,13 +119,18 @@ class Model:
         return attrs.evolve(own(self, v0), scene=scene)
 
     @property
+    def detaching_contact(self):
+        """The contact a run's detachment is read on: the stop rule's (its first), else the
+        system's first."""
+        return self.system.contact((self.stop.detach_roles
+                                    or (self.system.contacts[0].role,))[0])
+
+    @property
     def relative_bodies(self) -> tuple[int, int | None]:
         """(slot of the detaching body, slot of the body it leaves or None if fixed): whose
         relative speed a trajectory reports."""
-        system = self.system
-        role = (self.stop.detach_roles or (system.contacts[0].role,))[0]
-        c = system.contact(role)
-        return system.slot[c.first], system.slot.get(c.second)
+        c = self.detaching_contact
+        return self.system.slot[c.first], self.system.slot.get(c.second)
 
     @property
     def batch_shape(self) -> tuple[int, ...]:

@@ -104,12 +104,12 @@ def _start(scene, system, v0) -> Model:
     d_e = contact.equilibrium_overlap()
     tau = _tau(scene, contact, v0)
     spin_speed = np.sqrt(wx**2 + wy**2 + wz**2) * r
-    hertz = hertz_max_overlap(pair, v0 * np.cos(scene.alpha))
+    v_n = -vz
+    hertz = hertz_max_overlap(pair, v_n)
     # the step resolves the bond's travel from its equilibrium to its break (as the wall
     # scene's), or without cohesion the unloading from the Hertz overlap
     bond = np.asarray(d_e - contact.normal.break_overlap())
     travel = np.where(bond > 0, bond, hertz)
-    v_n = v0 * np.cos(scene.alpha)
     scales = Scales(
         time=np.broadcast_to(tau, system.batch_shape).astype(float),
         period=float(np.min(tau)),
@@ -118,7 +118,6 @@ def _start(scene, system, v0) -> Model:
         # the stiffest overlap, with margin: the Hertz one at v0, or twice the cohesive
         # equilibrium where the attraction presses deeper (a slow, adhesive impact)
         overlaps={"sphere_wall": np.maximum(hertz, 2.0 * d_e)},
-        # the step resolves the unloading from the deepest overlap to the break (8 steps)
         detach_travel=travel, detach_speed=v_n)
     stop = StopRule("sphere_wall", None, scene.watch or WATCH)
     return Model(scene, system, state, stop, scales)
