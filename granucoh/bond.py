@@ -74,28 +74,31 @@ def bond_for_pull_off(law_cls, force, pair: Pair, options: dict | None = None, *
     the user gave, for the error where the match leaves the Bond number's range."""
     options = options or {}
     target = np.asarray(force, dtype=float)
-    shown = force if given is None else given
-    bond = np.asarray(bond_number(target, pair))
-    for _ in range(PULL_OFF_ITERATIONS):
-        if np.any((bond < BOND_RANGE[0]) | (bond > BOND_RANGE[1])) or not np.all(
-                np.isfinite(bond)):
-            break
-        pull_off = np.asarray(law_cls.from_bond(bond, pair, **options).pull_off_force(pair))
-        ratio = target / pull_off
-        if np.all(np.abs(ratio - 1.0) <= 4.0 * np.finfo(float).eps):
-            return bond if bond.ndim else float(bond)
-        bond = bond * ratio
-    scale = target / bond  # the pull-off force a unit Bond number gives, near the end
-    lo, hi = (float(np.min(scale)) * BOND_RANGE[0], float(np.max(scale)) * BOND_RANGE[1])
+    if np.all(np.isfinite(target) & (target > 0)):
+        bond = target / (pair.lightest_mass * STANDARD_GRAVITY)  # Eq. 14's Bo = F / (m g)
+        for _ in range(PULL_OFF_ITERATIONS):
+            if np.any((bond < BOND_RANGE[0]) | (bond > BOND_RANGE[1])) or not np.all(
+                    np.isfinite(bond)):
+                break
+            pull_off = np.asarray(law_cls.from_bond(bond, pair, **options).pull_off_force(pair))
+            ratio = target / pull_off
+            if np.all(np.abs(ratio - 1.0) <= 4.0 * np.finfo(float).eps):
+                return bond if bond.ndim else float(bond)
+            bond = bond * ratio
+        else:
+            raise ValueError(f"{name} = {v._show(force if given is None else given)}: the "
+                             f"{law_cls.name} law's pull-off force did not settle on it in "
+                             f"{PULL_OFF_ITERATIONS} iterations")
+    # out of the Bond number's range: the range of the quantity given, from the pull-off
+    # force of a unit Bond number
+    scale = float(np.max(law_cls.from_bond(1.0, pair, **options).pull_off_force(pair)))
+    lo, hi = scale * BOND_RANGE[0], scale * BOND_RANGE[1]
     if name == "surface_energy":
         lo, hi = (x / (3.0 * np.pi * pair.effective_radius) for x in (lo, hi))
     unit = "J/m^2" if name == "surface_energy" else "N"
-    if np.all(np.isfinite(bond)) and np.all((bond >= BOND_RANGE[0]) & (bond <= BOND_RANGE[1])):
-        raise ValueError(f"{name} = {v._show(shown)} {unit}: the {law_cls.name} law's pull-off "
-                         f"force did not settle on it in {PULL_OFF_ITERATIONS} iterations")
     raise ValueError(f"{name} must be in [{lo:.3g}, {hi:.3g}] {unit} for the {law_cls.name} "
                      f"law on this pair (Bond numbers {BOND_RANGE[0]:g} to {BOND_RANGE[1]:g}), "
-                     f"got {v._show(shown)}")
+                     f"got {v._show(force if given is None else given)}")
 
 
 def bond_for_surface_energy(law_cls, surface_energy, pair: Pair, options: dict | None = None):

@@ -218,8 +218,10 @@ def test_a_surface_energy_gives_every_law_jkrs_pull_off_force(law):
 def test_a_surface_energy_out_of_range_or_beside_a_bond_is_refused():
     from granucoh.scene import Scene
 
-    with pytest.raises(ValueError, match=r"surface_energy must be in \[.* J/m\^2 for the jkr law"):
-        Scene.paper("sphere", "jkr", None, surface_energy=1e3)
+    for gamma in (1e3, 1e308, 5e-324):  # 1e308: an infinite pull-off force; 5e-324: none
+        with pytest.raises(ValueError, match=r"surface_energy must be in \[1.64e-09, 164\] "
+                                             r"J/m\^2 for the jkr law"):
+            Scene.paper("sphere", "jkr", None, surface_energy=gamma)
     with pytest.raises(ValueError, match="give one of bond and surface_energy"):
         Scene.paper("sphere", "jkr", 500, surface_energy=1e-4)
     with pytest.raises(ValueError, match="cohesion law 'none' has no strength"):
