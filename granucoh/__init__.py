@@ -8,38 +8,59 @@ a fixed-step and an event-driven integrator, the escape-velocity search.
 SI units throughout.
 """
 
-from . import analytic, converters
-from .analytic import (
-    critical_angle,
-    equatorial_escape_velocity,
-    escape_velocity,
-    south_pole_escape_velocity,
-    uncovered_fraction,
-)
-from .api import (
-    analytic_escape,
-    cohesion_law,
-    cohesion_parameters,
-    law_catalogue,
-    paper_pair,
-    version,
-)
-from .bond import bond_number, reference_force
-from .laws import (
-    CohesionLaw,
-    ConstantDirectionalTorque,
-    ContactLaw,
-    HertzMindlin,
-    Jkr,
-    NoRollingResistance,
-    RollingResistance,
-    Sjkr,
-    Vdw,
-)
-from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
-from .plugins import available_laws, get_law, hookimpl, reset_registry
-from .stability import StabilityWarning, stability  # light; eager so the function, not the
-#                                                   # submodule, is granucoh.stability
+
+def _interrupted_command() -> None:
+    """Ctrl-C while the ``granucoh`` command is still importing its modules: one line and
+    status 130, as at any later moment, not a traceback (an import by a script or a
+    notebook re-raises)."""
+    import os
+    import sys
+
+    script = os.path.basename(getattr(sys.modules.get("__main__"), "__file__", None) or "")
+    argv = getattr(sys, "orig_argv", [])  # python -m granucoh: __main__ is not loaded yet
+    run_as_module = any(a == "-m" and b.startswith("granucoh") for a, b in zip(argv, argv[1:]))
+    if run_as_module or script in ("granucoh", "granucoh.exe", "granucoh-script.py"):
+        sys.stderr.write("granucoh: interrupted\n")
+        raise SystemExit(130)
+
+
+try:
+    from . import analytic, converters
+    from .analytic import (
+        critical_angle,
+        equatorial_escape_velocity,
+        escape_velocity,
+        south_pole_escape_velocity,
+        uncovered_fraction,
+    )
+    from .api import (
+        analytic_escape,
+        cohesion_law,
+        cohesion_parameters,
+        law_catalogue,
+        paper_pair,
+        version,
+    )
+    from .bond import bond_number, reference_force
+    from .laws import (
+        CohesionLaw,
+        ConstantDirectionalTorque,
+        ContactLaw,
+        HertzMindlin,
+        Jkr,
+        NoRollingResistance,
+        RollingResistance,
+        Sjkr,
+        Vdw,
+    )
+    from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
+    from .plugins import available_laws, get_law, hookimpl, reset_registry
+    # light; eager so that granucoh.stability is the function, not the submodule
+    from .stability import StabilityWarning, stability
+except KeyboardInterrupt:
+    _interrupted_command()
+    raise
+
 __version__ = version()
 
 #: The DEM engine's names, imported on first use so that the quick commands (laws, params,

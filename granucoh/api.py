@@ -16,6 +16,7 @@ import numpy as np
 
 from . import analytic
 from .bond import reference_force
+from .errors import NumericalError
 from .laws.base import CohesionLaw
 from .materials import (BODY_KEYS, PAIR_COEFFICIENTS, STANDARD_GRAVITY, Material,
                         Pair, Particle, Wall)
@@ -300,6 +301,7 @@ def analytic_escape(law: str = "sjkr", bond: float | None = None,
     options = _parsed_options(law, {**(law_options or {}), **options})
     bond = _law_bond(law, bond, surface_energy, pair, conventions, options)
     obj = cohesion_law(law, bond, pair, conventions, **options)
+    _check_finite_law(obj, pair, contact)
     ve = analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
     return _plain({
         "granucoh_version": version(),
@@ -315,6 +317,19 @@ def analytic_escape(law: str = "sjkr", bond: float | None = None,
                           material=material or Material(), surface_energy=surface_energy),
     })
 
+
+
+def _check_finite_law(law, pair: Pair, contact: str) -> None:
+    """A NaN or infinite force of ``law`` on the API–carrier pair, from its break point to
+    four times its equilibrium overlap, refused naming the law, the contact and the overlap
+    (:meth:`granucoh.model.contact.ContactModel.check_finite`)."""
+    from .model.contact import ContactModel
+
+    model = ContactModel.build(pair, get_law("contact", contact)(), law)
+    with np.errstate(all="ignore"):
+        eq = np.asarray(law.equilibrium_overlap(pair), dtype=float)
+    upto = np.where(np.isfinite(eq) & (eq > 0), 4.0 * eq, 1e-3 * pair.effective_radius)
+    model.check_finite("api-carrier", upto)
 
 
 def _spin_rates(law, pair) -> dict:
@@ -345,12 +360,46 @@ SEARCH_DEFAULTS = {"accuracy": 0.005, "tol": None, "search": "multisection", "po
 
 
 def _split(kwargs: dict, *tables: dict) -> list[dict]:
-    """Split keyword arguments into the given tables (defaults filled in); refuse others."""
+    """Split keyword arguments into the given tables (defaults filled in; None is the
+    default in the integrator's and search's tables); refuse others."""
     known = set().union(*tables)
     unknown = sorted(set(kwargs) - known)
     if unknown:
         raise ValueError(f"unknown option(s) {unknown}; known: {sorted(known)}")
-    return [{k: kwargs.get(k, d) for k, d in table.items()} for table in tables]
+    refuse_unused_settings(kwargs)
+    unset = {k for k, v in kwargs.items()
+             if v is None and (k in INTEGRATOR_DEFAULTS or k in SEARCH_DEFAULTS)}
+    return [{k: d if k in unset else kwargs.get(k, d) for k, d in table.items()}
+            for table in tables]
+
+
+def refuse_unused_settings(given: dict) -> None:
+    """Refuse an integrator or search setting that the chosen integrator or search has no
+    use for, or two that contradict each other (``given``: the settings as given, None or
+    absent where not given), naming it and the setting that would use it."""
+    def has(key):
+        return given.get(key) is not None
+
+    integrator = given.get("integrator") or "verlet"
+    if integrator == "ivp" and has("dt") and given["dt"] != "auto":
+        raise ValueError(f"dt = {given['dt']!r} s is the fixed step's: integrator 'ivp' "
+                         "chooses its own steps (rtol sets its accuracy); use dt with "
+                         "integrator 'verlet'")
+    for key in ("method", "rtol"):
+        if integrator == "verlet" and has(key):
+            raise ValueError(f"{key} = {given[key]!r} is solve_ivp's setting: integrator "
+                             "'verlet' has a fixed step (dt); use it with integrator 'ivp'")
+    if given.get("search") == "bisection" and has("points"):
+        raise ValueError(f"points = {given['points']!r} is multisection's speeds per round: "
+                         "search 'bisection' runs one speed at a time; use it with search "
+                         "'multisection'")
+    if given.get("estimate") is False and has("levels"):
+        raise ValueError(f"levels = {given['levels']!r} bounds the refinements of the "
+                         "discretisation estimate, which estimate = False (--no-estimate) "
+                         "turns off")
+    if has("accuracy") and has("tol"):
+        raise ValueError(f"give one of accuracy (relative, {given['accuracy']!r}) and tol "
+                         f"(absolute, {given['tol']!r} m/s): both set the error target")
 
 
 def make_scene(**spec: Any):
@@ -406,6 +455,10 @@ def _paper_arguments(s: dict) -> dict:
     if not np.all(np.isfinite(alpha)) or np.any((alpha < 0) | (alpha > 89)):
         raise ValueError(f"alpha must be in [0, 89] degrees (0 a normal impact), got "
                          f"{_plain(alpha)}")
+    phi = np.asarray(s["phi_deg"], dtype=float)
+    if not np.all(np.isfinite(phi)) or np.any(np.abs(phi) > 360):
+        raise ValueError(f"phi must be in [-360, 360] degrees (the API's azimuth), got "
+                         f"{_plain(phi)}")
     _check_bodies(s)
     mats = body_materials(s["material"], s["materials"])
     return dict(kind=s["scene"], law=s["law"],
@@ -512,6 +565,10 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
 
         check_scene(model)  # before the run, not after it
     res = integ.run(model, record=True, progress=progress)
+    e = res.trajectory.energy["total"]
+    drift = float(np.max(np.abs(e - e[0])) / abs(e[0]))
+    if not drift <= MAX_ENERGY_DRIFT:
+        raise NumericalError(_drift_text(drift, model, res.integrator))
     if out is not None:
         res.trajectory.to_csv(out)
     if plot is not None:
@@ -527,7 +584,6 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         from .animation import animate as write_animation
 
         written["animation"] = write_animation(res, model, animate, frames or 120)
-    e = res.trajectory.energy["total"]
     from . import scenes
 
     searched = scenes.searched(s["scene"])
@@ -539,10 +595,28 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         "detach_time": res.detach_time, "end_time": res.end_time,
         "leave_time": res.leave_time, "stop_reason": str(res.reason),
         "characteristic_time": res.characteristic_time,
-        "energy_drift": float(np.max(np.abs(e - e[0])) / abs(e[0])),
+        "energy_drift": drift,
         "model": model.describe(), "csv": out, "plot": plot, **written, **res.integrator,
         "inputs": {**_scene_inputs(sc, s), "v0": s["v0"], **integ.settings()},
     })
+
+
+#: The largest energy drift (relative to the initial energy) a run may report as a result.
+MAX_ENERGY_DRIFT = 1.0
+
+
+def _drift_text(drift: float, model, settings: dict) -> str:
+    """Why a run whose energy ledger drifted by more than MAX_ENERGY_DRIFT is no result,
+    naming its step (the fixed step's dt against the stability limit) or its tolerance."""
+    from .stability import stability
+
+    head = (f"the run's energy ledger drifted by {drift:.3g} of its initial energy (more than "
+            f"{MAX_ENERGY_DRIFT:g}): the integration is not to be trusted")
+    if settings.get("integrator") == "verlet":
+        dt = float(np.max(settings["dt"]))
+        return (f"{head}; time step dt = {dt:.3g} s: {stability(model).describe(dt)}; use a "
+                "smaller dt or dt='auto'")
+    return f"{head}; rtol = {settings.get('rtol')!r}: use a smaller rtol"
 
 
 def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, Any]:

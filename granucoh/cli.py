@@ -15,11 +15,17 @@ import sys
 import warnings
 from typing import Any, Sequence
 
-from . import api
-from .bond import BOND_RANGE
-from .materials import PHYSICAL_RANGES, Material
-from .results import setting_text as _setting
-from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
+from . import _interrupted_command
+
+try:  # Ctrl-C here: one line and 130 (granucoh/__init__.py), as in main()
+    from . import api
+    from .bond import BOND_RANGE
+    from .materials import PHYSICAL_RANGES, Material
+    from .results import setting_text as _setting
+    from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
+except KeyboardInterrupt:
+    _interrupted_command()
+    raise
 
 RADIUS_RANGE, DENSITY_RANGE, MODULUS_RANGE = (PHYSICAL_RANGES[k] for k in (
     "radius", "density", "youngs_modulus"))
@@ -223,7 +229,7 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--rolling", default="cdt", metavar="NAME",
                    help="rolling resistance law: cdt (default) or none, or a plugin's")
     p.add_argument("--restitution", type=_number("--restitution"), metavar="E",
-                   help="coefficient of restitution of every contact, in (0, 1] (default 1)")
+                   help="coefficient of restitution of every contact, in [1e-3, 1] (default 1)")
     p.add_argument("--friction", type=_number("--friction"), metavar="MU",
                    help="static friction coefficient of every contact, >= 0 (default 0.45)")
     p.add_argument("--rolling-friction", type=_number("--rolling-friction"), metavar="MU_R",
@@ -243,8 +249,8 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
                         "paper's: 6e-7), default 'auto': 0.6 of the stability limit and 8 "
                         "steps over the detachment")
     p.add_argument("--method", choices=("RK45", "DOP853", "Radau", "LSODA", "RK23", "BDF"),
-                   default="DOP853", help="ivp method (default DOP853)")
-    p.add_argument("--rtol", type=_number("--rtol", within=(1e-13, 0.1)), default=1e-8,
+                   help="ivp method (default DOP853)")
+    p.add_argument("--rtol", type=_number("--rtol", within=(1e-13, 0.1)),
                    metavar="R", help="ivp relative tolerance, in [1e-13, 0.1] (default 1e-8)")
     _add_kernel_option(p)
 
@@ -363,12 +369,12 @@ def _bar(ns: argparse.Namespace, desc: str, unit: str, total: int | None = None)
 
 def _add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--accuracy", type=_number("--accuracy", positive=True),
-                   default=0.005, metavar="REL",
+                   metavar="REL",
                    help="relative error to reach, bracket and discretisation together, "
                         "in (0, 0.5) (default 0.005: 0.5 %% of v_e)")
     p.add_argument("--tol", type=_number("--tol", positive=True), metavar="MPS",
                    help="an absolute error target in m/s (> 0) instead of --accuracy")
-    p.add_argument("--levels", type=_count("--levels", 40), default=4, metavar="N",
+    p.add_argument("--levels", type=_count("--levels", 40), metavar="N",
                    help="the most refinements of dt (or rtol) the search may add (default 4)")
     p.add_argument("--no-estimate", action="store_true",
                    help="one search at the given setting, without estimating the "
@@ -376,7 +382,7 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--search", choices=("multisection", "bisection"),
                    default="multisection",
                    help="bisection (the paper's) or batched multisection (default)")
-    p.add_argument("--points", type=_count("--points", 1024), default=8, metavar="K",
+    p.add_argument("--points", type=_count("--points", 1024), metavar="K",
                    help="multisection: speeds per bracket per round (default 8)")
 
 
@@ -910,7 +916,7 @@ def _run(ns: argparse.Namespace):
         with _closing(bar):
             result = api.escape(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol,
                                 search=ns.search, points=ns.points, levels=ns.levels,
-                                estimate=not ns.no_estimate, progress=None if bar is None else (
+                                estimate=False if ns.no_estimate else None, progress=None if bar is None else (
                                     lambda tally: (bar.set_postfix(rounds=tally.rounds),
                                                    bar.update(tally.simulations - bar.n))))
         return result, _print_escape
@@ -957,9 +963,11 @@ def _fail(status: int, text: str) -> int:
 def main(argv: Sequence[str] | None = None) -> int:
     """The command line; returns the exit status (:data:`EXIT_USAGE` and friends)."""
     warnings.showwarning = _one_line_warning
-    parser = build_parser()
     try:
+        parser = build_parser()  # imports the scenes and plugins: Ctrl-C may land here
         ns = parser.parse_args(argv)
+    except KeyboardInterrupt:
+        return _fail(EXIT_INTERRUPTED, "interrupted")
     except SystemExit as exc:  # argparse: --help, --version (0) or a usage error (2)
         return exc.code if isinstance(exc.code, int) else EXIT_USAGE
     try:
@@ -989,6 +997,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         sys.stdout.flush()
     except BrokenPipeError:  # e.g. `granucoh laws | head`: the reader left, not an error
         sys.stdout = open(os.devnull, "w")
+    except KeyboardInterrupt:
+        return _fail(EXIT_INTERRUPTED, "interrupted while printing the result")
     return 0
 
 

@@ -300,10 +300,24 @@ def _hold_bracket(scene, integrator, lo, hi, max_expand, used, rows=2):
                 f"{_plain(np.where(lo_bad, lo, np.nan))} {words.get('unit', 'm/s')} {who} "
                 f"already {words.get('happens', 'detaches')} and at v0 = "
                 f"{_plain(np.where(hi_bad, hi, np.nan))} {words.get('unit', 'm/s')} it is "
-                f"still {words.get('not_happened', 'attached')} (None: that end holds)")
+                f"still {words.get('not_happened', 'attached')} (None: that end holds)"
+                + _step_note(scene, integrator))
         lo, hi = (np.where(lo_bad, 0.5 * lo, np.where(hi_bad, hi, lo)),
                   np.where(lo_bad, lo, np.where(hi_bad, 2.0 * hi, hi)))
     return lo, hi, sims
+
+
+def _step_note(scene, integrator) -> str:
+    """Where a given fixed step is above the stability limit: that it may be the cause."""
+    dt = getattr(integrator, "dt", "auto")
+    if isinstance(dt, str) or np.ndim(dt):
+        return ""
+    from .stability import stability
+
+    report = stability(scene.model())
+    if dt <= report.critical_time_step:
+        return ""
+    return f"; {report.describe(dt)}, which can be the cause: use a smaller dt or dt='auto'"
 
 
 def _round(scene, integrator, lo, hi, goal, points, used):

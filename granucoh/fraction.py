@@ -57,8 +57,6 @@ adhesion. At most one key may be a list. A setting only the other method reads i
 from __future__ import annotations
 
 import math
-import tomllib
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -135,6 +133,11 @@ def _distribution(key: str, spec: Any, source: str):
     if not isinstance(family, scipy.stats.rv_continuous):
         raise ValueError(f"{where}: dist {spec['dist']!r} is not a continuous distribution "
                          "of scipy.stats (e.g. uniform, norm, lognorm, truncnorm, weibull_min)")
+    if type(family)._ppf is scipy.stats.rv_continuous._ppf:  # 15 of scipy's 109
+        raise ValueError(f"{where}: dist {spec['dist']!r} has no quantile function of its "
+                         "own in scipy.stats (its quantiles and samples come from numerical "
+                         "root-finding, which can take minutes); use one that has (uniform, "
+                         "norm, lognorm, truncnorm, weibull_min, gamma, beta, ...)")
     for k, val in params.items():
         if isinstance(val, bool) or not isinstance(val, (int, float)) or not math.isfinite(val):
             raise ValueError(f"{where}: parameter {k} must be a finite number, got {val!r}")
@@ -166,10 +169,9 @@ def _in_range(key: str, value, where: str) -> None:
 
 def parse(text: str, source: str = "<string>", overrides: dict | None = None) -> FractionSpec:
     """A scene file's text; ``overrides`` replace its [fraction] settings (the CLI's)."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{source}: not valid TOML: {exc}") from None
+    from ._toml import parse as parse_toml
+
+    data = parse_toml(text, source)
     if overrides and isinstance(data.setdefault("fraction", {}), dict):
         data["fraction"].update(overrides)
     if not isinstance(data.get("fraction", {}), dict):
@@ -263,12 +265,9 @@ def _check_settings(s: dict, source: str) -> None:
 
 
 def load(path, overrides: dict | None = None) -> FractionSpec:
-    path = Path(path)
-    if not path.is_file():
-        raise ValueError(f"{str(path)!r} is not a file")
-    if path.stat().st_size > 1_000_000:
-        raise ValueError(f"{str(path)!r} is larger than 1 MB; a scene file is a few lines")
-    return parse(path.read_text(encoding="utf-8"), str(path), overrides)
+    from ._toml import read_text
+
+    return parse(read_text(path, "fraction file"), str(path), overrides)
 
 
 def wilson_interval(detached: int, n: int, confidence: float) -> tuple[float, float]:

@@ -38,6 +38,8 @@ DENSITY_RANGE = (1e-3, 1e13)
 MODULUS_RANGE = (1.0, 1e15)
 #: What the command line and scene files accept: particles from 10 nm to 1 cm of any real
 #: solid (aerogel to osmium), moduli from soft gels to diamond.
+#: The coefficient of restitution's range (Material.restitution says why).
+RESTITUTION_RANGE = (1e-3, 1.0)
 PHYSICAL_RANGES = {"radius": (1e-8, 1e-2), "density": (10.0, 1e5),
                    "youngs_modulus": (1e3, 1.2e12)}
 #: The bodies of a scene that take a material, and the keys one body's material may set
@@ -75,7 +77,10 @@ class Material:
     poisson_ratio : float
         Poisson ratio nu (-), in (-1, 0.5). Paper Table 1: 0.20.
     restitution : float
-        Normal coefficient of restitution e (-), in (0, 1]. Paper Table 1: 1.
+        Normal coefficient of restitution e (-), in [1e-3, 1]. Paper Table 1: 1. Below
+        1e-3 the damping ratio of Eq. 5 is within 9 % of critical (-0.91 at 1e-3, -0.99 at
+        1e-10): the contact barely differs, but the body creeps off the wall for ever
+        (its rebound speed e v0) and every run ends at its time-out.
     static_friction : float
         Coulomb sliding friction coefficient mu_s (-), >= 0. Paper: 0.45.
     rolling_friction : float
@@ -91,7 +96,10 @@ class Material:
         default=0.20, converter=v.as_float, validator=v.in_open_interval(-1.0, 0.5)
     )
     restitution: float = attrs.field(
-        default=1.0, converter=v.as_float, validator=v.in_half_open_interval(0.0, 1.0)
+        default=1.0, converter=v.as_float,
+        validator=v.in_range(*RESTITUTION_RANGE, why="below 1e-3 the damped contact is "
+                             "critically damped to within 9 %, the body never leaves the wall "
+                             "and every run ends at its time-out")
     )
     static_friction: float = attrs.field(
         default=0.45, converter=v.as_float, validator=v.non_negative

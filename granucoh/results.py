@@ -120,6 +120,11 @@ def read_sweep(path) -> SweepResults:
     with path.open(newline="") as fh:
         rows = [{k: (None if v == "" else _number(v)) for k, v in row.items()}
                 for row in csv.DictReader(fh)]
+    keys = [row.get("key") for row in rows]
+    if len(set(keys)) < len(keys):
+        raise ValueError(f"{path}: {len(keys) - len(set(keys))} of its {len(keys)} rows repeat "
+                         "a point (the same key): two sweeps wrote it at once, or rows were "
+                         "copied; remove the repeated rows")
     return SweepResults(path, rows)
 
 

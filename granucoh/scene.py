@@ -153,10 +153,15 @@ def _spin(value) -> tuple:
     except TypeError:
         raise ValueError(f"spin must be three numbers (wx, wy, wz) in rad/s, got {value!r}") \
             from None
-    if len(parts) != 3 or not all(np.all(np.isfinite(p)) for p in parts):
-        raise ValueError(f"spin must be three finite numbers (wx, wy, wz) in rad/s, got "
-                         f"{value!r}")
+    if len(parts) != 3 or not all(np.all(np.isfinite(p) & (np.abs(p) <= SPIN_LIMIT))
+                                  for p in parts):
+        raise ValueError(f"spin must be three numbers (wx, wy, wz) in [-{SPIN_LIMIT:g}, "
+                         f"{SPIN_LIMIT:g}] rad/s (a 100 um rim at 1000 m/s), got {value!r}")
     return parts
+
+
+#: The largest spin component (rad/s): a 100 um rim at 1000 m/s.
+SPIN_LIMIT = 1e7
 
 
 class _ScenePairs(dict):
@@ -331,8 +336,9 @@ class Scene:
     watch: float | None = attrs.field(default=None)
     alpha: float = attrs.field(default=0.0, converter=v.as_float, validator=v.in_range(
         0.0, math.radians(89.0), "rad", "0 normal impact; below grazing"), kw_only=True)
-    phi: float = attrs.field(default=0.0, converter=v.as_float, validator=v.finite,
-                             kw_only=True)
+    phi: float = attrs.field(default=0.0, converter=v.as_float, validator=v.in_range(
+        -2 * math.pi, 2 * math.pi, "rad", "the API's azimuth, one turn either way"),
+        kw_only=True)
     spin: tuple = attrs.field(default=(0.0, 0.0, 0.0), converter=_spin, kw_only=True)
     planar: bool = attrs.field(default=True, validator=attrs.validators.instance_of(bool),
                                kw_only=True)

@@ -53,7 +53,6 @@ import math
 import os
 import sys
 import time
-import tomllib
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
@@ -184,10 +183,9 @@ class SceneFile:
 
 def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
     """Parse and validate a scene file's TOML text."""
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ValueError(f"{source}: not valid TOML: {exc}") from None
+    from ._toml import parse
+
+    data = parse(text, source)
     unknown = set(data) - set(_TABLES) - set(_NESTED) - {"law_options", "sweep"}
     if unknown:
         raise ValueError(f"{source}: unknown table(s) {sorted(unknown)}; expected "
@@ -202,21 +200,19 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
                 raise ValueError(f"[{table}] {key}: unknown key; expected one of {sorted(spec)}")
             base[key] = _in_range(table, key, _typed(table, key, value, spec[key]))
     base.update(_nested_tables(data, source))
+    from .api import refuse_unused_settings
+
+    try:
+        refuse_unused_settings(data.get("search", {}))
+    except ValueError as exc:
+        raise ValueError(f"{source}: [search] {exc}") from None
     if isinstance(base["dt"], str) and base["dt"] != "auto":
         raise ValueError(f"[search] dt = {base['dt']!r}: expected a time in s or 'auto'")
     _check_kernel("[search] kernel", base["kernel"])
     law_options = data.get("law_options", {})
     if not isinstance(law_options, dict):
         raise ValueError(f"{source}: [law_options] must be a table, got {law_options!r}")
-    grid = {}
-    for key, values in _flatten(data.get("sweep", {})).items():
-        if key not in SWEEPABLE:
-            raise ValueError(f"[sweep] {key}: cannot be swept; sweepable keys are "
-                             f"{sorted(SWEEPABLE)}")
-        if not isinstance(values, list) or not values:
-            raise ValueError(f"[sweep] {key} = {values!r}: expected a non-empty list")
-        grid[key] = tuple(_in_range("sweep", key, _typed("sweep", key, v, SWEEPABLE[key]))
-                          for v in values)
+    grid = _grid(data.get("sweep", {}), source)
     spec = SceneFile(base, dict(law_options), grid, source)
     first = spec.first()
     try:
@@ -239,6 +235,23 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
                 where = ", ".join(f"{k} = {point[k]!r}" for k in sorted(grid))
                 raise ValueError(f"[sweep] the point {where}: {exc}") from None
     return spec
+
+
+def _grid(sweep, source: str) -> dict[str, tuple]:
+    """The [sweep] table as key -> values, each value typed and in range."""
+    if not isinstance(sweep, dict):
+        raise ValueError(f"{source}: [sweep] must be one table of keys and lists of values, "
+                         f"got {'an array of tables' if isinstance(sweep, list) else repr(sweep)}")
+    grid = {}
+    for key, values in _flatten(sweep).items():
+        if key not in SWEEPABLE:
+            raise ValueError(f"[sweep] {key}: cannot be swept; sweepable keys are "
+                             f"{sorted(SWEEPABLE)}")
+        if not isinstance(values, list) or not values:
+            raise ValueError(f"[sweep] {key} = {values!r}: expected a non-empty list")
+        grid[key] = tuple(_in_range("sweep", key, _typed("sweep", key, v, SWEEPABLE[key]))
+                          for v in values)
+    return grid
 
 
 def _nested_tables(data: dict, source: str) -> dict:
@@ -296,14 +309,10 @@ def _flatten(table: dict, prefix: str = "") -> dict:
 
 def load_scene_file(path, kernel: str | None = None) -> SceneFile:
     """Read and validate a scene file (TOML); ``kernel`` replaces its [search] kernel."""
+    from ._toml import read_text
+
     p = Path(path)
-    if p.exists() and (not p.is_file() or p.stat().st_size > MAX_FILE_BYTES):
-        raise ValueError(f"scene file {str(p)[:200]!r} is not a regular file of at most "
-                         f"{MAX_FILE_BYTES:,} bytes")
-    try:
-        text = p.read_text()
-    except OSError as exc:
-        raise ValueError(f"scene file {str(p)!r} cannot be read: {exc.strerror}") from None
+    text = read_text(p)
     spec = parse_scene_file(text, str(p))
     if kernel is None:
         return spec
@@ -357,8 +366,6 @@ def _scene(point: dict, law_options: dict):
 MAX_POINTS = 10_000
 #: Scene files of up to this many points have every point checked when they are read.
 CHECK_ALL_POINTS = 1000
-#: The largest scene file read (bytes).
-MAX_FILE_BYTES = 1_000_000
 
 
 def point_key(point: dict, law_options: dict) -> str:
@@ -496,15 +503,75 @@ def _done(out: Path, wanted: set) -> set:
         with part.open("w", newline="") as fh:
             csv.writer(fh).writerows([rows[0], *good])
         os.replace(part, out)
-        print(f"granucoh: note: {out}: dropped a torn last row; it is computed again",
-              file=sys.stderr)
+        torn = len(rows) - 1 - len(good) + (end < len(raw))
+        print(f"granucoh: note: {out}: dropped {torn} torn row(s); computed again, in the "
+              "grid's place", file=sys.stderr)
     keys = {r[0] for r in good}
+    if len(keys) < len(good):
+        raise ValueError(f"{out}: {len(good) - len(keys)} of its {len(good)} rows repeat a "
+                         "point already in it (two sweeps wrote it at once, or rows were "
+                         "copied); remove the repeated rows (same key) or the file")
     stale = keys - wanted
     if stale:
         raise ValueError(f"{out}: {len(stale)} of its {len(keys)} rows were computed with other "
                          "settings than this scene file gives (other values, law options or "
                          "granucoh version); write to another --out, or remove the file")
     return keys
+
+
+@contextlib.contextmanager
+def _exclusive(out: Path):
+    """Hold the lock of ``out`` (an advisory lock on OUT.lock beside it, which holds the
+    writer's process id) for a sweep: a second sweep on the same file is refused at once,
+    naming the first one's process. The lock file stays (removing it would let a third
+    sweep lock a new one beside a second); it may be deleted whenever no sweep runs.
+    Without ``fcntl`` (Windows) there is no lock."""
+    try:
+        import fcntl
+    except ImportError:
+        yield
+        return
+    lock = out.with_name(out.name + ".lock")
+    try:
+        fh = lock.open("a+")
+    except OSError as exc:
+        raise ValueError(f"--out {str(out)!r}: cannot create its lock file {str(lock)!r}: "
+                         f"{exc.strerror}") from None
+    with fh:
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.seek(0)
+            holder = fh.read().strip() or "unknown"
+            raise ValueError(f"{out}: another sweep (process {holder}) is writing this file; "
+                             "wait for it to finish, or write to another --out") from None
+        fh.seek(0)
+        fh.truncate()
+        fh.write(str(os.getpid()))
+        fh.flush()
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
+def _grid_order(out: Path, rank: dict) -> None:
+    """Rewrite ``out`` (atomically) with its rows in the grid's order, if they are not: a
+    row computed again after a repair, or one that waited for an interrupted point, was
+    appended after later ones."""
+    if not out.exists():
+        return
+    with out.open(newline="") as fh:
+        rows = list(csv.reader(fh))
+    body = rows[1:]
+    places = [rank.get(r[0], math.inf) for r in body]
+    if places == sorted(places):
+        return
+    ordered = [r for _, r in sorted(zip(places, body), key=lambda x: x[0])]
+    part = out.with_name(out.name + ".part")
+    with part.open("w", newline="") as fh:
+        csv.writer(fh).writerows([rows[0], *ordered])
+    os.replace(part, out)
 
 
 def _estimate_note(n_todo: int, seconds_first: float) -> str:
@@ -536,8 +603,6 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
         Run the points that can share a search as one batched search each
         (:func:`batch_groups`: same numbers as alone, tested); False: every point alone.
     """
-    from tqdm import tqdm
-
     require_count("workers", workers)
     out = Path(out)
     if spec.count() > MAX_POINTS and not confirm:
@@ -545,6 +610,14 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
                          "pass --yes (confirm=True) to run it, or make the grid smaller")
     points = spec.points()
     keys = [point_key(p, spec.law_options) for p in points]
+    with _exclusive(out):
+        return _sweep(spec, out, points, keys, workers, scheduler, progress, batch)
+
+
+def _sweep(spec, out: Path, points, keys, workers, scheduler, progress, batch) -> dict:
+    """run_sweep's work, under the output's lock."""
+    from tqdm import tqdm
+
     done = _done(out, set(keys))
     todo = [(i, p) for i, (p, k) in enumerate(zip(points, keys)) if k not in done]
     workers = _workers(workers, len(todo))
@@ -567,6 +640,7 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
         finally:
             rows.flush_waiting()  # rows finished out of order are kept, whatever ended the run
             bar.close()
+    _grid_order(out, {k: i for i, k in enumerate(keys)})
     return {"points": len(points), "skipped": len(points) - len(todo), "computed": rows.written,
             "out": str(out)}
 

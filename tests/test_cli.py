@@ -143,7 +143,7 @@ BAD = [
     (["escape", "--law", "sjkr", "--bond", "500", "--points", "2.5"],
      "--points: must be a whole number"),
     (["escape", "--law", "sjkr", "--bond", "500", "--restitution", "1.5"],
-     "restitution must be in (0, 1], got 1.5"),
+     "restitution must be in [0.001, 1]"),
     (["escape", "--law", "sjkr", "--bond", "500", "--friction", "-0.1"],
      "static_friction must be finite and >= 0"),
     (["escape", "--law", "sjkr", "--bond", "500", "--rolling-friction", "-1"],

@@ -53,7 +53,7 @@ def test_state_size_and_evaluated_terms_per_scene():
     (dict(kind="impulsive", v0=1.0, theta=2.0), r"theta must be in \[0, pi/2\] rad"),
     (dict(kind="wall", v0=1.0, theta=math.radians(80)), r"theta must be <= 64\.\d\d deg"),
     (dict(kind="wall", v0=1.0, watch=0.0), "watch must be finite and > 0"),
-    (dict(kind="wall", v0=1.0, restitution=0.0), r"restitution must be in \(0, 1\]"),
+    (dict(kind="wall", v0=1.0, restitution=0.0), r"restitution must be in \[0.001, 1\]"),
     (dict(kind="wall", v0=1.0, static_friction=-1.0), "static_friction must be finite and >= 0"),
     (dict(kind="slide", v0=1.0), "gravity must be True in the slide scene"),
     (dict(kind="slide", v0=1.0, gravity=True, static_friction=0.0), "static_friction must be > 0"),

@@ -53,7 +53,7 @@ BAD_MATERIAL = [
     ("youngs_modulus", math.nan, "> 0"), ("youngs_modulus", -math.inf, "> 0"),
     ("poisson_ratio", 0.5, "(-1, 0.5)"),
     ("poisson_ratio", -1.0, "(-1, 0.5)"), ("poisson_ratio", math.nan, "(-1, 0.5)"),
-    ("restitution", 0.0, "(0, 1]"), ("restitution", 1.01, "(0, 1]"),
+    ("restitution", 0.0, "[0.001, 1]"), ("restitution", 1e-4, "[0.001, 1]"), ("restitution", 1.01, "[0.001, 1]"),
     ("static_friction", -0.1, ">= 0"), ("rolling_friction", -1e-9, ">= 0"),
     ("rolling_friction", math.inf, "finite"),
 ]

@@ -98,7 +98,7 @@ def test_a_torn_last_row_is_computed_again(tmp_path, capsys):
     whole = out.read_bytes()
     out.write_bytes(whole[: whole.rstrip(b"\n").rfind(b"\n") + 40])  # killed mid-row
     summary = sweep.run_sweep(sweep.parse_scene_file(SMALL), out, progress=False)
-    assert summary["computed"] == 1 and "torn last row" in capsys.readouterr().err
+    assert summary["computed"] == 1 and "torn row(s)" in capsys.readouterr().err
     (tmp_path / "whole.csv").write_bytes(whole)  # the same rows (the point now ran alone,
     assert _rows(out) == _rows(tmp_path / "whole.csv")  # so its runs are its own count)
 
@@ -193,7 +193,7 @@ def test_the_file_and_the_command_line_choose_the_path_and_the_rows_say_which_ra
     ("[search]\nkernel = 'gpu'\n", "[search] kernel = 'gpu': expected one of 'auto', 'numpy'"),
     ("[sweep]\nbond = 500\n", "[sweep] bond = 500: expected a non-empty list"),
     ("[sweep]\nv0 = [1, 2]\n", "[sweep] v0: cannot be swept"),
-    ("[material]\nrestitution = 1.5\n", "restitution must be in (0, 1], got 1.5"),
+    ("[material]\nrestitution = 1.5\n", "restitution must be in [0.001, 1]"),
     ("[scene]\nlaw = 'dmtx'\n", "unknown cohesion law 'dmtx'"),
     ("[sweep]\ntheta_deg = [0, 120]\n",
      "[sweep] theta_deg = 120.0: theta must be in [0, 90] degrees, got 120.0"),

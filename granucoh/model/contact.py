@@ -30,6 +30,7 @@ from typing import Any
 import attrs
 import numpy as np
 
+from ..errors import NumericalError
 from ..laws.base import CohesionLaw, ContactLaw, RollingResistance
 from ..laws.slots import (ConstraintRolling, DirectRolling, MindlinSpring, NormalSlot,
                           SpringRolling, rolling_slot)
@@ -98,6 +99,10 @@ class ContactMode:
     plastic: bool = False
 
 
+#: Overlaps at which :meth:`ContactModel.check_finite` evaluates a contact's laws.
+PROBES = 33
+
+
 @attrs.frozen
 class ContactModel:
     """One contact's physics (see the module notes); build it with :meth:`build`."""
@@ -114,6 +119,7 @@ class ContactModel:
     rolling_force: str = "cap"
     reach: float = attrs.field(init=False, default=0.0, eq=False)
     _equilibrium: Any = attrs.field(init=False, default=None, eq=False, repr=False)
+    _probed: float = attrs.field(init=False, default=-math.inf, eq=False, repr=False)
 
     def __attrs_post_init__(self) -> None:
         # least overlap (m) at which this contact can exert a force (broad phase)
@@ -441,6 +447,41 @@ class ContactModel:
             return None
         s_n = self.normal.stiffness(overlap)
         return self.rolling.law.rolling_stiffness(s_n, self.pair, self.pair.rolling_friction)
+
+    def check_finite(self, label: str, upto) -> None:
+        """Refuse laws that give a non-finite break point, pull-off force, force,
+        potential or stiffness at an overlap from the break point (or 0) up to ``upto``
+        (m, the largest the scene expects), naming the contact, its laws and the overlap:
+        a NaN must stop a run, not pass for a broken bond. Probed once per contact model
+        for each larger ``upto`` (a search's later speeds ask again for free)."""
+        top = float(np.max(upto))
+        if not top > self._probed:
+            return
+        object.__setattr__(self, "_probed", top)
+        laws = ", ".join(f"{kind} {law.name!r}" for kind, law in (
+            ("contact", self.contact), ("cohesion", self.cohesion)) if law is not None)
+        for what, value in (("break point", self.normal.break_overlap()),
+                            ("pull-off force", self.normal.pull_off())):
+            if not np.all(np.isfinite(value)):
+                raise NumericalError(f"the {label} contact's {what} is not finite (laws: "
+                                     f"{laws})")
+        lo = np.minimum(self.normal.break_overlap(), 0.0)
+        ndim = max(np.ndim(lo), np.ndim(upto))
+        u = np.linspace(0.0, 1.0, PROBES).reshape((PROBES,) + (1,) * ndim)
+        d = lo + (np.maximum(np.asarray(upto, dtype=float), 0.0) - lo) * u
+        with np.errstate(all="ignore"):
+            radius = self.normal.elastic_radius(d)
+            values = (("force", self.normal.forces(d, radius, True)[0]),
+                      ("force (unbonded)", self.normal.forces(d, radius, False)[0]),
+                      ("potential", sum(self.normal.potential(d, radius, True))),
+                      ("stiffness", self.normal.stiffness(d)))
+        for what, value in values:
+            bad = ~np.isfinite(np.broadcast_to(value, np.broadcast_shapes(np.shape(value),
+                                                                          d.shape)))
+            if np.any(bad):
+                at = float(np.broadcast_to(d, bad.shape)[bad][0])
+                raise NumericalError(f"the {label} contact's {what} is not finite at overlap "
+                                     f"{at:.6g} m (laws: {laws})")
 
     def net_normal_force(self, overlap, bonded=True):
         """Conservative normal force (N) at rest (no damping)."""

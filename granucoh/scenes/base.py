@@ -98,6 +98,9 @@ class Model:
                              "each contact the overlap at which it is stiffest in this scene, "
                              "or None where it cannot form, so that the stability limit "
                              "covers every contact")
+        for c in self.system.contacts:  # a NaN law stops here, not as a "broken bond"
+            if self.scales.overlaps[c.role] is not None:
+                c.model.check_finite(c.label, self.scales.overlaps[c.role])
         for role in (*self.stop.detach_roles, self.stop.watch_after):
             if role is not None and self.system.index(role) is None:
                 raise ValueError(f"the stop rule names the contact role {role!r}, which the "
