@@ -182,6 +182,15 @@ def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], *,
     })
 
 
+def law_coefficients(law) -> dict[str, Any]:
+    """A law object's coefficients and settings as it holds them (its attrs fields: what
+    ``from_bond`` made of the Bond number and the options), for a result's inputs."""
+    if law is None or not attrs.has(type(law)):
+        return {}
+    return {f.name: _plain(getattr(law, f.name)) for f in attrs.fields(type(law))
+            if f.init and not f.name.startswith("_")}
+
+
 def _bulk(m: Material, body: str = "api") -> dict:
     return {k: getattr(m, k) for k in BODY_KEYS[body]}
 
@@ -275,6 +284,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float | None = None,
         units[p.name] = units[_SHORT_NAMES.get(p.name, p.name)] = p.unit
     result["units"] = units
     result["inputs"] = _inputs(law, bond, pair, {**obj.options(), **options},
+                               coefficients={"cohesion": law_coefficients(obj)},
                                material=material or Material(), surface_energy=surface_energy)
     return _plain(result)
 
@@ -314,6 +324,7 @@ def analytic_escape(law: str = "sjkr", bond: float | None = None,
         "spin_escape_rate": _spin_rates(obj, pair),
         "units": {"theta_deg": "deg", "escape_velocity": "m/s", "spin_escape_rate": "rad/s"},
         "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path,
+                          coefficients={"cohesion": law_coefficients(obj)},
                           material=material or Material(), surface_energy=surface_energy),
     })
 
@@ -495,9 +506,13 @@ def _scene_inputs(sc, s: dict) -> dict:
     pair = sc.cohesion_pair()
     pairs = {name: {k: getattr(pair_, k) for k in PAIR_COEFFICIENTS}
              for name, pair_ in sc._pairs.items()}  # the pairs the scene uses
-    law_options = {**sc.cohesion.options(), "contact": sc.contact.options(),
-                   "rolling": sc.rolling.options()}
+    given = {k: v for k, v in (s["law_options"] or {}).items() if not isinstance(v, dict)}
+    law_options = {**given, **sc.cohesion.options(), "contact": sc.contact.options(),
+                   "rolling": sc.rolling.options()}  # as given, and as the laws hold them
     return _inputs(s["law"], s["bond"], pair, law_options,
+                   coefficients={kind: law_coefficients(obj) for kind, obj in (
+                       ("cohesion", sc.cohesion), ("contact", sc.contact),
+                       ("rolling", sc.rolling))},
                    surface_energy=s["surface_energy"], scene=s["scene"],
                    theta_deg=s["theta_deg"], alpha_deg=s["alpha_deg"],
                    phi_deg=s["phi_deg"], spin=list(sc.spin), contact=s["contact"],

@@ -15,17 +15,11 @@ import sys
 import warnings
 from typing import Any, Sequence
 
-from . import _interrupted_command
-
-try:  # Ctrl-C here: one line and 130 (granucoh/__init__.py), as in main()
-    from . import api
-    from .bond import BOND_RANGE
-    from .materials import PHYSICAL_RANGES, Material
-    from .results import setting_text as _setting
-    from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
-except KeyboardInterrupt:
-    _interrupted_command()
-    raise
+from . import api
+from .bond import BOND_RANGE
+from .materials import PHYSICAL_RANGES, Material
+from .results import setting_text as _setting
+from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
 
 RADIUS_RANGE, DENSITY_RANGE, MODULUS_RANGE = (PHYSICAL_RANGES[k] for k in (
     "radius", "density", "youngs_modulus"))

@@ -191,6 +191,11 @@ def _validate_law(obj: Any) -> str | None:
     if inspect.isabstract(obj):
         missing = ", ".join(sorted(getattr(obj, "__abstractmethods__", ())))
         return f"law class {obj.__qualname__} is abstract (missing: {missing})"
+    from .laws.base import shadowed_method
+
+    clash = shadowed_method(obj)
+    if clash:
+        return clash
     kind, name = getattr(obj, "kind", None), getattr(obj, "name", None)
     if kind not in KINDS:
         return f"law class {obj.__qualname__} has kind {kind!r}; expected one of {KINDS}"

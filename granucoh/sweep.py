@@ -92,7 +92,8 @@ SWEEPABLE.update({key: float for key in NESTED_KEYS})
 #: CSV columns: the full parameter set of a point, then its result.
 COLUMNS = ("key", "granucoh_version", "kind", "law", "bond", "theta_deg", "alpha_deg", "phi_deg",
            "contact", "rolling",
-           "gravity", "conventions", "restitution", "static_friction", "rolling_friction",
+           "gravity", "conventions", "law_options", "restitution", "static_friction",
+           "rolling_friction",
            "density", "youngs_modulus", "poisson_ratio", "api_radius", "carrier_radius",
            *NESTED_KEYS, "integrator", "dt", "method", "rtol", "kernel",
            "accuracy", "tol", "search", "points", "levels", "estimate", "escape_velocity",
@@ -244,6 +245,11 @@ def _grid(sweep, source: str) -> dict[str, tuple]:
                          f"got {'an array of tables' if isinstance(sweep, list) else repr(sweep)}")
     grid = {}
     for key, values in _flatten(sweep).items():
+        if key.startswith(LAW_OPTION):  # a law's option: checked when the scene is built
+            if not isinstance(values, list) or not values:
+                raise ValueError(f"[sweep] {key} = {values!r}: expected a non-empty list")
+            grid[key] = tuple(_typed("sweep", key, v, (float, str, bool)) for v in values)
+            continue
         if key not in SWEEPABLE:
             raise ValueError(f"[sweep] {key}: cannot be swept; sweepable keys are "
                              f"{sorted(SWEEPABLE)}")
@@ -345,9 +351,27 @@ def _integrator(point: dict):
                            kernel=point["kernel"])
 
 
+#: The prefix of a swept law option's key: [sweep.law_options] area = [...] is the point key
+#: "law_options.area", [sweep.law_options.contact] cap_force = [...] "law_options.contact.
+#: cap_force".
+LAW_OPTION = "law_options."
+
+
+def point_law_options(point: dict, law_options: dict) -> dict:
+    """The law options of a point: the file's [law_options] with the point's swept ones."""
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in law_options.items()}
+    for key, value in point.items():
+        if key.startswith(LAW_OPTION):
+            *slot, name = key[len(LAW_OPTION):].split(".")
+            (out.setdefault(slot[0], {}) if slot else out)[name] = value
+    return out
+
+
 def _scene(point: dict, law_options: dict):
     from .api import make_scene
     from .materials import Material
+
+    law_options = point_law_options(point, law_options)
 
     material = Material(density=point["density"], youngs_modulus=point["youngs_modulus"],
                         poisson_ratio=point["poisson_ratio"])
@@ -426,6 +450,7 @@ def _row(point: dict, law_options: dict, res, n: tuple = ()) -> dict:
     dt_used = res.integrator.get("dt", "")
     row = {k: point[k] for k in COLUMNS if k in point}
     row.update(key=point_key(point, law_options), granucoh_version=__version__,
+               law_options=json.dumps(point_law_options(point, law_options), sort_keys=True),
                escape_velocity=float(at(res.escape_velocity)),
                error_estimate=float(at(res.error_estimate)),
                error_bracket=float(at(res.error_parts["bracket"])),

@@ -258,6 +258,14 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
     continuity where the law claims it. Each raises AssertionError saying what
     is wrong.
     """
+    assert law.replaces_elastic or not law.has_hysteresis, (
+        f"{law.name!r} declares hysteresis but is additive (replaces_elastic False): its "
+        "cohesive_force takes no bonded state, and the engine refuses it; make it replace the "
+        "elastic part, with normal_force(overlap, pair, bonded)")
+    if law.is_null():  # 'none': no force to check, and the engine never evaluates it
+        assert np.all(np.asarray(law.cohesive_force(_overlaps_null(pair), pair)) == 0.0), (
+            f"{law.name!r} says it is null but exerts a force")
+        return
     check_vectorised(law, pair)
     check_finite(law, pair)
     check_equilibrium(law, pair)
@@ -266,6 +274,11 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
     check_continuity(law, pair)
     check_stiffness(law, pair)
     check_bonded_contact(law, pair)
+
+
+def _overlaps_null(pair: Pair) -> np.ndarray:
+    """Overlaps of a few per cent of R* either side of contact."""
+    return np.linspace(-0.05, 0.05, 11) * pair.effective_radius
 
 
 def _vectorised(name: str, fn, *args) -> np.ndarray:
@@ -385,6 +398,26 @@ def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: floa
         f"{law.name}: the full-mobilisation limit must grow with the normal force")
 
 
+def compatible_cohesion(contact: ContactLaw, bond: float, pair: Pair) -> CohesionLaw:
+    """The first built-in cohesion law (SJKR, VDW, JKR, at Bond number ``bond``) that holds a
+    bond at rest with ``contact`` on ``pair``: a bonded equilibrium the contact model finds,
+    for testing a contact law with a cohesion law it can work with. Raises
+    ``AssertionError`` naming why each was refused."""
+    from .laws import Jkr, Sjkr, Vdw
+    from .model.contact import ContactModel
+
+    reasons = []
+    for law in (Sjkr, Vdw, Jkr):
+        try:
+            cohesion = law.from_bond(bond, pair)
+            ContactModel.build(pair, contact, cohesion).equilibrium_overlap()
+            return cohesion
+        except ValueError as exc:
+            reasons.append(f"{law.name}: {exc}")
+    raise AssertionError(f"no built-in cohesion law holds a bond with contact law "
+                         f"{contact.name!r}; pass cohesion= ({'; '.join(reasons)})")
+
+
 def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw | None = None,
                         rolling: RollingResistance | None = None, bond: float = 500.0,
                         rtol: float = 1e-7, watch: float = 0.3) -> dict:
@@ -409,12 +442,12 @@ def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw
     from .integrators import EventDriven, FixedStep
     from .materials import Particle
     from .scene import Scene
-    from .laws import ConstantDirectionalTorque, HertzMindlin, Sjkr
+    from .laws import ConstantDirectionalTorque, HertzMindlin
 
     contact = contact or HertzMindlin()
     rolling = rolling or ConstantDirectionalTorque()
     pair = Pair(Particle.api(), Particle.carrier(), restitution=0.8)
-    cohesion = cohesion or Sjkr.from_bond(bond, pair)
+    cohesion = cohesion or compatible_cohesion(contact, bond, pair)
     out = {}
     for kind, v0s, theta in (("wall", (0.05, 1.0), 0.0), ("impulsive", (0.03,), math.pi / 4)):
         for v0 in v0s:

@@ -44,7 +44,8 @@ COMMON = ["--law", "--bond", "--api-radius", "--carrier-radius", "--density", "-
           "--poisson-ratio", "--material", "--contact", "--conventions", "--jkr-break", "--z-in",
           "--z-out", "--hamaker", "--bogus", "--law-option", "--law-option"]
 DEM = ["--scene", "--theta", "--rolling", "--restitution", "--friction", "--rolling-friction",
-       "--pair", "--integrator", "--dt", "--method", "--rtol"]
+       "--pair", "--pair", "--integrator", "--dt", "--method", "--rtol", "--alpha", "--phi",
+       "--spin", "--radius", "--surface-energy", "--kernel"]
 SEARCH = ["--accuracy", "--tol", "--levels", "--search", "--points"]
 FAST_SEARCH = ["--dt", "6e-7", "--no-estimate", "--tol", "0.05", "--points", "2"]
 COMMANDS = {
@@ -55,7 +56,22 @@ COMMANDS = {
     "simulate": (["--law", "sjkr", "--bond", "500", "--v0", "0.2", "--dt", "3e-7", "--out",
                   "{tmp}/run.csv"], COMMON + DEM + ["--v0", "--out", "--plot"]),
     "figure": (["table4", "--out", "{tmp}/figs"], ["--out", "--bogus"]),
+    "export": (["--code", "liggghts", "--law", "sjkr", "--bond", "500", "--v0", "0.2",
+                "--out", "{tmp}/deck"], COMMON + DEM + ["--code", "--v0", "--out"]),
+    "fraction": (["{tmp}/frac.toml"], ["--half-width", "--max-samples", "--samples", "--seed",
+                                       "--check", "--kernel", "--bogus"]),
 }
+VIEWS = ["--vtk", "--animate", "--frames", "--plot"]  # simulate's outputs, fuzzed too
+COMMANDS["simulate"] = (COMMANDS["simulate"][0], COMMANDS["simulate"][1] + VIEWS)
+#: The fraction file the fraction command lines read: the quick analytic shortcut.
+FRACTION = """[fraction]
+law = "jkr"
+method = "analytic"
+samples = 2000
+[fraction.distributions]
+v0 = { dist = "uniform", loc = 3.0, scale = 1.0 }
+pull_off_force = 25e-9
+"""
 
 
 def _too_long(signum, frame):
@@ -66,6 +82,7 @@ def run(argv, tmp):
     """One command line, in ``tmp`` as working directory (a relative --out such as "é" or
     "nan" must land there, not in the repository), stopped after BUDGET seconds."""
     argv = [a.replace("{tmp}", str(tmp)) for a in argv]
+    (tmp / "frac.toml").write_text(FRACTION)
     out, err = io.StringIO(), io.StringIO()
     start = time.perf_counter()
     with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), \
@@ -136,7 +153,15 @@ TOML_VALUES = st.one_of(
                      '["a"]', "{}", "[[1]]", "1e-20", "0.5"]),
     st.text(max_size=10).map(lambda t: '"' + t.replace("\\", "").replace('"', "") + '"'),
     st.integers(1, 400).map(lambda n: str(list(range(300, 300 + n)))),
+    st.sampled_from(["[" * 40 + "]" * 40, "[" * 5000 + "]" * 5000, "{a = {b = {c = 1}}}",
+                     "{ a = " * 3000 + "1" + " }" * 3000, '{ dist = "norm", loc = 1, scale = 0.1 }',
+                     '{ dist = "studentized_range", k = 3, df = 10 }', '{ dist = "nope" }',
+                     '{ dist = "uniform", loc = -1, scale = 1e308 }']),
 )
+#: Lines that break a file's structure, appended to some of the fuzzed files.
+BROKEN = st.sampled_from(["", "", "", "[[sweep]]\nbond = [1]\n", "sweep = 5\n", "x = [\n",
+                          "= 1\n", "[scene\n", "fraction = 5\n", "[[fraction]]\n",
+                          "\"\\xff\" = 1\n"])
 
 
 FAST = {"dt": "6e-7", "tol": "0.05", "estimate": "false", "points": "2"}
@@ -154,19 +179,52 @@ def scene_files():
     table = st.sampled_from(sorted(SCENE_KEYS)).flatmap(
         lambda t: st.dictionaries(st.sampled_from(SCENE_KEYS[t]), TOML_VALUES,
                                   max_size=3).map(lambda kvs: (t, kvs)))
-    return st.lists(table, max_size=4, unique_by=lambda tk: tk[0]).map(
-        lambda tables: _toml(dict(tables)))
+    return st.tuples(st.lists(table, max_size=4, unique_by=lambda tk: tk[0]), BROKEN).map(
+        lambda x: _toml(dict(x[0])) + x[1])
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
 @given(text=scene_files())
 def test_any_scene_file_is_answered_or_refused_in_one_line(text, tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("scene")
-    path = tmp / "s.toml"
+    _fuzz_file("sweep", text, tmp_path_factory)
+
+
+def _fuzz_file(command, text, tmp_path_factory):
+    """``command`` (sweep or fraction) on a file of ``text``."""
+    tmp = tmp_path_factory.mktemp(command)
+    path = tmp / "f.toml"
     path.write_text(text)
-    status, err, seconds = run(["sweep", str(path), "--out", str(tmp / "o.csv"),
-                                "--no-progress"], tmp)
-    check(status, err, seconds)
+    out = ["--out", str(tmp / "o.csv")] if command == "sweep" else []
+    check(*run([command, str(path), *out, "--no-progress"], tmp))
+
+
+FRACTION_KEYS = {"fraction": ["law", "method", "half_width", "max_samples", "batch", "samples",
+                             "seed", "confidence", "check", "jump", "kernel", "bogus"],
+                 "fraction.distributions": ["v0", "alpha_deg", "api_radius", "carrier_radius",
+                                            "pull_off_force", "bond", "theta_deg", "phi_deg",
+                                            "spin_x", "spin_y", "bogus"]}
+QUICK = {"method": '"analytic"', "samples": "500"}  # over the fuzzed: the quick shortcut
+
+
+def fraction_files():
+    table = st.sampled_from(sorted(FRACTION_KEYS)).flatmap(
+        lambda t: st.dictionaries(st.sampled_from(FRACTION_KEYS[t]), TOML_VALUES,
+                                  max_size=4).map(lambda kvs: (t, kvs)))
+
+    def text(tables, broken):
+        tables = dict(tables)
+        tables["fraction"] = {**tables.get("fraction", {}), **QUICK}
+        return "".join(f"[{name}]\n" + "".join(f"{k} = {val}\n" for k, val in kvs.items())
+                       for name, kvs in tables.items()) + broken
+
+    return st.tuples(st.lists(table, max_size=2, unique_by=lambda tk: tk[0]), BROKEN).map(
+        lambda x: text(*x))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=list(HealthCheck))
+@given(text=fraction_files())
+def test_any_fraction_file_is_answered_or_refused_in_one_line(text, tmp_path_factory):
+    _fuzz_file("fraction", text, tmp_path_factory)
 
 
 @pytest.mark.slow

@@ -19,7 +19,8 @@ from granucoh import plugins, sweep
 from granucoh.cli import main
 from granucoh.laws import _builtin
 from granucoh.laws.sjkr import Sjkr
-from test_plugins import FakeEntryPoint, _plugin
+from test_plugins import FakeEntryPoint, Poisoned, _plugin
+from test_sweep import GRID
 
 BASE = ["--law", "sjkr", "--bond", "500"]
 
@@ -151,26 +152,15 @@ class AllNan(Sjkr):
         return np.full(np.shape(overlap), np.nan)
 
 
-@attrs.frozen
-class NanBelow(Sjkr):
-    """A broken plugin law: NaN attraction below 0.3 of the equilibrium overlap."""
-
-    name: ClassVar[str] = "nanbelow"
-
-    def cohesive_force(self, overlap, pair):
-        f = super().cohesive_force(overlap, pair)
-        return np.where(np.asarray(overlap) < 0.3 * self.equilibrium_overlap(pair), np.nan, f)
-
-
 @pytest.fixture
 def nan_laws(monkeypatch):
     reg = plugins.load_registry(entry_points=[
         FakeEntryPoint("builtin", "granucoh", _builtin),
-        FakeEntryPoint("nan", "granucoh-nan", _plugin(AllNan, NanBelow))])
+        FakeEntryPoint("nan", "granucoh-nan", _plugin(AllNan, Poisoned))])
     monkeypatch.setattr(plugins, "_REGISTRY", reg)
 
 
-@pytest.mark.parametrize("law", ["allnan", "nanbelow"])
+@pytest.mark.parametrize("law", ["allnan", "poisoned"])
 @pytest.mark.parametrize("command", ["simulate", "escape", "analytic", "sweep", "fraction"])
 def test_a_non_finite_force_is_exit_3_naming_law_contact_and_overlap(command, law, nan_laws,
                                                                      tmp_path, capsys):
@@ -207,16 +197,8 @@ def test_a_bracket_that_fails_above_the_stability_limit_says_so(capsys):
 
 
 # --- item 5: one writer per sweep file, no duplicate rows, grid order --------------------------
-SMALL = """
-[scene]
-kind = "impulsive"
-[search]
-search = "bisection"
-tol = 0.002
-estimate = false
-[sweep]
-theta_deg = [0, 30, 60, 90]
-"""
+#: test_sweep's grid on four angles only
+SMALL = GRID.split("[sweep]")[0] + "[sweep]\ntheta_deg = [0, 30, 60, 90]\n"
 
 
 def _rows(path):
@@ -288,8 +270,23 @@ def test_ctrl_c_while_importing_is_one_line_and_130():
     assert "KeyboardInterrupt" in done.stderr
 
 
-def test_ctrl_c_while_the_parser_is_built(monkeypatch, capsys):
+def test_ctrl_c_while_the_command_line_loads_or_its_parser_is_built(monkeypatch, capsys):
+    import builtins
+
     import granucoh.cli as cli
+    from granucoh import _entry
+
+    real = builtins.__import__
+
+    def importing(name, globals=None, locals=None, fromlist=(), level=0):
+        if level == 1 and name == "cli":
+            raise KeyboardInterrupt
+        return real(name, globals, locals, fromlist, level)
+
+    with monkeypatch.context() as m:
+        m.setattr(builtins, "__import__", importing)
+        assert _entry.main() == 130
+    assert capsys.readouterr().err.strip() == "granucoh: interrupted"
 
     def interrupted():
         raise KeyboardInterrupt
@@ -313,3 +310,108 @@ def test_ctrl_c_at_moments_of_a_command(delay):
         return
     assert process.returncode in (130, -signal.SIGINT), err
     assert "Traceback" not in err and len(err.strip().splitlines()) <= 1, err
+
+
+# --- item 7: the plugin contract ---------------------------------------------------------------
+@attrs.frozen
+class Bridge(Sjkr):
+    """An additive law that declares hysteresis (a liquid bridge would)."""
+
+    name: ClassVar[str] = "bridge"
+    has_hysteresis: ClassVar[bool] = True
+
+
+def test_an_additive_law_declaring_hysteresis_is_refused_when_built():
+    from granucoh.model.contact import ContactBuildError
+    from granucoh.scene import Scene
+    from granucoh.testing import check_cohesion_law
+
+    law = Bridge.from_bond(500.0, granucoh.paper_pair())
+    with pytest.raises(ContactBuildError, match="'bridge' declares hysteresis but adds"):
+        Scene("wall", law, v0=0.1).model()
+    with pytest.raises(AssertionError, match="declares hysteresis but is additive"):
+        check_cohesion_law(law, granucoh.paper_pair())
+
+
+def test_the_conformance_kit_takes_the_null_law():
+    from granucoh.laws.none import NoCohesion
+    from granucoh.testing import check_cohesion_law
+
+    check_cohesion_law(NoCohesion(), granucoh.paper_pair())  # no ZeroDivisionError
+
+
+def test_recorded_forces_include_the_attraction_at_negative_overlap(tmp_path):
+    out = tmp_path / "v.csv"
+    assert main(["simulate", "--law", "vdw", "--bond", "500", "--v0", "1", "--out",
+                 str(out)]) == 0
+    with open(out, newline="") as fh:
+        table = list(csv.DictReader(fh))
+    apart = [float(r["normal_force_api-carrier"]) for r in table
+             if -1e-9 < float(r["overlap_api-carrier"]) < 0]
+    assert apart and all(f < 0 for f in apart)  # VDW pulls across the gap (Eq. 12)
+
+
+def _lsd():
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parents[1] / "plugins" / "granucoh-lsd"))
+    try:
+        from granucoh_lsd import LinearSpringDashpot
+    finally:
+        sys.path.pop(0)
+    return LinearSpringDashpot
+
+
+def test_a_combination_with_no_bonded_equilibrium_is_refused_in_one_line():
+    from granucoh.model.contact import ContactBuildError
+    from granucoh.scene import Scene
+    from granucoh.testing import compatible_cohesion
+
+    contact = _lsd()()
+    with pytest.raises(ContactBuildError, match="'linear_spring_dashpot' with cohesion law "
+                                                "'sjkr' has no bonded equilibrium"):
+        Scene("wall", granucoh.Sjkr.from_bond(500.0, granucoh.paper_pair()), v0=0.1,
+              contact=contact).model()
+    assert compatible_cohesion(contact, 500.0, granucoh.paper_pair()).name == "vdw"
+    assert compatible_cohesion(granucoh.HertzMindlin(), 500.0,
+                               granucoh.paper_pair()).name == "sjkr"
+
+
+def test_json_records_every_laws_coefficients_and_options(capsys):
+    import json
+
+    assert main(["escape", "--law", "jkr", "--bond", "500", "--no-estimate", "--law-option",
+                 "break_at=pull_off_force", "--json"]) == 0
+    inputs = json.loads(capsys.readouterr().out)["inputs"]
+    jkr = granucoh.Jkr.from_bond(500.0, granucoh.paper_pair())
+    assert inputs["coefficients"]["cohesion"]["surface_energy"] == pytest.approx(
+        jkr.surface_energy, rel=1e-12)
+    assert inputs["coefficients"]["cohesion"]["break_at"] == "pull_off_force"
+    assert inputs["law_options"]["break_at"] == "pull_off_force"
+
+
+def test_law_options_are_sweepable(tmp_path):
+    spec = sweep.parse_scene_file('[scene]\nkind = "impulsive"\nlaw = "jkr"\n'
+                                  '[sweep.law_options]\nbreak_at = ["max_separation", '
+                                  '"pull_off_force"]\n')
+    points = spec.points()
+    assert [sweep._scene(p, spec.law_options).cohesion.break_at for p in points] == [
+        "max_separation", "pull_off_force"]
+    assert len({sweep.point_key(p, spec.law_options) for p in points}) == 2
+    with pytest.raises(ValueError, match="law_options.break_at = 'nope'"):
+        sweep.parse_scene_file('[scene]\nlaw = "jkr"\n[sweep.law_options]\n'
+                               'break_at = ["nope"]\n')
+
+
+def test_a_coefficient_may_not_shadow_a_contract_method():
+    from granucoh.model.contact import ContactBuildError
+    from granucoh.scene import Scene
+
+    @attrs.frozen
+    class Shadow(Sjkr):
+        name: ClassVar[str] = "shadow"
+        normal_stiffness: float = 1.0
+
+    assert "coefficient 'normal_stiffness'" in plugins._validate_law(Shadow)
+    with pytest.raises(ContactBuildError, match="CohesionLaw.normal_stiffness"):
+        Scene("wall", Shadow(40424.0), v0=0.1).model()

@@ -310,11 +310,14 @@ class Recorder:
 
     def _contact_force(self, state, n: int, c, g) -> tuple:
         """(normal force N, total force on the contact's first body as (*batch, 3)) at the
-        sample: the contact law evaluated without advancing its history (dt = 0); zero where
-        the bodies are apart. The rolling torque is not part of it."""
+        sample: the contact law evaluated without advancing its history (dt = 0), the force
+        that acts — an attraction at negative overlap too (VDW, a bonded JKR contact); zero
+        beyond the contact's reach, where it is not evaluated. The rolling torque is not part
+        of it."""
         system, sp, shape = self.system, self.system.space, self.system.batch_shape
         f = c.model.evaluate(sp, g, state.history[n], 0.0)
-        touching = np.broadcast_to(np.asarray(f.active, dtype=bool), shape)
+        touching = np.broadcast_to(np.asarray(f.active, dtype=bool)
+                                   | (np.asarray(g.overlap) >= c.model.reach), shape)
         total = system.contact_force(g, f)  # the assembly's own force, None parts zero
         comps = sp.to_spatial(tuple(np.broadcast_to(np.asarray(0.0 if x is None else x,
                                                                dtype=float), shape)

@@ -542,3 +542,20 @@ class SpringRollingResistance(RollingResistance):
     def torque(self, relative_angular_velocity, normal_force, pair: Pair, rolling_friction):
         raise NotImplementedError(f"rolling law {self.name!r} carries a spring torque: the "
                                   "engine evaluates it from its stiffness, limit and dashpot")
+
+
+def shadowed_method(cls: type) -> str | None:
+    """Why a law class's coefficient hides a method of the law contract, or None: an attrs
+    field named like a method or property of a granucoh base class it derives from
+    (``normal_stiffness`` on a cohesion law) would replace it on every instance."""
+    if not attrs.has(cls):
+        return None
+    bases = [b for b in cls.__mro__ if b.__module__ == __name__]
+    for field in attrs.fields(cls):
+        for base in bases:
+            member = base.__dict__.get(field.name)
+            if callable(member) or isinstance(member, (property, classmethod, staticmethod)):
+                return (f"law class {cls.__qualname__}'s coefficient {field.name!r} has the name "
+                        f"of the contract's {base.__name__}.{field.name}, which it would "
+                        "replace; rename the coefficient")
+    return None

@@ -517,6 +517,13 @@ def _solve_equilibrium(model: ContactModel, guess):
     """
     hi = np.array(guess, dtype=float) * 2.0
     lo = np.zeros_like(hi)
+    if np.any(model.net_normal_force(1e-6 * hi) >= 0):  # no attraction to hold a bond
+        raise ContactBuildError(
+            f"contact law {model.contact.name!r} with cohesion law {model.cohesion.name!r} "
+            "has no bonded equilibrium: the net normal force is repulsive from zero overlap "
+            "on (the contact law is stiffer at small overlap than the attraction), so a bond "
+            "of these laws cannot rest; choose a cohesion law whose attraction wins at small "
+            "overlap for this contact law (e.g. vdw), or a softer contact law")
     for _ in range(200):
         short = model.net_normal_force(hi) < 0
         if not short.any():
@@ -536,6 +543,12 @@ def _solve_equilibrium(model: ContactModel, guess):
 
 
 def _check_kinds(contact, cohesion, rolling) -> None:
+    from ..laws.base import shadowed_method
+
+    for law in (contact, cohesion, rolling):
+        clash = shadowed_method(type(law)) if law is not None else None
+        if clash:
+            raise ContactBuildError(clash)
     if not isinstance(contact, ContactLaw):
         raise ContactBuildError(f"contact must be a ContactLaw, got {contact!r}")
     if cohesion is not None and not isinstance(cohesion, CohesionLaw):
@@ -554,6 +567,13 @@ def _check_combination(contact, cohesion, rolling) -> None:
             f"elastic force, but {contact.name!r}'s damping and tangential stiffness belong to "
             f"a {contact.elastic_model!r} elastic law; choose a {cohesion.elastic_model} "
             "contact law or an additive cohesion law")
+    if cohesion is not None and cohesion.has_hysteresis and not cohesion.replaces_elastic:
+        raise ContactBuildError(
+            f"cohesion law {cohesion.name!r} declares hysteresis but adds its force to the "
+            f"contact law's (replaces_elastic False): an additive law's cohesive_force takes "
+            "no bonded state, so it would attract before the bond forms; write it as a law "
+            "that replaces the elastic part (replaces_elastic = True, normal_force(overlap, "
+            "pair, bonded)), as JKR does")
     style = getattr(rolling, "style", "direct") if rolling is not None else None
     if style is not None and style not in ("direct", "constraint", "spring"):
         raise ContactBuildError(f"rolling law {rolling.name!r} has style {style!r}, which no "
