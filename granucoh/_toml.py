@@ -13,7 +13,7 @@ import re
 import tomllib
 from pathlib import Path
 
-__all__ = ["read", "read_text", "parse", "nesting", "MAX_DEPTH", "MAX_BYTES"]
+__all__ = ["read_text", "parse", "nesting", "MAX_DEPTH", "MAX_BYTES"]
 
 #: The deepest nesting of arrays and inline tables read (a scene file needs 2 or 3).
 MAX_DEPTH = 32
@@ -65,8 +65,3 @@ def read_text(path, what: str = "scene file") -> str:
     except UnicodeDecodeError as exc:
         raise ValueError(f"{what} {name} is not UTF-8 text (byte {exc.start}: "
                          f"{exc.object[exc.start:exc.start + 1]!r}); save it as UTF-8") from None
-
-
-def read(path, what: str = "scene file") -> dict:
-    """The TOML document in the file at ``path``."""
-    return parse(read_text(path, what), str(path))

@@ -17,7 +17,7 @@ from typing import Any, Sequence
 
 from . import api
 from .bond import BOND_RANGE
-from .materials import PHYSICAL_RANGES, Material
+from .materials import PHYSICAL_RANGES, SPIN_LIMIT, Material
 from .results import setting_text as _setting
 from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
 
@@ -381,7 +381,7 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
 
 
 #: --v0 in an impact scene (m/s) and in a scene that searches a spin rate (rad/s).
-V0_RANGE, SPIN_RANGE = (1e-6, 1e3), (1e-3, 1e7)  # 1e7 rad/s: a 100 um rim at 1000 m/s
+V0_RANGE, SPIN_RANGE = (1e-6, 1e3), (1e-3, SPIN_LIMIT)
 
 
 def _add_v0(p: argparse.ArgumentParser) -> None:

@@ -25,7 +25,7 @@ import numpy as np
 from . import _validate as v
 
 __all__ = ["Material", "Particle", "Wall", "Pair", "STANDARD_GRAVITY", "BODY_KEYS", "PAIR_NAMES",
-           "WALL_PAIR_NAMES",
+           "WALL_PAIR_NAMES", "SPIN_LIMIT",
            "PAIR_COEFFICIENTS"]
 
 #: Gravitational acceleration used by the Bond number, Eq. 14 / A38 (m/s^2).
@@ -38,6 +38,9 @@ DENSITY_RANGE = (1e-3, 1e13)
 MODULUS_RANGE = (1.0, 1e15)
 #: What the command line and scene files accept: particles from 10 nm to 1 cm of any real
 #: solid (aerogel to osmium), moduli from soft gels to diamond.
+#: The largest spin (rad/s) a scene starts with or a spin scene searches: a 100 um rim at
+#: 1000 m/s.
+SPIN_LIMIT = 1e7
 #: The coefficient of restitution's range (Material.restitution says why).
 RESTITUTION_RANGE = (1e-3, 1.0)
 PHYSICAL_RANGES = {"radius": (1e-8, 1e-2), "density": (10.0, 1e5),

@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 __all__ = ["plain", "dataframe", "html_table", "SweepResults", "read_sweep", "with_error",
-           "setting_text"]
+           "setting_text", "refuse_repeated"]
 
 
 def plain(value: Any) -> Any:
@@ -120,12 +120,16 @@ def read_sweep(path) -> SweepResults:
     with path.open(newline="") as fh:
         rows = [{k: (None if v == "" else _number(v)) for k, v in row.items()}
                 for row in csv.DictReader(fh)]
-    keys = [row.get("key") for row in rows]
+    refuse_repeated(path, [row.get("key") for row in rows])
+    return SweepResults(path, rows)
+
+
+def refuse_repeated(path, keys: list) -> None:
+    """Refuse a sweep file whose rows repeat a point (the same ``key``)."""
     if len(set(keys)) < len(keys):
         raise ValueError(f"{path}: {len(keys) - len(set(keys))} of its {len(keys)} rows repeat "
-                         "a point (the same key): two sweeps wrote it at once, or rows were "
-                         "copied; remove the repeated rows")
-    return SweepResults(path, rows)
+                         "a point already in it (two sweeps wrote it at once, or rows were "
+                         "copied); remove the repeated rows (same key) or the file")
 
 
 def with_error(value: float, error: float, unit: str = "m/s") -> str:

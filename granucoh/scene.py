@@ -54,8 +54,8 @@ from .laws.hertz_mindlin import HertzMindlin
 from .laws.rolling import ConstantDirectionalTorque
 from .conventions import PAPER, Conventions
 from .conventions import get as conventions_get
-from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, STANDARD_GRAVITY, WALL_PAIR_NAMES,
-                        AmbiguousCoefficientError, Material, Pair, Particle, Wall,
+from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, SPIN_LIMIT, STANDARD_GRAVITY,
+                        WALL_PAIR_NAMES, AmbiguousCoefficientError, Material, Pair, Particle, Wall,
                         cache_key, check_coefficients)
 
 __all__ = ["Scene", "scene_kinds", "PAIR_NAMES", "PAIR_COEFFICIENTS"]
@@ -159,9 +159,6 @@ def _spin(value) -> tuple:
                          f"{SPIN_LIMIT:g}] rad/s (a 100 um rim at 1000 m/s), got {value!r}")
     return parts
 
-
-#: The largest spin component (rad/s): a 100 um rim at 1000 m/s.
-SPIN_LIMIT = 1e7
 
 
 class _ScenePairs(dict):

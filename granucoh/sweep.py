@@ -531,11 +531,10 @@ def _done(out: Path, wanted: set) -> set:
         torn = len(rows) - 1 - len(good) + (end < len(raw))
         print(f"granucoh: note: {out}: dropped {torn} torn row(s); computed again, in the "
               "grid's place", file=sys.stderr)
+    from .results import refuse_repeated
+
+    refuse_repeated(out, [r[0] for r in good])
     keys = {r[0] for r in good}
-    if len(keys) < len(good):
-        raise ValueError(f"{out}: {len(good) - len(keys)} of its {len(good)} rows repeat a "
-                         "point already in it (two sweeps wrote it at once, or rows were "
-                         "copied); remove the repeated rows (same key) or the file")
     stale = keys - wanted
     if stale:
         raise ValueError(f"{out}: {len(stale)} of its {len(keys)} rows were computed with other "

@@ -263,7 +263,8 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
         "cohesive_force takes no bonded state, and the engine refuses it; make it replace the "
         "elastic part, with normal_force(overlap, pair, bonded)")
     if law.is_null():  # 'none': no force to check, and the engine never evaluates it
-        assert np.all(np.asarray(law.cohesive_force(_overlaps_null(pair), pair)) == 0.0), (
+        near = np.linspace(-0.05, 0.05, 11) * pair.effective_radius  # either side of contact
+        assert np.all(np.asarray(law.cohesive_force(near, pair)) == 0.0), (
             f"{law.name!r} says it is null but exerts a force")
         return
     check_vectorised(law, pair)
@@ -274,11 +275,6 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
     check_continuity(law, pair)
     check_stiffness(law, pair)
     check_bonded_contact(law, pair)
-
-
-def _overlaps_null(pair: Pair) -> np.ndarray:
-    """Overlaps of a few per cent of R* either side of contact."""
-    return np.linspace(-0.05, 0.05, 11) * pair.effective_radius
 
 
 def _vectorised(name: str, fn, *args) -> np.ndarray:

@@ -82,11 +82,8 @@ def _blame(system, state) -> str:
         if np.any(bad):
             overlap = np.asarray(g.overlap, dtype=float)
             at = float(overlap[bad][0]) if overlap.ndim else float(overlap)
-            model = c.model
-            laws = ", ".join(f"{kind} {law.name!r}" for kind, law in (
-                ("contact", model.contact), ("cohesion", model.cohesion)) if law is not None)
             return (f"the {c.label} contact's force is not finite at overlap {at:.6g} m "
-                    f"(laws: {laws})")
+                    f"(laws: {c.model.laws_text()})")
     return ""
 
 
@@ -316,15 +313,14 @@ class Recorder:
         of it."""
         system, sp, shape = self.system, self.system.space, self.system.batch_shape
         f = c.model.evaluate(sp, g, state.history[n], 0.0)
-        touching = np.broadcast_to(np.asarray(f.active, dtype=bool)
-                                   | (np.asarray(g.overlap) >= c.model.reach), shape)
+        acting = np.broadcast_to(np.asarray(g.overlap) >= c.model.reach, shape)
         total = system.contact_force(g, f)  # the assembly's own force, None parts zero
         comps = sp.to_spatial(tuple(np.broadcast_to(np.asarray(0.0 if x is None else x,
                                                                dtype=float), shape)
                                     for x in total), "vector")
         vec = np.stack([np.broadcast_to(x, shape) for x in comps], axis=-1)
-        fn = np.where(touching, np.broadcast_to(f.fn, shape), 0.0)
-        return fn, np.where(touching[..., None], vec, 0.0)
+        fn = np.where(acting, np.broadcast_to(f.fn, shape), 0.0)
+        return fn, np.where(acting[..., None], vec, 0.0)
 
     def trajectory(self) -> Trajectory:
         return Trajectory.build(self.system.free_names, self.times, self.pos, self.vel,

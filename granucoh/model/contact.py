@@ -448,6 +448,11 @@ class ContactModel:
         s_n = self.normal.stiffness(overlap)
         return self.rolling.law.rolling_stiffness(s_n, self.pair, self.pair.rolling_friction)
 
+    def laws_text(self) -> str:
+        """The contact's normal-force laws by kind and name, for messages."""
+        return ", ".join(f"{kind} {law.name!r}" for kind, law in (
+            ("contact", self.contact), ("cohesion", self.cohesion)) if law is not None)
+
     def check_finite(self, label: str, upto) -> None:
         """Refuse laws that give a non-finite break point, pull-off force, force,
         potential or stiffness at an overlap from the break point (or 0) up to ``upto``
@@ -458,8 +463,7 @@ class ContactModel:
         if not top > self._probed:
             return
         object.__setattr__(self, "_probed", top)
-        laws = ", ".join(f"{kind} {law.name!r}" for kind, law in (
-            ("contact", self.contact), ("cohesion", self.cohesion)) if law is not None)
+        laws = self.laws_text()
         for what, value in (("break point", self.normal.break_overlap()),
                             ("pull-off force", self.normal.pull_off())):
             if not np.all(np.isfinite(value)):
