@@ -536,6 +536,9 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
     """
     from .escape import find_escape_velocity
 
+    if options.get("scene_file") is not None:
+        return _escape_file(options.pop("scene_file"), progress, options)
+    options.pop("scene_file", None)
     s, i, q = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS)
     sc, s["bond"] = _scene_and_bond({**s, "v0": 1.0})
     integ = make_integrator(**i)
@@ -558,6 +561,61 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
     return _plain(out)
 
 
+def _file_settings(path, options: dict, tables: tuple) -> tuple:
+    """(the Scene of the bodies scene file ``path``, the settings of ``tables``: the file's
+    [search] table, overridden by ``options`` given (not None)); a scene option beside the
+    file is refused, naming it."""
+    from .scenes.bodies import load
+
+    given = {k: x for k, x in options.items() if x is not None}
+    scene_keys = sorted(k for k in given if k in SCENE_DEFAULTS and k != "v0")
+    if scene_keys:
+        raise ValueError(f"{scene_keys[0]} = {given[scene_keys[0]]!r}: the scene comes from "
+                         f"the scene file {str(path)!r}; set it there")
+    sc, search = load(path)
+    return sc, _split({**search, **{k: x for k, x in given.items() if k != "v0"}}, *tables)
+
+
+def _file_result(sc, path) -> dict:
+    from .scenes.bodies import summary
+
+    info = summary(sc)
+    return {"granucoh_version": version(), "scene": sc.kind, "scene_file": str(path),
+            "law": info["law"], "bond": info["bond"], "contact": sc.contact.name,
+            "rolling": sc.rolling.name, "conventions": sc.conventions.name,
+            "searched": {"name": "escape velocity", "symbol": "v_e", "key": "escape_velocity",
+                         "unit": "m/s", "body": info["body"]}, "layout": info}
+
+
+def _escape_file(path, progress, options: dict) -> dict[str, Any]:
+    """:func:`escape` of a bodies scene file (:mod:`granucoh.scenes.bodies`)."""
+    from .escape import find_escape_velocity
+
+    sc, (i, q) = _file_settings(path, options, (INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS))
+    integ = make_integrator(**i)
+    res = find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
+                               method=q["search"], points=q["points"], levels=q["levels"],
+                               estimate=q["estimate"], progress=progress)
+    out = {**_file_result(sc, path), **res.as_dict()}
+    out["units"] = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m/s",
+                    "target": "m/s", "dt": "s"}
+    out["inputs"] = {"scene_file": str(path), **q, **integ.settings()}
+    return _plain(out)
+
+
+def _simulated_scene(path, options: dict) -> tuple:
+    """(scene, its options as reported, integrator options) of :func:`simulate`: of the
+    options, or of the bodies scene file ``path`` at ``v0``."""
+    if path is None:
+        s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
+        sc, s["bond"] = _scene_and_bond(s)
+        return sc, s, i
+    sc, (i,) = _file_settings(path, options, (INTEGRATOR_DEFAULTS,))
+    v0 = options.get("v0") if options.get("v0") is not None else SCENE_DEFAULTS["v0"]
+    sc = attrs.evolve(sc, v0=v0)
+    return sc, {"scene": sc.kind, "v0": v0, "theta_deg": None, **_file_result(sc, path)}, i
+
+
 def simulate(out: str | None = None, plot: str | None = None, progress=None,
              vtk: str | None = None, animate: str | None = None, frames: int | None = None,
              **options: Any) -> dict[str, Any]:
@@ -570,8 +628,8 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         from .animation import check_target
 
         check_target(animate)  # before the run, not after it
-    s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
-    sc, s["bond"] = _scene_and_bond(s)
+    path = options.pop("scene_file", None)
+    sc, s, i = _simulated_scene(path, options)
     integ = make_integrator(**i)
     integ = integ.recording() if hasattr(integ, "recording") else integ
     model = sc.model()
@@ -601,9 +659,10 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         written["animation"] = write_animation(res, model, animate, frames or 120)
     from . import scenes
 
-    searched = scenes.searched(s["scene"])
+    searched = s.get("searched") or scenes.searched(s["scene"])
     if searched is not None:
         written["searched"] = searched
+    inputs = ({"scene_file": str(path)} if path is not None else _scene_inputs(sc, s))
     return _plain({
         "granucoh_version": version(), "scene": s["scene"], "law": s["law"], "bond": s["bond"],
         "v0": s["v0"], "theta_deg": s["theta_deg"], "detached": bool(res.detached),
@@ -612,7 +671,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         "characteristic_time": res.characteristic_time,
         "energy_drift": drift,
         "model": model.describe(), "csv": out, "plot": plot, **written, **res.integrator,
-        "inputs": {**_scene_inputs(sc, s), "v0": s["v0"], **integ.settings()},
+        "inputs": {**inputs, "v0": s["v0"], **integ.settings()},
     })
 
 

@@ -62,8 +62,8 @@ def _number(name: str, *, positive: bool = False, non_negative: bool = False,
     return parse
 
 
-def _add_pair_options(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--law", required=True, metavar="NAME",
+def _add_pair_options(p: argparse.ArgumentParser, law_required: bool = True) -> None:
+    p.add_argument("--law", required=law_required, metavar="NAME",
                    help="cohesion law (see `granucoh laws`), e.g. sjkr, jkr, vdw")
     strength = p.add_mutually_exclusive_group()
     strength.add_argument("--bond", type=_number("--bond", within=BOND_RANGE),
@@ -384,6 +384,44 @@ def _add_search_options(p: argparse.ArgumentParser) -> None:
 V0_RANGE, SPIN_RANGE = (1e-6, 1e3), (1e-3, SPIN_LIMIT)
 
 
+def _add_scene_file_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--scene-file", metavar="SCENE.toml",
+                   help="a bodies scene file ([bodies.*], [contacts.*], [stop]; its [search] "
+                        "table the settings): the scene comes from the file, and only the "
+                        "integrator, search and output options may be given beside it")
+
+
+#: What may be given beside --scene-file (the scene is the file's): the option and its key
+#: in the Python API (None: not passed on).
+SCENE_FILE_OPTIONS = {
+    "--scene-file": None, "--json": None, "--no-progress": None, "--help": None,
+    "--out": None, "--plot": None, "--vtk": None, "--animate": None, "--frames": None,
+    "--v0": None, "--integrator": "integrator", "--dt": "dt", "--method": "method",
+    "--rtol": "rtol", "--kernel": "kernel", "--accuracy": "accuracy", "--tol": "tol",
+    "--levels": "levels", "--no-estimate": "estimate", "--search": "search",
+    "--points": "points"}
+
+
+def _scene_file_args(ns: argparse.Namespace) -> dict[str, Any]:
+    """The integrator and search settings given beside --scene-file (the others come from
+    the file's [search] table); a scene option beside it is refused, naming it."""
+    given = {}
+    for token in ns.argv:
+        if not token.startswith("--"):
+            continue
+        flag = token.split("=", 1)[0]
+        matches = [o for o in SCENE_FILE_OPTIONS if o == flag]
+        if not matches:
+            raise ValueError(f"{flag}: the scene comes from --scene-file {ns.scene_file}; "
+                             "set it in the file (only the integrator, search and output "
+                             "options may be given beside it)")
+        key = SCENE_FILE_OPTIONS[matches[0]]
+        if key is not None:
+            dest = {"search": "search", "estimate": "no_estimate"}.get(key, key)
+            given[key] = False if key == "estimate" else getattr(ns, dest)
+    return given
+
+
 def _add_v0(p: argparse.ArgumentParser) -> None:
     p.add_argument("--v0", required=True,
                    type=_number("--v0"),  # its range depends on the scene: _check_v0
@@ -393,8 +431,11 @@ def _add_v0(p: argparse.ArgumentParser) -> None:
 
 def _check_strength(ns: argparse.Namespace) -> None:
     """--bond or --surface-energy for a law with a strength; neither for --law none."""
-    if not hasattr(ns, "bond"):
+    if not hasattr(ns, "bond") or getattr(ns, "scene_file", None):
         return
+    if ns.law is None:
+        raise ValueError("the following arguments are required: --law (the cohesion law), "
+                         "or --scene-file")
     from .plugins import get_law
 
     takes = getattr(get_law("cohesion", ns.law), "takes_strength", True)
@@ -420,10 +461,20 @@ def _check_v0(ns: argparse.Namespace) -> None:
         raise ValueError(f"--v0 must be in [{lo:g}, {hi:g}] {unit}, got {ns.v0:g}")
 
 
+def _add_escape_parser(sub) -> None:
+    p = sub.add_parser("escape", help="escape velocity by DEM and bisection (Table 3)")
+    _add_scene_file_option(p)
+    _add_pair_options(p, law_required=False)  # --law, or --scene-file
+    _add_dem_options(p)
+    _add_search_options(p)
+    _add_progress_option(p)
+
+
 def _add_simulate_parser(sub) -> None:
     p = sub.add_parser("simulate",
                        help="one DEM run, its histories to CSV and a plot (Figs. 4-5)")
-    _add_pair_options(p)
+    _add_scene_file_option(p)
+    _add_pair_options(p, law_required=False)  # --law, or --scene-file
     _add_dem_options(p)
     _add_v0(p)
     p.add_argument("--out", required=True, metavar="FILE.csv",
@@ -485,11 +536,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("params", help="cohesion parameters from a Bond number (Tables 2, 4)")
     _add_pair_options(p)
 
-    p = sub.add_parser("escape", help="escape velocity by DEM and bisection (Table 3)")
-    _add_pair_options(p)
-    _add_dem_options(p)
-    _add_search_options(p)
-    _add_progress_option(p)
+    _add_escape_parser(sub)
 
     _add_simulate_parser(sub)
     _add_export_parser(sub)
@@ -878,6 +925,19 @@ def _check_outputs(ns: argparse.Namespace) -> None:
         _writable_folder("--out", ns.out)
 
 
+def _run_escape(ns: argparse.Namespace) -> dict:
+    """The escape command's result: of the scene the options describe, or of --scene-file."""
+    scene = (dict(scene_file=ns.scene_file, **_scene_file_args(ns)) if ns.scene_file else
+             dict(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol, search=ns.search,
+                  points=ns.points, levels=ns.levels,
+                  estimate=False if ns.no_estimate else None))
+    bar = _bar(ns, "escape", "run")
+    with _closing(bar):
+        return api.escape(**scene, progress=None if bar is None else (
+            lambda tally: (bar.set_postfix(rounds=tally.rounds),
+                           bar.update(tally.simulations - bar.n))))
+
+
 def _run(ns: argparse.Namespace):
     """The command's result and how to print it."""
     if ns.command == "laws":
@@ -906,14 +966,7 @@ def _run(ns: argparse.Namespace):
         return {"granucoh_version": api.version(), "figure": ns.name,
                 "files": files}, _print_files
     if ns.command == "escape":
-        bar = _bar(ns, "escape", "run")
-        with _closing(bar):
-            result = api.escape(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol,
-                                search=ns.search, points=ns.points, levels=ns.levels,
-                                estimate=False if ns.no_estimate else None, progress=None if bar is None else (
-                                    lambda tally: (bar.set_postfix(rounds=tally.rounds),
-                                                   bar.update(tally.simulations - bar.n))))
-        return result, _print_escape
+        return _run_escape(ns), _print_escape
     if ns.command == "fraction":
         return _run_fraction(ns), _print_fraction
     if ns.command == "export":
@@ -922,7 +975,9 @@ def _run(ns: argparse.Namespace):
     if ns.command == "simulate":
         bar = _bar(ns, "simulate", "step")
         with _closing(bar):
-            result = api.simulate(**_dem_args(ns), v0=ns.v0, out=ns.out, plot=ns.plot,
+            scene = (dict(scene_file=ns.scene_file, **_scene_file_args(ns)) if ns.scene_file
+                     else _dem_args(ns))
+            result = api.simulate(**scene, v0=ns.v0, out=ns.out, plot=ns.plot,
                                   vtk=ns.vtk, animate=ns.animate, frames=ns.frames,
                                   progress=None if bar is None else (lambda t, steps: (
                                       bar.set_postfix_str(f"t = {t:.3g} s"),
@@ -960,6 +1015,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         parser = build_parser()  # imports the scenes and plugins: Ctrl-C may land here
         ns = parser.parse_args(argv)
+        ns.argv = list(sys.argv[1:] if argv is None else argv)
     except KeyboardInterrupt:
         return _fail(EXIT_INTERRUPTED, "interrupted")
     except SystemExit as exc:  # argparse: --help, --version (0) or a usage error (2)

@@ -90,8 +90,14 @@ def plot_histories(result, model, path, index: tuple = ()):
     words = scenes.searched(s.kind) or {}
     outcome = (words.get("happened", "detached") if bool(np.asarray(result.detached)[index])
                else words.get("not_happened", "stays attached"))
-    fig.suptitle(f"{s.kind} scene, {s.cohesion.name}, rolling {s.rolling.name}, "
-                 f"v0 = {v0:g} m/s: {words.get('body', 'API')} {outcome}")
+    law, body = s.cohesion.name, words.get("body", "API")
+    if s.layout is not None:  # the bodies scene: its first detaching bond's law and body
+        from .scenes.bodies import summary
+
+        info = summary(s)
+        law, body = info["law"], info["body"] or body
+    fig.suptitle(f"{s.kind} scene, {law}, rolling {s.rolling.name}, "
+                 f"v0 = {v0:g} m/s: {body} {outcome}")
     return _save(fig, path)
 
 

@@ -300,6 +300,9 @@ class Scene:
         (rad, 0 in the plane of incidence on the side the carrier slides towards) and the
         carrier's initial angular velocity (wx, wy, wz) in rad/s, the API co-rotating.
         The other scenes ignore them.
+    layout : granucoh.scenes.bodies.Layout, optional
+        The bodies scene's bodies, contacts and stop rule (``kind="bodies"`` only; see
+        :mod:`granucoh.scenes.bodies` and :meth:`Scene.bodies`).
     planar : bool
         True (default): the reduced planar model (x, z, one rotation per body).
         False: full 3-D (three positions, velocities and angular velocities per
@@ -341,6 +344,7 @@ class Scene:
                                kw_only=True)
     conventions: Conventions = attrs.field(default=PAPER, converter=conventions_get,
                                            kw_only=True)
+    layout: Any = attrs.field(default=None, kw_only=True)
 
     def __attrs_post_init__(self) -> None:
         if self.watch is not None:
@@ -360,7 +364,28 @@ class Scene:
         if others:
             raise ValueError(f"the {self.kind} scene's contact pairs are {', '.join(used)}: no "
                              f"{others[0]} pair to give coefficients to")
+        if self.layout is not None and self.kind != "bodies":
+            raise ValueError(f"layout is the bodies scene's; the {self.kind} scene has its "
+                             "own bodies: leave it unset or give kind='bodies'")
         self.builder().validate(self)
+
+    @classmethod
+    def bodies(cls, layout, v0=1.0, **kwargs: Any) -> Scene:
+        """The general scene of ``layout`` (:class:`granucoh.scenes.bodies.Layout`: bodies,
+        contacts with their own cohesion laws, a stop rule) at searched speed ``v0``; the
+        contact and rolling laws (by name or object) and the other fields as in
+        :meth:`paper`."""
+        from .plugins import get_law
+
+        for slot, default in (("contact", "hertz_mindlin"), ("rolling", "cdt")):
+            law = kwargs.get(slot, default)
+            if isinstance(law, str):
+                law_cls = get_law(slot, law)
+                conv = conventions_get(kwargs.get("conventions", PAPER))
+                kwargs[slot] = law_cls(**_convention_defaults(law_cls, conv))
+        from .laws.none import NoCohesion
+
+        return cls("bodies", NoCohesion(), v0, layout=layout, **kwargs)
 
     def builder(self):
         """The scene module that builds this scene."""

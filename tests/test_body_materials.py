@@ -188,5 +188,9 @@ def test_example_scene_files_parse():
     for path in files:
         if "[fraction]" in path.read_text():  # a fraction file (granucoh fraction)
             assert load(path).levels()[1]
+        elif 'kind = "bodies"' in path.read_text():  # a bodies scene (escape --scene-file)
+            from granucoh.scenes import bodies
+
+            assert bodies.load(path)[0].model().system.contacts
         else:
             assert parse_scene_file(path.read_text(), str(path)).points()

@@ -7,7 +7,8 @@ A scene module defines ``NAME`` (str), ``SUMMARY`` (one line),
 initial state, stop rule, scales); optionally ``deck_start(scene)``, where
 the bodies start in another code's input script (:mod:`granucoh.export`; the
 wall scene has it). The built-in ones (``wall``,
-``impulsive``, ``slide``, ``oblique``, ``spin``, ``spin_steady``, ``sphere``, ``head_on``) come in through the same ``granucoh`` entry point
+``impulsive``, ``slide``, ``oblique``, ``spin``, ``spin_steady``, ``sphere``, ``head_on``, and ``bodies``, the general scene of bodies, contacts and a stop
+rule given as data) come in through the same ``granucoh`` entry point
 as the built-in laws; a plugin returns its scene modules from the hook
 ``granucoh_register_scenes``, and :func:`register` adds one at run time.
 """
@@ -23,7 +24,7 @@ __all__ = ["Model", "Scales", "StopRule", "register", "get", "names", "searched"
            "check_builder"]
 
 BUILTIN = ("wall", "impulsive", "slide", "oblique", "spin", "spin_steady", "sphere",
-           "head_on")
+           "head_on", "bodies")
 _EXTRA: dict[str, Any] = {}
 
 

@@ -1,0 +1,682 @@
+"""The general scene: bodies, contacts and a stop rule, as data (``kind = "bodies"``).
+
+Any number of spheres and the wall z = 0, written out instead of coded: a
+:class:`Layout` of :class:`BodySpec` (name, material, radius, start), :class:`ContactSpec`
+(the two bodies by name, ``"wall"`` for the wall; the contact's role is its name; its own
+cohesion law and strength, and coefficients) and a :class:`StopSpec` (the bonds whose first
+break ends the run, the contact whose end starts the watch, the watch and a time-out, in
+tau). A scene file says the same in TOML (:func:`layout_from_table`)::
+
+    [scene]
+    kind = "bodies"
+    [bodies.carrier]            # like: "api" or "carrier" (Table 1's particles)
+    like = "carrier"
+    position = [0, 0, 100e-6]   # m; (x, y, z), z the wall normal
+    velocity = [0, 0, -1]       # in units of the searched speed v0
+    [bodies.api]
+    like = "api"
+    on = "carrier"              # at the bond's equilibrium overlap on its host,
+    theta_deg = 30              #   theta below the host's equator (phi_deg: azimuth)
+    bond = "bond"               #   through this contact; its host's velocity
+    [contacts.bond]
+    between = ["api", "carrier"]
+    law = "sjkr"                # cohesion: law and bond (on the pair's lighter body),
+    bond = 500                  #   surface_energy (J/m^2) or pull_off_force (N)
+    [contacts.carrier_wall]
+    between = ["carrier", "wall"]
+    static_friction = 0.3       # the pair's own coefficients
+    [stop]
+    detach = ["bond"]           # the first of these bonds to break ends the run
+    after = "carrier_wall"      # watch this many tau after that contact ends
+    watch = 1.0
+
+What the searched speed v0 sets: every body's ``velocity`` is a multiple of it (a body
+``on`` a host moves with it). The scales come from the layout's contacts by the rules the
+built-in scenes use, so that a layout of a built-in scene reproduces it to the last digit
+(``tests/test_bodies.py``: the wall and head-on scenes): tau is the longest Hertz
+duration of the contacts that touch and close at t = 0 (their normal closing speed; a
+bonded one also its normal period about its equilibrium); every contact has an overlap
+for the stability limit — twice the equilibrium overlap of a bond (or the Hertz overlap at
+its closing speed where larger), the Hertz overlap at the bodies' relative speed of one
+that touches or is within 1.5 times the largest squeeze of the impact of it at t = 0, none
+for one farther away (not expected to form);
+the fixed step resolves the first bond's travel to its break at its body's speed along
+the bond normal.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import attrs
+import numpy as np
+
+from .. import _validate as v
+from ..materials import PAIR_COEFFICIENTS, Material, Particle
+from ..model.system import Body, System
+from ..model.vectors import space
+from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
+                   make_state, normal_period)
+
+NAME = "bodies"
+SUMMARY = ("any spheres and the wall, with contacts and a stop rule, given as data (a scene "
+           "file's [bodies.*], [contacts.*] and [stop] tables)")
+#: The wall's name in a contact's ``between``.
+WALL = "wall"
+#: What a body may start like: the scene's Table 1 particles.
+LIKE = ("api", "carrier")
+#: Material keys a body may override (the pair coefficients belong to its contacts).
+BODY_MATERIAL_KEYS = ("density", "youngs_modulus", "poisson_ratio")
+STRENGTHS = ("bond", "surface_energy", "pull_off_force")
+WITHOUT_COHESION = True
+#: Its pairs are its contacts' own (``pairs``): none of the named pairs of the other scenes.
+PAIRS = ()
+WATCH = 1.0
+TIMEOUT = 50.0
+#: The reach of a contact apart at t = 0, in squeezes of the impact (as the wall scene's).
+REACH = 1.5
+
+
+def _vector(name: str, value, unit: str) -> tuple[float, float, float]:
+    try:
+        parts = tuple(float(x) for x in value)
+    except (TypeError, ValueError):
+        parts = ()
+    if len(parts) != 3 or not all(math.isfinite(p) for p in parts):
+        raise ValueError(f"{name} must be three finite numbers (x, y, z) in {unit}, got "
+                         f"{value!r}")
+    return parts
+
+
+def _name(value) -> str:
+    if not isinstance(value, str) or not value.isidentifier() or value == WALL:
+        raise ValueError(f"a body's name must be an identifier other than {WALL!r}, got "
+                         f"{value!r}")
+    return value
+
+
+@attrs.frozen
+class BodySpec:
+    """A sphere of the layout.
+
+    ``like``: ``"api"`` or ``"carrier"``, the scene's particle its radius and material
+    default to; ``radius`` (m) and ``material`` (``density``, ``youngs_modulus``,
+    ``poisson_ratio``) override them. The start: ``position`` (m), or ``on`` a host body
+    at ``theta`` below its equator (rad; negative above) and azimuth ``phi`` at the
+    equilibrium overlap of the contact ``bond``; ``velocity`` in units of the searched
+    speed (default: its host's, else at rest); ``spin`` (rad/s). ``fixed``: held at the
+    origin (the impulsive scene's carrier).
+    """
+
+    name: str = attrs.field(converter=_name)
+    like: str = attrs.field(default="api", validator=v.one_of(*LIKE))
+    radius: float | None = attrs.field(default=None)
+    material: dict = attrs.field(factory=dict)
+    position: tuple | None = attrs.field(default=None)
+    on: str | None = None
+    theta: float = attrs.field(default=0.0, converter=float)
+    phi: float = attrs.field(default=0.0, converter=float)
+    bond: str | None = None
+    velocity: tuple | None = attrs.field(default=None)
+    spin: tuple = attrs.field(default=(0.0, 0.0, 0.0))
+    fixed: bool = attrs.field(default=False, validator=attrs.validators.instance_of(bool))
+
+    def __attrs_post_init__(self) -> None:
+        who = f"body {self.name!r}"
+        if self.position is not None:
+            object.__setattr__(self, "position", _vector(f"{who}: position", self.position,
+                                                         "m"))
+        if self.velocity is not None:
+            object.__setattr__(self, "velocity", _vector(f"{who}: velocity", self.velocity,
+                                                         "units of v0"))
+        object.__setattr__(self, "spin", _vector(f"{who}: spin", self.spin, "rad/s"))
+        unknown = sorted(set(self.material) - set(BODY_MATERIAL_KEYS))
+        if unknown:
+            raise ValueError(f"{who}: unknown material key {unknown[0]!r}; expected one of "
+                             f"{', '.join(BODY_MATERIAL_KEYS)}")
+        if (self.position is None) == (self.on is None):
+            raise ValueError(f"{who}: give position or on (a host body), exactly one")
+        if self.on is not None and self.bond is None:
+            raise ValueError(f"{who}: on = {self.on!r} needs bond, the contact it is bonded "
+                             "to its host by")
+        if self.on is None and (self.theta or self.phi or self.bond):
+            raise ValueError(f"{who}: theta, phi and bond place a body on a host; give on")
+        if not -math.pi / 2 <= self.theta <= math.pi / 2 or abs(self.phi) > 2 * math.pi:
+            raise ValueError(f"{who}: theta must be in [-90, 90] deg and phi in [-360, 360] "
+                             f"deg, got {math.degrees(self.theta):g} and "
+                             f"{math.degrees(self.phi):g}")
+        if self.fixed and (self.on is not None or any(self.position)
+                           or any(self.velocity or ()) or any(self.spin)):
+            raise ValueError(f"{who}: a fixed body is held at the origin at rest: give "
+                             "position = [0, 0, 0] and no velocity or spin")
+
+    def particle(self, scene) -> Particle:
+        base = getattr(scene, self.like)
+        material = attrs.evolve(base.material, **self.material) if self.material else \
+            base.material
+        try:
+            return Particle(base.radius if self.radius is None else self.radius, material)
+        except ValueError as exc:
+            raise ValueError(f"body {self.name!r}: {exc}") from None
+
+
+@attrs.frozen
+class ContactSpec:
+    """A contact of the layout, between two bodies by name (``"wall"``: the wall). Its name
+    is its role. ``law``: its cohesion law (None: contact and rolling only), with one of
+    ``bond`` (on the pair's lighter body), ``surface_energy`` (J/m^2, per surface) or
+    ``pull_off_force`` (N), and ``law_options``; ``coefficients``: the pair's own
+    restitution, static_friction, rolling_friction; ``bonded``: the contact starts bonded
+    (default: where it has a cohesion law)."""
+
+    name: str = attrs.field(validator=attrs.validators.instance_of(str))
+    between: tuple = attrs.field(converter=tuple)
+    law: str | None = None
+    strength: dict = attrs.field(factory=dict)
+    law_options: dict = attrs.field(factory=dict)
+    coefficients: dict = attrs.field(factory=dict)
+    bonded: bool | None = None
+
+    def __attrs_post_init__(self) -> None:
+        who = f"contact {self.name!r}"
+        if not self.name.isidentifier():
+            raise ValueError(f"a contact's name must be an identifier, got {self.name!r}")
+        if len(self.between) != 2 or self.between[0] == self.between[1] or \
+                self.between[0] == WALL:
+            raise ValueError(f"{who}: between must be two different bodies, the wall second "
+                             f"if at all, got {list(self.between)!r}")
+        unknown = sorted(set(self.coefficients) - set(PAIR_COEFFICIENTS))
+        if unknown:
+            raise ValueError(f"{who}: unknown coefficient {unknown[0]!r}; expected one of "
+                             f"{', '.join(PAIR_COEFFICIENTS)}")
+        given = sorted(k for k in self.strength if k in STRENGTHS)
+        if sorted(self.strength) != given:
+            raise ValueError(f"{who}: unknown strength {sorted(set(self.strength) - set(given))[0]!r}; "
+                             f"expected one of {', '.join(STRENGTHS)}")
+        if self.law is None and (self.strength or self.law_options):
+            raise ValueError(f"{who}: {(given or sorted(self.law_options))[0]} needs law, the "
+                             "contact's cohesion law")
+        if self.law is not None and len(given) > 1:
+            raise ValueError(f"{who}: give one of {', '.join(STRENGTHS)}, got {', '.join(given)}")
+
+    @property
+    def starts_bonded(self) -> bool:
+        return self.law is not None if self.bonded is None else self.bonded
+
+
+@attrs.frozen
+class StopSpec:
+    """When a run ends: at the first break of a contact in ``detach`` (roles; they must have
+    cohesion laws); ``watch`` tau after the contact ``after`` ends (None: after the start);
+    or ``timeout`` tau after the start (None: no separate time-out; default 50 with
+    ``after``)."""
+
+    detach: tuple = attrs.field(default=(), converter=tuple)
+    after: str | None = None
+    watch: float = attrs.field(default=WATCH, converter=float)
+    timeout: float | None = attrs.field(default=TIMEOUT)
+
+    def __attrs_post_init__(self) -> None:
+        v.require_positive("stop.watch", self.watch)
+        if self.timeout is not None:
+            object.__setattr__(self, "timeout", v.require_positive("stop.timeout",
+                                                                   self.timeout))
+
+    def rule(self) -> StopRule:
+        detach = self.detach[0] if len(self.detach) == 1 else (self.detach or None)
+        return StopRule(detach, self.after, self.watch,
+                        self.timeout if self.after is not None else None)
+
+
+@attrs.frozen
+class Layout:
+    """Bodies, contacts and a stop rule: what :mod:`granucoh.scenes.bodies` builds."""
+
+    bodies: tuple = attrs.field(converter=tuple)
+    contacts: tuple = attrs.field(converter=tuple)
+    stop: StopSpec = attrs.field(factory=StopSpec)
+
+    def __attrs_post_init__(self) -> None:
+        names = [b.name for b in self.bodies]
+        if not names:
+            raise ValueError("a layout needs at least one body")
+        if len(set(names)) != len(names):
+            raise ValueError(f"body names must be distinct, got {names}")
+        roles = [c.name for c in self.contacts]
+        if len(set(roles)) != len(roles):
+            raise ValueError(f"contact names must be distinct, got {roles}")
+        if all(b.fixed for b in self.bodies):
+            raise ValueError("a layout needs a free body")
+        fixed = {b.name for b in self.bodies if b.fixed}
+        for c in self.contacts:
+            if c.between[0] in fixed:
+                raise ValueError(f"contact {c.name!r}: its first body must be free (a fixed "
+                                 f"one second), got {c.between[0]!r}")
+        for c in self.contacts:
+            for body in c.between:
+                if body != WALL and body not in names:
+                    raise ValueError(f"contact {c.name!r}: no body {body!r} (bodies: "
+                                     f"{', '.join(names)}, and {WALL!r})")
+        by_name = {b.name: b for b in self.bodies}
+        for b in self.bodies:
+            if b.on is None:
+                continue
+            host = by_name.get(b.on)
+            bond = next((c for c in self.contacts if c.name == b.bond), None)
+            if host is None or host.on is not None:
+                raise ValueError(f"body {b.name!r}: on = {b.on!r} must name a body given by "
+                                 "position")
+            if bond is None or set(bond.between) != {b.name, b.on} or bond.law is None:
+                raise ValueError(f"body {b.name!r}: bond = {b.bond!r} must name a cohesive "
+                                 f"contact between {b.name!r} and {b.on!r}")
+        for role in (*self.stop.detach, self.stop.after):
+            if role is not None and role not in roles:
+                raise ValueError(f"stop: no contact {role!r} (contacts: {', '.join(roles)})")
+        for role in self.stop.detach:
+            if next(c for c in self.contacts if c.name == role).law is None:
+                raise ValueError(f"stop: detach = {role!r} names a contact without a "
+                                 "cohesion law, which has no bond to break")
+
+    def body(self, name: str) -> BodySpec:
+        return next(b for b in self.bodies if b.name == name)
+
+    def contact(self, name: str) -> ContactSpec:
+        return next(c for c in self.contacts if c.name == name)
+
+
+# --- the scene module -------------------------------------------------------------------
+
+
+def validate(scene) -> None:
+    if not isinstance(scene.layout, Layout):
+        raise ValueError("the bodies scene needs layout, a granucoh.scenes.bodies.Layout "
+                         f"(a scene file's [bodies.*] and [contacts.*]), got "
+                         f"{type(scene.layout).__name__}")
+    if np.ndim(scene.theta) or scene.theta or np.ndim(scene.alpha) or scene.alpha or \
+            scene.phi or any(scene.spin):
+        raise ValueError("theta, alpha, phi and spin have no meaning in the bodies scene: "
+                         "give each body its own (theta_deg, phi_deg on a host; spin)")
+
+
+def _planar(scene) -> bool:
+    """Planar (x, z, spin about y) when every start lies in that plane."""
+    layout = scene.layout
+    flat = all((b.position is None or b.position[1] == 0.0) and b.phi == 0.0
+               and (b.velocity is None or b.velocity[1] == 0.0)
+               and b.spin[0] == 0.0 and b.spin[2] == 0.0 for b in layout.bodies)
+    return bool(scene.planar and flat)
+
+
+def pairs(scene) -> dict:
+    """Each contact's pair of particles (or particle and wall), with its coefficients: its
+    own, else the scene's all-at-once ones, else the materials'."""
+    from ..scene import _pair_of
+
+    particles = {b.name: b.particle(scene) for b in scene.layout.bodies}
+    particles[WALL] = scene.wall
+    out = {}
+    for c in scene.layout.contacts:
+        given = {k: c.coefficients.get(k, getattr(scene, k)) for k in PAIR_COEFFICIENTS}
+        out[c.name] = _pair_of(c.name, particles[c.between[0]], particles[c.between[1]], given)
+    return out
+
+
+def cohesion_laws(scene) -> dict:
+    """Each cohesive contact's law, built on its pair from its strength."""
+    from ..bond import bond_for_pull_off
+    from ..plugins import get_law
+    from ..scene import _given_bond, _split_law_options
+
+    found = pairs(scene)
+    out = {}
+    for c in scene.layout.contacts:
+        if c.law is None:
+            continue
+        try:
+            law_cls = get_law("cohesion", c.law)
+            options, _ = _split_law_options(law_cls, scene.conventions, c.law_options)
+            pair = found[c.name]
+            if "pull_off_force" in c.strength:
+                bond = bond_for_pull_off(law_cls, c.strength["pull_off_force"], pair, options)
+            else:
+                bond = _given_bond(law_cls, c.strength.get("bond"),
+                                   c.strength.get("surface_energy"), pair, options)
+            out[c.name] = law_cls.from_bond(bond, pair, **options)
+        except ValueError as exc:
+            raise ValueError(f"contact {c.name!r}: {exc}") from None
+    return out
+
+
+def build(scene) -> Model:
+    layout = scene.layout
+    laws = cohesion_laws(scene)
+    found = pairs(scene)
+    bodies = [Body(b.name, p.radius, p.mass, p.moment_of_inertia, fixed=b.fixed)
+              for b in layout.bodies for p in (b.particle(scene),)]
+    if any(c.between[1] == WALL for c in layout.contacts):
+        bodies.append(Body(WALL, math.inf, math.inf, math.inf, fixed=True, kind="plane"))
+    bodies = tuple(bodies)
+    detach = set(layout.stop.detach)
+    contacts = tuple(make_contact(scene, bodies, f"{c.between[0]}-{c.between[1]}", c.name,
+                                  *c.between, found[c.name], laws.get(c.name),
+                                  track_bond=c.name in detach)
+                     for c in layout.contacts)
+    system = System(space(_planar(scene)), bodies, contacts, scene.gravity_value,
+                    scene.batch_shape())
+    return _start(scene, system, scene.v0)
+
+
+def _units(scene, system) -> tuple[dict, dict]:
+    """(position (m), velocity per unit v0) of every body by name, 3-D, hosts first."""
+    layout = scene.layout
+    pos, vel = {}, {}
+    for b in layout.bodies:
+        if b.on is None:
+            pos[b.name] = b.position
+            vel[b.name] = b.velocity or (0.0, 0.0, 0.0)
+    for b in layout.bodies:
+        if b.on is None:
+            continue
+        d_e = system.contact(b.bond).model.equilibrium_overlap()
+        dist = _radius(system, b.on) + _radius(system, b.name) - d_e
+        h = pos[b.on]
+        # theta below the host's equator, phi about the wall normal
+        c, s = np.cos(b.theta), np.sin(b.theta)
+        pos[b.name] = (h[0] + dist * c * np.cos(b.phi), h[1] + dist * c * np.sin(b.phi),
+                       h[2] + dist * -s)
+        vel[b.name] = b.velocity or vel[b.on]
+    return pos, vel
+
+
+def _radius(system, name: str):
+    return next(b.radius for b in system.bodies if b.name == name)
+
+
+def _geometry(scene, system):
+    """Per contact: (distance between surfaces at t = 0 (m, negative in overlap), normal
+    from second to first, the first body's velocity and the relative velocity per unit
+    v0)."""
+    pos, vel = _units(scene, system)
+    out = {}
+    for c in scene.layout.contacts:
+        a, b = c.between
+        pa, va = pos[a], np.asarray(vel[a], dtype=float)
+        ra = _radius(system, a)
+        if b == WALL:
+            normal, gap, vb = np.array([0.0, 0.0, 1.0]), pa[2] - ra, np.zeros(3)
+        else:
+            pb = pos[b]
+            rb = _radius(system, b)
+            d = [pa[k] - pb[k] for k in range(3)]
+            dist = np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
+            normal, gap = [d[k] / dist for k in range(3)], dist - ra - rb
+            vb = np.asarray(vel[b], dtype=float)
+        out[c.name] = (gap, normal, va, va - vb)
+    return pos, vel, out
+
+
+def _tau(scene, system, geometry, found, v0):
+    """The longest Hertz duration of the contacts that touch and close at t = 0, at their
+    normal closing speed (a bonded one: at least its normal period about its
+    equilibrium); the bonds' normal period where none does."""
+    taus = []
+    for c in scene.layout.contacts:
+        gap, normal, _, rel = geometry[c.name]
+        closing = -sum(rel[k] * normal[k] for k in range(3))
+        if np.all(np.asarray(gap) <= 0) and np.all(np.asarray(closing) > 0):
+            hertz = hertz_impact_time(found[c.name], v0 * closing)
+            if c.starts_bonded:
+                model = system.contact(c.name).model
+                hertz = np.maximum(hertz, normal_period(
+                    model, model.equilibrium_overlap(), found[c.name].effective_mass, hertz))
+            taus.append(hertz)
+    if taus:
+        return taus[0] if len(taus) == 1 else np.maximum.reduce(taus)
+    periods = [normal_period(system.contact(c.name).model,
+                             system.contact(c.name).model.equilibrium_overlap(),
+                             found[c.name].effective_mass, np.nan)
+               for c in scene.layout.contacts if c.starts_bonded]
+    periods = [p for p in periods if np.all(np.isfinite(p))]
+    if not periods:
+        raise ValueError("the bodies scene has no time scale: no contact touches and closes "
+                         "at t = 0 and none is bonded; start two bodies touching")
+    return np.minimum.reduce(periods) if len(periods) > 1 else periods[0]
+
+
+def _start(scene, system, v0) -> Model:
+    """The model of ``system`` at searched speeds ``v0``: the state and scales."""
+    layout, sp = scene.layout, system.space
+    found = pairs(scene)
+    pos, vel, geometry = _geometry(scene, system)
+    free = [b for b in layout.bodies if not b.fixed]
+    keep = (0, 2) if sp.dim == 2 else (0, 1, 2)
+    positions = [tuple(pos[b.name][k] for k in keep) for b in free]
+    velocities = [tuple(v0 * vel[b.name][k] for k in keep) for b in free]
+    spins = [(b.spin[1],) if sp.rdim == 1 else b.spin for b in free]
+    bonded = tuple(c.name for c in layout.contacts if c.starts_bonded)
+    state = make_state(system, positions, velocities, spins, bonded=bonded)
+    tau = _tau(scene, system, geometry, found, v0)
+    bonds = [c for c in layout.contacts if c.starts_bonded]
+    first = system.contact((layout.stop.detach or [c.name for c in bonds] or
+                            [layout.contacts[0].name])[0]).model
+    first_spec = layout.contact((layout.stop.detach or [c.name for c in bonds] or
+                                 [layout.contacts[0].name])[0])
+    d_e = first.equilibrium_overlap()
+    radius = _radius(system, first_spec.between[0])
+    squeezes, overlaps = [], {}
+    for c in layout.contacts:  # those that touch at t = 0 first: the squeeze they reach
+        gap, normal, _, rel = geometry[c.name]
+        if c.starts_bonded:  # and pressed further by an impact at t = 0, if it closes
+            overlaps[c.name] = 2.0 * system.contact(c.name).model.equilibrium_overlap()
+            closing = -sum(rel[k] * normal[k] for k in range(3))
+            if np.all(np.asarray(gap) <= 0) and closing > 0:
+                overlaps[c.name] = np.maximum(
+                    hertz_max_overlap(found[c.name], v0 * closing), overlaps[c.name])
+        elif np.all(np.asarray(gap) <= 0):
+            overlaps[c.name] = hertz_max_overlap(found[c.name], v0 * _size(rel))
+            squeezes.append(overlaps[c.name])
+    squeeze = np.maximum.reduce(squeezes) if len(squeezes) > 1 else (squeezes or [0.0])[0]
+    for c in layout.contacts:  # those apart: within reach of the squeeze, or not expected
+        if c.name in overlaps:
+            continue
+        gap, _, _, rel = geometry[c.name]
+        reach = np.asarray(gap) <= REACH * np.asarray(squeeze)
+        overlaps[c.name] = (np.where(reach, hertz_max_overlap(found[c.name], v0 * _size(rel)),
+                                     0.0) if np.any(reach) else None)
+    _, normal, own, _ = geometry[first_spec.name]
+    along = sum(own[k] * normal[k] for k in range(3))
+    periods = [normal_period(system.contact(c.name).model,
+                             system.contact(c.name).model.equilibrium_overlap(),
+                             found[c.name].effective_mass, tau) for c in bonds]
+    scales = Scales(
+        time=np.broadcast_to(tau, system.batch_shape).astype(float),
+        period=(float(np.min(tau)) if not periods else periods[0] if len(periods) == 1
+                else np.minimum.reduce(periods)),
+        length=np.where(d_e > 0, d_e, 1e-3 * radius), speed=v0, spin=v0 / radius,
+        torque=_torque_scale(scene, system, found), overlaps=overlaps,
+        detach_travel=d_e - first.normal.break_overlap(), detach_speed=v0 * abs(along))
+    return Model(scene, system, state, layout.stop.rule(), scales)
+
+
+def _size(vector) -> float:
+    return math.sqrt(sum(float(x) ** 2 for x in vector))
+
+
+def _torque_scale(scene, system, found) -> float:
+    """mu_r R* F_E of the cohesive contacts (the largest), for tolerances; 1 without one."""
+    scale = 0.0
+    for c in scene.layout.contacts:
+        if c.law is None:
+            continue
+        pair, law = found[c.name], system.contact(c.name).model.cohesion
+        if law is None:
+            continue
+        scale = max(scale, float(np.max(np.asarray(pair.rolling_friction)
+                                        * pair.effective_radius * law.reference_force(pair))))
+    return scale or 1.0
+
+
+def at_speeds(model, v0) -> Model:
+    """``model`` at other searched speeds: the same system, a new state and scales."""
+    return _start(model.scene, model.system, v0)
+
+
+def impact(model, v0) -> tuple:
+    """What searched speeds ``v0`` change in a prepared run: the free bodies' velocities
+    (n_free, dim, *batch) and tau, as :func:`at_speeds` sets them."""
+    new = _start(model.scene, model.system, v0)
+    return new.initial.velocity, np.asarray(new.scales.time)
+
+
+def default_bracket(scene):
+    """[v/4, 2 v] about an estimate of the first bond's escape speed: Eq. 24 at its body's
+    angle where it sits on a host (over that body's speed per unit v0), else the speed
+    whose kinetic energy on the lighter body is the cohesion energy."""
+    from ..analytic import escape_velocity
+
+    layout = scene.layout
+    names = layout.stop.detach or [c.name for c in layout.contacts if c.law is not None]
+    if not names:
+        return np.full(np.shape(scene.v0), 1e-4), np.full(np.shape(scene.v0), 1.0)
+    spec = layout.contact(names[0])
+    pair, law = pairs(scene)[spec.name], cohesion_laws(scene)[spec.name]
+    body = next((b for b in layout.bodies if b.bond == spec.name), None)
+    if body is not None and spec.between[1] != WALL:
+        speed = _size(body.velocity or layout.body(body.on).velocity or (1.0, 0.0, 0.0))
+        est = escape_velocity(law, pair, body.theta) / (speed or 1.0)
+    else:
+        energy = np.asarray(law.cohesion_energy(pair), dtype=float)
+        est = np.where(energy > 0, np.sqrt(2.0 * np.abs(energy) / pair.lightest_mass), 1e-3)
+    return 0.25 * est, 2.0 * est
+
+
+# --- scene files ------------------------------------------------------------------------
+
+_BODY_KEYS = ("like", "radius", "position", "on", "theta_deg", "phi_deg", "bond",
+              "velocity", "spin", "fixed", *BODY_MATERIAL_KEYS)
+_CONTACT_KEYS = ("between", "law", "law_options", "bonded", *STRENGTHS, *PAIR_COEFFICIENTS)
+_STOP_KEYS = ("detach", "after", "watch", "timeout")
+
+
+def _table(where: str, value, keys) -> dict:
+    if not isinstance(value, dict):
+        raise ValueError(f"[{where}] must be a table, got {value!r}")
+    unknown = sorted(set(value) - set(keys))
+    if unknown:
+        raise ValueError(f"[{where}]: unknown key {unknown[0]!r}; expected one of "
+                         f"{', '.join(keys)}")
+    return value
+
+
+def layout_from_table(data: dict) -> Layout:
+    """A :class:`Layout` from a scene file's ``[bodies.*]``, ``[contacts.*]`` and ``[stop]``
+    tables (parsed TOML); a bad table is a ``ValueError`` naming it and the key."""
+    bodies_t = data.get("bodies")
+    if not isinstance(bodies_t, dict) or not bodies_t:
+        raise ValueError("a bodies scene file needs [bodies.NAME] tables, one per sphere")
+    bodies = []
+    for name, t in bodies_t.items():
+        t = _table(f"bodies.{name}", t, _BODY_KEYS)
+        try:
+            bodies.append(BodySpec(
+                name, like=t.get("like", "api"), radius=t.get("radius"),
+                material={k: t[k] for k in BODY_MATERIAL_KEYS if k in t},
+                position=t.get("position"), on=t.get("on"),
+                theta=math.radians(_number(t.get("theta_deg", 0.0), f"bodies.{name}.theta_deg")),
+                phi=math.radians(_number(t.get("phi_deg", 0.0), f"bodies.{name}.phi_deg")),
+                bond=t.get("bond"), velocity=t.get("velocity"),
+                spin=t.get("spin", (0.0, 0.0, 0.0)), fixed=t.get("fixed", False)))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"[bodies.{name}]: {exc}") from None
+    contacts = []
+    for name, t in (data.get("contacts") or {}).items():
+        t = _table(f"contacts.{name}", t, _CONTACT_KEYS)
+        if "between" not in t:
+            raise ValueError(f"[contacts.{name}]: between = [BODY, BODY or \"wall\"] is "
+                             "required")
+        try:
+            contacts.append(ContactSpec(
+                name, t["between"], law=t.get("law"),
+                strength={k: t[k] for k in STRENGTHS if k in t},
+                law_options=t.get("law_options") or {},
+                coefficients={k: t[k] for k in PAIR_COEFFICIENTS if k in t},
+                bonded=t.get("bonded")))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"[contacts.{name}]: {exc}") from None
+    s = _table("stop", data.get("stop") or {}, _STOP_KEYS)
+    detach = s.get("detach", ())
+    detach = (detach,) if isinstance(detach, str) else detach
+    try:
+        stop = StopSpec(detach, s.get("after"), s.get("watch", WATCH),
+                        s.get("timeout", TIMEOUT))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"[stop]: {exc}") from None
+    return Layout(bodies, contacts, stop)
+
+
+def _number(value, where: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{where} must be a number, got {value!r}")
+    return float(value)
+
+
+_SCENE_KEYS = ("kind", "contact", "rolling", "conventions", "gravity", "planar")
+_WALL_KEYS = ("youngs_modulus", "poisson_ratio")
+_FILE_TABLES = ("scene", "bodies", "contacts", "stop", "wall", "search")
+
+
+def scene_from_table(data: dict, source: str = "<string>"):
+    """(the :class:`~granucoh.scene.Scene` of a bodies scene file's tables, its ``[search]``
+    table as given): ``[scene]`` (kind = "bodies"; contact, rolling and conventions by
+    name, gravity, planar), ``[wall]`` (youngs_modulus, poisson_ratio), ``[bodies.*]``,
+    ``[contacts.*]``, ``[stop]`` (:func:`layout_from_table`)."""
+    from ..materials import Wall
+    from ..scene import Scene
+
+    unknown = sorted(set(data) - set(_FILE_TABLES))
+    if unknown:
+        raise ValueError(f"{source}: unknown table [{unknown[0]}] in a bodies scene file; "
+                         f"expected {', '.join(f'[{t}]' for t in _FILE_TABLES)}")
+    s = _table("scene", data.get("scene") or {}, _SCENE_KEYS)
+    if s.get("kind") != NAME:
+        raise ValueError(f"{source}: [scene] kind = {s.get('kind')!r}: a file with "
+                         f"[bodies.*] tables is a {NAME!r} scene (kind = \"{NAME}\"); a preset "
+                         "scene's file (kind = \"wall\", ...) runs with granucoh sweep")
+    wall = _table("wall", data.get("wall") or {}, _WALL_KEYS)
+    search = _table("search", data.get("search") or {}, tuple(data.get("search") or {}))
+    try:
+        kwargs = {k: s[k] for k in ("contact", "rolling", "conventions", "gravity", "planar")
+                  if k in s}
+        if wall:
+            kwargs["wall"] = Wall(Material(**wall))
+        return Scene.bodies(layout_from_table(data), v0=1.0, **kwargs), dict(search)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: {exc}") from None
+
+
+def load(path):
+    """(the Scene, the [search] table) of the bodies scene file at ``path``."""
+    from .._toml import parse, read_text
+
+    return scene_from_table(parse(read_text(path), str(path)), str(path))
+
+
+def summary(scene) -> dict:
+    """What a result reports of a bodies scene: the first detaching bond's contact, law and
+    Bond number (on its pair's lighter body), and every contact's bodies and law."""
+    from ..bond import bond_number
+
+    layout = scene.layout
+    names = layout.stop.detach or [c.name for c in layout.contacts if c.law is not None]
+    laws, found = cohesion_laws(scene), pairs(scene)
+    out = {"contacts": {c.name: {"between": list(c.between), "law": c.law}
+                        for c in layout.contacts},
+           "detach": list(layout.stop.detach), "law": None, "bond": None, "body": None}
+    if names:
+        c = layout.contact(names[0])
+        given = c.strength.get("bond")  # as given, else the one its strength gives
+        out.update(law=c.law, body=c.between[0], bond=float(given) if given is not None
+                   else float(bond_number(laws[c.name].reference_force(found[c.name]),
+                                          found[c.name])))
+    return out

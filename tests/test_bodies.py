@@ -1,0 +1,159 @@
+"""The general scene of bodies, contacts and a stop rule (``kind = "bodies"``, #24): a layout
+of a built-in scene reproduces that scene to the last digit on every path; a layout of a JKR
+sphere gives Thornton & Ning's sticking velocity; scene files drive escape and simulate; a
+bad layout gets one line naming what is wrong."""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from granucoh.cli import main
+from granucoh.escape import find_escape_velocity
+from granucoh.integrators import EventDriven, FixedStep
+from granucoh.scene import Scene
+from granucoh.scenes import bodies
+from granucoh.scenes.bodies import BodySpec, ContactSpec, Layout, StopSpec
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "scenes"
+THETA = math.radians(30.0)
+
+
+def wall_layout(theta=THETA, law="sjkr", bond=500.0):
+    """The wall scene (Fig. 1) written as bodies, contacts and a stop rule."""
+    return Layout(
+        bodies=[BodySpec("api", on="carrier", theta=theta, bond="bond"),
+                BodySpec("carrier", like="carrier", position=(0, 0, 100e-6),
+                         velocity=(0, 0, -1))],
+        contacts=[ContactSpec("bond", ("api", "carrier"), law=law, strength={"bond": bond}),
+                  ContactSpec("carrier_wall", ("carrier", "wall")),
+                  ContactSpec("api_wall", ("api", "wall"))],
+        stop=StopSpec(("bond",), "carrier_wall"))
+
+
+@pytest.mark.parametrize("kernel", ["numpy", "compiled"])
+def test_the_wall_scene_written_as_bodies_gives_its_numbers_exactly(kernel):
+    mine = Scene.bodies(wall_layout(), v0=0.1)
+    preset = Scene.paper("wall", "sjkr", 500.0, v0=0.1, theta=THETA)
+    a, b = mine.model(), preset.model()
+    assert np.array_equal(a.initial.position, b.initial.position)
+    assert a.scales == b.scales and a.stop == b.stop
+    ra = find_escape_velocity(mine, FixedStep(kernel=kernel))
+    rb = find_escape_velocity(preset, FixedStep(kernel=kernel))
+    assert ra.escape_velocity == rb.escape_velocity and ra.simulations == rb.simulations
+
+
+def test_the_head_on_file_gives_the_head_on_scene_exactly():
+    mine, search = bodies.load(EXAMPLES / "head_on.toml")
+    assert search == {}
+    preset = Scene.paper("head_on", "sjkr", 500.0, theta=THETA)
+    for kernel in ("numpy", "compiled"):
+        ra = find_escape_velocity(mine, FixedStep(kernel=kernel))
+        rb = find_escape_velocity(preset, FixedStep(kernel=kernel))
+        assert ra.escape_velocity == rb.escape_velocity
+        assert ra.error_estimate == rb.error_estimate
+
+
+def test_the_event_driven_integrator_runs_a_layout_as_the_preset():
+    mine = Scene.bodies(wall_layout(theta=0.3), v0=0.3)
+    preset = Scene.paper("wall", "sjkr", 500.0, v0=0.3, theta=0.3)
+    a, b = (EventDriven().run(s.model()) for s in (mine, preset))
+    assert bool(a.detached) and a.detach_time == b.detach_time
+
+
+def test_thornton_and_ning_sticking_velocity_from_a_scene_file():
+    """Thornton & Ning (1998): 1/2 m v_s^2 = 7.0922 (Gamma^5 R^4 / E*^2)^(1/3), Gamma = 2
+    gamma, the break at point C: 0.0065772 m/s for the paper's API on its own material."""
+    scene, _ = bodies.load(EXAMPLES / "sphere_jkr.toml")
+    pair = bodies.pairs(scene)["sphere_wall"]
+    gamma, r, e = 8.58375e-5, pair.effective_radius, pair.effective_modulus
+    m = scene.layout.body("sphere").particle(scene).mass
+    exact = math.sqrt(2 * 7.0922 * ((2 * gamma) ** 5 * r**4 / e**2) ** (1 / 3) / m)
+    assert exact == pytest.approx(0.0065772, rel=1e-4)
+    res = find_escape_velocity(scene, FixedStep(kernel="numpy"))
+    assert abs(res.escape_velocity - exact) <= res.error_estimate
+    preset = Scene.paper("sphere", "jkr", None, surface_energy=gamma)
+    assert find_escape_velocity(preset, FixedStep(kernel="numpy")).escape_velocity == \
+        res.escape_velocity
+
+
+def test_escape_and_simulate_take_a_scene_file(tmp_path, capsys):
+    assert main(["escape", "--scene-file", str(EXAMPLES / "head_on.toml"), "--json"]) == 0
+    mine = json.loads(capsys.readouterr().out)
+    assert main(["escape", "--scene", "head_on", "--law", "sjkr", "--bond", "500", "--theta",
+                 "30", "--json"]) == 0
+    preset = json.loads(capsys.readouterr().out)
+    assert mine["escape_velocity"] == preset["escape_velocity"]
+    assert mine["scene"] == "bodies" and mine["law"] == "sjkr" and mine["bond"] == 500.0
+    out = tmp_path / "run.csv"
+    assert main(["simulate", "--scene-file", str(EXAMPLES / "head_on.toml"), "--v0", "0.05",
+                 "--out", str(out)]) == 0
+    assert "api_a detached" in capsys.readouterr().out
+    header = out.read_text().splitlines()[0].split(",")
+    assert {"api_a_vz", "carrier_b_vz", "overlap_api_a-carrier_a"} <= set(header)
+
+
+def test_a_scene_files_search_table_is_its_settings_and_flags_win(tmp_path, capsys):
+    text = (EXAMPLES / "sphere_jkr.toml").read_text() + "\n[search]\naccuracy = 0.02\n"
+    f = tmp_path / "s.toml"
+    f.write_text(text)
+    assert main(["escape", "--scene-file", str(f), "--json", "--no-estimate"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["inputs"]["accuracy"] == 0.02 and out["inputs"]["estimate"] is False
+
+
+@pytest.mark.parametrize("flag", [["--theta", "3"], ["--law", "jkr"], ["--bond", "5"],
+                                  ["--scene", "wall"], ["--restitution", "0.5"]])
+def test_a_scene_option_beside_a_scene_file_is_refused(flag, capsys):
+    assert main(["escape", "--scene-file", str(EXAMPLES / "sphere_jkr.toml"), *flag]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and flag[0] in err and "--scene-file" in err
+
+
+@pytest.mark.parametrize("edit, words", [
+    ('[contacts.x]\nbetween = ["sphere", "ghost"]\n', ["'ghost'", "no body"]),
+    ('[contacts.x]\nlaw = "jkr"\n', ["contacts.x", "between"]),
+    ('[contacts.x]\nbetween = ["sphere", "wall"]\nbond = 5\n', ["needs law"]),
+    ('[contacts.x]\nbetween = ["sphere", "wall"]\nlaw = "sjkr"\nbond = 5\n'
+     'surface_energy = 1e-4\n', ["give one of"]),
+    ('[bodies.api]\non = "sphere"\n', ["needs bond"]),
+    ('[bodies.b]\nposition = [0, 0]\n', ["three finite numbers"]),
+    ('[bodies.b]\nposition = [0, 0, 1e-3]\ncolour = 3\n', ["unknown key 'colour'"]),
+    ('[contacts.x]\nbetween = ["sphere", "wall"]\nfriction = 3\n', ["unknown key 'friction'"]),
+])
+def test_a_bad_layout_is_named(tmp_path, edit, words, capsys):
+    text = (EXAMPLES / "sphere_jkr.toml").read_text().replace("[stop]", edit + "\n[stop]")
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    assert main(["escape", "--scene-file", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    for word in words:
+        assert word in err, err
+
+
+@pytest.mark.parametrize("layout, words", [
+    (lambda: Layout([BodySpec("a", position=(0, 0, 5e-6))],
+                    [ContactSpec("c", ("a", "wall"))], StopSpec(("c",))), ["no bond to break"]),
+    (lambda: Layout([BodySpec("a", position=(0, 0, 5e-6))],
+                    [ContactSpec("c", ("a", "wall"))], StopSpec((), "d")), ["no contact 'd'"]),
+    (lambda: Layout([BodySpec("a", position=(0, 0, 0), fixed=True)], []), ["free body"]),
+    (lambda: Layout([BodySpec("a", position=(1, 0, 0), fixed=True),
+                     BodySpec("b", position=(0, 0, 1))], []), ["held at the origin"]),
+    (lambda: Layout([BodySpec("a", position=(0, 0, 5e-6)), BodySpec("a", position=(0, 0, 1))],
+                    []), ["distinct"]),
+])
+def test_a_bad_layout_in_python_is_named(layout, words):
+    with pytest.raises(ValueError) as err:
+        layout()
+    for word in words:
+        assert word in str(err.value)
+
+
+def test_a_preset_scene_file_is_pointed_to_sweep(tmp_path, capsys):
+    f = tmp_path / "wall.toml"
+    f.write_text('[scene]\nkind = "wall"\n[bodies.a]\nposition = [0, 0, 1e-4]\n')
+    assert main(["escape", "--scene-file", str(f)]) == 2
+    assert "granucoh sweep" in capsys.readouterr().err
