@@ -526,6 +526,23 @@ def _scene_inputs(sc, s: dict) -> dict:
                    pair_name=cohesion_pair_name(sc.kind))
 
 
+#: The units of an escape velocity result's quantities.
+ESCAPE_UNITS = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m/s",
+                "target": "m/s", "dt": "s"}
+
+
+def _search(sc, integrator: dict, q: dict, progress) -> tuple:
+    """(the integrator, the escape-velocity search of ``sc``) from the filled-in integrator
+    and search settings ``q``."""
+    from .escape import find_escape_velocity
+
+    integ = make_integrator(**integrator)
+    return integ, find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
+                                       method=q["search"], points=q["points"],
+                                       levels=q["levels"], estimate=q["estimate"],
+                                       progress=progress)
+
+
 def escape(progress=None, **options: Any) -> dict[str, Any]:
     """Escape velocity by DEM (Sec. 3.2) with its error estimate: ``escape_velocity``,
     ``error_estimate``, ``error_parts``, ``bracket``, ``met``, ``levels``, ...
@@ -534,22 +551,16 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
     integrator's (:data:`INTEGRATOR_DEFAULTS`) and the search's (:data:`SEARCH_DEFAULTS`:
     0.5 % of v_e by default).
     """
-    from .escape import find_escape_velocity
-
     if options.get("scene_file") is not None:
         return _escape_file(options.pop("scene_file"), progress, options)
     options.pop("scene_file", None)
     s, i, q = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS)
     sc, s["bond"] = _scene_and_bond({**s, "v0": 1.0})
-    integ = make_integrator(**i)
-    res = find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
-                               method=q["search"], points=q["points"], levels=q["levels"],
-                               estimate=q["estimate"], progress=progress)
+    integ, res = _search(sc, i, q, progress)
     out = {"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
            "bond": s["bond"], "theta_deg": s["theta_deg"], "contact": s["contact"],
            "rolling": s["rolling"], "conventions": sc.conventions.name, **res.as_dict()}
-    out["units"] = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m/s",
-                    "target": "m/s", "dt": "s"}
+    out["units"] = dict(ESCAPE_UNITS)
     searched = res.quantity  # the search variable, where it is not an impact speed
     if searched is not None:
         out["searched"] = searched
@@ -589,16 +600,9 @@ def _file_result(sc, path) -> dict:
 
 def _escape_file(path, progress, options: dict) -> dict[str, Any]:
     """:func:`escape` of a bodies scene file (:mod:`granucoh.scenes.bodies`)."""
-    from .escape import find_escape_velocity
-
     sc, (i, q) = _file_settings(path, options, (INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS))
-    integ = make_integrator(**i)
-    res = find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
-                               method=q["search"], points=q["points"], levels=q["levels"],
-                               estimate=q["estimate"], progress=progress)
-    out = {**_file_result(sc, path), **res.as_dict()}
-    out["units"] = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m/s",
-                    "target": "m/s", "dt": "s"}
+    integ, res = _search(sc, i, q, progress)
+    out = {**_file_result(sc, path), **res.as_dict(), "units": dict(ESCAPE_UNITS)}
     out["inputs"] = {"scene_file": str(path), **q, **integ.settings()}
     return _plain(out)
 

@@ -410,15 +410,15 @@ def _scene_file_args(ns: argparse.Namespace) -> dict[str, Any]:
         if not token.startswith("--"):
             continue
         flag = token.split("=", 1)[0]
-        matches = [o for o in SCENE_FILE_OPTIONS if o == flag]
-        if not matches:
+        if flag not in SCENE_FILE_OPTIONS:
             raise ValueError(f"{flag}: the scene comes from --scene-file {ns.scene_file}; "
                              "set it in the file (only the integrator, search and output "
                              "options may be given beside it)")
-        key = SCENE_FILE_OPTIONS[matches[0]]
-        if key is not None:
-            dest = {"search": "search", "estimate": "no_estimate"}.get(key, key)
-            given[key] = False if key == "estimate" else getattr(ns, dest)
+        key = SCENE_FILE_OPTIONS[flag]
+        if key == "estimate":  # --no-estimate
+            given[key] = False
+        elif key is not None:
+            given[key] = getattr(ns, key)
     return given
 
 

@@ -181,6 +181,20 @@ def cohesion_pair_name(kind: str) -> str:
     return getattr(scenes.get(kind), "COHESION_PAIR", "api_carrier")
 
 
+def _named_law(slot: str, law, conventions: Conventions | None, options=None):
+    """A contact or rolling law: an object as given, or by name built with the conventions'
+    defaults (``conventions`` None: none) and its ``options`` (checked)."""
+    from .plugins import get_law
+
+    if not isinstance(law, str):
+        if options:
+            raise ValueError(f"{slot} options need the {slot} law by name, not an object")
+        return law
+    law_cls = get_law(slot, law)
+    defaults = {} if conventions is None else _convention_defaults(law_cls, conventions)
+    return law_cls(**{**defaults, **_slot_options(law_cls, options)})
+
+
 def _split_law_options(law_cls, conventions: Conventions, given) -> tuple[dict, dict]:
     """(the cohesion law's options: the conventions' defaults and those given, checked;
     the contact and rolling slots' options) from ``law_options``."""
@@ -375,15 +389,11 @@ class Scene:
         contacts with their own cohesion laws, a stop rule) at searched speed ``v0``; the
         contact and rolling laws (by name or object) and the other fields as in
         :meth:`paper`."""
-        from .plugins import get_law
-
-        for slot, default in (("contact", "hertz_mindlin"), ("rolling", "cdt")):
-            law = kwargs.get(slot, default)
-            if isinstance(law, str):
-                law_cls = get_law(slot, law)
-                conv = conventions_get(kwargs.get("conventions", PAPER))
-                kwargs[slot] = law_cls(**_convention_defaults(law_cls, conv))
         from .laws.none import NoCohesion
+
+        conv = conventions_get(kwargs.get("conventions", PAPER))
+        kwargs["contact"] = _named_law("contact", kwargs.get("contact", "hertz_mindlin"), conv)
+        kwargs["rolling"] = _named_law("rolling", kwargs.get("rolling", "cdt"), None)
 
         return cls("bodies", NoCohesion(), v0, layout=layout, **kwargs)
 
@@ -454,23 +464,13 @@ class Scene:
         law_cls = get_law("cohesion", law)
         law_options, slot_options = _split_law_options(law_cls, conv,
                                                        kwargs.pop("law_options", None))
-        contact = kwargs.get("contact", "hertz_mindlin")
-        if isinstance(contact, str):
-            contact_cls = get_law("contact", contact)
-            kwargs["contact"] = contact_cls(**{
-                **_convention_defaults(contact_cls, conv),
-                **_slot_options(contact_cls, slot_options.get("contact"))})
-        elif slot_options.get("contact"):
-            raise ValueError("contact options need the contact law by name, not an object")
+        kwargs["contact"] = _named_law("contact", kwargs.get("contact", "hertz_mindlin"), conv,
+                                       slot_options.get("contact"))
         pair = _paper_cohesion_pair(kind, api, carrier, kwargs)
         bond = _given_bond(law_cls, bond, surface_energy, pair, law_options)
         cohesion = law_cls.from_bond(bond, pair, **law_options)
-        if isinstance(rolling, str):
-            rolling_cls = get_law("rolling", rolling)
-            rolling = rolling_cls(**_slot_options(rolling_cls, slot_options.get("rolling")))
-        elif slot_options.get("rolling"):
-            raise ValueError("rolling options need the rolling law by name, not an object")
-        return cls(kind, cohesion, v0, theta, api=api, carrier=carrier, rolling=rolling,
+        return cls(kind, cohesion, v0, theta, api=api, carrier=carrier,
+                   rolling=_named_law("rolling", rolling, None, slot_options.get("rolling")),
                    **kwargs)
 
     @staticmethod

@@ -46,8 +46,8 @@ the bond normal.
 
 from __future__ import annotations
 
+import functools
 import math
-from typing import Any
 
 import attrs
 import numpy as np
@@ -130,7 +130,12 @@ class BodySpec:
         if self.velocity is not None:
             object.__setattr__(self, "velocity", _vector(f"{who}: velocity", self.velocity,
                                                          "units of v0"))
-        object.__setattr__(self, "spin", _vector(f"{who}: spin", self.spin, "rad/s"))
+        from ..scene import _spin
+
+        try:  # the scene's own spin check: three finite numbers within SPIN_LIMIT
+            object.__setattr__(self, "spin", _spin(self.spin))
+        except ValueError as exc:
+            raise ValueError(f"{who}: {exc}") from None
         unknown = sorted(set(self.material) - set(BODY_MATERIAL_KEYS))
         if unknown:
             raise ValueError(f"{who}: unknown material key {unknown[0]!r}; expected one of "
@@ -278,6 +283,12 @@ class Layout:
                 raise ValueError(f"stop: detach = {role!r} names a contact without a "
                                  "cohesion law, which has no bond to break")
 
+    @property
+    def bond_names(self) -> list:
+        """The bonds whose break a result reports: the stop rule's, else every contact
+        with a cohesion law."""
+        return list(self.stop.detach) or [c.name for c in self.contacts if c.law is not None]
+
     def body(self, name: str) -> BodySpec:
         return next(b for b in self.bodies if b.name == name)
 
@@ -322,13 +333,14 @@ def pairs(scene) -> dict:
     return out
 
 
-def cohesion_laws(scene) -> dict:
-    """Each cohesive contact's law, built on its pair from its strength."""
+def cohesion_laws(scene, found: dict | None = None) -> dict:
+    """Each cohesive contact's law, built on its pair (``found``: :func:`pairs`, if known)
+    from its strength."""
     from ..bond import bond_for_pull_off
     from ..plugins import get_law
     from ..scene import _given_bond, _split_law_options
 
-    found = pairs(scene)
+    found = found or pairs(scene)
     out = {}
     for c in scene.layout.contacts:
         if c.law is None:
@@ -350,8 +362,8 @@ def cohesion_laws(scene) -> dict:
 
 def build(scene) -> Model:
     layout = scene.layout
-    laws = cohesion_laws(scene)
     found = pairs(scene)
+    laws = cohesion_laws(scene, found)
     bodies = [Body(b.name, p.radius, p.mass, p.moment_of_inertia, fixed=b.fixed)
               for b in layout.bodies for p in (b.particle(scene),)]
     if any(c.between[1] == WALL for c in layout.contacts):
@@ -416,32 +428,55 @@ def _geometry(scene, system):
     return pos, vel, out
 
 
+def _closing(entry):
+    """A contact's normal closing speed per unit v0 (a :func:`_geometry` entry)."""
+    _, normal, _, rel = entry
+    return -sum(rel[k] * normal[k] for k in range(3))
+
+
+def _bond_period(system, found, name: str, fallback):
+    """The period of a contact's normal oscillation about its equilibrium (s)."""
+    model = system.contact(name).model
+    return normal_period(model, model.equilibrium_overlap(), found[name].effective_mass,
+                         fallback)
+
+
+def _largest(values):
+    return functools.reduce(np.maximum, values)
+
+
+def _smallest(values):
+    return functools.reduce(np.minimum, values)
+
+
 def _tau(scene, system, geometry, found, v0):
     """The longest Hertz duration of the contacts that touch and close at t = 0, at their
     normal closing speed (a bonded one: at least its normal period about its
     equilibrium); the bonds' normal period where none does."""
     taus = []
     for c in scene.layout.contacts:
-        gap, normal, _, rel = geometry[c.name]
-        closing = -sum(rel[k] * normal[k] for k in range(3))
-        if np.all(np.asarray(gap) <= 0) and np.all(np.asarray(closing) > 0):
+        closing = _closing(geometry[c.name])
+        if np.all(np.asarray(geometry[c.name][0]) <= 0) and np.all(np.asarray(closing) > 0):
             hertz = hertz_impact_time(found[c.name], v0 * closing)
             if c.starts_bonded:
-                model = system.contact(c.name).model
-                hertz = np.maximum(hertz, normal_period(
-                    model, model.equilibrium_overlap(), found[c.name].effective_mass, hertz))
+                hertz = np.maximum(hertz, _bond_period(system, found, c.name, hertz))
             taus.append(hertz)
     if taus:
-        return taus[0] if len(taus) == 1 else np.maximum.reduce(taus)
-    periods = [normal_period(system.contact(c.name).model,
-                             system.contact(c.name).model.equilibrium_overlap(),
-                             found[c.name].effective_mass, np.nan)
+        return _largest(taus)
+    periods = [_bond_period(system, found, c.name, np.nan)
                for c in scene.layout.contacts if c.starts_bonded]
     periods = [p for p in periods if np.all(np.isfinite(p))]
     if not periods:
         raise ValueError("the bodies scene has no time scale: no contact touches and closes "
                          "at t = 0 and none is bonded; start two bodies touching")
-    return np.minimum.reduce(periods) if len(periods) > 1 else periods[0]
+    return _smallest(periods)
+
+
+def _velocities(scene, system, vel, v0) -> list:
+    """The free bodies' velocities (m/s, the space's components) at searched speeds v0."""
+    keep = (0, 2) if system.space.dim == 2 else (0, 1, 2)
+    return [tuple(v0 * vel[b.name][k] for k in keep) for b in scene.layout.bodies
+            if not b.fixed]
 
 
 def _start(scene, system, v0) -> Model:
@@ -452,31 +487,28 @@ def _start(scene, system, v0) -> Model:
     free = [b for b in layout.bodies if not b.fixed]
     keep = (0, 2) if sp.dim == 2 else (0, 1, 2)
     positions = [tuple(pos[b.name][k] for k in keep) for b in free]
-    velocities = [tuple(v0 * vel[b.name][k] for k in keep) for b in free]
     spins = [(b.spin[1],) if sp.rdim == 1 else b.spin for b in free]
-    bonded = tuple(c.name for c in layout.contacts if c.starts_bonded)
-    state = make_state(system, positions, velocities, spins, bonded=bonded)
+    bonds = [c.name for c in layout.contacts if c.starts_bonded]
+    state = make_state(system, positions, _velocities(scene, system, vel, v0), spins,
+                       bonded=tuple(bonds))
     tau = _tau(scene, system, geometry, found, v0)
-    bonds = [c for c in layout.contacts if c.starts_bonded]
-    first = system.contact((layout.stop.detach or [c.name for c in bonds] or
-                            [layout.contacts[0].name])[0]).model
-    first_spec = layout.contact((layout.stop.detach or [c.name for c in bonds] or
-                                 [layout.contacts[0].name])[0])
+    lead = layout.contact((layout.stop.detach or bonds or [layout.contacts[0].name])[0])
+    first = system.contact(lead.name).model
     d_e = first.equilibrium_overlap()
-    radius = _radius(system, first_spec.between[0])
+    radius = _radius(system, lead.between[0])
     squeezes, overlaps = [], {}
     for c in layout.contacts:  # those that touch at t = 0 first: the squeeze they reach
-        gap, normal, _, rel = geometry[c.name]
+        gap, _, _, rel = geometry[c.name]
         if c.starts_bonded:  # and pressed further by an impact at t = 0, if it closes
             overlaps[c.name] = 2.0 * system.contact(c.name).model.equilibrium_overlap()
-            closing = -sum(rel[k] * normal[k] for k in range(3))
+            closing = _closing(geometry[c.name])
             if np.all(np.asarray(gap) <= 0) and closing > 0:
                 overlaps[c.name] = np.maximum(
                     hertz_max_overlap(found[c.name], v0 * closing), overlaps[c.name])
         elif np.all(np.asarray(gap) <= 0):
             overlaps[c.name] = hertz_max_overlap(found[c.name], v0 * _size(rel))
             squeezes.append(overlaps[c.name])
-    squeeze = np.maximum.reduce(squeezes) if len(squeezes) > 1 else (squeezes or [0.0])[0]
+    squeeze = _largest(squeezes) if squeezes else 0.0
     for c in layout.contacts:  # those apart: within reach of the squeeze, or not expected
         if c.name in overlaps:
             continue
@@ -484,15 +516,12 @@ def _start(scene, system, v0) -> Model:
         reach = np.asarray(gap) <= REACH * np.asarray(squeeze)
         overlaps[c.name] = (np.where(reach, hertz_max_overlap(found[c.name], v0 * _size(rel)),
                                      0.0) if np.any(reach) else None)
-    _, normal, own, _ = geometry[first_spec.name]
+    _, normal, own, _ = geometry[lead.name]
     along = sum(own[k] * normal[k] for k in range(3))
-    periods = [normal_period(system.contact(c.name).model,
-                             system.contact(c.name).model.equilibrium_overlap(),
-                             found[c.name].effective_mass, tau) for c in bonds]
+    periods = [_bond_period(system, found, name, tau) for name in bonds]
     scales = Scales(
         time=np.broadcast_to(tau, system.batch_shape).astype(float),
-        period=(float(np.min(tau)) if not periods else periods[0] if len(periods) == 1
-                else np.minimum.reduce(periods)),
+        period=float(np.min(tau)) if not periods else _smallest(periods),
         length=np.where(d_e > 0, d_e, 1e-3 * radius), speed=v0, spin=v0 / radius,
         torque=_torque_scale(scene, system, found), overlaps=overlaps,
         detach_travel=d_e - first.normal.break_overlap(), detach_speed=v0 * abs(along))
@@ -525,8 +554,12 @@ def at_speeds(model, v0) -> Model:
 def impact(model, v0) -> tuple:
     """What searched speeds ``v0`` change in a prepared run: the free bodies' velocities
     (n_free, dim, *batch) and tau, as :func:`at_speeds` sets them."""
-    new = _start(model.scene, model.system, v0)
-    return new.initial.velocity, np.asarray(new.scales.time)
+    scene, system = model.scene, model.system
+    _, vel, geometry = _geometry(scene, system)
+    velocity = np.stack([np.stack([np.broadcast_to(np.asarray(x, dtype=float),
+                                                   system.batch_shape) for x in row])
+                         for row in _velocities(scene, system, vel, v0)])
+    return velocity, _tau(scene, system, geometry, pairs(scene), v0)
 
 
 def default_bracket(scene):
@@ -536,11 +569,12 @@ def default_bracket(scene):
     from ..analytic import escape_velocity
 
     layout = scene.layout
-    names = layout.stop.detach or [c.name for c in layout.contacts if c.law is not None]
+    names = layout.bond_names
     if not names:
         return np.full(np.shape(scene.v0), 1e-4), np.full(np.shape(scene.v0), 1.0)
     spec = layout.contact(names[0])
-    pair, law = pairs(scene)[spec.name], cohesion_laws(scene)[spec.name]
+    found = pairs(scene)
+    pair, law = found[spec.name], cohesion_laws(scene, found)[spec.name]
     body = next((b for b in layout.bodies if b.bond == spec.name), None)
     if body is not None and spec.between[1] != WALL:
         speed = _size(body.velocity or layout.body(body.on).velocity or (1.0, 0.0, 0.0))
@@ -668,8 +702,9 @@ def summary(scene) -> dict:
     from ..bond import bond_number
 
     layout = scene.layout
-    names = layout.stop.detach or [c.name for c in layout.contacts if c.law is not None]
-    laws, found = cohesion_laws(scene), pairs(scene)
+    names = layout.bond_names
+    found = pairs(scene)
+    laws = cohesion_laws(scene, found)
     out = {"contacts": {c.name: {"between": list(c.between), "law": c.law}
                         for c in layout.contacts},
            "detach": list(layout.stop.detach), "law": None, "bond": None, "body": None}
