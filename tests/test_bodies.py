@@ -122,6 +122,15 @@ def test_a_scene_option_beside_a_scene_file_is_refused(flag, capsys):
     ('[bodies.b]\nposition = [0, 0]\n', ["three finite numbers"]),
     ('[bodies.b]\nposition = [0, 0, 1e-3]\ncolour = 3\n', ["unknown key 'colour'"]),
     ('[contacts.x]\nbetween = ["sphere", "wall"]\nfriction = 3\n', ["unknown key 'friction'"]),
+    ('[contacts.x]\nbetween = "sphere"\n', ["contacts.x", "list of two body names"]),
+    ('[bodies.b]\nposition = [0, 0, 1e308]\n', ["position", "[-1e+06, 1e+06] m"]),
+    ('[bodies.b]\nposition = [0, 0, 1]\nvelocity = [0, 0, -1e308]\n',
+     ["velocity", "[-1000, 1000] units of v0"]),
+    ('[bodies.b]\nposition = [0, 0, 1]\nspin = [0, 1e300, 0]\n', ["spin", "1e+07"]),
+    ('[bodies.b]\nposition = [0, 0, -1]\n[contacts.x]\nbetween = ["b", "wall"]\n',
+     ["contact 'x'", "overlapping by 1 m"]),
+    ('[bodies.b]\nposition = [0, 0, 1e-3]\n[contacts.x]\nbetween = ["b", "wall"]\n'
+     'law = "jkr"\nbond = 100\n', ["contact 'x' starts bonded", "beyond its break point"]),
 ])
 def test_a_bad_layout_is_named(tmp_path, edit, words, capsys):
     text = (EXAMPLES / "sphere_jkr.toml").read_text().replace("[stop]", edit + "\n[stop]")
@@ -150,6 +159,24 @@ def test_a_bad_layout_in_python_is_named(layout, words):
         layout()
     for word in words:
         assert word in str(err.value)
+
+
+@pytest.mark.parametrize("stop, words", [('detach = 5', ["[stop] detach", "got 5"]),
+                                         ('after = 3', ["[stop] after", "got 3"]),
+                                         ('watch = "x"', ["stop.watch must be a number"])])
+def test_a_bad_stop_table_is_named(tmp_path, stop, words, capsys):
+    text = (EXAMPLES / "sphere_jkr.toml").read_text()
+    text = text.replace('detach = "sphere_wall"', stop if stop.startswith("detach") else
+                        f'detach = "sphere_wall"\n{stop}').replace("watch = 4.0", "" if
+                                                                    "watch" in stop else
+                                                                    "watch = 4.0")
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    assert main(["escape", "--scene-file", str(f)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1
+    for word in words:
+        assert word in err, err
 
 
 def test_a_preset_scene_file_is_pointed_to_sweep(tmp_path, capsys):

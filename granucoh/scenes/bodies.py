@@ -53,7 +53,7 @@ import attrs
 import numpy as np
 
 from .. import _validate as v
-from ..materials import PAIR_COEFFICIENTS, Material, Particle
+from ..materials import PAIR_COEFFICIENTS, RADIUS_RANGE, Material, Particle
 from ..model.system import Body, System
 from ..model.vectors import space
 from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
@@ -74,18 +74,20 @@ WITHOUT_COHESION = True
 PAIRS = ()
 WATCH = 1.0
 TIMEOUT = 50.0
+#: The largest velocity component of a body, in units of the searched speed.
+VELOCITY_LIMIT = 1e3
 #: The reach of a contact apart at t = 0, in squeezes of the impact (as the wall scene's).
 REACH = 1.5
 
 
-def _vector(name: str, value, unit: str) -> tuple[float, float, float]:
+def _vector(name: str, value, unit: str, limit: float) -> tuple[float, float, float]:
     try:
         parts = tuple(float(x) for x in value)
     except (TypeError, ValueError):
         parts = ()
-    if len(parts) != 3 or not all(math.isfinite(p) for p in parts):
-        raise ValueError(f"{name} must be three finite numbers (x, y, z) in {unit}, got "
-                         f"{value!r}")
+    if len(parts) != 3 or not all(math.isfinite(p) and abs(p) <= limit for p in parts):
+        raise ValueError(f"{name} must be three finite numbers (x, y, z) in [-{limit:g}, "
+                         f"{limit:g}] {unit}, got {value!r}")
     return parts
 
 
@@ -126,10 +128,10 @@ class BodySpec:
         who = f"body {self.name!r}"
         if self.position is not None:
             object.__setattr__(self, "position", _vector(f"{who}: position", self.position,
-                                                         "m"))
+                                                         "m", RADIUS_RANGE[1]))
         if self.velocity is not None:
             object.__setattr__(self, "velocity", _vector(f"{who}: velocity", self.velocity,
-                                                         "units of v0"))
+                                                         "units of v0", VELOCITY_LIMIT))
         from ..scene import _spin
 
         try:  # the scene's own spin check: three finite numbers within SPIN_LIMIT
@@ -158,9 +160,9 @@ class BodySpec:
 
     def particle(self, scene) -> Particle:
         base = getattr(scene, self.like)
-        material = attrs.evolve(base.material, **self.material) if self.material else \
-            base.material
         try:
+            material = attrs.evolve(base.material, **self.material) if self.material else \
+                base.material
             return Particle(base.radius if self.radius is None else self.radius, material)
         except ValueError as exc:
             raise ValueError(f"body {self.name!r}: {exc}") from None
@@ -187,8 +189,8 @@ class ContactSpec:
         who = f"contact {self.name!r}"
         if not self.name.isidentifier():
             raise ValueError(f"a contact's name must be an identifier, got {self.name!r}")
-        if len(self.between) != 2 or self.between[0] == self.between[1] or \
-                self.between[0] == WALL:
+        if len(self.between) != 2 or not all(isinstance(b, str) for b in self.between) or \
+                self.between[0] == self.between[1] or self.between[0] == WALL:
             raise ValueError(f"{who}: between must be two different bodies, the wall second "
                              f"if at all, got {list(self.between)!r}")
         unknown = sorted(set(self.coefficients) - set(PAIR_COEFFICIENTS))
@@ -196,9 +198,10 @@ class ContactSpec:
             raise ValueError(f"{who}: unknown coefficient {unknown[0]!r}; expected one of "
                              f"{', '.join(PAIR_COEFFICIENTS)}")
         given = sorted(k for k in self.strength if k in STRENGTHS)
-        if sorted(self.strength) != given:
-            raise ValueError(f"{who}: unknown strength {sorted(set(self.strength) - set(given))[0]!r}; "
-                             f"expected one of {', '.join(STRENGTHS)}")
+        unknown = sorted(set(self.strength) - set(given))
+        if unknown:
+            raise ValueError(f"{who}: unknown strength {unknown[0]!r}; expected one of "
+                             f"{', '.join(STRENGTHS)}")
         if self.law is None and (self.strength or self.law_options):
             raise ValueError(f"{who}: {(given or sorted(self.law_options))[0]} needs law, the "
                              "contact's cohesion law")
@@ -376,7 +379,26 @@ def build(scene) -> Model:
                      for c in layout.contacts)
     system = System(space(_planar(scene)), bodies, contacts, scene.gravity_value,
                     scene.batch_shape())
+    _check_start(scene, system, _geometry(scene, system)[2])
     return _start(scene, system, scene.v0)
+
+
+def _check_start(scene, system, geometry) -> None:
+    """Refuse a start no impact begins from: a contact's bodies overlapping by more than
+    the smaller one's radius (a body inside another, or its centre inside the wall), or a
+    bond whose bodies start apart beyond its break point."""
+    for c in scene.layout.contacts:
+        gap = float(np.max(geometry[c.name][0]))
+        smaller = min(_radius(system, name) for name in c.between)
+        if -gap > smaller:
+            raise ValueError(f"contact {c.name!r}: {c.between[0]} and {c.between[1]} start "
+                             f"overlapping by {-gap:.3g} m, more than the radius {smaller:.3g} "
+                             "m; give positions where they touch or are apart")
+        reach = -float(np.min(system.contact(c.name).model.normal.break_overlap()))
+        if c.starts_bonded and gap > reach:
+            raise ValueError(f"contact {c.name!r} starts bonded, but {c.between[0]} and "
+                             f"{c.between[1]} start {gap:.3g} m apart, beyond its break point "
+                             f"({reach:.3g} m); place them touching or give bonded = false")
 
 
 def _units(scene, system) -> tuple[dict, dict]:
@@ -629,6 +651,9 @@ def layout_from_table(data: dict) -> Layout:
         if "between" not in t:
             raise ValueError(f"[contacts.{name}]: between = [BODY, BODY or \"wall\"] is "
                              "required")
+        if not isinstance(t["between"], list):
+            raise ValueError(f"[contacts.{name}]: between must be a list of two body names "
+                             f"(the wall \"wall\"), got {t['between']!r}")
         try:
             contacts.append(ContactSpec(
                 name, t["between"], law=t.get("law"),
@@ -641,9 +666,15 @@ def layout_from_table(data: dict) -> Layout:
     s = _table("stop", data.get("stop") or {}, _STOP_KEYS)
     detach = s.get("detach", ())
     detach = (detach,) if isinstance(detach, str) else detach
+    if not isinstance(detach, (list, tuple)) or not all(isinstance(d, str) for d in detach):
+        raise ValueError(f"[stop] detach must be a contact's name or a list of them, got "
+                         f"{detach!r}")
+    if not isinstance(s.get("after", ""), str):
+        raise ValueError(f"[stop] after must be a contact's name, got {s['after']!r}")
+    timeout = s.get("timeout", TIMEOUT)
     try:
-        stop = StopSpec(detach, s.get("after"), s.get("watch", WATCH),
-                        s.get("timeout", TIMEOUT))
+        stop = StopSpec(detach, s.get("after"), _number(s.get("watch", WATCH), "stop.watch"),
+                        None if timeout is None else _number(timeout, "stop.timeout"))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"[stop]: {exc}") from None
     return Layout(bodies, contacts, stop)
