@@ -459,6 +459,31 @@ def planar_vs_3d(repeat):
     return out
 
 
+def coated(sizes=(10, 100, 1000), steps=40, v0=0.5):
+    """The coated scene (a carrier with N APIs, 3-D, SJKR Bo 500, CDT) on the NumPy path:
+    its contacts after the scene's broad phase, the build time, and the seconds per fixed
+    step and per contact-step over ``steps`` steps of its impact (one batch member)."""
+    from granucoh.integrators import FixedStep
+
+    out = {}
+    for n in sizes:
+        start = time.perf_counter()
+        model = Scene.paper("coated", "sjkr", 500.0, v0=v0, apis=n, planar=False).model()
+        built = time.perf_counter() - start
+        stepper = FixedStep(kernel="numpy")
+        carry = stepper.start(model, False)
+        start = time.perf_counter()
+        for _ in range(steps):
+            carry = stepper.step(model, carry, math.inf)
+        seconds = (time.perf_counter() - start) / steps
+        contacts = len(model.system.contacts)
+        out[str(n)] = {"apis": n, "bodies": len(model.system.bodies), "contacts": contacts,
+                       "build_seconds": built, "seconds_per_step": seconds,
+                       "seconds_per_contact_step": seconds / contacts,
+                       "dt": carry.settings["dt"]}
+    return out
+
+
 def profile():
     model = Scene.paper("wall", "sjkr", 500.0, v0=np.full(1024, 0.1), watch=3.0).model()
     prof = cProfile.Profile()
@@ -540,7 +565,8 @@ def main(argv=None):
                 "table3_compiled": lambda: table3_compiled(ns.repeat),
                 "fraction_dem": fraction_dem,
                 "event_driven": lambda: event_driven_vs_verlet(1),
-                "map": map_1000}
+                "map": map_1000, "coated": coated}
+    heavy = ("coated",)  # minutes: run with --only
     if ns.only:
         chosen = ns.only.split(",")
         unknown = sorted(set(chosen) - set(sections))
@@ -548,6 +574,8 @@ def main(argv=None):
             p.error(f"--only {','.join(unknown)}: expected sections among "
                     f"{', '.join(sections)}")
         sections = {k: sections[k] for k in chosen}
+    else:
+        sections = {k: f for k, f in sections.items() if k not in heavy}
     got = {name: sections[name]() for name in steps(sections, "benchmarks", "section",
                                                       ns.no_progress)}
     if ns.only:

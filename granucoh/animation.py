@@ -112,7 +112,7 @@ class _Frames:
                    if bool(np.asarray(result.detached)) else "stays attached")
         from . import scenes
 
-        spin = (scenes.searched(scene.kind) or {}).get("unit") == "rad/s"
+        spin = (scenes.searched(scene) or {}).get("unit") == "rad/s"
         speed = (f"omega = {float(scene.v0):g} rad/s" if spin else
                  f"v0 = {float(scene.v0):g} m/s")
         self.head = (f"{scene.kind} scene, {scene.cohesion.name}, rolling {scene.rolling.name}, "

@@ -360,7 +360,7 @@ SCENE_DEFAULTS = {
     "rolling_friction": None, "api_radius": 5.0e-6, "carrier_radius": 100.0e-6,
     "material": None, "gravity": False, "conventions": "paper", "law_options": None,
     "materials": None, "pairs": None, "alpha_deg": 0.0, "phi_deg": 0.0, "spin": (0.0, 0.0, 0.0),
-    "surface_energy": None,
+    "surface_energy": None, "apis": 1,
 }
 #: The integrator part: name, the fixed step's dt (None: "auto"), solve_ivp's method and rtol.
 INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8,
@@ -482,7 +482,7 @@ def _paper_arguments(s: dict) -> dict:
                 restitution=s["restitution"], static_friction=s["friction"],
                 rolling_friction=s["rolling_friction"], gravity=s["gravity"],
                 contact=s["contact"], conventions=s["conventions"],
-                law_options=dict(s["law_options"] or {}))
+                law_options=dict(s["law_options"] or {}), apis=s["apis"])
 
 
 def make_integrator(integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
@@ -588,14 +588,13 @@ def _file_settings(path, options: dict, tables: tuple) -> tuple:
 
 
 def _file_result(sc, path) -> dict:
-    from .scenes.bodies import summary
+    from .scenes.bodies import searched_words, summary
 
     info = summary(sc)
     return {"granucoh_version": version(), "scene": sc.kind, "scene_file": str(path),
             "law": info["law"], "bond": info["bond"], "contact": sc.contact.name,
             "rolling": sc.rolling.name, "conventions": sc.conventions.name,
-            "searched": {"name": "escape velocity", "symbol": "v_e", "key": "escape_velocity",
-                         "unit": "m/s", "body": info["body"]}, "layout": info}
+            "searched": searched_words(sc), "layout": info}
 
 
 def _escape_file(path, progress, options: dict) -> dict[str, Any]:
@@ -666,6 +665,8 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     searched = s.get("searched") or scenes.searched(s["scene"])
     if searched is not None:
         written["searched"] = searched
+    if res.bonds is not None and len(res.bonds) > 1:  # each bond's break, and the count
+        written.update(bonds=res.bonds, broken=int(res.broken), bonds_total=len(res.bonds))
     inputs = ({"scene_file": str(path)} if path is not None else _scene_inputs(sc, s))
     return _plain({
         "granucoh_version": version(), "scene": s["scene"], "law": s["law"], "bond": s["bond"],

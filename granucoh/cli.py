@@ -217,6 +217,9 @@ def _add_dem_options(p: argparse.ArgumentParser) -> None:
                    help="oblique scene: the carrier's initial angular velocity in rad/s (the "
                         "API co-rotating); sphere scene: the sphere's; y is normal to the "
                         "plane of incidence")
+    p.add_argument("--apis", type=_count("--apis", 5000), default=1, metavar="N",
+                   help="coated scene: the number of APIs on the carrier, on a Fibonacci "
+                        "lattice (default 1)")
     p.add_argument("--radius", type=_number("--radius", within=RADIUS_RANGE, unit="m"),
                    metavar="M", help="sphere scene: the sphere's radius in m (default the "
                                      "API's, 5e-6; the same as --api-radius there)")
@@ -274,7 +277,7 @@ def _unused_rolling(ns: argparse.Namespace) -> None:
 def _dem_args(ns: argparse.Namespace) -> dict[str, Any]:
     _unused_rolling(ns)
     return dict(scene=ns.scene, law=ns.law, bond=ns.bond, surface_energy=ns.surface_energy,
-                theta_deg=ns.theta,
+                theta_deg=ns.theta, apis=ns.apis,
                 alpha_deg=ns.alpha, phi_deg=ns.phi, spin=ns.spin,
                 rolling=ns.rolling, restitution=ns.restitution, friction=ns.friction,
                 rolling_friction=ns.rolling_friction, integrator=ns.integrator, dt=ns.dt,
@@ -292,7 +295,7 @@ def _radius(ns: argparse.Namespace) -> float:
         return API_RADIUS if ns.api_radius is None else ns.api_radius
     from . import scenes
 
-    if "body" not in (scenes.searched(ns.scene) or {}):  # a scene of one named sphere
+    if not (scenes.searched(ns.scene) or {}).get("one_sphere"):  # a scene of one sphere
         raise ValueError(f"--radius is the sphere scene's sphere radius; the {ns.scene} "
                          "scene's particles take --api-radius and --carrier-radius")
     if ns.api_radius is not None:
@@ -692,6 +695,11 @@ def _print_simulate(result: dict) -> None:
           f"run ended at "
           f"t = {result['end_time']:.4g} s ({result['stop_reason']}); energy drift "
           f"{result['energy_drift']:.2g}")
+    if "bonds" in result:
+        times = [b["break_time"] for b in result["bonds"].values() if b["broken"]]
+        print(f"  bonds broken: {result['broken']} of {result['bonds_total']}"
+              + (f", the first at t = {min(times):.4g} s, the last at t = {max(times):.4g} s"
+                 if times else ""))
     print(f"  histories: {result['csv']}" + (f", plot: {result['plot']}" if result["plot"] else ""))
     if "vtk" in result:
         print(f"  ParaView: {result['vtk']['collection']} ({result['vtk']['frames']} frames)")

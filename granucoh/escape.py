@@ -293,7 +293,7 @@ def _hold_bracket(scene, integrator, lo, hi, max_expand, used, rows=2):
         if attempt == max_expand:
             from . import scenes
 
-            words = scenes.searched(scene.kind) or {}
+            words = scenes.searched(scene) or {}
             who = f"the {words.get('body', 'API')}"
             raise BracketError(
                 f"the bracket does not hold after {max_expand} widenings: at v0 = "
@@ -467,7 +467,7 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
     from . import scenes
 
     result = run.finish(integ, lo, hi, levels if estimate else 0, method)
-    quantity = scenes.searched(scene.kind)
+    quantity = scenes.searched(scene)
     return result if quantity is None else attrs.evolve(result, quantity=quantity)
 
 

@@ -87,7 +87,7 @@ def plot_histories(result, model, path, index: tuple = ()):
     s = model.scene
     from . import scenes
 
-    words = scenes.searched(s.kind) or {}
+    words = scenes.searched(s) or {}
     outcome = (words.get("happened", "detached") if bool(np.asarray(result.detached)[index])
                else words.get("not_happened", "stays attached"))
     law, body = s.cohesion.name, words.get("body", "API")

@@ -265,6 +265,15 @@ def _angle(instance, attribute, value):
                   "negative above the equator)")
 
 
+def _check_apis(scene) -> None:
+    most = getattr(scene.builder(), "MAX_APIS", None)
+    n = scene.apis
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= (most or 1):
+        raise ValueError(f"apis must be a whole number in [1, {most}], got {n!r}" if most
+                         else f"apis = {n!r}: the {scene.kind} scene has one API; the coated "
+                         "scene takes more")
+
+
 @attrs.frozen
 class Scene:
     """A carrier with one adhered API particle, impacting (or not) a wall.
@@ -314,6 +323,9 @@ class Scene:
         (rad, 0 in the plane of incidence on the side the carrier slides towards) and the
         carrier's initial angular velocity (wx, wy, wz) in rad/s, the API co-rotating.
         The other scenes ignore them.
+    apis : int
+        The coated scene's number of APIs on the carrier (1 in every other scene; the
+        scene module's ``MAX_APIS`` the most).
     layout : granucoh.scenes.bodies.Layout, optional
         The bodies scene's bodies, contacts and stop rule (``kind="bodies"`` only; see
         :mod:`granucoh.scenes.bodies` and :meth:`Scene.bodies`).
@@ -359,8 +371,10 @@ class Scene:
     conventions: Conventions = attrs.field(default=PAPER, converter=conventions_get,
                                            kw_only=True)
     layout: Any = attrs.field(default=None, kw_only=True)
+    apis: int = attrs.field(default=1, kw_only=True)
 
     def __attrs_post_init__(self) -> None:
+        _check_apis(self)
         if self.watch is not None:
             object.__setattr__(self, "watch", v.require_positive("watch", self.watch))
         # Validate coefficient overrides through Material's validators.

@@ -243,10 +243,31 @@ def _ready(kernel) -> bool:
     return getattr(kernel.module, "_granucoh_compiled", False) or kernel.module.READY.exists()
 
 
+#: The most contacts a compiled kernel is written out for: it holds every contact's state
+#: and the rolling coupling of every pair of contacts in its own variables.
+MAX_CONTACTS = 16
+
+
+def structure_why_not(model) -> str | None:
+    """Why the structure of ``model`` (its contacts and stop rule) does not run compiled,
+    before any kernel is generated (None: it may)."""
+    n = len(model.system.contacts)
+    if n > MAX_CONTACTS:
+        return (f"its {n} contacts are more than the compiled kernel is written out for "
+                f"({MAX_CONTACTS}); NumPy runs any number")
+    if model.stop.mode != "first":
+        return (f"its stop rule's mode {model.stop.mode!r} runs on NumPy (the compiled "
+                "kernel's event is the first break)")
+    return None
+
+
 def laws_why_not(model) -> str | None:
     """Why the laws of ``model`` cannot run compiled (None: they can)."""
     from ..jit.values import NotCompilable
 
+    structure = structure_why_not(model)
+    if structure is not None:
+        return structure
     if _BROKEN:
         return f"numba is installed but does not load ({_BROKEN[0]})"
     if not available():
@@ -291,6 +312,8 @@ def worth_it(stepper, model) -> bool:
     if not available():
         return False
     work = work_of(stepper, model)  # (checks a step per member against the batch)
+    if structure_why_not(model) is not None:
+        return True  # the reason is given by why_not, once
     if _EAGER or _EAGER_HERE.get():
         return True
     if not loaded() and work < AUTO_WORK:
@@ -550,6 +573,8 @@ class FastRates:
             return None, "a recorded run's power integrals are the NumPy ledger's"
         if not available() or not _numba_loads():
             return None, laws_why_not(model)
+        if len(model.system.contacts) > MAX_CONTACTS:  # its stop rule is the driver's
+            return None, structure_why_not(model)
         try:
             kernel = rates_kernel_for(model, slots)
         except NotCompilable as exc:

@@ -132,11 +132,20 @@ class Outcome:
         self.break_overlap = np.stack([np.broadcast_to(
             system.contacts[i].model.normal.break_overlap(), shape).astype(float)
             for i in self.detach]) if self.detach else np.zeros((0, *shape))
+        self.every = stop.mode == "all"
+        # every bond (a contact keeping a bond flag): whether and when it first broke
+        self.tracked = tuple(n for n, c in enumerate(system.contacts) if c.model.track_bond)
+        self.roles = tuple(system.contacts[n].role for n in self.tracked)
+        self.tracked_break = [np.broadcast_to(system.contacts[n].model.normal.break_overlap(),
+                                              shape).astype(float) for n in self.tracked]
+        self.broken = np.zeros((len(self.tracked), *shape), bool)
+        self.break_time = np.full((len(self.tracked), *shape), np.nan)
         self._limit = None
         self._remember(carry)
 
     def _remember(self, carry: Carry) -> None:
         self.prev_t = carry.t
+        self.prev_tracked = [carry.overlap[n] for n in self.tracked]
         if self.detach:
             self.prev_overlap = [carry.overlap[i] for i in self.detach]
         if self.watched is not None:
@@ -147,7 +156,10 @@ class Outcome:
         nobody)."""
         t, t0 = carry.t, self.prev_t
         self._finished = None
-        if self.detach:
+        self._bonds(carry, t, t0)
+        if self.every:
+            self._all_broken(t)
+        elif self.detach:
             bonded = [carry.bonded[i] for i in self.detach]
             held = bonded[0] if len(bonded) == 1 else np.logical_and.reduce(bonded)
             if not (held | self.done).all():  # someone running has just come off
@@ -177,6 +189,26 @@ class Outcome:
         self._remember(carry)
         return self._finished
 
+    def _bonds(self, carry: Carry, t, t0) -> None:
+        """Every bond's first break, at the driver's interpolation of where in the step."""
+        for k, n in enumerate(self.tracked):
+            new = ~np.asarray(carry.bonded[n]) & ~self.broken[k] & ~self.done
+            if new.any():
+                frac = detach_fraction(self.prev_tracked[k], carry.overlap[n],
+                                       self.tracked_break[k])
+                self.break_time[k] = np.where(new, t0 + frac * (t - t0), self.break_time[k])
+                self.broken[k] = self.broken[k] | new
+
+    def _all_broken(self, t) -> None:
+        """Mode "all": the event is the last of the detach bonds to break."""
+        rows = [self.tracked.index(i) for i in self.detach]
+        new = np.logical_and.reduce([self.broken[k] for k in rows]) & ~self.done
+        if new.any():
+            last = np.max(np.stack([self.break_time[k] for k in rows]), axis=0)
+            self.detach_time = np.where(new, last, self.detach_time)
+            self.detached = self.detached | new
+            self._finish(new, t, "detached")
+
     def _finish(self, new, t, why) -> None:
         self.reason = np.where(new, why, self.reason)
         self.end = np.where(new, t, self.end)
@@ -195,13 +227,26 @@ class Outcome:
         for name in self.PER_MEMBER:
             setattr(sub, name, getattr(self, name).reshape(-1)[keep])
         sub.break_overlap = self.break_overlap.reshape(len(self.detach), self.done.size)[:, keep]
+        size = (len(self.tracked), self.done.size)
+        sub.broken = self.broken.reshape(size)[:, keep]
+        sub.break_time = self.break_time.reshape(size)[:, keep]
+        sub.tracked_break = [b.reshape(-1)[keep] for b in self.tracked_break]
         sub.all_done, sub._limit = False, None
         sub._remember(carry)
         return sub
 
     def results(self) -> dict:
-        """The per-member results, flat."""
-        return {name: getattr(self, name).reshape(-1) for name in self.PER_MEMBER}
+        """The per-member results, flat (a bond's as ``broken/K`` and ``break_time/K``)."""
+        out = {name: getattr(self, name).reshape(-1) for name in self.PER_MEMBER}
+        for k in range(len(self.tracked)):
+            out[f"broken/{k}"] = self.broken[k].reshape(-1)
+            out[f"break_time/{k}"] = self.break_time[k].reshape(-1)
+        return out
+
+    def bonds(self, r: dict) -> dict:
+        """Per bond by role, from gathered :meth:`results`: broken, break_time."""
+        return {role: {"broken": r[f"broken/{k}"], "break_time": r[f"break_time/{k}"]}
+                for k, role in enumerate(self.roles)}
 
     def t_limit(self) -> float:
         """The earliest stop time of a member still running (s)."""
@@ -404,7 +449,7 @@ def _run_batch(stepper, model, record: bool, progress=None):
     r = members.gather(outcome)
     return RunResult(r["detached"], r["detach_time"], r["end"], r["leave"],
                      r["reason"].astype(str), r["tau"], carry.settings,
-                     carry.evaluations or carry.steps, trajectory)
+                     carry.evaluations or carry.steps, trajectory, outcome.bonds(r))
 
 
 def run(stepper, model, record: bool = False, progress=None) -> RunResult:
@@ -424,10 +469,13 @@ def run(stepper, model, record: bool = False, progress=None) -> RunResult:
         return np.array([np.asarray(getattr(r, key)).item() for r in results]).reshape(shape)
 
     trajectories = [r.trajectory for r in results] if record else None
+    bonds = {role: {key: np.array([np.asarray(r.bonds[role][key]).item() for r in results])
+                    .reshape(shape) for key in ("broken", "break_time")}
+             for role in results[0].bonds} if results[0].bonds is not None else None
     return RunResult(gather("detached"), gather("detach_time"), gather("end_time"),
                      gather("leave_time"), gather("reason").astype(str),
                      gather("characteristic_time"), results[0].integrator,
-                     int(sum(r.work for r in results)), trajectories)
+                     int(sum(r.work for r in results)), trajectories, bonds)
 
 
 _POOLS: dict = {}

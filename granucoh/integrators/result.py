@@ -159,16 +159,31 @@ class RunResult:
     integrator: dict[str, Any]
     work: int  # steps (fixed step) or right-hand-side evaluations (event driven)
     trajectory: Trajectory | None = None
+    #: per bond (a contact that keeps a bond flag), by role: whether it broke during the
+    #: run and when it first did (s, NaN: never), arrays of the batch shape; None where
+    #: the path does not report them (the compiled kernel reports the stop rule's event)
+    bonds: dict[str, dict[str, np.ndarray]] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain Python, JSON-ready: the outcome per member, the settings and the work (the
         trajectory, if any, by :meth:`Trajectory.to_dict`)."""
         from ..results import plain
 
-        return plain({"detached": self.detached, "detach_time": self.detach_time,
-                      "end_time": self.end_time, "leave_time": self.leave_time,
-                      "reason": self.reason, "characteristic_time": self.characteristic_time,
-                      "integrator": self.integrator, "work": self.work})
+        out = {"detached": self.detached, "detach_time": self.detach_time,
+               "end_time": self.end_time, "leave_time": self.leave_time,
+               "reason": self.reason, "characteristic_time": self.characteristic_time,
+               "integrator": self.integrator, "work": self.work}
+        if self.bonds is not None:
+            out["bonds"] = self.bonds
+        return plain(out)
+
+    @property
+    def broken(self):
+        """How many of the bonds broke during the run, per member (None: not reported)."""
+        if self.bonds is None:
+            return None
+        return sum((np.asarray(b["broken"], dtype=int) for b in self.bonds.values()),
+                   np.zeros(np.shape(self.detached), dtype=int))
 
     def to_pandas(self):
         """One row per batch member: detached, detach/end/leave time (s), reason, tau."""

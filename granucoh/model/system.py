@@ -150,9 +150,24 @@ class System:
     def inertia(self) -> np.ndarray:
         return _per_body([self.bodies[i].inertia for i in self.free], self.batch_shape)
 
+    @functools.cached_property
+    def _roles(self) -> dict[str, int]:
+        out: dict[str, int] = {}
+        for n, c in enumerate(self.contacts):
+            out.setdefault(c.role, n)
+        return out
+
     def index(self, role: str) -> int | None:
-        """Index of the contact with ``role``, or None."""
-        return next((n for n, c in enumerate(self.contacts) if c.role == role), None)
+        """Index of the (first) contact with ``role``, or None."""
+        return self._roles.get(role)
+
+    @functools.cached_property
+    def _names(self) -> dict[str, int]:
+        return {b.name: n for n, b in enumerate(self.bodies)}
+
+    def body_index(self, name: str) -> int:
+        """Index of the body called ``name``."""
+        return self._names[name]
 
     def contact(self, role: str) -> Contact:
         n = self.index(role)
@@ -298,6 +313,13 @@ class System:
         inv = [self.inv_inertia[b, 0] for b in range(len(self.free))]
         key = [constraints.order_key(inv[i], inv[j] if j >= 0 else 0.0)
                for i, j in zip(first, second)]
+        if self.space.name == "spatial":  # its sweeps over the bodies read A's diagonal only
+            a = []
+            for c in range(len(self.contacts)):
+                own = [[0.0]]
+                constraints.coupling([first[c]], [second[c]], inv, own)
+                a.append({c: own[0][0]})
+            return first, second, key, a
         a = [[0.0] * len(self.contacts) for _ in self.contacts]
         constraints.coupling(first, second, inv, a)
         return first, second, key, a

@@ -7,7 +7,7 @@ A scene module defines ``NAME`` (str), ``SUMMARY`` (one line),
 initial state, stop rule, scales); optionally ``deck_start(scene)``, where
 the bodies start in another code's input script (:mod:`granucoh.export`; the
 wall scene has it). The built-in ones (``wall``,
-``impulsive``, ``slide``, ``oblique``, ``spin``, ``spin_steady``, ``sphere``, ``head_on``, and ``bodies``, the general scene of bodies, contacts and a stop
+``impulsive``, ``slide``, ``oblique``, ``spin``, ``spin_steady``, ``sphere``, ``head_on``, ``coated``, and ``bodies``, the general scene of bodies, contacts and a stop
 rule given as data) come in through the same ``granucoh`` entry point
 as the built-in laws; a plugin returns its scene modules from the hook
 ``granucoh_register_scenes``, and :func:`register` adds one at run time.
@@ -24,7 +24,7 @@ __all__ = ["Model", "Scales", "StopRule", "register", "get", "names", "searched"
            "check_builder"]
 
 BUILTIN = ("wall", "impulsive", "slide", "oblique", "spin", "spin_steady", "sphere",
-           "head_on", "bodies")
+           "head_on", "coated", "bodies")
 _EXTRA: dict[str, Any] = {}
 
 
@@ -68,7 +68,14 @@ def names() -> list[str]:
     return sorted(_all())
 
 
-def searched(name: str) -> dict | None:
-    """What a scene's search varies when it is not an impact speed (its module's SEARCHED:
-    name, symbol, key, unit; the spin scenes' spin rate), or None."""
-    return getattr(get(name), "SEARCHED", None)
+def searched(scene) -> dict | None:
+    """What a scene's search finds when it is not the escape velocity of an impact speed
+    (its module's SEARCHED: name, symbol, key, unit and the words of its event; the spin
+    scenes' spin rate, the sphere scene's sticking velocity), or None. ``scene``: a scene's
+    name, or a :class:`~granucoh.scene.Scene`, whose module may say it per scene
+    (``searched_words(scene)``: the bodies scene's, from its stop rule)."""
+    if isinstance(scene, str):
+        return getattr(get(scene), "SEARCHED", None)
+    module = scene.builder()
+    words = getattr(module, "searched_words", None)
+    return words(scene) if words is not None else getattr(module, "SEARCHED", None)

@@ -26,6 +26,10 @@ __all__ = ["Model", "StopRule", "Scales", "standard_bodies", "make_contact", "ma
            "hertz_impact_time", "hertz_max_overlap", "normal_period", "overlap_under_load"]
 
 
+#: How the breaks of a stop rule's bonds make its event (:class:`StopRule`).
+STOP_MODES = ("first", "all")
+
+
 @attrs.frozen
 class StopRule:
     """When a run ends, in the scene's characteristic time tau (``Scales.time``).
@@ -36,13 +40,21 @@ class StopRule:
     contact whose end starts the watch clock (the carrier leaving the wall);
     None: the clock starts at t = 0. The run ends ``watch`` tau after that, or
     ``timeout`` tau after the start if the contact never ends (None: no
-    separate time-out).
+    separate time-out). ``mode``: ``"first"`` — the first break of the ``detach`` bonds
+    is the event and ends the run; ``"all"`` — the event is the last of them to break
+    (every one broken), and the run goes on through the earlier breaks.
     """
 
     detach: str | tuple[str, ...] | None
     watch_after: str | None
     watch: float
     timeout: float | None = None
+    mode: str = attrs.field(default="first", kw_only=True)
+
+    def __attrs_post_init__(self) -> None:
+        if self.mode not in STOP_MODES:
+            raise ValueError(f"stop mode must be one of {', '.join(map(repr, STOP_MODES))}, "
+                             f"got {self.mode!r}")
 
     @property
     def detach_roles(self) -> tuple[str, ...]:

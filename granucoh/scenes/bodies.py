@@ -48,15 +48,17 @@ from __future__ import annotations
 
 import functools
 import math
+from types import SimpleNamespace
 
 import attrs
 import numpy as np
 
 from .. import _validate as v
+from ..laws.base import CohesionLaw
 from ..materials import PAIR_COEFFICIENTS, RADIUS_RANGE, Material, Particle
 from ..model.system import Body, System
 from ..model.vectors import space
-from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
+from .base import (STOP_MODES, Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
                    make_state, normal_period)
 
 NAME = "bodies"
@@ -173,7 +175,8 @@ class ContactSpec:
     """A contact of the layout, between two bodies by name (``"wall"``: the wall). Its name
     is its role. ``law``: its cohesion law (None: contact and rolling only), with one of
     ``bond`` (on the pair's lighter body), ``surface_energy`` (J/m^2, per surface) or
-    ``pull_off_force`` (N), and ``law_options``; ``coefficients``: the pair's own
+    ``pull_off_force`` (N), and ``law_options`` (or a built law, which has them);
+    ``coefficients``: the pair's own
     restitution, static_friction, rolling_friction; ``bonded``: the contact starts bonded
     (default: where it has a cohesion law)."""
 
@@ -202,6 +205,12 @@ class ContactSpec:
         if unknown:
             raise ValueError(f"{who}: unknown strength {unknown[0]!r}; expected one of "
                              f"{', '.join(STRENGTHS)}")
+        if self.built and not isinstance(self.law, CohesionLaw):
+            raise ValueError(f"{who}: law must be a cohesion law's name or a built cohesion "
+                             f"law, got {type(self.law).__name__}")
+        if self.built and (self.strength or self.law_options):
+            raise ValueError(f"{who}: a built cohesion law carries its strength and options; "
+                             "give them to the law, not the contact")
         if self.law is None and (self.strength or self.law_options):
             raise ValueError(f"{who}: {(given or sorted(self.law_options))[0]} needs law, the "
                              "contact's cohesion law")
@@ -209,24 +218,54 @@ class ContactSpec:
             raise ValueError(f"{who}: give one of {', '.join(STRENGTHS)}, got {', '.join(given)}")
 
     @property
+    def built(self) -> bool:
+        """The law is a built :class:`~granucoh.laws.base.CohesionLaw` (Python only), used
+        as it is: its pair must be this contact's."""
+        return self.law is not None and not isinstance(self.law, str)
+
+    @property
+    def law_name(self) -> str | None:
+        return self.law.name if self.built else self.law
+
+    @property
     def starts_bonded(self) -> bool:
         return self.law is not None if self.bonded is None else self.bonded
 
 
+#: What a search on a bodies scene finds, by the stop rule's ``event``: the words of its
+#: results (the sphere scene's and the escape velocity's).
+EVENTS = {
+    "escape": {"name": "escape velocity", "symbol": "v_e", "key": "escape_velocity",
+               "unit": "m/s", "happened": "detached", "happens": "detaches",
+               "not_happened": "attached"},
+    "sticking": {"name": "sticking velocity", "symbol": "v_s", "key": "sticking_velocity",
+                 "unit": "m/s", "happened": "rebounded", "happens": "rebounds",
+                 "not_happened": "stuck"},
+}
+
+
 @attrs.frozen
 class StopSpec:
-    """When a run ends: at the first break of a contact in ``detach`` (roles; they must have
-    cohesion laws); ``watch`` tau after the contact ``after`` ends (None: after the start);
-    or ``timeout`` tau after the start (None: no separate time-out; default 50 with
-    ``after``)."""
+    """When a run ends: at the event of the bonds in ``detach`` (roles; they must have
+    cohesion laws) — with ``mode`` ``"first"`` the first of them to break, with ``"all"``
+    the last (every one broken); ``watch`` tau after the contact ``after`` ends (None: after
+    the start); or ``timeout`` tau after the start (None: no separate time-out; default 50
+    with ``after``). ``event``: what the searched speed is called — ``"escape"`` (a body
+    detaches: the escape velocity) or ``"sticking"`` (a sphere leaves the wall it would
+    stick to: the sticking velocity, Thornton & Ning's)."""
 
     detach: tuple = attrs.field(default=(), converter=tuple)
     after: str | None = None
     watch: float = attrs.field(default=WATCH, converter=float)
     timeout: float | None = attrs.field(default=TIMEOUT)
+    mode: str = attrs.field(default="first", validator=v.one_of(*STOP_MODES))
+    event: str = attrs.field(default="escape", validator=v.one_of(*EVENTS))
 
     def __attrs_post_init__(self) -> None:
         v.require_positive("stop.watch", self.watch)
+        if self.mode != "first" and not self.detach:
+            raise ValueError(f"stop.mode = {self.mode!r} is how the detach bonds' breaks make "
+                             "the event; give detach")
         if self.timeout is not None:
             object.__setattr__(self, "timeout", v.require_positive("stop.timeout",
                                                                    self.timeout))
@@ -234,7 +273,7 @@ class StopSpec:
     def rule(self) -> StopRule:
         detach = self.detach[0] if len(self.detach) == 1 else (self.detach or None)
         return StopRule(detach, self.after, self.watch,
-                        self.timeout if self.after is not None else None)
+                        self.timeout if self.after is not None else None, mode=self.mode)
 
 
 @attrs.frozen
@@ -267,11 +306,12 @@ class Layout:
                     raise ValueError(f"contact {c.name!r}: no body {body!r} (bodies: "
                                      f"{', '.join(names)}, and {WALL!r})")
         by_name = {b.name: b for b in self.bodies}
+        by_role = {c.name: c for c in self.contacts}
         for b in self.bodies:
             if b.on is None:
                 continue
             host = by_name.get(b.on)
-            bond = next((c for c in self.contacts if c.name == b.bond), None)
+            bond = by_role.get(b.bond)
             if host is None or host.on is not None:
                 raise ValueError(f"body {b.name!r}: on = {b.on!r} must name a body given by "
                                  "position")
@@ -282,7 +322,7 @@ class Layout:
             if role is not None and role not in roles:
                 raise ValueError(f"stop: no contact {role!r} (contacts: {', '.join(roles)})")
         for role in self.stop.detach:
-            if next(c for c in self.contacts if c.name == role).law is None:
+            if by_role[role].law is None:
                 raise ValueError(f"stop: detach = {role!r} names a contact without a "
                                  "cohesion law, which has no bond to break")
 
@@ -292,11 +332,15 @@ class Layout:
         with a cohesion law."""
         return list(self.stop.detach) or [c.name for c in self.contacts if c.law is not None]
 
+    @functools.cached_property
+    def _by_name(self) -> dict:
+        return {**{b.name: b for b in self.bodies}, **{c.name: c for c in self.contacts}}
+
     def body(self, name: str) -> BodySpec:
-        return next(b for b in self.bodies if b.name == name)
+        return self._by_name[name]
 
     def contact(self, name: str) -> ContactSpec:
-        return next(c for c in self.contacts if c.name == name)
+        return self._by_name[name]
 
 
 # --- the scene module -------------------------------------------------------------------
@@ -348,6 +392,9 @@ def cohesion_laws(scene, found: dict | None = None) -> dict:
     for c in scene.layout.contacts:
         if c.law is None:
             continue
+        if c.built:
+            out[c.name] = c.law
+            continue
         try:
             law_cls = get_law("cohesion", c.law)
             options, _ = _split_law_options(law_cls, scene.conventions, c.law_options)
@@ -372,10 +419,10 @@ def build(scene) -> Model:
     if any(c.between[1] == WALL for c in layout.contacts):
         bodies.append(Body(WALL, math.inf, math.inf, math.inf, fixed=True, kind="plane"))
     bodies = tuple(bodies)
-    detach = set(layout.stop.detach)
+    tracked = set(layout.stop.detach) | set(layout.bond_names)
     contacts = tuple(make_contact(scene, bodies, f"{c.between[0]}-{c.between[1]}", c.name,
                                   *c.between, found[c.name], laws.get(c.name),
-                                  track_bond=c.name in detach)
+                                  track_bond=c.name in tracked)
                      for c in layout.contacts)
     system = System(space(_planar(scene)), bodies, contacts, scene.gravity_value,
                     scene.batch_shape())
@@ -424,7 +471,7 @@ def _units(scene, system) -> tuple[dict, dict]:
 
 
 def _radius(system, name: str):
-    return next(b.radius for b in system.bodies if b.name == name)
+    return system.bodies[system.body_index(name)].radius
 
 
 def _geometry(scene, system):
@@ -585,25 +632,33 @@ def impact(model, v0) -> tuple:
 
 
 def default_bracket(scene):
-    """[v/4, 2 v] about an estimate of the first bond's escape speed: Eq. 24 at its body's
-    angle where it sits on a host (over that body's speed per unit v0), else the speed
-    whose kinetic energy on the lighter body is the cohesion energy."""
+    """[v/4, 2 v] about an estimate of the first bond's escape speed (mode "all": the
+    largest bond's): Eq. 24 at its body's angle where it sits on a host below its equator
+    (over that body's speed per unit v0), else the speed whose kinetic energy on the
+    lighter body is the cohesion energy."""
     from ..analytic import escape_velocity
 
     layout = scene.layout
     names = layout.bond_names
     if not names:
         return np.full(np.shape(scene.v0), 1e-4), np.full(np.shape(scene.v0), 1.0)
-    spec = layout.contact(names[0])
     found = pairs(scene)
-    pair, law = found[spec.name], cohesion_laws(scene, found)[spec.name]
-    body = next((b for b in layout.bodies if b.bond == spec.name), None)
-    if body is not None and spec.between[1] != WALL:
-        speed = _size(body.velocity or layout.body(body.on).velocity or (1.0, 0.0, 0.0))
-        est = escape_velocity(law, pair, body.theta) / (speed or 1.0)
-    else:
+    laws = cohesion_laws(scene, found)
+    hosted = {b.bond: b for b in layout.bodies if b.bond is not None}
+
+    def estimate(name):
+        spec = layout.contact(name)
+        pair, law = found[name], laws[name]
+        body = hosted.get(name)
+        if body is not None and spec.between[1] != WALL and body.theta >= 0:
+            speed = _size(body.velocity or layout.body(body.on).velocity or (1.0, 0.0, 0.0))
+            return escape_velocity(law, pair, body.theta) / (speed or 1.0)
         energy = np.asarray(law.cohesion_energy(pair), dtype=float)
-        est = np.where(energy > 0, np.sqrt(2.0 * np.abs(energy) / pair.lightest_mass), 1e-3)
+        return np.where(energy > 0, np.sqrt(2.0 * np.abs(energy) / pair.lightest_mass), 1e-3)
+
+    # the first bond's; the event of mode "all" is the last break: the largest of them
+    est = estimate(names[0]) if layout.stop.mode == "first" else _largest(
+        [estimate(name) for name in names])
     return 0.25 * est, 2.0 * est
 
 
@@ -612,7 +667,7 @@ def default_bracket(scene):
 _BODY_KEYS = ("like", "radius", "position", "on", "theta_deg", "phi_deg", "bond",
               "velocity", "spin", "fixed", *BODY_MATERIAL_KEYS)
 _CONTACT_KEYS = ("between", "law", "law_options", "bonded", *STRENGTHS, *PAIR_COEFFICIENTS)
-_STOP_KEYS = ("detach", "after", "watch", "timeout")
+_STOP_KEYS = ("detach", "after", "watch", "timeout", "mode", "event")
 
 
 def _table(where: str, value, keys) -> dict:
@@ -663,21 +718,82 @@ def layout_from_table(data: dict) -> Layout:
                 bonded=t.get("bonded")))
         except (TypeError, ValueError) as exc:
             raise ValueError(f"[contacts.{name}]: {exc}") from None
+    coats = _coats(data.get("coat") or {}, bodies)
+    for specs, more, _ in coats.values():
+        bodies += specs
+        contacts += more
     s = _table("stop", data.get("stop") or {}, _STOP_KEYS)
     detach = s.get("detach", ())
     detach = (detach,) if isinstance(detach, str) else detach
     if not isinstance(detach, (list, tuple)) or not all(isinstance(d, str) for d in detach):
         raise ValueError(f"[stop] detach must be a contact's name or a list of them, got "
                          f"{detach!r}")
+    detach = [bond for d in detach for bond in (coats[d][2] if d in coats else [d])]
     if not isinstance(s.get("after", ""), str):
         raise ValueError(f"[stop] after must be a contact's name, got {s['after']!r}")
     timeout = s.get("timeout", TIMEOUT)
     try:
         stop = StopSpec(detach, s.get("after"), _number(s.get("watch", WATCH), "stop.watch"),
-                        None if timeout is None else _number(timeout, "stop.timeout"))
+                        None if timeout is None else _number(timeout, "stop.timeout"),
+                        s.get("mode", "first"), s.get("event", "escape"))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"[stop]: {exc}") from None
     return Layout(bodies, contacts, stop)
+
+
+_COAT_KEYS = ("on", "count", "like", "radius", "theta_max_deg", "law", "law_options", "wall",
+              "touching", *BODY_MATERIAL_KEYS, *STRENGTHS, *PAIR_COEFFICIENTS)
+
+
+def _coats(tables: dict, specs: list) -> dict:
+    """Per ``[coat.NAME]`` table: (its APIs' bodies, their contacts, their bonds' names) —
+    ``count`` APIs on the Fibonacci lattice of the body ``on`` down to ``theta_max_deg``
+    below its equator (:func:`granucoh.scenes.coated.coat`; which pairs can meet, judged at
+    touching distance from the host: the bonds' laws are built later)."""
+    from ..materials import Particle
+    from . import coated
+
+    if not isinstance(tables, dict):
+        raise ValueError(f"[coat] must hold [coat.NAME] tables, got {tables!r}")
+    hosts = {b.name: b for b in specs}
+    defaults = {"api": Particle.api(), "carrier": Particle.carrier()}
+    out = {}
+    for name, t in tables.items():
+        where = f"coat.{name}"
+        t = _table(where, t, _COAT_KEYS)
+        host = hosts.get(t.get("on"))
+        if host is None or host.position is None:
+            raise ValueError(f"[{where}] on must name a body given by position, got "
+                             f"{t.get('on')!r}")
+        count = t.get("count")
+        if isinstance(count, bool) or not isinstance(count, int) or \
+                not 1 <= count <= coated.MAX_APIS:
+            raise ValueError(f"[{where}] count must be a whole number in [1, "
+                             f"{coated.MAX_APIS}], got {count!r}")
+        lowest = _number(t.get("theta_max_deg", 90.0), f"{where}.theta_max_deg")
+        if not -90.0 < lowest <= 90.0:
+            raise ValueError(f"[{where}] theta_max_deg must be in (-90, 90], got {lowest:g}")
+        for key in ("wall", "touching"):
+            if not isinstance(t.get(key, True), bool):
+                raise ValueError(f"[{where}] {key} must be true or false, got {t[key]!r}")
+        like = t.get("like", "api")
+        api = {"like": like, "radius": t.get("radius"),
+               "material": {k: t[k] for k in BODY_MATERIAL_KEYS if k in t}}
+        try:
+            api_radius = BodySpec("probe", position=(0, 0, 0), **api).particle(
+                SimpleNamespace(**defaults)).radius
+            host_radius = host.particle(SimpleNamespace(**defaults)).radius
+            bond = {"law": t.get("law"), "strength": {k: t[k] for k in STRENGTHS if k in t},
+                    "law_options": t.get("law_options") or {},
+                    "coefficients": {k: t[k] for k in PAIR_COEFFICIENTS if k in t}}
+            places = coated.lattice(count, math.sin(math.radians(lowest)))
+            out[name] = coated.coat(name, host.name, host.position[2], host_radius,
+                                    api_radius, places, api, bond,
+                                    {} if t.get("wall", True) else None,
+                                    {} if t.get("touching", True) else None)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"[{where}]: {exc}") from None
+    return out
 
 
 def _number(value, where: str) -> float:
@@ -688,7 +804,7 @@ def _number(value, where: str) -> float:
 
 _SCENE_KEYS = ("kind", "contact", "rolling", "conventions", "gravity", "planar")
 _WALL_KEYS = ("youngs_modulus", "poisson_ratio")
-_FILE_TABLES = ("scene", "bodies", "contacts", "stop", "wall", "search")
+_FILE_TABLES = ("scene", "bodies", "contacts", "coat", "stop", "wall", "search")
 
 
 def scene_from_table(data: dict, source: str = "<string>"):
@@ -727,6 +843,20 @@ def load(path):
     return scene_from_table(parse(read_text(path), str(path)), str(path))
 
 
+def searched_words(scene) -> dict:
+    """What a search on this scene finds (:data:`EVENTS` by its stop rule's event; with
+    mode "all", of every bond) and the body it speaks of: the first detaching bond's
+    first body."""
+    stop = scene.layout.stop
+    words = dict(EVENTS[stop.event])
+    names = scene.layout.bond_names
+    words["body"] = scene.layout.contact(names[0]).between[0] if names else "body"
+    if stop.mode == "all":
+        words.update(name=f"{words['name']} of every bond", body="every bonded body",
+                     happened=f"all {words['happened']}")
+    return words
+
+
 def summary(scene) -> dict:
     """What a result reports of a bodies scene: the first detaching bond's contact, law and
     Bond number (on its pair's lighter body), and every contact's bodies and law."""
@@ -736,13 +866,13 @@ def summary(scene) -> dict:
     names = layout.bond_names
     found = pairs(scene)
     laws = cohesion_laws(scene, found)
-    out = {"contacts": {c.name: {"between": list(c.between), "law": c.law}
+    out = {"contacts": {c.name: {"between": list(c.between), "law": c.law_name}
                         for c in layout.contacts},
            "detach": list(layout.stop.detach), "law": None, "bond": None, "body": None}
     if names:
         c = layout.contact(names[0])
         given = c.strength.get("bond")  # as given, else the one its strength gives
-        out.update(law=c.law, body=c.between[0], bond=float(given) if given is not None
+        out.update(law=c.law_name, body=c.between[0], bond=float(given) if given is not None
                    else float(bond_number(laws[c.name].reference_force(found[c.name]),
                                           found[c.name])))
     return out

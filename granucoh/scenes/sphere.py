@@ -45,7 +45,7 @@ WITHOUT_COHESION = True
 SEARCHED = {"name": "sticking velocity", "symbol": "v_s", "key": "sticking_velocity",
             "unit": "m/s", "happened": "rebounded", "happens": "rebounds",
             "not_happened": "stuck to the wall",
-            "body": "sphere"}
+            "body": "sphere", "one_sphere": True}
 #: The run ends this many tau after the start if the sphere has not left the wall.
 WATCH = 4.0
 
