@@ -543,19 +543,51 @@ def _search(sc, integrator: dict, q: dict, progress) -> tuple:
                                        progress=progress)
 
 
-def escape(progress=None, **options: Any) -> dict[str, Any]:
+def _each_bond(sc, integrator: dict, q: dict, progress) -> dict:
+    """Per bond of a scene of several (the coated scene, a bodies scene): the escape
+    velocity of that bond alone — the search of the same bodies whose stop rule's event is
+    that bond's break — with its error estimate, bracket and place on its host."""
+    import attrs as _attrs
+
+    from .scenes import bodies
+
+    to_bodies = getattr(sc.builder(), "as_bodies", None)  # a preset written as bodies
+    scene = sc if sc.kind == bodies.NAME else to_bodies(sc) if to_bodies else None
+    if scene is None or len(scene.layout.bond_names) < 2:
+        raise ValueError(f"each_bond: the {sc.kind} scene has one bond; each_bond is for a "
+                         "scene of several (the coated scene, a bodies scene file)")
+    layout = scene.layout
+    hosted = {b.bond: b for b in layout.bodies if b.bond is not None}
+    out = {}
+    for name in layout.bond_names:
+        stop = _attrs.evolve(layout.stop, detach=(name,), mode="first")
+        one = _attrs.evolve(scene, layout=_attrs.evolve(layout, stop=stop))
+        _, res = _search(one, integrator, q, progress)
+        body = hosted.get(name)
+        out[name] = {k: res.as_dict()[k] for k in ("escape_velocity", "error_estimate",
+                                                   "bracket", "met")}
+        if body is not None:
+            out[name].update(body=body.name, theta_deg=math.degrees(body.theta),
+                             phi_deg=math.degrees(body.phi))
+    return out
+
+
+def escape(progress=None, each_bond: bool = False, **options: Any) -> dict[str, Any]:
     """Escape velocity by DEM (Sec. 3.2) with its error estimate: ``escape_velocity``,
     ``error_estimate``, ``error_parts``, ``bracket``, ``met``, ``levels``, ...
 
     Keyword options: the scene's (:data:`SCENE_DEFAULTS`: the paper's Table 3 set-up), the
     integrator's (:data:`INTEGRATOR_DEFAULTS`) and the search's (:data:`SEARCH_DEFAULTS`:
-    0.5 % of v_e by default).
+    0.5 % of v_e by default). ``each_bond``: in a scene of several bonds (the coated scene,
+    a bodies scene file), also each bond's own escape velocity (``bonds``: one search per
+    bond, the others held as they are).
     """
     if options.get("scene_file") is not None:
-        return _escape_file(options.pop("scene_file"), progress, options)
+        return _escape_file(options.pop("scene_file"), progress, options, each_bond)
     options.pop("scene_file", None)
     s, i, q = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS)
     sc, s["bond"] = _scene_and_bond({**s, "v0": 1.0})
+    bonds = _each_bond(sc, i, q, progress) if each_bond else None
     integ, res = _search(sc, i, q, progress)
     out = {"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
            "bond": s["bond"], "theta_deg": s["theta_deg"], "contact": s["contact"],
@@ -569,6 +601,8 @@ def escape(progress=None, **options: Any) -> dict[str, Any]:
                                                          "bracket", "target")},
                         searched["key"]: searched["unit"], "dt": "s"}
     out["inputs"] = {**_scene_inputs(sc, s), **{k: q[k] for k in q}, **integ.settings()}
+    if bonds is not None:
+        out["bonds"] = bonds
     return _plain(out)
 
 
@@ -597,12 +631,15 @@ def _file_result(sc, path) -> dict:
             "searched": searched_words(sc), "layout": info}
 
 
-def _escape_file(path, progress, options: dict) -> dict[str, Any]:
+def _escape_file(path, progress, options: dict, each_bond: bool = False) -> dict[str, Any]:
     """:func:`escape` of a bodies scene file (:mod:`granucoh.scenes.bodies`)."""
     sc, (i, q) = _file_settings(path, options, (INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS))
+    bonds = _each_bond(sc, i, q, progress) if each_bond else None
     integ, res = _search(sc, i, q, progress)
     out = {**_file_result(sc, path), **res.as_dict(), "units": dict(ESCAPE_UNITS)}
     out["inputs"] = {"scene_file": str(path), **q, **integ.settings()}
+    if bonds is not None:
+        out["bonds"] = bonds
     return _plain(out)
 
 

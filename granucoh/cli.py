@@ -402,7 +402,7 @@ SCENE_FILE_OPTIONS = {
     "--v0": None, "--integrator": "integrator", "--dt": "dt", "--method": "method",
     "--rtol": "rtol", "--kernel": "kernel", "--accuracy": "accuracy", "--tol": "tol",
     "--levels": "levels", "--no-estimate": "estimate", "--search": "search",
-    "--points": "points"}
+    "--points": "points", "--each-bond": None}
 
 
 def _scene_file_args(ns: argparse.Namespace) -> dict[str, Any]:
@@ -470,6 +470,9 @@ def _add_escape_parser(sub) -> None:
     _add_pair_options(p, law_required=False)  # --law, or --scene-file
     _add_dem_options(p)
     _add_search_options(p)
+    p.add_argument("--each-bond", action="store_true",
+                   help="a scene of several bonds (coated, a bodies file): also each bond's "
+                        "own escape velocity, one search per bond")
     _add_progress_option(p)
 
 
@@ -668,6 +671,11 @@ def _print_escape(result: dict) -> None:
           f"{result['simulations']} simulations, {result['integrator']} ({_setting(result)})")
     for note in result.get("notes", []):
         print(f"  warning: {note}")
+    for name, bond in result.get("bonds", {}).items():
+        where = (f" ({bond['body']} at theta {bond['theta_deg']:.1f}, phi "
+                 f"{bond['phi_deg']:.1f} deg)" if "body" in bond else "")
+        print(f"  {name}{where}: v_e = "
+              f"{with_error(bond['escape_velocity'], bond['error_estimate'], unit)}")
     if not result["monotonic"]:
         print(f"  warning: detachment is not monotonic in v0; a higher speed stayed at "
               f"{_speeds_text([v for _, v in result['flips']])} m/s")
@@ -939,6 +947,7 @@ def _run_escape(ns: argparse.Namespace) -> dict:
              dict(**_dem_args(ns), accuracy=ns.accuracy, tol=ns.tol, search=ns.search,
                   points=ns.points, levels=ns.levels,
                   estimate=False if ns.no_estimate else None))
+    scene["each_bond"] = ns.each_bond
     bar = _bar(ns, "escape", "run")
     with _closing(bar):
         return api.escape(**scene, progress=None if bar is None else (

@@ -455,10 +455,11 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
     n = lo.size
     base = integrator or FixedStep()
     model = attrs.evolve(flat, v0=hi if shape else float(hi[0])).model()
-    if model.stop.detach is None:
+    if model.stop.detach is None and model.stop.rebound is None:
         raise ValueError(f"scene {scene.kind!r} has no detachment to search for (its stop rule "
-                         "names no bond that can break); use `simulate` for it, or a scene "
-                         "with an API bond such as 'wall' or 'impulsive'")
+                         "names no bond that can break and no body to rebound); use "
+                         "`simulate` for it, or a scene with an API bond such as 'wall' or "
+                         "'impulsive'")
     resolve = getattr(base, "resolved", None)  # a stepper of the contract (rule 9), or any
     integ = resolve(model) if resolve else base
     tally = _Tally(monotonic=np.ones(n, bool), progress=progress)

@@ -184,3 +184,49 @@ def test_a_preset_scene_file_is_pointed_to_sweep(tmp_path, capsys):
     f.write_text('[scene]\nkind = "wall"\n[bodies.a]\nposition = [0, 0, 1e-4]\n')
     assert main(["escape", "--scene-file", str(f)]) == 2
     assert "granucoh sweep" in capsys.readouterr().err
+
+
+def sphere_layout(**stop):
+    """Thornton & Ning's JKR sphere on its wall, stopping by ``stop``."""
+    return Layout(
+        bodies=[BodySpec("sphere", position=(0, 0, 5e-6), velocity=(0, 0, -1))],
+        contacts=[ContactSpec("sphere_wall", ("sphere", "wall"), law="jkr",
+                              strength={"surface_energy": 8.58375e-5})],
+        stop=StopSpec(watch=4.0, **stop))
+
+
+def test_a_rebound_is_the_event_of_the_sphere_leaving_the_wall():
+    """The rebound rule (the sphere moving away, its wall contact no longer acting) and the
+    bond rule (its JKR bond breaking at point C) are the same event for a JKR sphere: the
+    same sticking velocity, each within its error of the other; and the search says it is
+    the sticking velocity."""
+    by = {}
+    for key, stop in (("rebound", {"rebound": "sphere"}), ("bond", {"detach": ("sphere_wall",)})):
+        scene = Scene.bodies(sphere_layout(event="sticking", **stop), v0=1.0)
+        by[key] = find_escape_velocity(scene, FixedStep(kernel="numpy"))
+    a, b = by["rebound"], by["bond"]
+    assert abs(a.escape_velocity - b.escape_velocity) <= a.error_estimate + b.error_estimate
+    assert a.quantity["name"] == "sticking velocity" and a.quantity["body"] == "sphere"
+    # a rebound's time is the wall contact's end, interpolated: it equals the bond's break
+    runs = [FixedStep(kernel="numpy").run(Scene.bodies(sphere_layout(**stop), v0=0.01).model())
+            for stop in ({"rebound": "sphere"}, {"detach": ("sphere_wall",)})]
+    assert all(bool(r.detached) for r in runs)
+    assert float(runs[0].detach_time) == float(runs[1].detach_time)
+
+
+def test_a_stop_time_ends_the_run_and_the_compiled_path_says_it_runs_on_numpy():
+    model = Scene.bodies(sphere_layout(time=2e-7), v0=0.001).model()
+    run = FixedStep(kernel="numpy", dt=1e-8).run(model)
+    assert str(run.reason) == "time" and 2e-7 <= float(run.end_time) < 2e-7 + 1.01e-8
+    with pytest.raises(Exception, match="end time runs on NumPy"):
+        FixedStep(kernel="compiled").run(model)
+
+
+@pytest.mark.parametrize("stop, words", [
+    ({"rebound": "sphere", "detach": ("sphere_wall",)}, "give detach or rebound, not both"),
+    ({"rebound": "nobody"}, "rebound = 'nobody' must name a body with a contact with the wall"),
+    ({"time": -1.0}, "stop.time must be"),
+])
+def test_a_bad_rebound_or_time_is_named(stop, words):
+    with pytest.raises(ValueError, match=words):
+        sphere_layout(**stop)

@@ -169,3 +169,38 @@ def test_a_bad_coat_table_is_named(tmp_path, edit, words, capsys):
             data["coat"]["api"][key] = value
     with pytest.raises(ValueError, match=words):
         bodies.scene_from_table(data)
+
+
+def test_a_coated_carriers_bond_has_the_wall_scenes_escape_velocity_at_its_angle():
+    """Two APIs on a carrier 8000 times heavier: the one below the equator comes off at the
+    wall scene's escape velocity at its angle (its azimuth does not matter in a normal
+    impact; the other API changes the carrier's mass by 1e-4), each within its error."""
+    import attrs
+
+    from granucoh.escape import find_escape_velocity
+
+    scene = Scene.paper("coated", "sjkr", 500.0, apis=2)
+    (_, _), (theta, _) = coated.sites(scene)
+    assert theta > 0
+    mine = coated.as_bodies(scene)
+    stop = attrs.evolve(mine.layout.stop, detach=("api_1_bond",), mode="first")
+    mine = attrs.evolve(mine, layout=attrs.evolve(mine.layout, stop=stop))
+    a = find_escape_velocity(mine, FixedStep(kernel="numpy"), accuracy=0.01)
+    b = find_escape_velocity(Scene.paper("wall", "sjkr", 500.0, theta=theta), FixedStep(),
+                             accuracy=0.01)
+    assert abs(a.escape_velocity - b.escape_velocity) <= a.error_estimate + b.error_estimate
+
+
+def test_escape_each_bond_from_the_command_line(capsys):
+    code = main(["escape", "--scene", "coated", "--apis", "2", "--law", "sjkr", "--bond", "500",
+                 "--accuracy", "0.1", "--each-bond", "--json"])
+    got = json.loads(capsys.readouterr().out)
+    assert code == 0 and set(got["bonds"]) == {"api_0_bond", "api_1_bond"}
+    each = [b["escape_velocity"] for b in got["bonds"].values()]
+    # the event of the coated scene is the last bond's break: the largest of them, each
+    # within the errors
+    worst = max(got["bonds"].values(), key=lambda b: b["escape_velocity"])
+    assert abs(got["escape_velocity"] - max(each)) <= got["error_estimate"] + \
+        worst["error_estimate"]
+    assert main(["escape", "--law", "sjkr", "--bond", "500", "--each-bond"]) == 2
+    assert "each_bond: the wall scene has one bond" in capsys.readouterr().err

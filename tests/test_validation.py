@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from pathlib import Path
 
 import attrs
 import numpy as np
@@ -27,6 +28,8 @@ from granucoh.cli import main
 from granucoh.integrators import FixedStep
 from granucoh.validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS,
                                  CHUNG_OOI_SPIN, chung_ooi_rebound)
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "scenes"
 
 # --- Chung & Ooi (2011): a sphere striking a rigid plane obliquely -----------------------
 
@@ -366,3 +369,27 @@ def test_a_spinning_sphere_in_gross_sliding_follows_rigid_body_coulomb_impact(sp
         assert float(tr.angular_velocity[-1, 0, 0]) * r == pytest.approx(
             omega * r - 2.5 * jump, rel=1e-4)
         assert float(tr.vx[-1, 0]) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_two_spheres_meeting_head_on_follow_hertz_theory_from_a_scene_file(tmp_path, capsys):
+    """Chung & Ooi's Test No. 1 itself: two identical elastic glass spheres, each at 10 m/s,
+    from the command line (examples/scenes/two_spheres.toml). Hertz theory for two spheres
+    (Johnson 1985, Sec. 11.4) with R* = R/2, m* = m/2, E* = E / (2 (1 - nu^2)) at the
+    approach speed 20 m/s: the largest overlap, the largest force and the contact time."""
+    out = tmp_path / "two.csv"
+    assert main(["simulate", "--scene-file", str(EXAMPLES / "two_spheres.toml"), "--v0", "10",
+                 "--out", str(out), "--json"]) == 0
+    got = json.loads(capsys.readouterr().out)
+    radius, e, nu, rho, v = 0.010, 4.8e10, 0.20, 2800.0, 20.0
+    m_star = 0.5 * rho * 4.0 / 3.0 * math.pi * radius**3
+    r_star, e_star = radius / 2.0, e / (2.0 * (1.0 - nu**2))
+    delta = (15.0 * m_star * v**2 / (16.0 * e_star * math.sqrt(r_star))) ** 0.4
+    rows = np.genfromtxt(out, delimiter=",", names=True)
+    assert rows["overlap_upperlower"].max() == pytest.approx(delta, rel=1e-6)
+    assert rows["normal_force_upperlower"].max() == pytest.approx(
+        4.0 / 3.0 * e_star * math.sqrt(r_star) * delta**1.5, rel=1e-6)
+    duration = 2.868 * (m_star**2 / (r_star * e_star**2 * v)) ** 0.2
+    assert got["leave_time"] == pytest.approx(duration, rel=2e-4)  # 2.868: 4 digits
+    # elastic: they part at their approach speed, each back at 10 m/s
+    assert rows["upper_vz"][-1] == pytest.approx(10.0, rel=1e-6)
+    assert rows["lower_vz"][-1] == pytest.approx(-10.0, rel=1e-6)

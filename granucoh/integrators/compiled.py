@@ -255,9 +255,14 @@ def structure_why_not(model) -> str | None:
     if n > MAX_CONTACTS:
         return (f"its {n} contacts are more than the compiled kernel is written out for "
                 f"({MAX_CONTACTS}); NumPy runs any number")
-    if model.stop.mode != "first":
-        return (f"its stop rule's mode {model.stop.mode!r} runs on NumPy (the compiled "
+    stop = model.stop
+    if stop.mode != "first":
+        return (f"its stop rule's mode {stop.mode!r} runs on NumPy (the compiled "
                 "kernel's event is the first break)")
+    if stop.rebound is not None or stop.time is not None:
+        return ("its stop rule's " + ("rebound" if stop.rebound is not None else "end time")
+                + " runs on NumPy (the compiled kernel's stop rule is the bonds' and the "
+                "watch's)")
     return None
 
 

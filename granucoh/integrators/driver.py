@@ -133,6 +133,17 @@ class Outcome:
             system.contacts[i].model.normal.break_overlap(), shape).astype(float)
             for i in self.detach]) if self.detach else np.zeros((0, *shape))
         self.every = stop.mode == "all"
+        self.t_time = np.full(shape, math.inf if stop.time is None else stop.time)
+        self.rebound = None  # (the body's row, its wall contacts) of a rebound event
+        if stop.rebound is not None:
+            from ..scenes.base import _wall_contacts
+
+            walls = _wall_contacts(system, stop.rebound)
+            self.rebound = (system.slot[system.body_index(stop.rebound)], walls)
+            self.touched = np.zeros(shape, bool)
+            self.wall_end = [np.full(shape, np.nan) for _ in walls]
+            self.wall_break = [np.broadcast_to(system.contacts[n].model.normal.break_overlap(),
+                                               shape).astype(float) for n in walls]
         # every bond (a contact keeping a bond flag): whether and when it first broke
         self.tracked = tuple(n for n, c in enumerate(system.contacts) if c.model.track_bond)
         self.roles = tuple(system.contacts[n].role for n in self.tracked)
@@ -146,6 +157,11 @@ class Outcome:
     def _remember(self, carry: Carry) -> None:
         self.prev_t = carry.t
         self.prev_tracked = [carry.overlap[n] for n in self.tracked]
+        if self.rebound is not None:
+            walls = self.rebound[1]
+            self.prev_wall = [carry.overlap[n] for n in walls]
+            self.prev_wall_bonded = [None if carry.bonded[n] is None else
+                                     np.asarray(carry.bonded[n]) for n in walls]
         if self.detach:
             self.prev_overlap = [carry.overlap[i] for i in self.detach]
         if self.watched is not None:
@@ -157,6 +173,8 @@ class Outcome:
         t, t0 = carry.t, self.prev_t
         self._finished = None
         self._bonds(carry, t, t0)
+        if self.rebound is not None:
+            self._rebounded(carry, t, t0)
         if self.every:
             self._all_broken(t)
         elif self.detach:
@@ -181,8 +199,9 @@ class Outcome:
                 self.leave = np.where(left, t0 + frac * (t - t0), self.leave)
                 self.t_stop = np.where(left, self.leave + self.watch * self.tau, self.t_stop)
                 self._limit = None
-        if _clock(t) >= self.t_limit():  # someone's watch or time-out ends now
-            for cond, why in ((t >= self.t_stop, "watch"), (t >= self.t_cap, "timeout")):
+        if _clock(t) >= self.t_limit():  # someone's watch, time-out or end time is now
+            for cond, why in ((t >= self.t_stop, "watch"), (t >= self.t_cap, "timeout"),
+                              (t >= self.t_time, "time")):
                 new = cond & ~self.done
                 if new.any():
                     self._finish(new, t, why)
@@ -198,6 +217,30 @@ class Outcome:
                                        self.tracked_break[k])
                 self.break_time[k] = np.where(new, t0 + frac * (t - t0), self.break_time[k])
                 self.broken[k] = self.broken[k] | new
+
+    def _rebounded(self, carry: Carry, t, t0) -> None:
+        """A rebound: the body moving away from the wall, no wall contact of it acting, after
+        one has; at the latest end of its wall contacts (a bond's break, interpolated as the
+        bonds' are; else its overlap's zero crossing)."""
+        row, walls = self.rebound
+        for k, n in enumerate(walls):
+            prev, now, bonded = self.prev_wall[k], carry.overlap[n], carry.bonded[n]
+            if bonded is not None:
+                ended = self.prev_wall_bonded[k] & ~np.asarray(bonded)
+                frac = detach_fraction(prev, now, self.wall_break[k])
+            else:
+                ended = (prev > 0) & (now <= 0)
+                frac = leave_fraction(prev, now)
+            self.wall_end[k] = np.where(ended, t0 + frac * (t - t0), self.wall_end[k])
+        on = np.logical_or.reduce([np.asarray(carry.active[n]) for n in walls])
+        away = carry.state.velocity[row, -1] > 0
+        new = self.touched & ~on & away & ~self.done
+        self.touched = self.touched | on
+        if new.any():
+            end = np.max(np.stack(self.wall_end), axis=0)
+            self.detach_time = np.where(new, np.where(np.isnan(end), t, end), self.detach_time)
+            self.detached = self.detached | new
+            self._finish(new, t, "detached")
 
     def _all_broken(self, t) -> None:
         """Mode "all": the event is the last of the detach bonds to break."""
@@ -217,8 +260,8 @@ class Outcome:
         self.all_done = bool(self.done.all())
         self._limit = None
 
-    PER_MEMBER = ("tau", "t_stop", "t_cap", "done", "detached", "detach_time", "leave", "end",
-                  "reason")
+    PER_MEMBER = ("tau", "t_stop", "t_cap", "t_time", "done", "detached", "detach_time",
+                  "leave", "end", "reason")
 
     def take(self, keep, carry: Carry) -> Outcome:
         """The outcome of the members at ``keep`` (flat), carried on from ``carry``."""
@@ -231,6 +274,10 @@ class Outcome:
         sub.broken = self.broken.reshape(size)[:, keep]
         sub.break_time = self.break_time.reshape(size)[:, keep]
         sub.tracked_break = [b.reshape(-1)[keep] for b in self.tracked_break]
+        if self.rebound is not None:
+            sub.touched = self.touched.reshape(-1)[keep]
+            sub.wall_end = [x.reshape(-1)[keep] for x in self.wall_end]
+            sub.wall_break = [x.reshape(-1)[keep] for x in self.wall_break]
         sub.all_done, sub._limit = False, None
         sub._remember(carry)
         return sub
@@ -252,8 +299,8 @@ class Outcome:
         """The earliest stop time of a member still running (s)."""
         if self._limit is None:
             open_ = ~self.done
-            self._limit = (float(np.min(np.minimum(self.t_stop, self.t_cap)[open_]))
-                           if open_.any() else math.inf)
+            ends = np.minimum(np.minimum(self.t_stop, self.t_cap), self.t_time)
+            self._limit = float(np.min(ends[open_])) if open_.any() else math.inf
         return self._limit
 
 

@@ -14,7 +14,7 @@ __all__ = ["RunResult", "Trajectory", "NumericalError", "STOP_REASONS"]
 #: Why a run stopped: the API detached; the watch time after the carrier left the
 #: wall (wall scene) or after the start (impulsive) ran out; or a safety cap of
 #: 50 characteristic times was hit without the carrier leaving the wall.
-STOP_REASONS = ("detached", "watch", "timeout")
+STOP_REASONS = ("detached", "watch", "timeout", "time")
 
 
 @attrs.frozen

@@ -42,7 +42,10 @@ class StopRule:
     ``timeout`` tau after the start if the contact never ends (None: no
     separate time-out). ``mode``: ``"first"`` — the first break of the ``detach`` bonds
     is the event and ends the run; ``"all"`` — the event is the last of them to break
-    (every one broken), and the run goes on through the earlier breaks.
+    (every one broken), and the run goes on through the earlier breaks. ``rebound``
+    (instead of ``detach``): the event is the body of that name rebounding from the wall —
+    moving away from it (v_z > 0) with none of its wall contacts acting, after one has.
+    ``time``: the run ends at this time (s) at the latest.
     """
 
     detach: str | tuple[str, ...] | None
@@ -50,11 +53,19 @@ class StopRule:
     watch: float
     timeout: float | None = None
     mode: str = attrs.field(default="first", kw_only=True)
+    rebound: str | None = attrs.field(default=None, kw_only=True)
+    time: float | None = attrs.field(default=None, kw_only=True)
 
     def __attrs_post_init__(self) -> None:
         if self.mode not in STOP_MODES:
             raise ValueError(f"stop mode must be one of {', '.join(map(repr, STOP_MODES))}, "
                              f"got {self.mode!r}")
+        if self.rebound is not None and self.detach is not None:
+            raise ValueError("a stop rule's event is a detachment or a rebound: give detach "
+                             f"or rebound, not both (got {self.detach!r} and "
+                             f"{self.rebound!r})")
+        if self.time is not None and not (math.isfinite(self.time) and self.time > 0):
+            raise ValueError(f"stop time must be a finite time > 0 s, got {self.time!r}")
 
     @property
     def detach_roles(self) -> tuple[str, ...]:
@@ -62,6 +73,12 @@ class StopRule:
         if self.detach is None:
             return ()
         return (self.detach,) if isinstance(self.detach, str) else tuple(self.detach)
+
+
+def _wall_contacts(system, body: str) -> list[int]:
+    """The contacts between the body ``body`` and the wall."""
+    return [n for n, c in enumerate(system.contacts)
+            if system.bodies[c.first].name == body and system.bodies[c.second].kind == "plane"]
 
 
 @attrs.frozen
@@ -118,6 +135,13 @@ class Model:
                 raise ValueError(f"the stop rule names the contact role {role!r}, which the "
                                  f"system does not have (roles: "
                                  f"{[c.role for c in self.system.contacts]})")
+        if self.stop.rebound is not None:
+            names = [b.name for b in self.system.bodies]
+            if self.stop.rebound not in names or not _wall_contacts(self.system,
+                                                                     self.stop.rebound):
+                raise ValueError(f"the stop rule's rebound body {self.stop.rebound!r} must be "
+                                 "a body with a contact with the wall (bodies: "
+                                 f"{', '.join(names)})")
         for role in self.stop.detach_roles:
             if not self.system.contact(role).model.track_bond:
                 raise ValueError(f"the stop rule's detachment contact {role!r} must be built "

@@ -250,7 +250,11 @@ class StopSpec:
     cohesion laws) — with ``mode`` ``"first"`` the first of them to break, with ``"all"``
     the last (every one broken); ``watch`` tau after the contact ``after`` ends (None: after
     the start); or ``timeout`` tau after the start (None: no separate time-out; default 50
-    with ``after``). ``event``: what the searched speed is called — ``"escape"`` (a body
+    with ``after``). ``rebound`` (instead of ``detach``): the event is that body rebounding
+    from the wall (moving away, none of its wall contacts acting, after one has: the
+    sticking velocity of a law whose attraction reaches beyond contact, such as VDW);
+    ``time``: the run ends at this time (s) at the latest. ``event``: what the searched
+    speed is called — ``"escape"`` (a body
     detaches: the escape velocity) or ``"sticking"`` (a sphere leaves the wall it would
     stick to: the sticking velocity, Thornton & Ning's)."""
 
@@ -260,9 +264,16 @@ class StopSpec:
     timeout: float | None = attrs.field(default=TIMEOUT)
     mode: str = attrs.field(default="first", validator=v.one_of(*STOP_MODES))
     event: str = attrs.field(default="escape", validator=v.one_of(*EVENTS))
+    rebound: str | None = None
+    time: float | None = None
 
     def __attrs_post_init__(self) -> None:
         v.require_positive("stop.watch", self.watch)
+        if self.time is not None:
+            object.__setattr__(self, "time", v.require_positive("stop.time", self.time))
+        if self.rebound is not None and self.detach:
+            raise ValueError("stop: the event is a detachment or a rebound: give detach or "
+                             "rebound, not both")
         if self.mode != "first" and not self.detach:
             raise ValueError(f"stop.mode = {self.mode!r} is how the detach bonds' breaks make "
                              "the event; give detach")
@@ -273,7 +284,8 @@ class StopSpec:
     def rule(self) -> StopRule:
         detach = self.detach[0] if len(self.detach) == 1 else (self.detach or None)
         return StopRule(detach, self.after, self.watch,
-                        self.timeout if self.after is not None else None, mode=self.mode)
+                        self.timeout if self.after is not None else None, mode=self.mode,
+                        rebound=self.rebound, time=self.time)
 
 
 @attrs.frozen
@@ -318,6 +330,10 @@ class Layout:
             if bond is None or set(bond.between) != {b.name, b.on} or bond.law is None:
                 raise ValueError(f"body {b.name!r}: bond = {b.bond!r} must name a cohesive "
                                  f"contact between {b.name!r} and {b.on!r}")
+        if self.stop.rebound is not None and not any(
+                c.between == (self.stop.rebound, WALL) for c in self.contacts):
+            raise ValueError(f"stop: rebound = {self.stop.rebound!r} must name a body with a "
+                             "contact with the wall")
         for role in (*self.stop.detach, self.stop.after):
             if role is not None and role not in roles:
                 raise ValueError(f"stop: no contact {role!r} (contacts: {', '.join(roles)})")
@@ -667,7 +683,7 @@ def default_bracket(scene):
 _BODY_KEYS = ("like", "radius", "position", "on", "theta_deg", "phi_deg", "bond",
               "velocity", "spin", "fixed", *BODY_MATERIAL_KEYS)
 _CONTACT_KEYS = ("between", "law", "law_options", "bonded", *STRENGTHS, *PAIR_COEFFICIENTS)
-_STOP_KEYS = ("detach", "after", "watch", "timeout", "mode", "event")
+_STOP_KEYS = ("detach", "after", "watch", "timeout", "mode", "event", "rebound", "time")
 
 
 def _table(where: str, value, keys) -> dict:
@@ -729,13 +745,16 @@ def layout_from_table(data: dict) -> Layout:
         raise ValueError(f"[stop] detach must be a contact's name or a list of them, got "
                          f"{detach!r}")
     detach = [bond for d in detach for bond in (coats[d][2] if d in coats else [d])]
-    if not isinstance(s.get("after", ""), str):
-        raise ValueError(f"[stop] after must be a contact's name, got {s['after']!r}")
+    for key, what in (("after", "a contact's"), ("rebound", "a body's")):
+        if not isinstance(s.get(key, ""), str):
+            raise ValueError(f"[stop] {key} must be {what} name, got {s[key]!r}")
     timeout = s.get("timeout", TIMEOUT)
     try:
         stop = StopSpec(detach, s.get("after"), _number(s.get("watch", WATCH), "stop.watch"),
                         None if timeout is None else _number(timeout, "stop.timeout"),
-                        s.get("mode", "first"), s.get("event", "escape"))
+                        s.get("mode", "first"), s.get("event", "escape"),
+                        s.get("rebound"), None if "time" not in s else
+                        _number(s["time"], "stop.time"))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"[stop]: {exc}") from None
     return Layout(bodies, contacts, stop)
@@ -850,7 +869,11 @@ def searched_words(scene) -> dict:
     stop = scene.layout.stop
     words = dict(EVENTS[stop.event])
     names = scene.layout.bond_names
-    words["body"] = scene.layout.contact(names[0]).between[0] if names else "body"
+    words["body"] = scene.layout.contact(names[0]).between[0] if names else "no bond"
+    if stop.rebound is not None:
+        words["body"] = stop.rebound
+    elif not names:
+        words["not_happened"] = "to break"
     if stop.mode == "all":
         words.update(name=f"{words['name']} of every bond", body="every bonded body",
                      happened=f"all {words['happened']}")
