@@ -32,6 +32,12 @@ of the ``[materials.*]`` and ``[contacts.*]`` tables, written as a nested table 
 A bad file gets a ``ValueError`` naming the table and key, the value and what
 was expected.
 
+A bodies scene file (``kind = "bodies"``, :mod:`granucoh.scenes.bodies`) sweeps too: its
+``[sweep]`` keys name a table of the file and a key in it (``[sweep.contacts.bond] bond =
+[500, 5000]``, ``[sweep.bodies.api] theta_deg = [0, 30]``, ``[sweep.coat.api] count = [10,
+20]``); each point is the file with those values, its row the swept values and the escape
+velocity (:class:`BodiesSweep`).
+
 :func:`run_sweep` writes one CSV row per point (all inputs, the escape velocity,
 its bracket, the runs used), appending each as it completes, so an interrupted
 sweep resumes where it stopped: points already in the file are skipped. Points
@@ -63,8 +69,8 @@ import numpy as np
 from ._validate import require_count
 from .materials import BODY_KEYS, PAIR_COEFFICIENTS, WALL_PAIR_NAMES
 
-__all__ = ["SceneFile", "load_scene_file", "parse_scene_file", "run_sweep", "solve_point",
-           "SWEEPABLE", "COLUMNS"]
+__all__ = ["SceneFile", "BodiesSweep", "load_scene_file", "parse_scene_file", "run_sweep",
+           "solve_point", "SWEEPABLE", "COLUMNS"]
 
 _SCENE = {"kind": str, "law": str, "bond": float, "theta_deg": float, "contact": str,
           "rolling": str, "gravity": bool, "conventions": str, "alpha_deg": float,
@@ -319,11 +325,124 @@ def load_scene_file(path, kernel: str | None = None) -> SceneFile:
 
     p = Path(path)
     text = read_text(p)
+    from ._toml import parse
+
+    data = parse(text, str(p))
+    if isinstance(data.get("scene"), dict) and data["scene"].get("kind") == BODIES:
+        if kernel is not None:
+            _check_kernel("kernel", kernel)
+        return BodiesSweep.from_table(data, str(p), kernel)
     spec = parse_scene_file(text, str(p))
     if kernel is None:
         return spec
     _check_kernel("kernel", kernel)
     return attrs.evolve(spec, base={**spec.base, "kernel": kernel})
+
+
+BODIES = "bodies"
+#: The result columns of a bodies scene file's sweep, after its swept keys.
+BODIES_RESULTS = ("escape_velocity", "error_estimate", "error_bracket", "error_discretisation",
+                  "target", "met", "bracket_low", "bracket_high", "dt_used", "kernel_used",
+                  "simulations", "monotonic")
+
+
+@attrs.frozen
+class BodiesSweep:
+    """A bodies scene file's sweep (:mod:`granucoh.scenes.bodies`): its tables and a grid of
+    dotted keys into them (``contacts.bond.bond``, ``bodies.api.theta_deg``,
+    ``coat.api.count``, ``search.accuracy``), each point the file with those values set."""
+
+    table: dict
+    grid: dict
+    source: str = ""
+    law_options: dict = attrs.field(factory=dict)
+
+    @classmethod
+    def from_table(cls, data: dict, source: str, kernel: str | None = None) -> BodiesSweep:
+        data = json.loads(json.dumps(data))  # a plain copy, as every point's
+        sweep = data.pop("sweep", {})
+        if kernel is not None:
+            data.setdefault("search", {})["kernel"] = kernel
+        if not isinstance(sweep, dict):
+            raise ValueError(f"{source}: [sweep] must be one table of dotted keys and lists of "
+                             f"values, got {sweep!r}")
+        grid = {}
+        for key, values in _flatten(sweep).items():
+            if not isinstance(values, list) or not values:
+                raise ValueError(f"[sweep] {key} = {values!r}: expected a non-empty list")
+            *tables, name = key.split(".")
+            where = data
+            for t in tables:
+                where = where.get(t) if isinstance(where, dict) else None
+            if not tables or not isinstance(where, dict):
+                raise ValueError(f"[sweep] {key}: no table [{'.'.join(tables)}] in the file to "
+                                 "set it in; sweep keys name a table of the file and its key "
+                                 "(contacts.bond.bond, bodies.api.theta_deg, coat.api.count)")
+            grid[key] = tuple(values)
+        spec = cls(data, grid, source)
+        for point in spec.points()[:CHECK_ALL_POINTS]:  # a bad value fails now, naming it
+            try:
+                _bodies_scene(point)
+            except ValueError as exc:
+                where = ", ".join(f"{k} = {point[k]!r}" for k in sorted(grid))
+                raise ValueError(f"[sweep] the point {where}: {exc}") from None
+        return spec
+
+    @property
+    def columns(self) -> tuple:
+        return ("key", "granucoh_version", "scene_file", *sorted(self.grid), *BODIES_RESULTS)
+
+    def points(self) -> list[dict]:
+        keys = sorted(self.grid)
+        out = []
+        for combo in itertools.product(*(self.grid[k] for k in keys)):
+            table = json.loads(json.dumps(self.table))
+            for key, value in zip(keys, combo):
+                *tables, name = key.split(".")
+                where = table
+                for t in tables:
+                    where = where[t]
+                where[name] = value
+            out.append({"kind": BODIES, "scene_file": self.source, "table": table,
+                        **dict(zip(keys, combo))})
+        return out
+
+    def count(self) -> int:
+        return math.prod(len(v) for v in self.grid.values())
+
+
+def _bodies_scene(point: dict):
+    """(the Scene, the integrator and search settings) of a bodies sweep's point."""
+    from .api import INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS, _split
+    from .scenes.bodies import scene_from_table
+
+    scene, search = scene_from_table(point["table"], point["scene_file"])
+    try:
+        integrator, settings = _split(search, INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS)
+    except ValueError as exc:
+        raise ValueError(f"[search] {exc}") from None
+    return scene, integrator, settings
+
+
+def _bodies_row(point: dict) -> dict:
+    """A bodies sweep point's CSV row: its swept values and its escape velocity."""
+    from . import __version__
+    from .api import _search as search
+
+    scene, integrator, settings = _bodies_scene(point)
+    integ, res = search(scene, integrator, settings, None)
+    dt_used = res.integrator.get("dt", "")
+    row = {k: v for k, v in point.items() if k not in ("kind", "table")}
+    row.update(key=point_key(point, {}), granucoh_version=__version__,
+               escape_velocity=float(res.escape_velocity),
+               error_estimate=float(res.error_estimate),
+               error_bracket=float(res.error_parts["bracket"]),
+               error_discretisation=float(res.error_parts["discretisation"]),
+               target=float(res.target), met=bool(res.met), bracket_low=float(res.low),
+               bracket_high=float(res.high), dt_used=dt_used if np.ndim(dt_used) == 0 else
+               float(np.max(dt_used)), kernel_used=res.integrator.get("kernel", ""),
+               simulations=res.simulations, monotonic=bool(res.monotonic))
+    return row
 
 
 def _check_kernel(where: str, kernel) -> None:
@@ -466,6 +585,8 @@ def _row(point: dict, law_options: dict, res, n: tuple = ()) -> dict:
 def solve_point(point: dict, law_options: dict) -> dict:
     """One point of a sweep: its escape velocity and error (a top-level function, so it
     pickles)."""
+    if point.get("kind") == BODIES:
+        return _bodies_row(point)
     return _row(point, law_options, _search(point, law_options))
 
 
@@ -487,7 +608,7 @@ def batch_groups(todo: list, law_options: dict) -> list[list]:
     groups: dict = {}
     for i, p in todo:
         own_bracket = hasattr(scenes.get(p["kind"]), "default_bracket")
-        if p["integrator"] != "verlet" or own_bracket:
+        if own_bracket or p["integrator"] != "verlet":
             key = ("alone", i)
         else:
             key = tuple((k, repr(v)) for k, v in sorted(p.items())
@@ -509,7 +630,7 @@ def solve_group(group: list, law_options: dict) -> list:
     return [(i, _row(p, law_options, res, (n,))) for n, (i, p) in enumerate(group)]
 
 
-def _done(out: Path, wanted: set) -> set:
+def _done(out: Path, wanted: set, columns: tuple = COLUMNS) -> set:
     """The keys of the finished rows in ``out``. A torn last row (a run killed while
     writing) is cut off, to be computed again; rows of other settings are refused."""
     if not out.exists() or out.stat().st_size == 0:
@@ -518,11 +639,11 @@ def _done(out: Path, wanted: set) -> set:
     end = raw.rfind(b"\n") + 1
     text = raw[:end].decode(errors="replace")
     rows = list(csv.reader(text.splitlines()))
-    if not rows or tuple(rows[0]) != COLUMNS:
+    if not rows or tuple(rows[0]) != columns:
         raise ValueError(f"{out}: exists with other columns than this granucoh's sweep "
-                         "writes (another program, or an older granucoh); remove it or "
-                         "write elsewhere")
-    good = [r for r in rows[1:] if len(r) == len(COLUMNS)]
+                         "writes (another program, an older granucoh, or another sweep's "
+                         "grid); remove it or write elsewhere")
+    good = [r for r in rows[1:] if len(r) == len(columns)]
     if end < len(raw) or len(good) < len(rows) - 1:
         part = out.with_name(out.name + ".part")  # keep the complete rows only, atomically
         with part.open("w", newline="") as fh:
@@ -642,7 +763,8 @@ def _sweep(spec, out: Path, points, keys, workers, scheduler, progress, batch) -
     """run_sweep's work, under the output's lock."""
     from tqdm import tqdm
 
-    done = _done(out, set(keys))
+    columns = getattr(spec, "columns", COLUMNS)
+    done = _done(out, set(keys), columns)
     todo = [(i, p) for i, (p, k) in enumerate(zip(points, keys)) if k not in done]
     workers = _workers(workers, len(todo))
     if progress or len(todo) > 1:
@@ -652,7 +774,8 @@ def _sweep(spec, out: Path, points, keys, workers, scheduler, progress, batch) -
     bar = tqdm(total=len(points), initial=len(points) - len(todo), disable=not progress,
                desc="sweep", unit="point", dynamic_ncols=True)
     with out.open("a", newline="") as fh:
-        rows = _RowWriter(fh, bar, header=new_file, order=[i for i, _ in todo])
+        rows = _RowWriter(fh, bar, header=new_file, order=[i for i, _ in todo],
+                          columns=columns)
         tasks = _tasks(todo, spec.law_options, batch)
         try:
             if scheduler is not None:
@@ -696,11 +819,12 @@ class _RowWriter:
     """Writes finished points as CSV rows in the grid's order (a point that finishes early
     waits for the ones before it), each flushed to disk, and counts them."""
 
-    def __init__(self, fh, bar, header: bool, order: list):
+    def __init__(self, fh, bar, header: bool, order: list, columns: tuple = COLUMNS):
         self.fh, self.bar, self.written = fh, bar, 0
         self.order, self.next, self.waiting = order, 0, {}
         self.rank = {index: n for n, index in enumerate(order)}
-        self.writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        self.columns = columns
+        self.writer = csv.DictWriter(fh, fieldnames=columns)
         if header:
             self.writer.writeheader()
             fh.flush()
@@ -720,7 +844,7 @@ class _RowWriter:
 
     def _write(self, row: dict) -> None:
         line = io.StringIO()
-        csv.DictWriter(line, fieldnames=COLUMNS).writerow(row)
+        csv.DictWriter(line, fieldnames=self.columns).writerow(row)
         self.fh.write(line.getvalue())  # one write per row: a kill tears at most one
         self.fh.flush()
         os.fsync(self.fh.fileno())

@@ -230,3 +230,37 @@ def test_a_stop_time_ends_the_run_and_the_compiled_path_says_it_runs_on_numpy():
 def test_a_bad_rebound_or_time_is_named(stop, words):
     with pytest.raises(ValueError, match=words):
         sphere_layout(**stop)
+
+
+def test_a_bodies_file_sweeps_from_the_command_line(tmp_path, capsys):
+    """granucoh sweep over a bodies file's keys (here the sphere's surface energy): Thornton
+    & Ning's sticking velocity scales as Gamma^(5/6), each point within its errors; a rerun
+    computes nothing; a key that names no table of the file is refused, naming it."""
+    import csv
+
+    from granucoh._toml import parse
+
+    text = (EXAMPLES / "sphere_jkr.toml").read_text()
+    gammas = [4e-5, 8.58375e-5]
+    path = tmp_path / "sweep.toml"
+    path.write_text(text + "\n[search]\naccuracy = 0.01\n[sweep.contacts.sphere_wall]\n"
+                    f"surface_energy = {gammas}\n")
+    out = tmp_path / "out.csv"
+    assert main(["sweep", str(path), "--out", str(out), "--no-progress"]) == 0
+    rows = list(csv.DictReader(out.open()))
+    assert [float(r["contacts.sphere_wall.surface_energy"]) for r in rows] == gammas
+    (a, b) = rows
+    ratio = float(a["escape_velocity"]) / float(b["escape_velocity"])
+    error = (float(a["error_estimate"]) / float(a["escape_velocity"])
+             + float(b["error_estimate"]) / float(b["escape_velocity"]))
+    assert abs(ratio / (gammas[0] / gammas[1]) ** (5 / 6) - 1) <= error
+    capsys.readouterr()
+    assert main(["sweep", str(path), "--out", str(out), "--no-progress", "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["computed"] == 0
+    data = parse(path.read_text(), "x")
+    data["sweep"] = {"contacts": {"nothing": {"bond": [1, 2]}}}
+    with pytest.raises(ValueError, match=r"\[sweep\] contacts.nothing.bond: no table "
+                                         r"\[contacts.nothing\]"):
+        from granucoh.sweep import BodiesSweep
+
+        BodiesSweep.from_table(data, "x")

@@ -738,6 +738,11 @@ def layout_from_table(data: dict) -> Layout:
     for specs, more, _ in coats.values():
         bodies += specs
         contacts += more
+    return Layout(bodies, contacts, _stop_from_table(data, coats))
+
+
+def _stop_from_table(data: dict, coats: dict) -> StopSpec:
+    """The [stop] table's stop rule (a coat's name in ``detach``: every bond of it)."""
     s = _table("stop", data.get("stop") or {}, _STOP_KEYS)
     detach = s.get("detach", ())
     detach = (detach,) if isinstance(detach, str) else detach
@@ -757,7 +762,7 @@ def layout_from_table(data: dict) -> Layout:
                         _number(s["time"], "stop.time"))
     except (TypeError, ValueError) as exc:
         raise ValueError(f"[stop]: {exc}") from None
-    return Layout(bodies, contacts, stop)
+    return stop
 
 
 _COAT_KEYS = ("on", "count", "like", "radius", "theta_max_deg", "law", "law_options", "wall",

@@ -1,8 +1,8 @@
 """EPSD rolling resistance for granucoh: an elastic-plastic rolling spring with a dashpot.
 
 Ai, Chen, Rotter & Ooi (2011), "Assessment of rolling resistance models in
-discrete element simulations", Powder Technology 206, 269-282: model B, the
-spring-dashpot alternative to the CDT model (model A, granucoh's ``cdt``). As in
+discrete element simulations", Powder Technology 206, 269-282: type C, the
+spring-dashpot alternative to the CDT model (type A, granucoh's ``cdt``). As in
 LIGGGHTS ``rolling_friction epsd``:
 
     M_r   = M_k + M_d
@@ -36,7 +36,7 @@ def _non_negative(instance, attribute, value):
 
 @attrs.frozen
 class Epsd(SpringRollingResistance):
-    """EPSD: elastic-plastic rolling spring with a dashpot (Ai et al. 2011, model B)."""
+    """EPSD: elastic-plastic rolling spring with a dashpot (Ai et al. 2011, type C)."""
 
     name: ClassVar[str] = "epsd"
     parameters: ClassVar[tuple[Parameter, ...]] = (
