@@ -206,7 +206,14 @@ def bond_pair(pair: Pair, name: str = "api_carrier") -> dict:
 
 def law_catalogue() -> dict[str, Any]:
     """Every registered law by slot (kind, name, parameters with units, distribution), every
-    registered scene, and the plugin errors."""
+    registered scene, and the plugin errors.
+
+    Examples
+    --------
+    >>> names = [law["name"] for law in law_catalogue()["laws"] if law["kind"] == "cohesion"]
+    >>> {"jkr", "sjkr", "vdw"} <= set(names)
+    True
+    """
     reg = registry()
     return {
         "granucoh_version": version(),
@@ -247,6 +254,12 @@ def cohesion_parameters(law: str = "sjkr", bond: float | None = None,
     default 500, or from a surface energy ``surface_energy`` (J/m^2, per surface: the Bond
     number at which the law's pull-off force is JKR's 3 pi gamma R*).
 
+    Examples
+    --------
+    >>> p = cohesion_parameters(law="jkr", bond=500)
+    >>> f"{p['pull_off_force']:.4g} N, gamma = {p['surface_energy']:.4g} J/m^2"
+    '3.852e-09 N, gamma = 8.584e-05 J/m^2'
+
     Returns
     -------
     dict
@@ -259,6 +272,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float | None = None,
     """
     _closed_form_contact(contact)
     pair = paper_pair(api_radius, carrier_radius, material, materials)
+    _typo(options, cohesion_parameters)
     options = _parsed_options(law, {**(law_options or {}), **options})
     bond = _law_bond(law, bond, surface_energy, pair, conventions, options)
     obj = cohesion_law(law, bond, pair, conventions, **options)
@@ -299,11 +313,22 @@ def analytic_escape(law: str = "sjkr", bond: float | None = None,
     """Analytical escape velocity at the given angles (Eq. 24 = A54), in m/s; the cohesion
     law from ``bond`` (default 500) or ``surface_energy`` as in :func:`cohesion_parameters`.
 
-    ``theta_deg`` in degrees, 0 (equator) to 90 (south pole); ``path`` is
-    ``"paper"`` (Eq. 19 as printed) or ``"to_break"`` (see
-    :mod:`granucoh.analytic`).
+    ``theta_deg`` in degrees, 0 (equator) to 90 (south pole), a number or a list; ``path``
+    is ``"paper"`` (Eq. 19 as printed) or ``"to_break"`` (see :mod:`granucoh.analytic`).
+
+    Examples
+    --------
+    >>> a = analytic_escape(law="jkr", bond=500, theta_deg=[0, 90])
+    >>> [round(v, 5) for v in a["escape_velocity"]]
+    [0.80983, 0.00818]
+    >>> round(analytic_escape(law="jkr", bond=500, theta_deg=90)["escape_velocity"][0], 5)
+    0.00818
     """
-    theta = np.atleast_1d(np.asarray(list(theta_deg), dtype=float))
+    _typo(options, analytic_escape)
+    try:
+        theta = np.atleast_1d(np.asarray(theta_deg, dtype=float))
+    except (TypeError, ValueError):  # a generator, or something else iterable
+        theta = np.atleast_1d(np.asarray(list(theta_deg), dtype=float))
     if theta.size == 0 or not np.all(np.isfinite(theta)) or np.any((theta < 0) | (theta > 90)):
         raise ValueError(f"theta must be in [0, 90] degrees, got {theta.tolist()}")
     _closed_form_contact(contact)
@@ -328,6 +353,19 @@ def analytic_escape(law: str = "sjkr", bond: float | None = None,
                           material=material or Material(), surface_energy=surface_energy),
     })
 
+
+
+def _typo(options: dict, function) -> None:
+    """A keyword that is not a law option but a near miss of ``function``'s own parameter
+    (``bnd=`` for ``bond=``) is refused with "did you mean"."""
+    import difflib
+    import inspect
+
+    own = [n for n in inspect.signature(function).parameters if n != "options"]
+    for key in options:
+        near = difflib.get_close_matches(key, own, n=1, cutoff=0.75)
+        if near:
+            raise ValueError(f"unknown option {key!r}; did you mean {near[0]!r}?")
 
 
 def _check_finite_law(law, pair: Pair, contact: str) -> None:
@@ -376,7 +414,12 @@ def _split(kwargs: dict, *tables: dict) -> list[dict]:
     known = set().union(*tables)
     unknown = sorted(set(kwargs) - known)
     if unknown:
-        raise ValueError(f"unknown option(s) {unknown}; known: {sorted(known)}")
+        import difflib
+
+        near = difflib.get_close_matches(unknown[0], sorted(known), n=1)
+        hint = f"; did you mean {near[0]!r}?" if near else ""
+        raise ValueError(f"unknown option {unknown[0]!r}{hint} (known: "
+                         f"{', '.join(sorted(known))})")
     refuse_unused_settings(kwargs)
     unset = {k for k, v in kwargs.items()
              if v is None and (k in INTEGRATOR_DEFAULTS or k in SEARCH_DEFAULTS)}
@@ -581,6 +624,14 @@ def escape(progress=None, each_bond: bool = False, **options: Any) -> dict[str, 
     0.5 % of v_e by default). ``each_bond``: in a scene of several bonds (the coated scene,
     a bodies scene file), also each bond's own escape velocity (``bonds``: one search per
     bond, the others held as they are).
+
+    Examples
+    --------
+    Table 3's first row (the paper's 0.15 m/s):
+
+    >>> r = escape(scene="wall", law="sjkr", bond=500)
+    >>> round(r["escape_velocity"], 4), r["met"], r["error_estimate"] < 1e-4
+    (0.1537, True, True)
     """
     if options.get("scene_file") is not None:
         return _escape_file(options.pop("scene_file"), progress, options, each_bond)
@@ -663,7 +714,14 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     a ParaView time series to folder ``vtk`` (:mod:`granucoh.paraview`), an animation to
     ``animate``, .gif or .mp4 (:mod:`granucoh.animation`), with ``frames`` frames: default
     200 and 120); keyword options as :func:`escape`'s scene and integrator parts, ``v0`` the
-    impact speed."""
+    impact speed.
+
+    Examples
+    --------
+    >>> run = simulate(scene="wall", law="sjkr", bond=500, v0=0.2)
+    >>> run["detached"], run["stop_reason"], run["energy_drift"] < 1e-3
+    (True, 'detached', True)
+    """
     if animate is not None:
         from .animation import check_target
 
@@ -682,21 +740,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     drift = float(np.max(np.abs(e - e[0])) / abs(e[0]))
     if not drift <= MAX_ENERGY_DRIFT:
         raise NumericalError(_drift_text(drift, model, res.integrator))
-    if out is not None:
-        res.trajectory.to_csv(out)
-    if plot is not None:
-        from .figures import plot_histories
-
-        plot_histories(res, model, plot)
-    written = {}
-    if vtk is not None:
-        from .paraview import write_vtk
-
-        written["vtk"] = write_vtk(res, model, vtk, frames or 200)
-    if animate is not None:
-        from .animation import animate as write_animation
-
-        written["animation"] = write_animation(res, model, animate, frames or 120)
+    written = _write_run(res, model, out, plot, vtk, animate, frames)
     from . import scenes
 
     searched = s.get("searched") or scenes.searched(s["scene"])
@@ -715,6 +759,27 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
         "model": model.describe(), "csv": out, "plot": plot, **written, **res.integrator,
         "inputs": {**inputs, "v0": s["v0"], **integ.settings()},
     })
+
+
+def _write_run(res, model, out, plot, vtk, animate, frames) -> dict:
+    """Write a recorded run's CSV, plot, ParaView series and animation where asked; what
+    was written beyond the CSV and the plot."""
+    if out is not None:
+        res.trajectory.to_csv(out)
+    if plot is not None:
+        from .figures import plot_histories
+
+        plot_histories(res, model, plot)
+    written = {}
+    if vtk is not None:
+        from .paraview import write_vtk
+
+        written["vtk"] = write_vtk(res, model, vtk, frames or 200)
+    if animate is not None:
+        from .animation import animate as write_animation
+
+        written["animation"] = write_animation(res, model, animate, frames or 120)
+    return written
 
 
 #: The largest energy drift (relative to the initial energy) a run may report as a result.

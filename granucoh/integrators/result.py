@@ -19,7 +19,7 @@ STOP_REASONS = ("detached", "watch", "timeout", "time")
 
 @attrs.frozen
 class Trajectory:
-    """Time histories, each of shape (n_times, *batch[, n_bodies[, 3]]).
+    """Time histories, each of shape ``(n_times, *batch[, n_bodies[, 3]])``.
 
     ``position``, ``velocity`` and ``angular_velocity`` have three components
     on the last axis (x, y, z; a planar scene has y = 0 and spins about y);
@@ -32,7 +32,7 @@ class Trajectory:
     tangential spring's stored part) and total. ``normal_force`` maps each contact
     label to its normal force (N, repulsive > 0, damping and cohesion included; 0
     where the bodies are apart) and ``force`` to the whole contact force on the
-    contact's first body (N, (n_times, *batch, 3)), the rolling torque aside.
+    contact's first body (N, ``(n_times, *batch, 3)``), the rolling torque aside.
     """
 
     time: np.ndarray

@@ -1,0 +1,73 @@
+"""The README's shown commands give the output it shows, line for line (#26): each
+``$ granucoh ...`` line of its console blocks is run, and its standard output compared with
+the lines below it."""
+
+import shlex
+from pathlib import Path
+
+import pytest
+
+from granucoh.cli import main
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def shown(path: Path) -> list[tuple[str, list[str]]]:
+    """(command, the output lines shown under it) of every console block of ``path``."""
+    out, block = [], None
+    for line in path.read_text().splitlines():
+        if line.startswith("```console"):
+            block = []
+            continue
+        if block is None:
+            continue
+        if line.startswith("```"):
+            out += block
+            block = None
+        elif line.startswith("$ granucoh "):
+            block.append((line[2:], []))
+        elif block and line.strip():
+            block[-1][1].append(line)
+    return out
+
+
+COMMANDS = shown(ROOT / "README.md")
+
+
+def test_the_readme_shows_commands():
+    assert len(COMMANDS) >= 5
+
+
+@pytest.mark.parametrize("command, lines", COMMANDS, ids=[c for c, _ in COMMANDS])
+def test_a_readme_command_prints_what_the_readme_shows(command, lines, tmp_path, monkeypatch,
+                                                       capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    code = main(shlex.split(command)[1:])
+    got = capsys.readouterr()
+    printed = got.out.splitlines() if code == 0 else got.err.splitlines()
+    assert printed == lines
+
+
+#: The docs' commands checked here: those that run in seconds and need nothing outside the
+#: package (the rest — the fraction, sweeps, event-driven searches, per-bond searches, the
+#: plugin packages, LIGGGHTS runs, the 3-D oblique searches — by their own tests).
+SKIP = ("|", "--run", "dmt", "epsd", "granucoh fraction", "granucoh sweep", "--each-bond",
+        "--scene oblique",
+        "--integrator ivp", "--animate", "--vtk", "--scene coated --apis 4 --law sjkr "
+        "--bond 500 --v0 0.5 --out")
+DOCS = [(page.name, command, lines) for page in sorted((ROOT / "docs").glob("*.md"))
+        for command, lines in shown(page) if not any(s in command for s in SKIP)]
+
+
+@pytest.mark.parametrize("page, command, lines", DOCS,
+                         ids=[f"{p}: {c}" for p, c, _ in DOCS])
+def test_a_docs_command_prints_what_its_page_shows(page, command, lines, tmp_path,
+                                                   monkeypatch, capsys):
+    """A page may show the first lines of the output only."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    code = main(shlex.split(command)[1:])
+    got = capsys.readouterr()
+    printed = got.out.splitlines() if code == 0 else got.err.splitlines()
+    assert printed[:len(lines)] == lines, page
