@@ -103,7 +103,7 @@ def _add_pair_options(p: argparse.ArgumentParser, law_required: bool = True) -> 
                         "laws`), default hertz_mindlin")
     p.add_argument("--conventions", choices=("paper", "lammps", "liggghts"), default="paper",
                    help="what differs between codes, switched at once: JKR break point, "
-                        "Coulomb-cap and rolling force, SJKR area (default paper; README)")
+                        "Coulomb-cap and rolling force, SJKR area (default paper; docs/laws.md)")
     p.add_argument("--law-option", action="append", default=[], metavar="[SLOT.]KEY=VALUE",
                    help="an option of a law, repeatable: of the cohesion law (KEY=VALUE, e.g. "
                         "break_at=pull_off_force), or of the contact or rolling law "

@@ -4,7 +4,7 @@ The same law name means different things in different codes. A
 :class:`Conventions` object names every such choice; ``"paper"`` (the
 default), ``"lammps"`` and ``"liggghts"`` are the sets that reproduce each
 code, checked against its own formulas (``tests/test_conventions.py``; the
-table with the codes' sources is in the README):
+table with the codes' sources is in docs/laws.md):
 
 ``jkr_break``
     Where a JKR contact breaks: ``"max_separation"`` (point C, the paper, A31)

@@ -11,7 +11,7 @@ distance: a final-state test would be fooled by an API that bounces off the wall
 and sticks again). :func:`run_deck` does that and parses the answer.
 
 What each code can express, and so what the deck refuses or only approximates
-(the README's table has the same):
+(docs/laws.md's table has the same):
 
 LIGGGHTS 3.8 (``pair_style gran``, ``fix wall/gran``)
     Hertz with restitution damping, Mindlin ``tangential history``, ``cohesion

@@ -34,7 +34,7 @@ the carrier's centre. Our extension, with its assumptions stated:
 
 The jump is instantaneous; in DEM the carrier-wall contact lasts tens of microseconds, which
 is long against the API's bond period where the bond is stiff, so the shortcut errs most
-there (see the README's comparison with DEM). Every function broadcasts over all of its
+there (see docs/beyond.md's comparison with DEM). Every function broadcasts over all of its
 array arguments (positions, angles, speeds, laws).
 """
 

@@ -23,7 +23,7 @@ def test_fig8_dem_matches_eq24_off_the_equator():
     data = fig8(integrator=FixedStep(dt=1e-7))
     ratio = np.array(data["dem"]) / np.array(data["eq24"])
     assert np.all(np.abs(ratio[1:] - 1) < 1e-3)  # 11.25 ... 90 deg
-    assert 1.03 < ratio[0] < 1.10  # the equator: rolling takes a share (README, Fig. 8)
+    assert 1.03 < ratio[0] < 1.10  # the equator: rolling takes a share (docs/reproductions.md, Fig. 8)
 
 
 @pytest.mark.parametrize("name,pngs", [("02_fig8.py", ["fig8.png"]), ("03_fig9.py", ["fig9.png"]),

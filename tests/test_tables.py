@@ -17,7 +17,7 @@ def test_table_2(bond, delta_nm, k):
     assert round(r["equilibrium_overlap"] * 1e9) == delta_nm
     if bond == 50_000:
         # Ours is 187,634 J/m^3: 0.07 % above the printed 187,500, outside its
-        # rounding (README, "Where we differ from the paper").
+        # rounding (docs/reproductions.md, "Where we differ from the paper").
         assert r["k"] == pytest.approx(k, rel=1e-3)
     else:
         assert float(f"{r['k']:.4g}") == k
