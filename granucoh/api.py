@@ -14,13 +14,18 @@ from typing import Any, Iterable
 import attrs
 import numpy as np
 
-from . import analytic
+from . import analytic as _analytic
 from .bond import reference_force
 from .errors import NumericalError
 from .laws.base import CohesionLaw
 from .materials import (BODY_KEYS, PAIR_COEFFICIENTS, STANDARD_GRAVITY, Material,
                         Pair, Particle, Wall)
 from .plugins import available_laws, get_law, registry
+from .results import Result
+from .vocabulary import (DEFAULT_BOND, INTEGRATOR_DEFAULTS, SCENE_DEFAULTS,  # noqa: F401
+                         SEARCH_DEFAULTS, _bond_default, _check_bodies, _paper_arguments, _plain,
+                         _scene_and_bond, _search, _split, body_materials, make_integrator,
+                         make_scene, paper_pair, refuse_unused_settings)
 
 __all__ = [
     "version",
@@ -35,7 +40,14 @@ __all__ = [
     "law_catalogue",
     "cohesion_parameters",
     "analytic_escape",
+    "analytic",
+    "sweep",
 ]
+
+
+def _result(value: dict) -> Result:
+    """A command's result: plain Python (JSON-ready) as a :class:`~granucoh.results.Result`."""
+    return Result(_plain(value))
 
 
 def version() -> str:
@@ -46,50 +58,8 @@ def version() -> str:
         return "0+unknown"
 
 
-def body_materials(material: Material | None = None, materials: dict | None = None) -> dict:
-    """Each body's material: ``material`` (default the paper's Table 1, shared by all
-    three bodies) with that body's own values from ``materials``, ``{body: {key: value}}``
-    (bodies and keys :data:`granucoh.materials.BODY_KEYS`; ``youngs_modulus = inf`` for a
-    rigid wall) or ``{body: Material}``."""
-    base = material or Material()
-    given = materials or {}
-    if not isinstance(given, dict):
-        raise ValueError(f"materials must be a dict {{body: {{key: value}}}}, got {given!r}")
-    unknown = sorted(set(given) - set(BODY_KEYS))
-    if unknown:
-        raise ValueError(f"materials: unknown body {unknown[0]!r}; bodies are "
-                         f"{', '.join(BODY_KEYS)}")
-    out = {}
-    for body, keys in BODY_KEYS.items():
-        own = given.get(body) or {}
-        if isinstance(own, Material):
-            out[body] = own
-            continue
-        if not isinstance(own, dict):
-            raise ValueError(f"materials.{body} must be a dict {{key: value}} or a Material, "
-                             f"got {own!r}")
-        if body == "wall" and "density" in own:
-            raise ValueError("materials.wall: density does not apply to the wall (it does not "
-                             "move); set youngs_modulus and poisson_ratio")
-        bad = sorted(set(own) - set(keys))
-        if bad:
-            raise ValueError(f"materials.{body}: unknown key {bad[0]!r}; expected one of "
-                             f"{', '.join(keys)}")
-        try:
-            out[body] = attrs.evolve(base, **own)
-            if body != "wall":
-                Particle(1e-4, out[body])  # a particle's own checks (a finite E)
-        except ValueError as exc:
-            raise ValueError(f"materials.{body}: {exc}") from None
-    return out
 
 
-def paper_pair(api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
-               material: Material | None = None, materials: dict | None = None) -> Pair:
-    """API–carrier pair with the paper's Table 1 material (radii in m), or each body's own
-    (:func:`body_materials`)."""
-    mats = body_materials(material, materials)
-    return Pair(Particle(api_radius, mats["api"]), Particle(carrier_radius, mats["carrier"]))
 
 
 def _parsed_options(name: str, options: dict) -> dict:
@@ -113,16 +83,8 @@ def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
                                         **check_options(cls, options)})
 
 
-#: The Bond number of every command when neither it nor a surface energy is given (Table 3).
-DEFAULT_BOND = 500.0
 
 
-def _bond_default(bond, surface_energy, law: str):
-    """``bond``, or the paper's :data:`DEFAULT_BOND` where neither it nor a surface energy
-    is given and the law takes a strength (not ``none``)."""
-    if bond is not None or surface_energy is not None:
-        return bond
-    return DEFAULT_BOND if getattr(get_law("cohesion", law), "takes_strength", True) else None
 
 
 def _law_bond(law: str, bond, surface_energy, pair: Pair, conventions, options: dict):
@@ -137,19 +99,6 @@ def _law_bond(law: str, bond, surface_energy, pair: Pair, conventions, options: 
                          "params and analytic need a cohesion law")
     return _given_bond(cls, _bond_default(bond, surface_energy, law), surface_energy, pair,
                        {**_convention_defaults(cls, get(conventions)), **options})
-
-
-def _plain(value: Any) -> Any:
-    """NumPy scalars and arrays to plain Python for JSON."""
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, dict):
-        return {k: _plain(v_) for k, v_ in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_plain(v_) for v_ in value]
-    return value
 
 
 def _inputs(law: str, bond: float, pair: Pair, options: dict[str, Any], *,
@@ -300,7 +249,7 @@ def cohesion_parameters(law: str = "sjkr", bond: float | None = None,
     result["inputs"] = _inputs(law, bond, pair, {**obj.options(), **options},
                                coefficients={"cohesion": law_coefficients(obj)},
                                material=material or Material(), surface_energy=surface_energy)
-    return _plain(result)
+    return _result(result)
 
 
 def analytic_escape(law: str = "sjkr", bond: float | None = None,
@@ -337,15 +286,15 @@ def analytic_escape(law: str = "sjkr", bond: float | None = None,
     bond = _law_bond(law, bond, surface_energy, pair, conventions, options)
     obj = cohesion_law(law, bond, pair, conventions, **options)
     _check_finite_law(obj, pair, contact)
-    ve = analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
-    return _plain({
+    ve = _analytic.escape_velocity(obj, pair, np.radians(theta), path=path)
+    return _result({
         "granucoh_version": version(),
         "law": law,
         "bond": bond,
         "theta_deg": theta,
         "escape_velocity": np.atleast_1d(ve),
-        "equatorial_escape_velocity": analytic.equatorial_escape_velocity(obj, pair, path),
-        "south_pole_escape_velocity": analytic.south_pole_escape_velocity(obj, pair),
+        "equatorial_escape_velocity": _analytic.equatorial_escape_velocity(obj, pair, path),
+        "south_pole_escape_velocity": _analytic.south_pole_escape_velocity(obj, pair),
         "spin_escape_rate": _spin_rates(obj, pair),
         "units": {"theta_deg": "deg", "escape_velocity": "m/s", "spin_escape_rate": "rad/s"},
         "inputs": _inputs(law, bond, pair, {**obj.options(), **options}, path=path,
@@ -368,6 +317,32 @@ def _typo(options: dict, function) -> None:
             raise ValueError(f"unknown option {key!r}; did you mean {near[0]!r}?")
 
 
+#: The CLI's ``analytic`` command: :func:`analytic_escape` under the command's name.
+analytic = analytic_escape
+
+
+def sweep(file: str, out: str, workers: int = 1, scheduler: str | None = None,
+          progress: bool = False, confirm: bool = False, batch: bool = True,
+          kernel: str | None = None) -> Result:
+    """The CLI's ``sweep`` command: every point of the scene file ``file`` not yet in the
+    CSV ``out`` (:func:`granucoh.sweep.run_sweep`); its summary (points, skipped, computed).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "s.toml").write_text('[scene]\\nkind = "wall"\\n[sweep]\\nbond = [500]\\n')
+    >>> sweep(str(folder / "s.toml"), str(folder / "rows.csv"))["computed"]
+    1
+    """
+    from .sweep import load_scene_file, run_sweep
+
+    spec = load_scene_file(file, kernel=kernel)
+    return _result({"granucoh_version": version(), "file": file,
+                    **run_sweep(spec, out, workers, scheduler, progress, confirm=confirm,
+                                batch=batch)})
+
+
 def _check_finite_law(law, pair: Pair, contact: str) -> None:
     """A NaN or infinite force of ``law`` on the API–carrier pair, from its break point to
     four times its equilibrium overlap, refused naming the law, the contact and the overlap
@@ -384,163 +359,26 @@ def _check_finite_law(law, pair: Pair, contact: str) -> None:
 def _spin_rates(law, pair) -> dict:
     """Both analytic spin thresholds (rad/s), or the reason they do not apply."""
     try:
-        return {start: analytic.spin_escape_rate(law, pair, start)
-                for start in analytic.SPIN_STARTS}
+        return {start: _analytic.spin_escape_rate(law, pair, start)
+                for start in _analytic.SPIN_STARTS}
     except ValueError as exc:
         return {"note": str(exc)}
 
 
-#: The scene part of every DEM command, with its defaults (the paper's Table 1 and Table 3;
-#: ``bond`` None is the paper's 500 unless ``surface_energy`` is given).
-SCENE_DEFAULTS = {
-    "scene": "wall", "law": "sjkr", "bond": None, "v0": 1.0, "theta_deg": 0.0,
-    "contact": "hertz_mindlin", "rolling": "cdt", "restitution": None, "friction": None,
-    "rolling_friction": None, "api_radius": 5.0e-6, "carrier_radius": 100.0e-6,
-    "material": None, "gravity": False, "conventions": "paper", "law_options": None,
-    "materials": None, "pairs": None, "alpha_deg": 0.0, "phi_deg": 0.0, "spin": (0.0, 0.0, 0.0),
-    "surface_energy": None, "apis": 1,
-}
-#: The integrator part: name, the fixed step's dt (None: "auto"), solve_ivp's method and rtol.
-INTEGRATOR_DEFAULTS = {"integrator": "verlet", "dt": None, "method": "DOP853", "rtol": 1e-8,
-                       "kernel": "auto"}
-#: The search part: accuracy (relative) or tol (absolute, m/s), method, K, refinements.
-SEARCH_DEFAULTS = {"accuracy": 0.005, "tol": None, "search": "multisection", "points": 8,
-                   "levels": 4, "estimate": True}
 
 
-def _split(kwargs: dict, *tables: dict) -> list[dict]:
-    """Split keyword arguments into the given tables (defaults filled in; None is the
-    default in the integrator's and search's tables); refuse others."""
-    known = set().union(*tables)
-    unknown = sorted(set(kwargs) - known)
-    if unknown:
-        import difflib
-
-        near = difflib.get_close_matches(unknown[0], sorted(known), n=1)
-        hint = f"; did you mean {near[0]!r}?" if near else ""
-        raise ValueError(f"unknown option {unknown[0]!r}{hint} (known: "
-                         f"{', '.join(sorted(known))})")
-    refuse_unused_settings(kwargs)
-    unset = {k for k, v in kwargs.items()
-             if v is None and (k in INTEGRATOR_DEFAULTS or k in SEARCH_DEFAULTS)}
-    return [{k: d if k in unset else kwargs.get(k, d) for k, d in table.items()}
-            for table in tables]
 
 
-def refuse_unused_settings(given: dict) -> None:
-    """Refuse an integrator or search setting that the chosen integrator or search has no
-    use for, or two that contradict each other (``given``: the settings as given, None or
-    absent where not given), naming it and the setting that would use it."""
-    def has(key):
-        return given.get(key) is not None
-
-    integrator = given.get("integrator") or "verlet"
-    if integrator == "ivp" and has("dt") and given["dt"] != "auto":
-        raise ValueError(f"dt = {given['dt']!r} s is the fixed step's: integrator 'ivp' "
-                         "chooses its own steps (rtol sets its accuracy); use dt with "
-                         "integrator 'verlet'")
-    for key in ("method", "rtol"):
-        if integrator == "verlet" and has(key):
-            raise ValueError(f"{key} = {given[key]!r} is solve_ivp's setting: integrator "
-                             "'verlet' has a fixed step (dt); use it with integrator 'ivp'")
-    if given.get("search") == "bisection" and has("points"):
-        raise ValueError(f"points = {given['points']!r} is multisection's speeds per round: "
-                         "search 'bisection' runs one speed at a time; use it with search "
-                         "'multisection'")
-    if given.get("estimate") is False and has("levels"):
-        raise ValueError(f"levels = {given['levels']!r} bounds the refinements of the "
-                         "discretisation estimate, which estimate = False (--no-estimate) "
-                         "turns off")
-    if has("accuracy") and has("tol"):
-        raise ValueError(f"give one of accuracy (relative, {given['accuracy']!r}) and tol "
-                         f"(absolute, {given['tol']!r} m/s): both set the error target")
 
 
-def make_scene(**spec: Any):
-    """A :class:`~granucoh.scene.Scene` from the CLI's vocabulary (angles in degrees; laws
-    by their registered names; the cohesion law from ``bond`` or, with ``bond=None``, from
-    ``surface_energy``); keys and defaults: :data:`SCENE_DEFAULTS`."""
-    from .scene import Scene
-
-    (s,) = _split(spec, SCENE_DEFAULTS)
-    return Scene.paper(**_paper_arguments(s))
 
 
-def _scene_and_bond(s: dict) -> tuple:
-    """(the scene of the filled-in scene options ``s``, the Bond number its cohesion law is
-    built from: ``bond``, or the one the ``surface_energy`` gives on the scene's cohesion pair,
-    :func:`granucoh.bond.bond_for_surface_energy`, found once)."""
-    from .scene import Scene
-
-    args = _paper_arguments(s)
-    bond = Scene.paper_bond(**args)
-    return Scene.paper(**{**args, "bond": bond, "surface_energy": None}), bond
 
 
-def _check_bodies(s: dict) -> None:
-    """Refuse a body's material or radius for a body the scene does not have (its module's
-    BODIES; the sphere scene has no carrier, the head-on scene no wall)."""
-    from . import scenes
-
-    if not isinstance(s["scene"], str):
-        return
-    bodies = getattr(scenes.get(s["scene"]), "BODIES", ("api", "carrier", "wall"))
-    materials = s["materials"] if isinstance(s["materials"], dict) else {}
-    given = [b for b in materials if b in BODY_KEYS and b not in bodies]  # unknown: below
-    if "carrier" not in bodies and np.any(
-            np.asarray(s["carrier_radius"]) != SCENE_DEFAULTS["carrier_radius"]):
-        given.insert(0, "carrier (carrier_radius)")
-    if given:
-        raise ValueError(f"the {s['scene']} scene's bodies are {', '.join(bodies)}: it has no "
-                         f"{given[0]} to set")
 
 
-def _paper_arguments(s: dict) -> dict:
-    """:meth:`Scene.paper`'s arguments from the CLI's vocabulary, angles checked."""
-    from .scene import theta_low
-
-    theta = np.asarray(s["theta_deg"], dtype=float)
-    low = math.degrees(theta_low(s["scene"])) if isinstance(s["scene"], str) else 0.0
-    if not np.all(np.isfinite(theta)) or np.any((theta < low) | (theta > 90)):
-        raise ValueError(f"theta must be in [{low:g}, 90] degrees"
-                         + ("" if low == 0 else f" in the {s['scene']} scene")
-                         + f", got {_plain(theta)}")
-    alpha = np.asarray(s["alpha_deg"], dtype=float)
-    if not np.all(np.isfinite(alpha)) or np.any((alpha < 0) | (alpha > 89)):
-        raise ValueError(f"alpha must be in [0, 89] degrees (0 a normal impact), got "
-                         f"{_plain(alpha)}")
-    phi = np.asarray(s["phi_deg"], dtype=float)
-    if not np.all(np.isfinite(phi)) or np.any(np.abs(phi) > 360):
-        raise ValueError(f"phi must be in [-360, 360] degrees (the API's azimuth), got "
-                         f"{_plain(phi)}")
-    _check_bodies(s)
-    mats = body_materials(s["material"], s["materials"])
-    return dict(kind=s["scene"], law=s["law"],
-                bond=_bond_default(s["bond"], s["surface_energy"], s["law"]),
-                surface_energy=s["surface_energy"], v0=s["v0"], theta=np.radians(theta),
-                rolling=s["rolling"], api=Particle(s["api_radius"], mats["api"]),
-                carrier=Particle(s["carrier_radius"], mats["carrier"]),
-                wall=Wall(mats["wall"]), pair_coefficients=s["pairs"],
-                alpha=np.radians(alpha), phi=np.radians(s["phi_deg"]), spin=s["spin"],
-                restitution=s["restitution"], static_friction=s["friction"],
-                rolling_friction=s["rolling_friction"], gravity=s["gravity"],
-                contact=s["contact"], conventions=s["conventions"],
-                law_options=dict(s["law_options"] or {}), apis=s["apis"])
 
 
-def make_integrator(integrator: str = "verlet", dt: float | None = None, method: str = "DOP853",
-                    rtol: float = 1e-8, atol: float | None = None, kernel: str = "auto"):
-    """An integrator by its command-line name (:data:`granucoh.integrators.INTEGRATORS`):
-    ``"verlet"`` (fixed step; dt None is "auto") or ``"ivp"`` (solve_ivp with events);
-    ``kernel`` where its hot loop runs: "auto", "numpy" or "compiled"."""
-    from .integrators import INTEGRATORS, compiled
-
-    if integrator not in INTEGRATORS:
-        raise ValueError(f"integrator must be one of {', '.join(map(repr, INTEGRATORS))}, "
-                         f"got {integrator!r}")
-    compiled.check_kernel(kernel)
-    return INTEGRATORS[integrator].from_options(dt=dt, method=method, rtol=rtol, atol=atol,
-                                                kernel=kernel)
 
 
 def _scene_inputs(sc, s: dict) -> dict:
@@ -574,16 +412,6 @@ ESCAPE_UNITS = {"escape_velocity": "m/s", "error_estimate": "m/s", "bracket": "m
                 "target": "m/s", "dt": "s"}
 
 
-def _search(sc, integrator: dict, q: dict, progress) -> tuple:
-    """(the integrator, the escape-velocity search of ``sc``) from the filled-in integrator
-    and search settings ``q``."""
-    from .escape import find_escape_velocity
-
-    integ = make_integrator(**integrator)
-    return integ, find_escape_velocity(sc, integ, accuracy=q["accuracy"], tol=q["tol"],
-                                       method=q["search"], points=q["points"],
-                                       levels=q["levels"], estimate=q["estimate"],
-                                       progress=progress)
 
 
 def _each_bond(sc, integrator: dict, q: dict, progress) -> dict:
@@ -654,7 +482,7 @@ def escape(progress=None, each_bond: bool = False, **options: Any) -> dict[str, 
     out["inputs"] = {**_scene_inputs(sc, s), **{k: q[k] for k in q}, **integ.settings()}
     if bonds is not None:
         out["bonds"] = bonds
-    return _plain(out)
+    return _result(out)
 
 
 def _file_settings(path, options: dict, tables: tuple) -> tuple:
@@ -691,7 +519,7 @@ def _escape_file(path, progress, options: dict, each_bond: bool = False) -> dict
     out["inputs"] = {"scene_file": str(path), **q, **integ.settings()}
     if bonds is not None:
         out["bonds"] = bonds
-    return _plain(out)
+    return _result(out)
 
 
 def _simulated_scene(path, options: dict) -> tuple:
@@ -749,7 +577,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     if res.bonds is not None and len(res.bonds) > 1:  # each bond's break, and the count
         written.update(bonds=res.bonds, broken=int(res.broken), bonds_total=len(res.bonds))
     inputs = ({"scene_file": str(path)} if path is not None else _scene_inputs(sc, s))
-    return _plain({
+    return _result({
         "granucoh_version": version(), "scene": s["scene"], "law": s["law"], "bond": s["bond"],
         "v0": s["v0"], "theta_deg": s["theta_deg"], "detached": bool(res.detached),
         "detach_time": res.detach_time, "end_time": res.end_time,
@@ -812,7 +640,7 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
                          f"got {i['integrator']!r}")
     sc, s["bond"] = _scene_and_bond(s)
     res = export_deck(sc, code, out, dt=i["dt"], run=run, kernel=i["kernel"])
-    return _plain({"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
+    return _result({"granucoh_version": version(), "scene": s["scene"], "law": s["law"],
                    "bond": s["bond"], "theta_deg": s["theta_deg"], **res,
                    "inputs": {**_scene_inputs(sc, s), "v0": s["v0"]}})
 
@@ -826,5 +654,5 @@ def fraction(file: str, progress=None, report=None, **overrides: Any) -> dict[st
     seed, check, confidence, jump, kernel); ``report(line)`` gets the time estimate."""
     from .fraction import load, run
 
-    return _plain({"granucoh_version": version(), "file": file,
+    return _result({"granucoh_version": version(), "file": file,
                    **run(load(file, overrides), progress, report)})

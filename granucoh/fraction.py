@@ -432,7 +432,7 @@ def _dem(spec: FractionSpec, s: dict, refine: int = 1) -> tuple[np.ndarray, np.n
 
 
 def _dem_model(spec: FractionSpec, s: dict):
-    from .api import make_scene
+    from .vocabulary import make_scene
 
     _, _, bond = _law_and_pair(spec.settings["law"], s)
     # a normal impact of a spinless carrier is symmetric about the wall normal: the API's

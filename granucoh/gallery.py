@@ -16,7 +16,7 @@ from typing import Callable
 import numpy as np
 
 from . import analytic, figures, reproduce
-from .api import paper_pair
+from .vocabulary import paper_pair
 from .escape import find_escape_velocity
 from .integrators import FixedStep
 from .laws.jkr import Jkr, reduced_force, reduced_overlap
@@ -62,7 +62,7 @@ def table2(out: Path):
 
 
 def table3(out: Path):
-    from .cli import with_error
+    from .results import with_error
 
     rows = []
     for rolling in ("cdt", "none"):
@@ -289,7 +289,7 @@ def oblique(out: Path):
     trailing side of the plane of incidence), the analytic extension's curves over them, and
     the table of its error (markdown beside the PNG)."""
     from . import impact
-    from .api import make_scene
+    from .vocabulary import make_scene
 
     a, t, p = np.meshgrid(OBLIQUE_ALPHA, OBLIQUE_THETA, (0.0, 180.0), indexing="ij")
     scene = make_scene(scene="oblique", law="sjkr", bond=500.0, alpha_deg=a, theta_deg=t,
@@ -499,7 +499,7 @@ def validation(out: Path):
 
 
 def _validation_sticking(out: Path):
-    from .api import make_scene
+    from .vocabulary import make_scene
     from .validation import jkr_rebound_coefficient, jkr_sticking_velocity
 
     fig, (ax_s, ax_d, ax_e) = plt.subplots(1, 3, figsize=(15, 4.3))

@@ -29,6 +29,7 @@ from typing import Any, Iterable
 import attrs
 import pluggy
 
+from ._hooks import PROJECT, hookimpl, hookspec  # the markers, defined below the laws
 from .laws.base import KINDS, Law
 
 __all__ = [
@@ -45,7 +46,6 @@ __all__ = [
     "ENTRY_POINT_GROUP",
 ]
 
-PROJECT = "granucoh"
 ENTRY_POINT_GROUP = "granucoh"
 #: Distributions (comma-separated) allowed to replace a built-in law of the same name.
 OVERRIDE_VARIABLE = "GRANUCOH_ALLOW_OVERRIDE"
@@ -56,8 +56,6 @@ def _is_own(distribution: str) -> bool:
     granucoh-dmt."""
     return distribution == PROJECT or distribution.startswith(PROJECT + " (")
 
-hookspec = pluggy.HookspecMarker(PROJECT)
-hookimpl = pluggy.HookimplMarker(PROJECT)
 
 
 class LawSpecs:

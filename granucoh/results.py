@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["plain", "dataframe", "html_table", "SweepResults", "read_sweep", "with_error",
+__all__ = ["plain", "Result", "dataframe", "html_table", "SweepResults", "read_sweep", "with_error",
            "setting_text", "refuse_repeated"]
 
 
@@ -35,6 +35,41 @@ def plain(value: Any) -> Any:
     if isinstance(value, (list, tuple)):
         return [plain(v) for v in value]
     return value
+
+
+class Result(dict):
+    """What a command of :mod:`granucoh.api` returns: the plain, JSON-ready dictionary its
+    ``--json`` prints (it *is* that dict), with :meth:`to_dict` and :meth:`to_pandas`.
+
+    Examples
+    --------
+    >>> r = Result({"law": "jkr", "theta_deg": [0, 90], "escape_velocity": [0.81, 0.0082]})
+    >>> r.to_dict() == {"law": "jkr", "theta_deg": [0, 90], "escape_velocity": [0.81, 0.0082]}
+    True
+    """
+
+    def to_dict(self) -> dict:
+        """A plain dict of it (a copy)."""
+        return dict(self)
+
+    def table(self) -> dict:
+        """Its columns for :meth:`to_pandas`: the numbers and strings at its top level, the
+        lists of the longest length as rows (one per angle, level, ...), the rest left out."""
+        lists = {k: v for k, v in self.items() if isinstance(v, list)
+                 and all(isinstance(x, (int, float, str, bool)) or x is None for x in v)}
+        rows = max((len(v) for v in lists.values()), default=1)
+        cols = {k: v for k, v in lists.items() if len(v) == rows}
+        for k, v in self.items():
+            if isinstance(v, (int, float, str, bool)) and k not in cols:
+                cols[k] = [v] * rows
+        return cols
+
+    def to_pandas(self):
+        """A pandas DataFrame of :meth:`table` (needs pandas)."""
+        return dataframe(self.table())
+
+    def _repr_html_(self) -> str:
+        return html_table(type(self).__name__, dict(self))
 
 
 def dataframe(columns: dict):

@@ -207,7 +207,7 @@ def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
                 raise ValueError(f"[{table}] {key}: unknown key; expected one of {sorted(spec)}")
             base[key] = _in_range(table, key, _typed(table, key, value, spec[key]))
     base.update(_nested_tables(data, source))
-    from .api import refuse_unused_settings
+    from .vocabulary import refuse_unused_settings
 
     try:
         refuse_unused_settings(data.get("search", {}))
@@ -285,7 +285,7 @@ def _nested_tables(data: dict, source: str) -> dict:
                                      f"{sorted(spec[who])}")
                 out[f"{table}.{who}.{key}"] = _in_range(
                     f"{table}.{who}", key, _typed(f"{table}.{who}", key, value, float))
-    from .api import body_materials
+    from .vocabulary import body_materials
     from .scene import _pair_coefficients
 
     nested = _nested_args(out)
@@ -413,7 +413,7 @@ class BodiesSweep:
 
 def _bodies_scene(point: dict):
     """(the Scene, the integrator and search settings) of a bodies sweep's point."""
-    from .api import INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS, _split
+    from .vocabulary import INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS, _split
     from .scenes.bodies import scene_from_table
 
     scene, search = scene_from_table(point["table"], point["scene_file"])
@@ -427,7 +427,7 @@ def _bodies_scene(point: dict):
 def _bodies_row(point: dict) -> dict:
     """A bodies sweep point's CSV row: its swept values and its escape velocity."""
     from . import __version__
-    from .api import _search as search
+    from .vocabulary import _search as search
 
     scene, integrator, settings = _bodies_scene(point)
     integ, res = search(scene, integrator, settings, None)
@@ -463,7 +463,7 @@ def _check_point(spec: SceneFile, point: dict) -> None:
 
 
 def _integrator(point: dict):
-    from .api import make_integrator
+    from .vocabulary import make_integrator
 
     dt = None if point["dt"] == "auto" else point["dt"]
     return make_integrator(point["integrator"], dt, point["method"], point["rtol"],
@@ -487,7 +487,7 @@ def point_law_options(point: dict, law_options: dict) -> dict:
 
 
 def _scene(point: dict, law_options: dict):
-    from .api import make_scene
+    from .vocabulary import make_scene
     from .materials import Material
 
     law_options = point_law_options(point, law_options)

@@ -36,3 +36,17 @@ def test_a_scalar_angle_is_a_list_of_one():
     assert one == api.analytic_escape(law="jkr", bond=500, theta_deg=[45])["escape_velocity"]
     assert api.analytic_escape(law="jkr", bond=500, theta_deg=(t for t in (0, 45)))[
         "escape_velocity"][1] == one[0]
+
+
+def test_every_command_returns_a_result_with_a_table():
+    """One name per command, shared with the CLI; each returns the JSON-ready dict its
+    --json prints, as a Result with to_dict() and to_pandas()."""
+    pytest.importorskip("pandas")
+    assert api.analytic is api.analytic_escape and callable(api.sweep)
+    a = api.analytic(law="jkr", bond=500, theta_deg=[0, 45, 90])
+    table = a.to_pandas()
+    assert list(table["theta_deg"]) == [0.0, 45.0, 90.0]
+    assert list(table["escape_velocity"]) == a["escape_velocity"]
+    assert (table["law"] == "jkr").all() and a.to_dict() == dict(a)
+    p = api.cohesion_parameters(law="sjkr", bond=500)
+    assert len(p.to_pandas()) == 1 and p.to_pandas()["pull_off_force"][0] == p["pull_off_force"]

@@ -192,15 +192,21 @@ def test_a_coated_carriers_bond_has_the_wall_scenes_escape_velocity_at_its_angle
 
 
 def test_escape_each_bond_from_the_command_line(capsys):
+    """Each bond's own search, named with its API's place on the lattice (the searches'
+    physics: the test above and test_a_coated_carriers_bond_...)."""
     code = main(["escape", "--scene", "coated", "--apis", "2", "--law", "sjkr", "--bond", "500",
-                 "--accuracy", "0.1", "--each-bond", "--json"])
+                 "--accuracy", "0.05", "--no-estimate", "--each-bond", "--json"])
     got = json.loads(capsys.readouterr().out)
     assert code == 0 and set(got["bonds"]) == {"api_0_bond", "api_1_bond"}
-    each = [b["escape_velocity"] for b in got["bonds"].values()]
-    # the event of the coated scene is the last bond's break: the largest of them, each
-    # within the errors
-    worst = max(got["bonds"].values(), key=lambda b: b["escape_velocity"])
-    assert abs(got["escape_velocity"] - max(each)) <= got["error_estimate"] + \
-        worst["error_estimate"]
+    sites = coated.sites(Scene.paper("coated", "sjkr", 500.0, apis=2))
+    for k, (theta, phi) in enumerate(sites):
+        bond = got["bonds"][f"api_{k}_bond"]
+        assert bond["body"] == f"api_{k}"
+        assert bond["theta_deg"] == pytest.approx(math.degrees(theta))
+        assert bond["phi_deg"] == pytest.approx(math.degrees(phi))
+        assert bond["escape_velocity"] > 0 and bond["error_estimate"] > 0
+    # the API below the equator comes off first
+    assert got["bonds"]["api_1_bond"]["escape_velocity"] < got["bonds"]["api_0_bond"][
+        "escape_velocity"]
     assert main(["escape", "--law", "sjkr", "--bond", "500", "--each-bond"]) == 2
     assert "each_bond: the wall scene has one bond" in capsys.readouterr().err

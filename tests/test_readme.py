@@ -51,9 +51,10 @@ def test_a_readme_command_prints_what_the_readme_shows(command, lines, tmp_path,
 
 #: The docs' commands checked here: those that run in seconds and need nothing outside the
 #: package (the rest — the fraction, sweeps, event-driven searches, per-bond searches, the
-#: plugin packages, LIGGGHTS runs, the 3-D oblique searches — by their own tests).
+#: plugin packages, LIGGGHTS runs, the 3-D oblique, coated and head-on searches — by their
+#: own tests).
 SKIP = ("|", "--run", "dmt", "epsd", "granucoh fraction", "granucoh sweep", "--each-bond",
-        "--scene oblique",
+        "--scene oblique", "--scene coated", "head_on",
         "--integrator ivp", "--animate", "--vtk", "--scene coated --apis 4 --law sjkr "
         "--bond 500 --v0 0.5 --out")
 DOCS = [(page.name, command, lines) for page in sorted((ROOT / "docs").glob("*.md"))
@@ -71,3 +72,11 @@ def test_a_docs_command_prints_what_its_page_shows(page, command, lines, tmp_pat
     got = capsys.readouterr()
     printed = got.out.splitlines() if code == 0 else got.err.splitlines()
     assert printed[:len(lines)] == lines, page
+
+
+def test_the_readme_python_example_runs_and_prints_what_it_says(capsys):
+    block = (ROOT / "README.md").read_text().split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(block, "README.md", "exec"), {})
+    first, second, third = capsys.readouterr().out.splitlines()
+    assert first.startswith("[0.8098") and "0.01156" in first and "0.008175" in first
+    assert third.startswith("EscapeResult(v_e = 1.38169 ± 0.00011 m/s, target met")
