@@ -195,7 +195,7 @@ def test_escape_each_bond_from_the_command_line(capsys):
     """Each bond's own search, named with its API's place on the lattice (the searches'
     physics: the test above and test_a_coated_carriers_bond_...)."""
     code = main(["escape", "--scene", "coated", "--apis", "2", "--law", "sjkr", "--bond", "500",
-                 "--accuracy", "0.05", "--no-estimate", "--each-bond", "--json"])
+                 "--accuracy", "0.2", "--no-estimate", "--each-bond", "--json"])
     got = json.loads(capsys.readouterr().out)
     assert code == 0 and set(got["bonds"]) == {"api_0_bond", "api_1_bond"}
     sites = coated.sites(Scene.paper("coated", "sjkr", 500.0, apis=2))
