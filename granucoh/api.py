@@ -434,9 +434,9 @@ def _each_bond(sc, integrator: dict, q: dict, progress) -> dict:
         stop = _attrs.evolve(layout.stop, detach=(name,), mode="first")
         one = _attrs.evolve(scene, layout=_attrs.evolve(layout, stop=stop))
         _, res = _search(one, integrator, q, progress)
-        body = hosted.get(name)
-        out[name] = {k: res.as_dict()[k] for k in ("escape_velocity", "error_estimate",
-                                                   "bracket", "met")}
+        body, found = hosted.get(name), res.as_dict()
+        out[name] = {k: found[k] for k in ("escape_velocity", "error_estimate", "bracket",
+                                           "met")}
         if body is not None:
             out[name].update(body=body.name, theta_deg=math.degrees(body.theta),
                              phi_deg=math.degrees(body.phi))

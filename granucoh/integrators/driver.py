@@ -94,13 +94,6 @@ def detach_fraction(prev, now, break_overlap):
     return np.clip((prev - break_overlap) / span, 0.0, 1.0)
 
 
-def _first_break(bonded, fracs):
-    """Where in the step the first of several bonds broke: the least fraction over the
-    broken ones (0 where none broke)."""
-    least = np.min(np.where(np.stack(bonded), np.inf, np.stack(fracs)), axis=0)
-    return np.where(np.isfinite(least), least, 0.0)
-
-
 def leave_fraction(prev, now):
     """Where in the step a contact stopped touching: the zero crossing of its overlap, or
     the step's end where it did not cross inside (both paths' stop rule)."""
@@ -129,9 +122,6 @@ class Outcome:
         self.leave = np.full(shape, np.nan)
         self.end = np.full(shape, np.nan)
         self.reason = np.full(shape, "", dtype=object)
-        self.break_overlap = np.stack([np.broadcast_to(
-            system.contacts[i].model.normal.break_overlap(), shape).astype(float)
-            for i in self.detach]) if self.detach else np.zeros((0, *shape))
         self.every = stop.mode == "all"
         self.t_time = np.full(shape, math.inf if stop.time is None else stop.time)
         self.rebound = None  # (the body's row, its wall contacts) of a rebound event
@@ -151,6 +141,8 @@ class Outcome:
                                               shape).astype(float) for n in self.tracked]
         self.broken = np.zeros((len(self.tracked), *shape), bool)
         self.break_time = np.full((len(self.tracked), *shape), np.nan)
+        # the detaching contacts' rows among them (a detaching contact keeps a bond flag)
+        self.detach_rows = [self.tracked.index(i) for i in self.detach]
         self._limit = None
         self._remember(carry)
 
@@ -162,8 +154,6 @@ class Outcome:
             self.prev_wall = [carry.overlap[n] for n in walls]
             self.prev_wall_bonded = [None if carry.bonded[n] is None else
                                      np.asarray(carry.bonded[n]) for n in walls]
-        if self.detach:
-            self.prev_overlap = [carry.overlap[i] for i in self.detach]
         if self.watched is not None:
             self.prev_touch = carry.overlap[self.watched], carry.active[self.watched]
 
@@ -175,20 +165,8 @@ class Outcome:
         self._bonds(carry, t, t0)
         if self.rebound is not None:
             self._rebounded(carry, t, t0)
-        if self.every:
-            self._all_broken(t)
-        elif self.detach:
-            bonded = [carry.bonded[i] for i in self.detach]
-            held = bonded[0] if len(bonded) == 1 else np.logical_and.reduce(bonded)
-            if not (held | self.done).all():  # someone running has just come off
-                new = ~held & ~self.done
-                fracs = [detach_fraction(self.prev_overlap[k], carry.overlap[i],
-                                         self.break_overlap[k])
-                         for k, i in enumerate(self.detach)]
-                frac = fracs[0] if len(fracs) == 1 else _first_break(bonded, fracs)
-                self.detach_time = np.where(new, t0 + frac * (t - t0), self.detach_time)
-                self.detached = self.detached | new
-                self._finish(new, t, "detached")
+        if self.detach:
+            self._detached(t)
         if self.watched is not None:
             (prev, was), now, is_on = self.prev_touch, carry.overlap[self.watched], \
                 carry.active[self.watched]
@@ -242,15 +220,20 @@ class Outcome:
             self.detached = self.detached | new
             self._finish(new, t, "detached")
 
-    def _all_broken(self, t) -> None:
-        """Mode "all": the event is the last of the detach bonds to break."""
-        rows = [self.tracked.index(i) for i in self.detach]
-        new = np.logical_and.reduce([self.broken[k] for k in rows]) & ~self.done
-        if new.any():
-            last = np.max(np.stack([self.break_time[k] for k in rows]), axis=0)
-            self.detach_time = np.where(new, last, self.detach_time)
-            self.detached = self.detached | new
-            self._finish(new, t, "detached")
+    def _detached(self, t) -> None:
+        """The detach bonds' event, from their breaks (:meth:`_bonds`): mode "first", the
+        first of them to break (a running member ends at it, so it broke in this step);
+        mode "all", the last, once every one has."""
+        broken = [self.broken[k] for k in self.detach_rows]
+        event = (np.logical_and if self.every else np.logical_or).reduce(broken) & ~self.done
+        if event.any():
+            fill = -np.inf if self.every else np.inf
+            times = np.stack([np.where(self.broken[k], self.break_time[k], fill)
+                              for k in self.detach_rows])
+            when = times.max(axis=0) if self.every else times.min(axis=0)
+            self.detach_time = np.where(event, when, self.detach_time)
+            self.detached = self.detached | event
+            self._finish(event, t, "detached")
 
     def _finish(self, new, t, why) -> None:
         self.reason = np.where(new, why, self.reason)
@@ -269,7 +252,6 @@ class Outcome:
         sub.__dict__.update(self.__dict__)
         for name in self.PER_MEMBER:
             setattr(sub, name, getattr(self, name).reshape(-1)[keep])
-        sub.break_overlap = self.break_overlap.reshape(len(self.detach), self.done.size)[:, keep]
         size = (len(self.tracked), self.done.size)
         sub.broken = self.broken.reshape(size)[:, keep]
         sub.break_time = self.break_time.reshape(size)[:, keep]

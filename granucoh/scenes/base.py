@@ -18,6 +18,7 @@ from typing import Any
 import attrs
 import numpy as np
 
+from .. import _validate as v
 from ..model.contact import ContactModel
 from ..model.system import Body, Contact, State, System
 from ..model.vectors import Space
@@ -61,11 +62,13 @@ class StopRule:
             raise ValueError(f"stop mode must be one of {', '.join(map(repr, STOP_MODES))}, "
                              f"got {self.mode!r}")
         if self.rebound is not None and self.detach is not None:
-            raise ValueError("a stop rule's event is a detachment or a rebound: give detach "
-                             f"or rebound, not both (got {self.detach!r} and "
-                             f"{self.rebound!r})")
-        if self.time is not None and not (math.isfinite(self.time) and self.time > 0):
-            raise ValueError(f"stop time must be a finite time > 0 s, got {self.time!r}")
+            raise ValueError("stop: the event is a detachment or a rebound: give detach or "
+                             f"rebound, not both (got {self.detach!r} and {self.rebound!r})")
+        if self.mode != "first" and self.detach is None:
+            raise ValueError(f"stop.mode = {self.mode!r} is how the detach bonds' breaks make "
+                             "the event; give detach")
+        if self.time is not None:
+            object.__setattr__(self, "time", v.require_positive("stop.time", self.time))
 
     @property
     def detach_roles(self) -> tuple[str, ...]:
@@ -293,8 +296,6 @@ def overlap_under_load(model: ContactModel, load):
 def refuse_unused(scene, why: str, angles: tuple = (), spin: bool = False) -> None:
     """Refuse the settings this scene has no use for, naming each: the angles ``angles``
     (fields of the scene, rad) where not 0, and with ``spin`` a spin; ``why`` says why."""
-    from .. import _validate as v
-
     for name in angles:
         value = getattr(scene, name)
         if np.any(np.asarray(value) != 0):

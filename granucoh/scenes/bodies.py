@@ -58,7 +58,7 @@ from ..laws.base import CohesionLaw
 from ..materials import PAIR_COEFFICIENTS, RADIUS_RANGE, Material, Particle
 from ..model.system import Body, System
 from ..model.vectors import space
-from .base import (STOP_MODES, Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
+from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
                    make_state, normal_period)
 
 NAME = "bodies"
@@ -262,24 +262,17 @@ class StopSpec:
     after: str | None = None
     watch: float = attrs.field(default=WATCH, converter=float)
     timeout: float | None = attrs.field(default=TIMEOUT)
-    mode: str = attrs.field(default="first", validator=v.one_of(*STOP_MODES))
+    mode: str = "first"
     event: str = attrs.field(default="escape", validator=v.one_of(*EVENTS))
     rebound: str | None = None
     time: float | None = None
 
     def __attrs_post_init__(self) -> None:
         v.require_positive("stop.watch", self.watch)
-        if self.time is not None:
-            object.__setattr__(self, "time", v.require_positive("stop.time", self.time))
-        if self.rebound is not None and self.detach:
-            raise ValueError("stop: the event is a detachment or a rebound: give detach or "
-                             "rebound, not both")
-        if self.mode != "first" and not self.detach:
-            raise ValueError(f"stop.mode = {self.mode!r} is how the detach bonds' breaks make "
-                             "the event; give detach")
         if self.timeout is not None:
             object.__setattr__(self, "timeout", v.require_positive("stop.timeout",
                                                                    self.timeout))
+        self.rule()  # the stop rule's own checks: its mode, a rebound or a detachment, time
 
     def rule(self) -> StopRule:
         detach = self.detach[0] if len(self.detach) == 1 else (self.detach or None)
