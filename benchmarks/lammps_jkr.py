@@ -10,7 +10,7 @@ discretisation of the same model. Needs ``lmp`` (Debian package ``lammps``)::
     python benchmarks/lammps_jkr.py [--bond 500 5000] [--friction 0.45]
 
 Two things of the LAMMPS version Debian ships (29 Sep 2021) are corrected in
-the deck written by :mod:`granucoh.export`, both measured here, not assumed:
+the deck written by :mod:`granucoh.outputs.export`, both measured here, not assumed:
 
 * ``fix wall/gran`` mixes the wall modulus as E / (2 (1 - nu)) instead of
   E / (2 (1 - nu^2)) (fixed in later LAMMPS): the deck passes
@@ -31,15 +31,15 @@ from pathlib import Path
 import attrs
 
 from granucoh.api import make_scene
-from granucoh.escape import find_escape_velocity
-from granucoh.export import deck_text, run_deck, run_steps
-from granucoh.progress import steps
+from granucoh.studies.escape import find_escape_velocity
+from granucoh.outputs.export import deck_text, run_deck, run_steps
+from granucoh.core.progress import steps
 from granucoh.integrators import FixedStep
 
 DT = 2e-8
 
 def detached(scene, v0: float, dt: float, steps: int, workdir: Path) -> bool:
-    """Run LAMMPS once on granucoh's exported deck (:mod:`granucoh.export`): does the API
+    """Run LAMMPS once on granucoh's exported deck (:mod:`granucoh.outputs.export`): does the API
     leave the carrier? (The deck's verdict is granucoh's stop rule: the API-carrier distance
     ever beyond the break distance.)"""
     path = workdir / "in.lammps"

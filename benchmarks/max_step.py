@@ -43,7 +43,7 @@ CASES = [
 
 
 def study(fractions=FRACTIONS) -> dict:
-    from granucoh.escape import find_escape_velocity
+    from granucoh.studies.escape import find_escape_velocity
     from granucoh.integrators import EventDriven, compiled
     from granucoh.scene import Scene
 

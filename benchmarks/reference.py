@@ -33,10 +33,10 @@ import numpy as np
 
 from granucoh import analytic
 from granucoh.api import make_scene
-from granucoh.escape import find_escape_velocity
-from granucoh.progress import steps
+from granucoh.studies.escape import find_escape_velocity
+from granucoh.core.progress import steps
 from granucoh.integrators import EventDriven, FixedStep
-from granucoh.reproduce import TABLE3_BONDS
+from granucoh.studies.reproduce import TABLE3_BONDS
 from granucoh.scene import Scene
 
 OUT = Path(__file__).parent / "reference.json"

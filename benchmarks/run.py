@@ -61,10 +61,10 @@ from pathlib import Path
 import numpy as np
 
 from granucoh import analytic
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
-from granucoh.progress import steps
-from granucoh.reproduce import TABLE3_BONDS
+from granucoh.core.progress import steps
+from granucoh.studies.reproduce import TABLE3_BONDS
 from granucoh.scene import Scene
 
 HERE = Path(__file__).parent
@@ -129,7 +129,7 @@ def beyond_the_paper(repeat, n=1_000_000):
     (45 deg, leading side, default accuracy) and one batched 36-point oblique grid at 2 %."""
     from granucoh import impact
     from granucoh.api import make_scene
-    from granucoh.fraction import parse, run
+    from granucoh.studies.fraction import parse, run
 
     scene = Scene.paper("wall", "sjkr", 500.0)
     law, pair = scene.cohesion, scene.api_carrier_pair()
@@ -157,7 +157,7 @@ def sweep_batched_vs_pointwise():
     searches and point by point, in one run; the rows must agree (checked here too)."""
     import tempfile
 
-    from granucoh.sweep import load_scene_file, run_sweep
+    from granucoh.studies.sweep import load_scene_file, run_sweep
 
     spec = load_scene_file(HERE.parent / "examples" / "scenes" / "fig3_sweep.toml")
     out = {}
@@ -192,7 +192,7 @@ def map_1000(workers=2, subset=64):
     import csv
     import tempfile
 
-    from granucoh.sweep import load_scene_file, run_sweep
+    from granucoh.studies.sweep import load_scene_file, run_sweep
 
     pairs = [(b, a) for b in MAP_BONDS for a in MAP_ANGLES]
     some = pairs[::len(pairs) // subset][:subset]
@@ -391,7 +391,7 @@ def table3_compiled(repeat):
 
 def fraction_dem():
     """The example inhaler file's detached fraction by DEM at its defaults, timed once."""
-    from granucoh.fraction import load, run
+    from granucoh.studies.fraction import load, run
 
     spec = load(HERE.parent / "examples" / "scenes" / "inhaler.toml")
     small = load(HERE.parent / "examples" / "scenes" / "inhaler.toml",

@@ -20,10 +20,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from granucoh.escape import find_escape_velocity  # noqa: E402
-from granucoh.progress import steps
+from granucoh.studies.escape import find_escape_velocity  # noqa: E402
+from granucoh.core.progress import steps
 from granucoh.integrators import FixedStep  # noqa: E402
-from granucoh.reproduce import TABLE3_BONDS  # noqa: E402
+from granucoh.studies.reproduce import TABLE3_BONDS  # noqa: E402
 from granucoh.scene import Scene  # noqa: E402
 from granucoh.stability import StabilityWarning, stability  # noqa: E402
 

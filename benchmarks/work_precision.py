@@ -19,9 +19,9 @@ from pathlib import Path
 
 import numpy as np
 
-from granucoh.errors import NumericalError
-from granucoh.escape import find_escape_velocity
-from granucoh.progress import steps
+from granucoh.core.errors import NumericalError
+from granucoh.studies.escape import find_escape_velocity
+from granucoh.core.progress import steps
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
 from granucoh.stability import StabilityWarning

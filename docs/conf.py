@@ -9,13 +9,13 @@ release = _version("granucoh")
 version = release
 
 extensions = [
-    "myst_parser",            # the pages are MyST Markdown
+    "myst_nb",                # the pages are MyST Markdown; the notebooks run at each build
     "sphinx.ext.autodoc",     # the API reference from the docstrings
     "sphinx.ext.napoleon",    # numpydoc-style sections in them
     "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
 ]
-source_suffix = {".md": "markdown"}
+source_suffix = {".md": "myst-nb", ".ipynb": "myst-nb"}
 root_doc = "index"
 exclude_patterns = ["_build", "figures/*.md"]
 myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
@@ -24,6 +24,13 @@ autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 napoleon_numpy_docstring = True
 napoleon_google_docstring = False
+# the example notebook (a link to examples/table3_fig8.ipynb) runs at every build, and a cell
+# that raises fails it: the docs cannot show a notebook that no longer works
+nb_execution_mode = "force"
+nb_execution_raise_on_error = True
+nb_execution_timeout = 600
+nb_execution_in_temp = True  # its figure file goes to a temporary folder, not into docs/
+nb_merge_streams = True
 suppress_warnings = ["myst.xref_missing"]  # links into the repository's files, not pages
 
 html_theme = "pydata_sphinx_theme"

@@ -8,7 +8,7 @@ ours. Run: python examples/01_table3.py  (about 2 min)
 
 from granucoh.cli import with_error
 from granucoh.integrators import EventDriven, FixedStep
-from granucoh.reproduce import TABLE3_BONDS, table3
+from granucoh.studies.reproduce import TABLE3_BONDS, table3
 
 
 def fmt(values, errors=None):

@@ -5,8 +5,8 @@ examples/figures/fig8.png."""
 import sys
 from pathlib import Path
 
-from granucoh.figures import plot_fig8
-from granucoh.reproduce import fig8
+from granucoh.outputs.figures import plot_fig8
+from granucoh.studies.reproduce import fig8
 
 OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
 

@@ -6,8 +6,8 @@ examples/figures/fig9.png."""
 import sys
 from pathlib import Path
 
-from granucoh.figures import plot_fig9
-from granucoh.reproduce import fig9
+from granucoh.outputs.figures import plot_fig9
+from granucoh.studies.reproduce import fig9
 
 OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
 

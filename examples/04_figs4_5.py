@@ -6,8 +6,8 @@ fig5.png and one CSV of histories per case."""
 import sys
 from pathlib import Path
 
-from granucoh.figures import plot_fig4, plot_fig5
-from granucoh.reproduce import figs4_5
+from granucoh.outputs.figures import plot_fig4, plot_fig5
+from granucoh.studies.reproduce import figs4_5
 
 OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
 

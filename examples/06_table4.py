@@ -1,4 +1,4 @@
-"""Regenerate the paper's table4 as PNG (granucoh.gallery; same as `granucoh figure table4`).
+"""Regenerate the paper's table4 as PNG (granucoh.outputs.gallery; same as `granucoh figure table4`).
 
 Writes into the directory given as the first argument (default examples/figures/).
 """
@@ -6,7 +6,7 @@ Writes into the directory given as the first argument (default examples/figures/
 import sys
 from pathlib import Path
 
-from granucoh.gallery import make
+from granucoh.outputs.gallery import make
 
 OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
 

@@ -1,4 +1,4 @@
-"""Regenerate the wall-material figure (beyond the paper) as PNG (granucoh.gallery; same as
+"""Regenerate the wall-material figure (beyond the paper) as PNG (granucoh.outputs.gallery; same as
 `granucoh figure wall_modulus`).
 
 Writes into the directory given as the first argument (default examples/figures/).
@@ -7,7 +7,7 @@ Writes into the directory given as the first argument (default examples/figures/
 import sys
 from pathlib import Path
 
-from granucoh.gallery import make
+from granucoh.outputs.gallery import make
 
 OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
 

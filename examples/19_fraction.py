@@ -1,4 +1,4 @@
-"""Regenerate the gallery's figure of where on the carrier the API comes off, by DEM (granucoh.gallery; same as `granucoh figure fraction`; about 40 s).
+"""Regenerate the gallery's figure of where on the carrier the API comes off, by DEM (granucoh.outputs.gallery; same as `granucoh figure fraction`; about 40 s).
 
 Writes into the directory given as the first argument (default examples/figures/).
 """
@@ -6,7 +6,7 @@ Writes into the directory given as the first argument (default examples/figures/
 import sys
 from pathlib import Path
 
-from granucoh.gallery import make
+from granucoh.outputs.gallery import make
 
 OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
 

@@ -1,5 +1,5 @@
 """Regenerate the gallery's validation figures: the sphere scene against Thornton & Ning
-(1998)'s sticking velocity and Chung & Ooi (2011)'s oblique impacts (granucoh.gallery; same
+(1998)'s sticking velocity and Chung & Ooi (2011)'s oblique impacts (granucoh.outputs.gallery; same
 as `granucoh figure validation`; about 10 seconds).
 
 Writes into the directory given as the first argument (default examples/figures/).
@@ -8,7 +8,7 @@ Writes into the directory given as the first argument (default examples/figures/
 import sys
 from pathlib import Path
 
-from granucoh.gallery import make
+from granucoh.outputs.gallery import make
 
 OUT = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(__file__).parent / "figures"
 

@@ -24,8 +24,13 @@ def _interrupted_command() -> None:
         raise SystemExit(130)
 
 
+from . import _moved
+
+_moved.install()  # the former paths of the modules now in core/, studies/ and outputs/
+
 try:
-    from . import analytic, converters
+    from . import analytic
+    from .core import converters
     from .analytic import (
         critical_angle,
         equatorial_escape_velocity,
@@ -41,7 +46,7 @@ try:
         paper_pair,
         version,
     )
-    from .bond import bond_number, reference_force
+    from .core.bond import bond_number, reference_force
     from .laws import (
         CohesionLaw,
         ConstantDirectionalTorque,
@@ -53,7 +58,7 @@ try:
         Sjkr,
         Vdw,
     )
-    from .materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
+    from .core.materials import STANDARD_GRAVITY, Material, Pair, Particle, Wall
     from .plugins import available_laws, get_law, hookimpl, reset_registry
     # light; eager so that granucoh.stability is the function, not the submodule
     from .stability import StabilityWarning, stability
@@ -65,19 +70,18 @@ __version__ = version()
 
 #: The DEM engine's names, imported on first use so that the quick commands (laws, params,
 #: analytic) start without it: name -> module.
-_LAZY = {"BracketError": "escape", "EscapeResult": "escape", "find_escape_velocity": "escape",
+_LAZY = {"BracketError": "studies.escape", "EscapeResult": "studies.escape",
+         "find_escape_velocity": "studies.escape",
          "EventDriven": "integrators", "FixedStep": "integrators",
          "NumericalError": "integrators", "RunResult": "integrators",
          "Trajectory": "integrators", "Scene": "scene"}
 
 
-_SUBMODULES = ("escape", "integrators", "scene", "scenes", "sweep", "model", "gallery",
-               "figures", "reproduce", "mixture", "testing", "conventions", "errors",
-               "export")
+_SUBMODULES = ("integrators", "scene", "scenes", "model", "core", "studies", "outputs")
 
 
 def __getattr__(name: str):
-    if name in _SUBMODULES:  # granucoh.escape etc., as before the names became lazy
+    if name in _SUBMODULES or f"{__name__}.{name}" in _moved.MOVED:  # granucoh.escape etc.
         import importlib
 
         return importlib.import_module(f".{name}", __name__)

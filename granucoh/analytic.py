@@ -28,9 +28,9 @@ import math
 
 import numpy as np
 
-from . import _validate as v
+from .core import _validate as v
 from .laws.base import CohesionLaw
-from .materials import Pair
+from .core.materials import Pair
 
 __all__ = [
     "PATHS",
@@ -95,6 +95,15 @@ def escape_velocity(law: CohesionLaw, pair: Pair, theta, path: str = "paper"):
         Angular position, 0 (equator) to pi/2 (south pole).
     path : {"paper", "to_break"}
         Path of the centrifugal work in Eq. 19; see the module notes.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from granucoh import cohesion_law, escape_velocity, paper_pair
+    >>> pair = paper_pair()
+    >>> law = cohesion_law("jkr", 500, pair)
+    >>> escape_velocity(law, pair, np.radians([0.0, 45.0])).round(4)  # m/s
+    array([0.8098, 0.0116])
     """
     _check_pair(pair)
     t = _check_theta(theta)
@@ -106,14 +115,30 @@ def escape_velocity(law: CohesionLaw, pair: Pair, theta, path: str = "paper"):
 
 
 def equatorial_escape_velocity(law: CohesionLaw, pair: Pair, path: str = "paper"):
-    """v_e at theta = 0 (m/s): Eq. 20 = A49, sqrt(E_coh (R_C + R_API) / (m delta_0))."""
+    """v_e at theta = 0 (m/s): Eq. 20 = A49, sqrt(E_coh (R_C + R_API) / (m delta_0)).
+
+    Examples
+    --------
+    >>> from granucoh import cohesion_law, equatorial_escape_velocity, paper_pair
+    >>> pair = paper_pair()
+    >>> f"{equatorial_escape_velocity(cohesion_law('sjkr', 500, pair), pair):.4f} m/s"
+    '0.2269 m/s'
+    """
     _check_pair(pair)
     return np.sqrt(law.cohesion_energy(pair) * pair.contact_distance
                    / (pair.lightest_mass * centrifugal_path(law, pair, path)))
 
 
 def south_pole_escape_velocity(law: CohesionLaw, pair: Pair):
-    """v_e at theta = pi/2 (m/s): Eq. 17 = A51, sqrt(2 E_coh / m)."""
+    """v_e at theta = pi/2 (m/s): Eq. 17 = A51, sqrt(2 E_coh / m).
+
+    Examples
+    --------
+    >>> from granucoh import cohesion_law, paper_pair, south_pole_escape_velocity
+    >>> pair = paper_pair()
+    >>> f"{south_pole_escape_velocity(cohesion_law('sjkr', 500, pair), pair):.5f} m/s"
+    '0.00250 m/s'
+    """
     _check_pair(pair)
     return np.sqrt(2.0 * law.cohesion_energy(pair) / pair.lightest_mass)
 
@@ -124,6 +149,15 @@ def critical_angle(velocity, law: CohesionLaw, pair: Pair, path: str = "paper"):
     Inverts Eq. 25 exactly (A57; the small-angle form of A56 is not used).
     Below the south-pole escape velocity nothing detaches (theta_c = pi/2);
     above the equatorial one everything does (theta_c = 0).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from granucoh import cohesion_law, critical_angle, paper_pair
+    >>> pair = paper_pair()
+    >>> law = cohesion_law("sjkr", 500, pair)
+    >>> round(float(np.degrees(critical_angle(0.05, law, pair))), 2)  # deg, at 0.05 m/s
+    2.8
     """
     vel = v.require_positive("velocity", velocity)
     v_eq = equatorial_escape_velocity(law, pair, path)
@@ -137,6 +171,13 @@ def uncovered_fraction(velocity, law: CohesionLaw, pair: Pair, path: str = "pape
 
     S_r = 1 - sin(theta_c): the spherical cap between theta_c and the pole,
     relative to the hemisphere.
+
+    Examples
+    --------
+    >>> from granucoh import cohesion_law, paper_pair, uncovered_fraction
+    >>> pair = paper_pair()
+    >>> round(float(uncovered_fraction(0.05, cohesion_law("sjkr", 500, pair), pair)), 4)
+    0.9512
     """
     return 1.0 - np.sin(critical_angle(velocity, law, pair, path))
 

@@ -15,14 +15,14 @@ import attrs
 import numpy as np
 
 from . import analytic as _analytic
-from .bond import reference_force
-from .errors import NumericalError
+from .core.bond import reference_force
+from .core.errors import NumericalError
 from .laws.base import CohesionLaw
-from .materials import (BODY_KEYS, PAIR_COEFFICIENTS, STANDARD_GRAVITY, Material,
+from .core.materials import (BODY_KEYS, PAIR_COEFFICIENTS, STANDARD_GRAVITY, Material,
                         Pair, Particle, Wall)
 from .plugins import available_laws, get_law, registry
-from .results import Result
-from .vocabulary import (DEFAULT_BOND, INTEGRATOR_DEFAULTS, SCENE_DEFAULTS,  # noqa: F401
+from .core.results import Result
+from .studies.vocabulary import (DEFAULT_BOND, INTEGRATOR_DEFAULTS, SCENE_DEFAULTS,  # noqa: F401
                          SEARCH_DEFAULTS, _bond_default, _check_bodies, _paper_arguments, _plain,
                          _scene_and_bond, _search, _split, body_materials, make_integrator,
                          make_scene, paper_pair, refuse_unused_settings)
@@ -42,16 +42,24 @@ __all__ = [
     "analytic_escape",
     "analytic",
     "sweep",
+    "Result",
 ]
 
 
 def _result(value: dict) -> Result:
-    """A command's result: plain Python (JSON-ready) as a :class:`~granucoh.results.Result`."""
+    """A command's result: plain Python (JSON-ready) as a :class:`~granucoh.core.results.Result`."""
     return Result(_plain(value))
 
 
 def version() -> str:
-    """The installed granucoh version."""
+    """The installed granucoh version.
+
+    Examples
+    --------
+    >>> from granucoh import api
+    >>> api.version() == __import__("granucoh").__version__
+    True
+    """
     try:
         return importlib.metadata.version("granucoh")
     except importlib.metadata.PackageNotFoundError:  # source tree, not installed
@@ -72,8 +80,17 @@ def _parsed_options(name: str, options: dict) -> dict:
 def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
                  **options: Any) -> CohesionLaw:
     """The registered cohesion law ``name`` built from Bond number ``bond`` for ``pair``,
-    its options defaulting to the ``conventions`` (:mod:`granucoh.conventions`)."""
-    from .conventions import get
+    its options defaulting to the ``conventions`` (:mod:`granucoh.core.conventions`).
+
+    Examples
+    --------
+    >>> from granucoh import api
+    >>> pair = api.paper_pair()
+    >>> law = api.cohesion_law("jkr", 500, pair)  # gamma from Bo = 500: pull-off = F_E
+    >>> f"{law.pull_off_force(pair):.4e} N"
+    '3.8524e-09 N'
+    """
+    from .core.conventions import get
     from .scene import _convention_defaults
 
     from .laws.base import check_options
@@ -89,8 +106,8 @@ def cohesion_law(name: str, bond: float, pair: Pair, conventions="paper",
 
 def _law_bond(law: str, bond, surface_energy, pair: Pair, conventions, options: dict):
     """The Bond number of ``law`` on ``pair``: ``bond``, or the one the surface energy gives
-    (:func:`granucoh.bond.bond_for_surface_energy`); exactly one of them, or neither (500)."""
-    from .conventions import get
+    (:func:`granucoh.core.bond.bond_for_surface_energy`); exactly one of them, or neither (500)."""
+    from .core.conventions import get
     from .scene import _convention_defaults, _given_bond
 
     cls = get_law("cohesion", law)
@@ -325,7 +342,7 @@ def sweep(file: str, out: str, workers: int = 1, scheduler: str | None = None,
           progress: bool = False, confirm: bool = False, batch: bool = True,
           kernel: str | None = None) -> Result:
     """The CLI's ``sweep`` command: every point of the scene file ``file`` not yet in the
-    CSV ``out`` (:func:`granucoh.sweep.run_sweep`); its summary (points, skipped, computed).
+    CSV ``out`` (:func:`granucoh.studies.sweep.run_sweep`); its summary (points, skipped, computed).
 
     Examples
     --------
@@ -335,7 +352,7 @@ def sweep(file: str, out: str, workers: int = 1, scheduler: str | None = None,
     >>> sweep(str(folder / "s.toml"), str(folder / "rows.csv"))["computed"]
     1
     """
-    from .sweep import load_scene_file, run_sweep
+    from .studies.sweep import load_scene_file, run_sweep
 
     spec = load_scene_file(file, kernel=kernel)
     return _result({"granucoh_version": version(), "file": file,
@@ -539,8 +556,8 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
              vtk: str | None = None, animate: str | None = None, frames: int | None = None,
              **options: Any) -> dict[str, Any]:
     """One DEM run with its time histories (CSV to ``out``, Figs. 4–5-style plot to ``plot``,
-    a ParaView time series to folder ``vtk`` (:mod:`granucoh.paraview`), an animation to
-    ``animate``, .gif or .mp4 (:mod:`granucoh.animation`), with ``frames`` frames: default
+    a ParaView time series to folder ``vtk`` (:mod:`granucoh.outputs.paraview`), an animation to
+    ``animate``, .gif or .mp4 (:mod:`granucoh.outputs.animation`), with ``frames`` frames: default
     200 and 120); keyword options as :func:`escape`'s scene and integrator parts, ``v0`` the
     impact speed.
 
@@ -551,7 +568,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     (True, 'detached', True)
     """
     if animate is not None:
-        from .animation import check_target
+        from .outputs.animation import check_target
 
         check_target(animate)  # before the run, not after it
     path = options.pop("scene_file", None)
@@ -560,7 +577,7 @@ def simulate(out: str | None = None, plot: str | None = None, progress=None,
     integ = integ.recording() if hasattr(integ, "recording") else integ
     model = sc.model()
     if animate is not None:
-        from .animation import check_scene
+        from .outputs.animation import check_scene
 
         check_scene(model)  # before the run, not after it
     res = integ.run(model, record=True, progress=progress)
@@ -595,16 +612,16 @@ def _write_run(res, model, out, plot, vtk, animate, frames) -> dict:
     if out is not None:
         res.trajectory.to_csv(out)
     if plot is not None:
-        from .figures import plot_histories
+        from .outputs.figures import plot_histories
 
         plot_histories(res, model, plot)
     written = {}
     if vtk is not None:
-        from .paraview import write_vtk
+        from .outputs.paraview import write_vtk
 
         written["vtk"] = write_vtk(res, model, vtk, frames or 200)
     if animate is not None:
-        from .animation import animate as write_animation
+        from .outputs.animation import animate as write_animation
 
         written["animation"] = write_animation(res, model, animate, frames or 120)
     return written
@@ -630,9 +647,18 @@ def _drift_text(drift: float, model, settings: dict) -> str:
 
 def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, Any]:
     """The wall scene at ``v0`` as a LIGGGHTS or LAMMPS input script in folder ``out``, with
-    granucoh's own answer at the same fixed step (:func:`granucoh.export.export_deck`);
-    ``run=True`` also runs the real program. Keyword options as :func:`simulate`'s."""
-    from .export import export_deck
+    granucoh's own answer at the same fixed step (:func:`granucoh.outputs.export.export_deck`);
+    ``run=True`` also runs the real program. Keyword options as :func:`simulate`'s.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from granucoh import api
+    >>> deck = api.export("lammps", tempfile.mkdtemp(), law="jkr", bond=500, v0=0.5)
+    >>> deck["code"], bool(deck["granucoh_detached"])  # the deck, and granucoh's own answer
+    ('lammps', True)
+    """
+    from .outputs.export import export_deck
 
     s, i = _split(options, SCENE_DEFAULTS, INTEGRATOR_DEFAULTS)
     if i["integrator"] != "verlet":
@@ -647,12 +673,30 @@ def export(code: str, out: str, run: bool = False, **options: Any) -> dict[str, 
 
 
 def fraction(file: str, progress=None, report=None, **overrides: Any) -> dict[str, Any]:
-    """The detached fraction of a scene file's impact distribution (:mod:`granucoh.fraction`):
+    """The detached fraction of a scene file's impact distribution (:mod:`granucoh.studies.fraction`):
     per level, the fraction by DEM with its interval, the step check and the analytic
     shortcut's bias (or, ``method="analytic"``, the shortcut with its DEM check);
     ``overrides`` replace [fraction] settings (method, half_width, max_samples, samples,
-    seed, check, confidence, jump, kernel); ``report(line)`` gets the time estimate."""
-    from .fraction import load, run
+    seed, check, confidence, jump, kernel); ``report(line)`` gets the time estimate.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from granucoh import api
+    >>> file = pathlib.Path(tempfile.mkdtemp()) / "inhaler.toml"
+    >>> _ = file.write_text('''
+    ... [fraction]
+    ... law = "jkr"
+    ... method = "analytic"
+    ... [fraction.distributions]
+    ... v0 = { dist = "uniform", loc = 3.0, scale = 1.0 }
+    ... pull_off_force = [2.5e-9, 250e-9]
+    ... ''')
+    >>> result = api.fraction(str(file), check=0)  # the analytic shortcut: DEM is the default
+    >>> [round(level["fraction"], 2) for level in result["levels"]]
+    [1.0, 0.76]
+    """
+    from .studies.fraction import load, run
 
     return _result({"granucoh_version": version(), "file": file,
                    **run(load(file, overrides), progress, report)})

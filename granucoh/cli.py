@@ -16,10 +16,10 @@ import warnings
 from typing import Any, Sequence
 
 from . import api
-from .bond import BOND_RANGE
-from .materials import PHYSICAL_RANGES, SPIN_LIMIT, Material
-from .results import setting_text as _setting
-from .results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
+from .core.bond import BOND_RANGE
+from .core.materials import PHYSICAL_RANGES, SPIN_LIMIT, Material
+from .core.results import setting_text as _setting
+from .core.results import with_error  # noqa: F401  (also granucoh.cli.with_error, as before)
 
 RADIUS_RANGE, DENSITY_RANGE, MODULUS_RANGE = (PHYSICAL_RANGES[k] for k in (
     "radius", "density", "youngs_modulus"))
@@ -359,7 +359,7 @@ def _add_progress_option(p: argparse.ArgumentParser) -> None:
 
 def _bar(ns: argparse.Namespace, desc: str, unit: str, total: int | None = None):
     """A progress bar on standard error, or None (--no-progress, or not a terminal)."""
-    from .progress import bar
+    from .core.progress import bar
 
     return bar(desc, unit, total, getattr(ns, "no_progress", False))
 
@@ -572,7 +572,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_progress_option(p)
 
     p = sub.add_parser("figure", help="regenerate a table or figure of the paper as PNG")
-    from .gallery_names import NAMES as FIGURES  # matplotlib only when a figure is drawn
+    from .outputs.gallery_names import NAMES as FIGURES  # matplotlib only when a figure is drawn
 
     p.add_argument("name", choices=[*FIGURES, "all"], help="which one, or all")
     p.add_argument("--out", default=".", metavar="DIR", help="directory for the PNGs (default .)")
@@ -930,7 +930,7 @@ def _check_outputs(ns: argparse.Namespace) -> None:
         if ns.vtk is not None:
             _writable_folder("--vtk", ns.vtk)
         if ns.animate is not None:
-            from .animation import check_target
+            from .outputs.animation import check_target
 
             _writable_file("--animate", ns.animate)
             check_target(ns.animate)
@@ -966,7 +966,7 @@ def _run(ns: argparse.Namespace):
                                        law_options=_cohesion_options(ns),
                                        surface_energy=ns.surface_energy), _print_params
     if ns.command == "sweep":
-        from .sweep import load_scene_file, run_sweep
+        from .studies.sweep import load_scene_file, run_sweep
 
         spec = load_scene_file(ns.file, kernel=ns.kernel)
         return {"granucoh_version": api.version(), "file": ns.file,
@@ -974,7 +974,7 @@ def _run(ns: argparse.Namespace):
                             not ns.no_progress and sys.stderr.isatty(),
                             confirm=ns.yes, batch=not ns.no_batch)}, _print_sweep
     if ns.command == "figure":
-        from .gallery import FIGURES, make
+        from .outputs.gallery import FIGURES, make
 
         bar = _bar(ns, "figure", "figure", len(FIGURES) if ns.name == "all" else 1)
         with _closing(bar):
@@ -1008,15 +1008,15 @@ def _run(ns: argparse.Namespace):
 
 
 def _closing(bar):
-    from .progress import closing
+    from .core.progress import closing
 
     return closing(bar)
 
 
 def _computation_errors() -> tuple:
     """What means "no trustworthy answer" (exit 3); imported only when an error is met."""
-    from .errors import NumericalError
-    from .escape import BracketError
+    from .core.errors import NumericalError
+    from .studies.escape import BracketError
 
     return (NumericalError, BracketError, FloatingPointError, OverflowError, ZeroDivisionError)
 

@@ -44,7 +44,7 @@ import numpy as np
 
 from .analytic import _check_pair, centrifugal_path
 from .laws.base import CohesionLaw
-from .materials import Pair
+from .core.materials import Pair
 
 __all__ = ["JUMPS", "carrier_jump", "energy_ratio", "escape_velocity", "speed_factor",
            "detaches"]

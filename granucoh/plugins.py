@@ -29,7 +29,7 @@ from typing import Any, Iterable
 import attrs
 import pluggy
 
-from ._hooks import PROJECT, hookimpl, hookspec  # the markers, defined below the laws
+from .core._hooks import PROJECT, hookimpl, hookspec  # the markers, defined below the laws
 from .laws.base import KINDS, Law
 
 __all__ = [
@@ -326,18 +326,40 @@ def registry() -> Registry:
 
 
 def reset_registry() -> None:
-    """Forget the cached registry (after installing or removing a plugin)."""
+    """Forget the cached registry (after installing or removing a plugin).
+
+    Examples
+    --------
+    >>> from granucoh import available_laws, reset_registry
+    >>> reset_registry()  # e.g. after pip install of a plugin package in a running notebook
+    >>> "jkr" in [entry.name for entry in available_laws("cohesion")]
+    True
+    """
     global _REGISTRY
     _REGISTRY = None
 
 
 def get_law(kind: str, name: str) -> type:
-    """The law class registered as ``name`` for ``kind`` ("contact", "cohesion", "rolling")."""
+    """The law class registered as ``name`` for ``kind`` ("contact", "cohesion", "rolling").
+
+    Examples
+    --------
+    >>> from granucoh import get_law
+    >>> get_law("cohesion", "jkr")
+    <class 'granucoh.laws.jkr.Jkr'>
+    """
     return registry().get(kind, name)
 
 
 def available_laws(kind: str | None = None) -> list[LawEntry]:
-    """Registered laws, optionally of one kind, sorted by kind then name."""
+    """Registered laws, optionally of one kind, sorted by kind then name.
+
+    Examples
+    --------
+    >>> from granucoh import available_laws
+    >>> [entry.name for entry in available_laws("cohesion")][:4]
+    ['jkr', 'none', 'sjkr', 'vdw']
+    """
     entries = registry().laws.values()
     return sorted((e for e in entries if kind is None or e.kind == kind),
                   key=lambda e: (KINDS.index(e.kind), e.name))

@@ -47,14 +47,14 @@ from typing import Any
 import attrs
 import numpy as np
 
-from . import _validate as v
+from .core import _validate as v
 from .laws.base import (CohesionLaw, ContactLaw, RollingResistance, check_options,
                         coefficient_options)
 from .laws.hertz_mindlin import HertzMindlin
 from .laws.rolling import ConstantDirectionalTorque
-from .conventions import PAPER, Conventions
-from .conventions import get as conventions_get
-from .materials import (PAIR_COEFFICIENTS, PAIR_NAMES, SPIN_LIMIT, STANDARD_GRAVITY,
+from .core.conventions import PAPER, Conventions
+from .core.conventions import get as conventions_get
+from .core.materials import (PAIR_COEFFICIENTS, PAIR_NAMES, SPIN_LIMIT, STANDARD_GRAVITY,
                         WALL_PAIR_NAMES, AmbiguousCoefficientError, Material, Pair, Particle, Wall,
                         cache_key, check_coefficients)
 
@@ -223,7 +223,7 @@ def _paper_cohesion_pair(kind: str, api, carrier, kwargs: dict) -> Pair:
 
 def _given_bond(law_cls, bond, surface_energy, pair: Pair, law_options: dict):
     """The Bond number given, or the one the surface energy gives (exactly one of them)."""
-    from .bond import bond_for_surface_energy
+    from .core.bond import bond_for_surface_energy
 
     if not getattr(law_cls, "takes_strength", True):  # a law without one (none)
         if bond is not None or surface_energy is not None:
@@ -335,6 +335,13 @@ class Scene:
         body, vector springs). The same scene gives the same answer either way;
         the 3-D model is there to measure what the reduction saves and for
         scenes that leave the plane.
+
+    Examples
+    --------
+    >>> from granucoh import Scene
+    >>> scene = Scene.paper("wall", "sjkr", 500.0, v0=0.16)  # Table 3's set-up at 0.16 m/s
+    >>> scene.kind, scene.v0
+    ('wall', 0.16)
     """
 
     kind: str = attrs.field(validator=_kind)
@@ -469,7 +476,7 @@ class Scene:
               rolling: str = "cdt", surface_energy=None, **kwargs: Any) -> Scene:
         """The paper's set-up (Table 1) with registered laws by name, the cohesion law
         built from a Bond number, or from a surface energy ``surface_energy`` (J/m^2, per
-        surface; then ``bond`` must be None: :func:`granucoh.bond.bond_for_surface_energy`).
+        surface; then ``bond`` must be None: :func:`granucoh.core.bond.bond_for_surface_energy`).
         ``contact`` may be a name or a law object."""
         from .plugins import get_law
 

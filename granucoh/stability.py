@@ -29,14 +29,25 @@ import math
 import attrs
 import numpy as np
 
-from ._identity import ByIdentity
+from .core._identity import ByIdentity
 
 __all__ = ["Mode", "StabilityReport", "stability", "member_limits", "describe_member",
            "StabilityWarning"]
 
 
 class StabilityWarning(UserWarning):
-    """A time step above the fixed-step integrator's stability limit."""
+    """A time step above the fixed-step integrator's stability limit.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> from granucoh import FixedStep, Scene, StabilityWarning
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     _ = FixedStep(dt=1e-5).run(Scene.paper("wall", "sjkr", 500.0, v0=0.16).model())
+    >>> any(issubclass(w.category, StabilityWarning) for w in caught)
+    True
+    """
 
 
 @attrs.frozen
@@ -171,6 +182,13 @@ def stability(model) -> StabilityReport:
     For a batch, each mode takes the stiffest value over the batch (the largest
     overlap and smallest mass), so the limit holds for every member. The report of a system
     at given overlaps is made once (a search asks again every round, its system the same).
+
+    Examples
+    --------
+    >>> from granucoh import Scene, stability
+    >>> report = stability(Scene.paper("wall", "sjkr", 500.0, v0=0.16).model())
+    >>> f"{report.critical_time_step:.2e} s"  # the auto step is a fraction of it
+    '...'
     """
     expected = [(c, _worst(delta)) for c, delta in _expected(model)]
     key = tuple((c.label, delta) for c, delta in expected)

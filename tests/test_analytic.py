@@ -6,7 +6,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import granucoh
-from granucoh import Jkr, Sjkr, Vdw, analytic, testing
+from granucoh import Jkr, Sjkr, Vdw, analytic
+from granucoh.studies import testing
 
 LAW_CLASSES = [Sjkr, Jkr, Vdw]
 

@@ -7,7 +7,7 @@ import pytest
 from PIL import Image
 
 from granucoh import api
-from granucoh.animation import check_target
+from granucoh.outputs.animation import check_target
 
 
 def test_gif_has_the_frames(tmp_path):

@@ -9,9 +9,42 @@ import pytest
 from granucoh import api
 
 
-def test_the_api_docstring_examples_run():
-    result = doctest.testmod(api, optionflags=doctest.ELLIPSIS, verbose=False)
-    assert result.attempted >= 10 and result.failed == 0
+def _public():
+    """Every public function and class of the two surfaces, ``granucoh`` and ``granucoh.api``
+    (the modules they list, pluggy's marker and the constant g aside)."""
+    import inspect
+
+    import granucoh
+
+    seen = {}
+    for module in (granucoh, api):
+        for name in module.__all__:
+            value = getattr(module, name)
+            if inspect.isfunction(value) or inspect.isclass(value):
+                seen.setdefault(id(value), (f"{module.__name__}.{name}", value))
+    return list(seen.values())
+
+
+def test_every_public_name_has_a_docstring_with_an_example():
+    missing = [name for name, value in _public()
+               if ">>>" not in (value.__doc__ or "") or "Examples" not in value.__doc__]
+    assert len(_public()) >= 45 and missing == []
+
+
+def test_every_docstring_example_of_the_public_names_runs():
+    """The examples of every public name, and of the result classes (Result, SweepResults),
+    run and give what they show: each module that defines one is run as a doctest."""
+    import importlib
+
+    modules = {value.__module__ for _, value in _public()} | {"granucoh.core.results"}
+    failed, attempted = {}, 0
+    for name in sorted(modules):
+        result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS,
+                                 verbose=False, report=False)
+        attempted += result.attempted
+        if result.failed:
+            failed[name] = result.failed
+    assert failed == {} and attempted >= 100
 
 
 @pytest.mark.parametrize("call", [
@@ -50,3 +83,18 @@ def test_every_command_returns_a_result_with_a_table():
     assert (table["law"] == "jkr").all() and a.to_dict() == dict(a)
     p = api.cohesion_parameters(law="sjkr", bond=500)
     assert len(p.to_pandas()) == 1 and p.to_pandas()["pull_off_force"][0] == p["pull_off_force"]
+
+
+def test_every_public_name_is_in_the_api_reference():
+    """docs/api.md documents each public name: an autodoc directive of its defining module,
+    or a member of its ``automodule:: granucoh.api`` block."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "docs" / "api.md").read_text()
+    block = re.search(r"automodule:: granucoh\.api\n\s+:members:(.*?)\n\n", text, re.S)
+    members = {m.strip() for m in block.group(1).split(",")}
+    missing = [name for name, value in _public()
+               if f"{value.__module__}.{value.__qualname__}" not in text
+               and name.rsplit(".", 1)[1] not in members]
+    assert missing == []

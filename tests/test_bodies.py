@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from granucoh.cli import main
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
 from granucoh.scenes import bodies
@@ -238,7 +238,7 @@ def test_a_bodies_file_sweeps_from_the_command_line(tmp_path, capsys):
     computes nothing; a key that names no table of the file is refused, naming it."""
     import csv
 
-    from granucoh._toml import parse
+    from granucoh.core._toml import parse
 
     text = (EXAMPLES / "sphere_jkr.toml").read_text()
     gammas = [4e-5, 8.58375e-5]
@@ -261,6 +261,6 @@ def test_a_bodies_file_sweeps_from_the_command_line(tmp_path, capsys):
     data["sweep"] = {"contacts": {"nothing": {"bond": [1, 2]}}}
     with pytest.raises(ValueError, match=r"\[sweep\] contacts.nothing.bond: no table "
                                          r"\[contacts.nothing\]"):
-        from granucoh.sweep import BodiesSweep
+        from granucoh.studies.sweep import BodiesSweep
 
         BodiesSweep.from_table(data, "x")

@@ -8,11 +8,11 @@ import pytest
 
 from granucoh import api
 from granucoh.cli import main
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import FixedStep
-from granucoh.materials import Material, Pair, Particle, Wall
+from granucoh.core.materials import Material, Pair, Particle, Wall
 from granucoh.stability import stability
-from granucoh.sweep import parse_scene_file
+from granucoh.studies.sweep import parse_scene_file
 
 STEEL = {"youngs_modulus": 2.0e11, "poisson_ratio": 0.3}
 
@@ -144,7 +144,7 @@ def test_cli_json_of_a_rigid_wall_is_standard_json(capsys):
 
 
 def test_scene_file_tables_and_sweep():
-    from granucoh.sweep import _scene
+    from granucoh.studies.sweep import _scene
 
     spec = parse_scene_file(
         '[materials.wall]\npoisson_ratio = 0.3\n[contacts.carrier_wall]\n'
@@ -167,7 +167,7 @@ def test_scene_file_tables_and_sweep():
 
 def test_sweep_resumes_with_a_rigid_wall(tmp_path):
     """A finished point with a rigid wall (inf in the CSV) is found again on a rerun."""
-    from granucoh.sweep import run_sweep
+    from granucoh.studies.sweep import run_sweep
 
     text = ("[search]\ndt = 3e-7\ntol = 0.005\nestimate = false\n"
             "[sweep]\nmaterials.wall.youngs_modulus = [5e6, inf]\n")
@@ -183,7 +183,7 @@ def test_example_scene_files_parse():
 
     files = sorted((Path(__file__).parents[1] / "examples" / "scenes").glob("*.toml"))
     assert len(files) >= 2
-    from granucoh.fraction import load
+    from granucoh.studies.fraction import load
 
     for path in files:
         if "[fraction]" in path.read_text():  # a fraction file (granucoh fraction)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from granucoh import Sjkr
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
 

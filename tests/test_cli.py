@@ -263,8 +263,8 @@ def test_figure_command_bad_name(capsys):
 
 
 def test_figure_names_without_matplotlib_match_the_gallery():
-    from granucoh.gallery import FIGURES
-    from granucoh.gallery_names import NAMES
+    from granucoh.outputs.gallery import FIGURES
+    from granucoh.outputs.gallery_names import NAMES
 
     assert NAMES == tuple(FIGURES)
 

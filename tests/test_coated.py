@@ -159,7 +159,7 @@ def test_the_coated_file_is_the_preset_written_out(tmp_path, capsys):
     ({"law": None, "bond": 500}, r"\[coat.api\]: .*bond needs law"),
 ])
 def test_a_bad_coat_table_is_named(tmp_path, edit, words, capsys):
-    from granucoh._toml import parse
+    from granucoh.core._toml import parse
 
     data = parse((EXAMPLES / "coated.toml").read_text(), "coated.toml")
     for key, value in edit.items():
@@ -177,7 +177,7 @@ def test_a_coated_carriers_bond_has_the_wall_scenes_escape_velocity_at_its_angle
     impact; the other API changes the carrier's mass by 1e-4), each within its error."""
     import attrs
 
-    from granucoh.escape import find_escape_velocity
+    from granucoh.studies.escape import find_escape_velocity
 
     scene = Scene.paper("coated", "sjkr", 500.0, apis=2)
     (_, _), (theta, _) = coated.sites(scene)

@@ -12,7 +12,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy import optimize
 
-from granucoh import Jkr, Sjkr, Vdw, testing
+from granucoh import Jkr, Sjkr, Vdw
+from granucoh.studies import testing
 from granucoh.laws.jkr import contact_radius_ratio, reduced_overlap
 
 cutoffs = st.tuples(

@@ -99,7 +99,7 @@ def test_every_builtin_law_combination_gives_the_numpy_numbers(law, options, con
 def test_a_search_under_preferring_numpy_runs_on_numpy_after_a_compiled_one():
     """A search's prepared runs are kept per path: a command's --kernel numpy
     (compiled.preferring) is honoured even where the same scene and stepper ran compiled."""
-    from granucoh.escape import find_escape_velocity
+    from granucoh.studies.escape import find_escape_velocity
 
     scene, stepper = Scene.paper("wall", "sjkr", 500.0), FixedStep()
     with compiled.preferring("compiled"):
@@ -141,7 +141,7 @@ def test_spin_and_impact_scenes_and_gravity_give_the_numpy_numbers():
 
 
 def test_auto_takes_the_compiled_path_and_the_escape_velocity_is_unchanged():
-    from granucoh.escape import find_escape_velocity
+    from granucoh.studies.escape import find_escape_velocity
 
     assert compiled.warm()  # asked for: "auto" compiles what its runs need
     scene = Scene.paper("wall", "sjkr", 500.0)
@@ -245,7 +245,7 @@ def _fresh_process(code: str, pythonpath: str | None = None, env=None, check=Tru
 
 SEARCH = (
     "import sys, numpy as np\n"
-    "from granucoh.escape import find_escape_velocity\n"
+    "from granucoh.studies.escape import find_escape_velocity\n"
     "from granucoh.integrators import EventDriven, FixedStep, compiled\n"
     "from granucoh.scene import Scene\n"
     "from test_compiled import DoubledHertz, DoubledHertzWithKernel\n"
@@ -316,7 +316,7 @@ def test_a_law_outside_the_kernel_subset_runs_on_numpy_with_a_note_and_is_refuse
 def test_the_kit_checks_a_law_on_the_compiled_path():
     """``testing.check_law_compiles``: what a plugin author calls to know the law runs
     compiled with the NumPy numbers, and why not where it does not."""
-    from granucoh import testing
+    from granucoh.studies import testing
 
     assert testing.check_law_compiles(contact=DoubledHertz()) == "compiled"
     loop = NotASubsetSjkr(Scene.paper("wall", "sjkr", 500.0).cohesion.cohesion_energy_density)

@@ -1,4 +1,4 @@
-"""granucoh.testing: every shipped law passes the conformance kit; broken laws are caught."""
+"""granucoh.studies.testing: every shipped law passes the conformance kit; broken laws are caught."""
 
 import math
 
@@ -8,7 +8,8 @@ import pytest
 from hypothesis import given, settings
 
 import granucoh
-from granucoh import Jkr, Sjkr, Vdw, testing
+from granucoh import Jkr, Sjkr, Vdw
+from granucoh.studies import testing
 
 LAWS = {
     "sjkr": Sjkr.from_bond,

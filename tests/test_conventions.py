@@ -19,8 +19,9 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from granucoh import analytic, api, conventions
-from granucoh.escape import find_escape_velocity
+from granucoh import analytic, api
+from granucoh.core import conventions
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.laws.sjkr import Sjkr
 from granucoh.scene import Scene
 
@@ -178,7 +179,7 @@ def test_liggghts_sjkr_matches_the_papers_law_only_to_first_order():
     assert np.all(np.diff(ratio) > 0) and np.all(ratio > 1 - err)
     assert abs(ratio[0] - 1) < 0.003 and ratio[2] - 1 > 0.01  # first order: close at low Bo
     # sjkr2 with k/4 is the paper's law exactly
-    from granucoh.converters import sjkr_from_liggghts
+    from granucoh.core.converters import sjkr_from_liggghts
 
     exact = sjkr_from_liggghts(k[0] / 4, model="sjkr2")
     pair = paper.api_carrier_pair()

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from granucoh import converters
+from granucoh.core import converters
 
 
 @pytest.fixture
@@ -107,7 +107,7 @@ def test_converter_bad_input():
 
 def test_inverse_converters_round_trip(pair):
     """export's converters are the inverses of the importing ones, exactly."""
-    from granucoh.converters import (jkr_from_lammps, jkr_to_lammps, sjkr_from_liggghts,
+    from granucoh.core.converters import (jkr_from_lammps, jkr_to_lammps, sjkr_from_liggghts,
                                      sjkr_to_liggghts)
     from granucoh.laws import Jkr, Sjkr
 

@@ -8,7 +8,7 @@ import pytest
 
 import granucoh
 from granucoh import Jkr, Sjkr, analytic
-from granucoh.escape import BracketError, find_escape_velocity
+from granucoh.studies.escape import BracketError, find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep, NumericalError
 from granucoh.laws import NoRollingResistance
 from granucoh.scene import Scene

@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 
 import granucoh
-from granucoh import scenes, testing
-from granucoh.escape import find_escape_velocity
+from granucoh import scenes
+from granucoh.studies import testing
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.laws import ContactLaw, HertzMindlin, Jkr, RollingResistance, Sjkr, Vdw
-from granucoh.materials import Pair, Particle
+from granucoh.core.materials import Pair, Particle
 from granucoh.model import ContactBuildError, ContactModel
 from granucoh.scene import Scene
 from stiff_hertz import StiffHertz
@@ -240,7 +241,7 @@ def test_the_event_driven_integrator_locks_coupled_contacts_too():
 # --- the architecture holds ------------------------------------------------------------------------
 
 CONCRETE_LAWS = ("hertz_mindlin", "jkr", "sjkr", "vdw", "rolling")
-ENGINE = ["model", "integrators", "scenes", "stability.py", "escape.py"]
+ENGINE = ["model", "integrators", "scenes", "stability.py", "studies/escape.py"]
 
 
 def _modules(parts):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from granucoh.integrators import FixedStep
-from granucoh.reproduce import fig8
+from granucoh.studies.reproduce import fig8
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 

@@ -1,4 +1,4 @@
-"""Cross-check decks (granucoh.export): what they say, and what the real programs answer.
+"""Cross-check decks (granucoh.outputs.export): what they say, and what the real programs answer.
 
 The text tests always run. The run tests take the deck to the real LIGGGHTS or
 LAMMPS (Debian packages ``liggghts`` and ``lammps``; ``.ci/run`` installs them)
@@ -18,8 +18,8 @@ import attrs
 import pytest
 
 from granucoh.api import make_scene
-from granucoh.escape import find_escape_velocity
-from granucoh.export import MARK, deck_text, export_deck, read_outcome, run_deck
+from granucoh.studies.escape import find_escape_velocity
+from granucoh.outputs.export import MARK, deck_text, export_deck, read_outcome, run_deck
 from granucoh.integrators import FixedStep
 
 
@@ -36,7 +36,7 @@ def _value(text, keyword):
 
 def test_liggghts_sjkr_conversions():
     """The paper's area pi R* delta is LIGGGHTS sjkr2 with k / 4 exactly; the lens area is
-    LIGGGHTS sjkr with k itself (granucoh.converters)."""
+    LIGGGHTS sjkr with k itself (granucoh.core.converters)."""
     paper = _scene("sjkr")
     text, info = deck_text(paper, "liggghts", 5e-7)
     assert "cohesion sjkr2" in text

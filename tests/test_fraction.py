@@ -1,4 +1,4 @@
-"""The detached fraction (granucoh.fraction) and the analytic oblique model (granucoh.impact)."""
+"""The detached fraction (granucoh.studies.fraction) and the analytic oblique model (granucoh.impact)."""
 
 import json
 import math
@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from granucoh import analytic, impact
-from granucoh.fraction import parse, run, wilson_interval
+from granucoh.studies.fraction import parse, run, wilson_interval
 from granucoh.laws import Jkr
-from granucoh.materials import Pair, Particle
+from granucoh.core.materials import Pair, Particle
 from granucoh.scene import Scene
 
 
@@ -192,7 +192,7 @@ def test_cli_fraction(tmp_path):
 
 
 def test_escape_ratios_are_the_distribution_behind_the_fraction():
-    from granucoh.fraction import escape_ratios
+    from granucoh.studies.fraction import escape_ratios
 
     text = _spec(**{**CLOSED, "v0": '{ dist = "uniform", loc = 3.0, scale = 1.0 }',
                     "pull_off_force": "[2.5e-8, 2.5e-7]"}) \
@@ -207,7 +207,7 @@ def test_escape_ratios_are_the_distribution_behind_the_fraction():
 def test_chunks_and_level_order_change_no_number(monkeypatch):
     """Samples are drawn in chunks (memory), each level from its own stream: the numbers do
     not depend on the chunk boundaries' use, nor on a level's place in the list."""
-    import granucoh.fraction as fr
+    import granucoh.studies.fraction as fr
 
     monkeypatch.setattr(fr, "CHUNK", 1000)
     text = _spec(**{**CLOSED, "v0": '{ dist = "uniform", loc = 3.0, scale = 1.0 }',
@@ -301,7 +301,7 @@ def test_a_position_inside_the_pressed_cap_is_refused():
 
 def test_paired_difference_covers_the_truth():
     """Newcombe's paired interval: about its nominal coverage for correlated pairs."""
-    from granucoh.fraction import paired_difference
+    from granucoh.studies.fraction import paired_difference
 
     rng = np.random.default_rng(0)
     covered = 0
@@ -319,7 +319,7 @@ def test_a_failed_run_is_not_dropped_the_interval_covers_either_verdict(monkeypa
     """A stand-in DEM that detaches every second run and fails every tenth: the failed runs
     are counted apart, and the interval holds the fraction with them all kept and all
     detached."""
-    import granucoh.fraction as fr
+    import granucoh.studies.fraction as fr
 
     def fake(spec, s, refine=1):
         i = np.arange(s["v0"].size)

@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 import granucoh
-from granucoh import plugins, sweep
+from granucoh import plugins
+from granucoh.studies import sweep
 from granucoh.cli import main
 from granucoh.laws import _builtin
 from granucoh.laws.sjkr import Sjkr
@@ -102,7 +103,7 @@ def test_structural_errors_of_a_file_name_it(command, text, words, tmp_path, cap
 
 
 def test_nesting_is_measured_outside_strings_and_comments():
-    from granucoh._toml import MAX_DEPTH, nesting, parse
+    from granucoh.core._toml import MAX_DEPTH, nesting, parse
 
     text = 'x = "[[[[{{{{" # [[[[[\n[a]\nb = [[1], [2]]\nc = \'\'\'\n[[[[\n\'\'\'\n'
     assert nesting(text) == 2
@@ -133,7 +134,7 @@ def test_a_distribution_without_a_quantile_function_is_refused_at_once(tmp_path,
 
 # --- item 3: work bounded before it starts ---------------------------------------------------
 def test_restitution_near_zero_is_refused_before_any_run():
-    from granucoh.materials import Material
+    from granucoh.core.materials import Material
 
     for e in (0.0, 5e-324, 1e-300, 1e-4):
         with pytest.raises(ValueError, match=r"restitution must be in \[0.001, 1\]"):
@@ -221,7 +222,7 @@ def test_a_second_writer_is_refused_at_once_naming_the_first(tmp_path, capsys):
 
 
 def test_duplicate_rows_are_refused_and_a_repair_keeps_grid_order(tmp_path, capsys):
-    from granucoh.results import read_sweep
+    from granucoh.core.results import read_sweep
 
     scene, out = tmp_path / "g.toml", tmp_path / "g.csv"
     scene.write_text(SMALL)
@@ -255,7 +256,7 @@ def test_ctrl_c_while_importing_is_one_line_and_130():
             "sys.orig_argv = [sys.executable, '-m', 'granucoh', 'laws']\n"
             "real = builtins.__import__\n"
             "def imp(name, globals=None, locals=None, fromlist=(), level=0):\n"
-            "    if level == 1 and name == 'bond':\n"
+            "    if level == 1 and name == 'core.bond':\n"
             "        raise KeyboardInterrupt\n"
             "    return real(name, globals, locals, fromlist, level)\n"
             "builtins.__import__ = imp\n"
@@ -324,7 +325,7 @@ class Bridge(Sjkr):
 def test_an_additive_law_declaring_hysteresis_is_refused_when_built():
     from granucoh.model.contact import ContactBuildError
     from granucoh.scene import Scene
-    from granucoh.testing import check_cohesion_law
+    from granucoh.studies.testing import check_cohesion_law
 
     law = Bridge.from_bond(500.0, granucoh.paper_pair())
     with pytest.raises(ContactBuildError, match="'bridge' declares hysteresis but adds"):
@@ -335,7 +336,7 @@ def test_an_additive_law_declaring_hysteresis_is_refused_when_built():
 
 def test_the_conformance_kit_takes_the_null_law():
     from granucoh.laws.none import NoCohesion
-    from granucoh.testing import check_cohesion_law
+    from granucoh.studies.testing import check_cohesion_law
 
     check_cohesion_law(NoCohesion(), granucoh.paper_pair())  # no ZeroDivisionError
 
@@ -365,7 +366,7 @@ def _lsd():
 def test_a_combination_with_no_bonded_equilibrium_is_refused_in_one_line():
     from granucoh.model.contact import ContactBuildError
     from granucoh.scene import Scene
-    from granucoh.testing import compatible_cohesion
+    from granucoh.studies.testing import compatible_cohesion
 
     contact = _lsd()()
     with pytest.raises(ContactBuildError, match="'linear_spring_dashpot' with cohesion law "

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from granucoh.cli import main
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import FixedStep
-from granucoh.materials import Material, Wall
+from granucoh.core.materials import Material, Wall
 from granucoh.scene import Scene
 
 FRICTIONLESS = {"static_friction": 0.0, "rolling_friction": 0.0}

@@ -9,14 +9,12 @@ PACKAGE = Path(__file__).resolve().parent.parent / "granucoh"
 
 #: The layers, lowest first: each top-level module or subpackage of granucoh in one.
 LAYERS = {
-    "core": ("_validate", "errors", "_toml", "_identity", "_hooks", "progress", "materials",
-             "bond", "converters", "conventions", "laws", "model", "results"),
+    "core": ("core", "laws", "model"),
     "engine": ("plugins", "jit", "scene", "scenes", "integrators", "stability", "analytic",
                "impact"),
-    "studies": ("vocabulary", "escape", "sweep", "fraction", "mixture", "reproduce",
-                "validation", "testing"),
-    "outputs": ("figures", "gallery", "gallery_names", "paraview", "animation", "export"),
-    "user": ("api", "cli", "_entry", "__init__", "__main__"),
+    "studies": ("studies",),
+    "outputs": ("outputs",),
+    "user": ("api", "cli", "_entry", "_moved", "__init__", "__main__"),
 }
 ORDER = list(LAYERS)
 LAYER = {name: layer for layer, names in LAYERS.items() for name in names}
@@ -55,3 +53,31 @@ def test_imports_go_down_the_layers_only():
                         upward.append(f"{path.relative_to(PACKAGE)} imports {name} "
                                       f"({LAYER[_top(path)]} -> {LAYER[name]})")
     assert upward == []
+
+
+def test_the_layers_are_the_subpackages():
+    """The top of the package holds the engine's modules, the user layer and one subpackage
+    per other layer: a module of the core, the studies or the outputs lives in its folder."""
+    from granucoh import _moved
+
+    flat = {p.stem for p in PACKAGE.glob("*.py")}
+    assert flat == {"plugins", "scene", "stability", "analytic", "impact", "api", "cli",
+                    "_entry", "_moved", "__init__", "__main__"}
+    for layer, names in _moved.LAYER_OF.items():
+        assert {p.stem for p in (PACKAGE / layer).glob("*.py")} - {"__init__"} == set(names)
+
+
+def test_the_former_module_paths_give_the_same_modules():
+    """``granucoh.escape``, ``from granucoh.materials import ...``: the names from before the
+    layers became folders still work, and give the one module, not a copy."""
+    import importlib
+
+    from granucoh import _moved
+
+    for old, new in _moved.MOVED.items():
+        module = importlib.import_module(old)
+        assert module is importlib.import_module(new)
+        assert module.__spec__.name == new  # it still says where it lives
+    from granucoh.materials import Material
+    from granucoh.core.materials import Material as Same
+    assert Material is Same

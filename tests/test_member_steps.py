@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 import pytest
 
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import FixedStep, compiled
 from granucoh.scene import Scene
 from granucoh.stability import StabilityWarning, member_limits, stability

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from granucoh.mixture import hemisphere_angles, ordered_mixture
+from granucoh.studies.mixture import hemisphere_angles, ordered_mixture
 
 
 def test_angles_are_uniform_by_area():

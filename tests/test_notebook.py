@@ -19,7 +19,7 @@ def _text(cell) -> str:
 
 def test_notebook_reproduces_table3_and_fig8(tmp_path):
     from granucoh import find_escape_velocity
-    from granucoh.reproduce import TABLE3_BONDS
+    from granucoh.studies.reproduce import TABLE3_BONDS
     from granucoh.scene import Scene
 
     nb = nbformat.read(NOTEBOOK, as_version=4)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from granucoh.cli import main
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import FixedStep
 from granucoh.scene import Scene
 
@@ -93,7 +93,7 @@ def test_cli_oblique(capsys):
 
 
 def test_a_scene_file_sweeps_the_impact_angle(tmp_path):
-    from granucoh import sweep
+    from granucoh.studies import sweep
 
     spec = sweep.parse_scene_file('[scene]\nkind = "oblique"\n[search]\ndt = 3e-7\ntol = 0.002\n'
                                   'estimate = false\n[sweep]\nalpha_deg = [0, 45]\n')

@@ -1,4 +1,4 @@
-"""ParaView output (granucoh.paraview): the files read back with the vtk package's own
+"""ParaView output (granucoh.outputs.paraview): the files read back with the vtk package's own
 readers must hold the trajectory's values, and the recorded contact forces the laws'."""
 
 import xml.etree.ElementTree as ET
@@ -12,7 +12,7 @@ from vtk.util.numpy_support import vtk_to_numpy  # noqa: E402
 from granucoh import api  # noqa: E402
 from granucoh.api import make_scene  # noqa: E402
 from granucoh.integrators import FixedStep  # noqa: E402
-from granucoh.paraview import frame_indices, write_vtk  # noqa: E402
+from granucoh.outputs.paraview import frame_indices, write_vtk  # noqa: E402
 
 
 def _read(path):

@@ -9,9 +9,10 @@ import pytest
 from hypothesis import given, settings
 
 import granucoh
-from granucoh import analytic, plugins, testing
+from granucoh import analytic, plugins
+from granucoh.studies import testing
 from granucoh.cli import main
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
 

@@ -237,7 +237,7 @@ class Poisoned(Sjkr):
 
 
 def test_a_law_giving_nan_stops_the_run_naming_it():
-    from granucoh.errors import NumericalError
+    from granucoh.core.errors import NumericalError
     from granucoh.integrators import FixedStep
     from granucoh.scene import Scene
 
@@ -265,7 +265,7 @@ class Scaled(Sjkr):
 def test_a_plugin_laws_options_work_from_every_interface(monkeypatch, capsys, tmp_path):
     import json
 
-    from granucoh import sweep
+    from granucoh.studies import sweep
     from granucoh.cli import main
 
     reg = plugins.load_registry(entry_points=[

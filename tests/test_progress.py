@@ -1,8 +1,8 @@
-"""granucoh.progress: a bar on a terminal only, the items unchanged either way."""
+"""granucoh.core.progress: a bar on a terminal only, the items unchanged either way."""
 
 import io
 
-from granucoh import progress
+from granucoh.core import progress
 
 
 class _Terminal(io.StringIO):

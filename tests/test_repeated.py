@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from granucoh.mixture import repeated_impacts, sphere_points
+from granucoh.studies.mixture import repeated_impacts, sphere_points
 
 
 def test_sphere_points_are_uniform_by_area():

@@ -6,9 +6,9 @@ import sys
 import numpy as np
 import pytest
 
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import FixedStep
-from granucoh.results import plain, read_sweep
+from granucoh.core.results import plain, read_sweep
 from granucoh.scene import Scene
 
 pd = pytest.importorskip("pandas", reason="pandas (test extra)")
@@ -52,7 +52,7 @@ def test_sweep_results(tmp_path):
     spec.write_text('[scene]\nkind = "impulsive"\nlaw = "sjkr"\ntheta_deg = 90\n'
                     '[search]\naccuracy = 0.02\n[sweep]\nbond = [500, 5000]\n')
     out = tmp_path / "s.csv"
-    from granucoh.sweep import load_scene_file, run_sweep
+    from granucoh.studies.sweep import load_scene_file, run_sweep
 
     run_sweep(load_scene_file(spec), out, progress=False)
     results = read_sweep(out)

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from granucoh import analytic
-from granucoh.escape import find_escape_velocity
+from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import FixedStep
 from granucoh.scene import Scene
 

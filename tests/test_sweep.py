@@ -5,7 +5,7 @@ import json
 
 import pytest
 
-from granucoh import sweep
+from granucoh.studies import sweep
 from granucoh.cli import main
 
 GRID = """
@@ -310,7 +310,7 @@ def _rows(path):
 def test_batched_sweep_gives_the_point_by_point_numbers(tmp_path):
     """Points that differ only in array-valued fields share one batched search, and every
     row is what the point gets alone (the runs' count aside, which is the batch's)."""
-    from granucoh.sweep import batch_groups, parse_scene_file, run_sweep
+    from granucoh.studies.sweep import batch_groups, parse_scene_file, run_sweep
 
     spec = parse_scene_file(BATCH_FILE)
     assert [len(g) for g in batch_groups(list(enumerate(spec.points())), {})] == [12]
@@ -325,7 +325,7 @@ def test_batched_sweep_gives_the_point_by_point_numbers(tmp_path):
 def test_scenes_with_their_own_bracket_run_alone():
     """The spin scenes' bracket may depend on every member of a batch (its analytic
     threshold is refused for all when one member's overlap is large): not batched."""
-    from granucoh.sweep import batch_groups, parse_scene_file
+    from granucoh.studies.sweep import batch_groups, parse_scene_file
 
     spec = parse_scene_file(BATCH_FILE.replace('"impulsive"', '"spin"').replace(
         "theta_deg = [30, 60, 90]\n", ""))
@@ -339,7 +339,7 @@ def test_auto_dt_points_batch_with_their_own_steps(tmp_path, monkeypatch, kernel
     per member, from its own stability limit and speeds): batched, and every row is the
     point-by-point one, on both paths (the wall scene, where the steps differ by 7x)."""
     from granucoh.integrators import compiled
-    from granucoh.sweep import batch_groups, parse_scene_file, run_sweep
+    from granucoh.studies.sweep import batch_groups, parse_scene_file, run_sweep
 
     if kernel == "compiled" and not compiled.available():
         pytest.skip("numba is not installed")

@@ -5,7 +5,7 @@ import math
 import pytest
 
 import granucoh
-from granucoh import converters
+from granucoh.core import converters
 
 # Table 2: Bo, delta_E (nm, rounded to 1 nm), k (J/m^3, 4 significant figures)
 TABLE_2 = [(500, 6, 40_420), (5000, 30, 87_090), (33_520, 105, 164_200), (50_000, 137, 187_500)]

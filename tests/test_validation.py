@@ -8,7 +8,7 @@
   plane (their Test No. 4), against the published curves as the Kratos DEM test suite
   distributes them, rigid-body Coulomb impact and an independent integration.
 
-The references and published data live in :mod:`granucoh.validation` (the gallery's
+The references and published data live in :mod:`granucoh.studies.validation` (the gallery's
 ``validation`` figure draws the same comparisons).
 """
 
@@ -23,10 +23,10 @@ import attrs
 import numpy as np
 import pytest
 
-from granucoh import validation
+from granucoh.studies import validation
 from granucoh.cli import main
 from granucoh.integrators import FixedStep
-from granucoh.validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS,
+from granucoh.studies.validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS,
                                  CHUNG_OOI_SPIN, chung_ooi_rebound)
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "scenes"
@@ -134,7 +134,7 @@ GAMMA = 8.58375e-5
 
 
 def jkr_sticking_velocity(gamma, break_at="max_separation"):
-    """Thornton & Ning's balance for the default sphere (granucoh.validation's quadrature of
+    """Thornton & Ning's balance for the default sphere (granucoh.studies.validation's quadrature of
     JKR's parametric curve, independent of granucoh's JKR law), from the material's numbers."""
     e_star = E / (2.0 * (1.0 - NU**2))  # two equal materials
     mass = 4.0 / 3.0 * math.pi * R**3 * DENSITY
@@ -168,7 +168,7 @@ def test_sticking_velocity_from_the_command_line(capsys, conventions, break_at):
 def test_sticking_velocity_on_every_path():
     """The event-driven search and the compiled fixed step give it too, each within its own
     error; the compiled and NumPy fixed steps give the same number."""
-    from granucoh.escape import find_escape_velocity
+    from granucoh.studies.escape import find_escape_velocity
     from granucoh.integrators import EventDriven
     from granucoh.scene import Scene
 
@@ -186,7 +186,7 @@ def test_sticking_velocity_on_every_path():
 def test_a_sphere_without_cohesion_rebounds_at_its_impact_speed():
     """Hertz alone, e = 1: the normal rebound speed is the impact speed (energy conserved to
     the step's accuracy), and the search says there is no sticking velocity."""
-    from granucoh.escape import BracketError, find_escape_velocity
+    from granucoh.studies.escape import BracketError, find_escape_velocity
     from granucoh.scene import Scene
 
     scene = Scene.paper("sphere", "none", None, v0=0.1, rolling="none")
@@ -204,7 +204,7 @@ def test_a_sphere_without_cohesion_rebounds_at_its_impact_speed():
 @pytest.mark.parametrize("law", ["sjkr", "jkr", "vdw"])
 def test_a_surface_energy_gives_every_law_jkrs_pull_off_force(law):
     from granucoh import api
-    from granucoh.bond import bond_for_surface_energy
+    from granucoh.core.bond import bond_for_surface_energy
     from granucoh.plugins import get_law
 
     pair = api.paper_pair()
@@ -259,7 +259,7 @@ def _normal_impacts(material, restitution, dt=2e-8, record_every=50):
     """The sphere (R 2.5 mm) at 3.9 m/s normal to a rigid plane, no friction or cohesion:
     one batched run over ``restitution``."""
     from granucoh.laws import NoCohesion, NoRollingResistance
-    from granucoh.materials import Particle, Wall
+    from granucoh.core.materials import Particle, Wall
     from granucoh.scene import Scene
 
     scene = Scene("sphere", NoCohesion(), v0=3.9, api=Particle(2.5e-3, material),
@@ -344,7 +344,7 @@ def test_a_spinning_sphere_in_gross_sliding_follows_rigid_body_coulomb_impact(sp
     the slip, omega' R = omega R - 5/2 mu (1 + e) v_n (e from the run's own rebound). Planar
     (spin about y) and 3-D (the same spin about x: the slip along y)."""
     from granucoh.laws import NoCohesion, NoRollingResistance
-    from granucoh.materials import Particle, Wall
+    from granucoh.core.materials import Particle, Wall
     from granucoh.scene import Scene
 
     r, v_n, mu = CHUNG_OOI_RADIUS, 0.2, CHUNG_OOI_MATERIAL.static_friction

@@ -37,7 +37,7 @@ import warnings
 
 import numpy as np
 
-from .._identity import ByIdentity
+from ..core._identity import ByIdentity
 from .driver import conservative, too_many_steps
 from .result import RunResult
 

@@ -41,7 +41,7 @@ import math
 import attrs
 import numpy as np
 
-from .. import _validate as v
+from ..core import _validate as v
 from ..model.contact import ContactMode
 from ..model.system import State
 from .base import Carry, Stepper
@@ -79,6 +79,14 @@ class EventDriven(Stepper):
         (:class:`granucoh.integrators.compiled.FastRates`) where numba is installed, the
         scene's laws supply kernels and the run is not recorded ("auto"), or always on
         NumPy (the reference); the mode switches are NumPy's either way.
+
+    Examples
+    --------
+    >>> from granucoh import EventDriven, FixedStep, Scene
+    >>> model = Scene.paper("wall", "sjkr", 500.0, v0=0.16).model()
+    >>> adaptive, fixed = EventDriven().run(model), FixedStep().run(model)
+    >>> bool(adaptive.detached), bool(abs(adaptive.detach_time / fixed.detach_time - 1) < 1e-3)
+    (True, True)
     """
 
     method: str = attrs.field(default="DOP853", validator=v.one_of(*METHODS))

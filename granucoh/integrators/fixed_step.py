@@ -34,7 +34,7 @@ import warnings
 import attrs
 import numpy as np
 
-from .. import _validate as v
+from ..core import _validate as v
 from ..model.constraints import TREATMENTS
 from ..model.system import Evaluation
 from ..stability import StabilityWarning, describe_member, member_limits, stability
@@ -184,6 +184,13 @@ class FixedStep(Stepper):
     default), a ``ValueError`` (``"raise"``) or nothing (``"ignore"``): above the
     limit the Coulomb cap keeps the unstable tangential mode bounded, so results
     can be wrong without any sign of divergence.
+
+    Examples
+    --------
+    >>> from granucoh import FixedStep, Scene
+    >>> run = FixedStep().run(Scene.paper("wall", "sjkr", 500.0, v0=0.16).model())
+    >>> bool(run.detached), str(run.reason)  # above v_e = 0.1537 m/s: the API comes off
+    (True, 'detached')
     """
 
     dt: float | str | np.ndarray = attrs.field(default="auto", converter=_time_step,

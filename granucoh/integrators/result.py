@@ -7,7 +7,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..errors import NumericalError
+from ..core.errors import NumericalError
 
 __all__ = ["RunResult", "Trajectory", "NumericalError", "STOP_REASONS"]
 
@@ -33,6 +33,14 @@ class Trajectory:
     label to its normal force (N, repulsive > 0, damping and cohesion included; 0
     where the bodies are apart) and ``force`` to the whole contact force on the
     contact's first body (N, ``(n_times, *batch, 3)``), the rolling torque aside.
+
+    Examples
+    --------
+    >>> from granucoh import FixedStep, Scene
+    >>> run = FixedStep(record_every=100).run(
+    ...     Scene.paper("wall", "sjkr", 500.0, v0=0.16).model(), record=True)
+    >>> run.trajectory.bodies, run.trajectory.position.shape[-1]
+    (('api', 'carrier'), 3)
     """
 
     time: np.ndarray
@@ -119,13 +127,13 @@ class Trajectory:
 
     def to_dict(self, index: tuple = ()) -> dict:
         """One batch element's columns as plain lists (JSON-ready)."""
-        from ..results import plain
+        from ..core.results import plain
 
         return {k: plain(np.asarray(v)) for k, v in self.columns(index).items()}
 
     def to_pandas(self, index: tuple = ()):
         """One batch element's histories as a DataFrame, one row per sample (SI units)."""
-        from ..results import dataframe
+        from ..core.results import dataframe
 
         return dataframe(self.columns(index))
 
@@ -135,7 +143,7 @@ class Trajectory:
                 f"{', '.join(self.overlap)}, batch {self.position.shape[1:-2] or '()'})")
 
     def _repr_html_(self) -> str:
-        from ..results import html_table
+        from ..core.results import html_table
 
         return html_table(repr(self), {"columns": ", ".join(self.columns())})
 
@@ -148,7 +156,15 @@ class Trajectory:
 
 @attrs.frozen
 class RunResult:
-    """Outcome of a batch of runs (arrays of the batch shape)."""
+    """Outcome of a batch of runs (arrays of the batch shape).
+
+    Examples
+    --------
+    >>> from granucoh import FixedStep, Scene
+    >>> run = FixedStep().run(Scene.paper("wall", "sjkr", 500.0, v0=0.15).model())
+    >>> bool(run.detached), str(run.reason)  # below v_e: the API rides out the watch time
+    (False, 'watch')
+    """
 
     detached: np.ndarray
     detach_time: np.ndarray  # s, NaN where the API stayed
@@ -167,7 +183,7 @@ class RunResult:
     def to_dict(self) -> dict[str, Any]:
         """Plain Python, JSON-ready: the outcome per member, the settings and the work (the
         trajectory, if any, by :meth:`Trajectory.to_dict`)."""
-        from ..results import plain
+        from ..core.results import plain
 
         out = {"detached": self.detached, "detach_time": self.detach_time,
                "end_time": self.end_time, "leave_time": self.leave_time,
@@ -187,7 +203,7 @@ class RunResult:
 
     def to_pandas(self):
         """One row per batch member: detached, detach/end/leave time (s), reason, tau."""
-        from ..results import batch_columns, dataframe
+        from ..core.results import batch_columns, dataframe
 
         d = {k: getattr(self, k) for k in ("detached", "detach_time", "end_time", "leave_time",
                                            "reason", "characteristic_time")}
@@ -203,6 +219,6 @@ class RunResult:
                 f"{self.work} steps or evaluations{rec})")
 
     def _repr_html_(self) -> str:
-        from ..results import html_table
+        from ..core.results import html_table
 
         return html_table(repr(self), self.to_dict())

@@ -7,7 +7,7 @@ This module is exactly what a third-party plugin ships: a module with a
 
 from __future__ import annotations
 
-from .._hooks import hookimpl
+from ..core._hooks import hookimpl
 from .hertz_mindlin import HertzMindlin
 from .jkr import Jkr
 from .none import NoCohesion

@@ -19,7 +19,7 @@ rolling    a :class:`RollingResistance`: direct, constraint       EPSD: ``spring
 Users and plugin authors pick three laws by name — a contact law, a cohesion
 law and a rolling resistance — and write each one as a frozen attrs class
 holding only its own coefficients; the geometry and materials come in as a
-:class:`~granucoh.materials.Pair`. All methods accept NumPy arrays and
+:class:`~granucoh.core.materials.Pair`. All methods accept NumPy arrays and
 broadcast. The algorithms with history (the tangential spring with its
 rescale on slip and 3-D transport, the JKR bond, the CDT lock, the EPSD
 spring) are written once, in :mod:`granucoh.laws.slots`, over the
@@ -40,7 +40,7 @@ from typing import Any, ClassVar
 import attrs
 import numpy as np
 
-from ..materials import Pair
+from ..core.materials import Pair
 
 __all__ = [
     "Parameter",
@@ -163,7 +163,7 @@ class Law(abc.ABC):
     name: ClassVar[str]
     parameters: ClassVar[tuple[Parameter, ...]] = ()
     #: {law option: conventions field} the law takes its default from
-    #: (:mod:`granucoh.conventions`), when built by name.
+    #: (:mod:`granucoh.core.conventions`), when built by name.
     convention_options: ClassVar[dict[str, str]] = {}
     #: the law's options (:class:`Option`): set by name from every interface
     #: (``--law-option``, ``[law_options]``), checked against these declarations.
@@ -227,10 +227,10 @@ class ContactLaw(Law):
     6. :meth:`tangential_stiffness` — S_t (N/m) of the tangential spring.
     7. :meth:`tangential_damping_coefficient` — c_t (kg/s) of its dashpot.
     8. :meth:`coulomb_normal_force` (concrete, override to change it) — the
-       normal force (N, >= 0) that the Coulomb cap mu_s |F| and the rolling
-       torque use. Default: the paper's, |elastic + damping| of this law alone
+       normal force (N, >= 0) that the Coulomb cap ``mu_s |F|`` and the rolling
+       torque use. Default: the paper's, ``|elastic + damping|`` of this law alone
        (Eq. 4 without cohesion); with a cohesive normal law that keeps a bonded
-       contact (JKR, ``cohesive_normal``), Thornton & Yin's |F_net + 2 F_P|, so
+       contact (JKR, ``cohesive_normal``), Thornton & Yin's ``|F_net + 2 F_P|``, so
        the bonded neck keeps its friction in tension.
     9. ``elastic_model`` (class attribute) — ``"hertz"`` if 2 is Hertz's
        4/3 E* sqrt(R*) delta^1.5 (the elastic law that cohesive normal laws
@@ -244,6 +244,12 @@ class ContactLaw(Law):
     event-driven integrator — is :class:`granucoh.laws.slots.MindlinSpring`,
     written once over 6–8. A law with another tangential history sets the
     class attribute ``tangential_slot`` to its own slot class.
+
+    Examples
+    --------
+    >>> from granucoh import ContactLaw, HertzMindlin
+    >>> isinstance(HertzMindlin(), ContactLaw)  # a new contact law subclasses it (docs/plugins.md)
+    True
     """
 
     kind: ClassVar[str] = "contact"
@@ -339,8 +345,15 @@ class CohesionLaw(Law):
 
     Additive laws (:class:`AdditiveCohesionLaw`) give the attraction on its own
     (:meth:`AdditiveCohesionLaw.cohesive_force`); the contact model adds it to
-    whatever elastic law fills the normal slot. ``granucoh.testing`` checks
+    whatever elastic law fills the normal slot. ``granucoh.studies.testing`` checks
     each item against the others numerically.
+
+    Examples
+    --------
+    >>> from granucoh import CohesionLaw, Jkr, paper_pair
+    >>> law = Jkr(surface_energy=2.0e-4)
+    >>> isinstance(law, CohesionLaw), law.replaces_elastic  # JKR is a normal law of its own
+    (True, True)
     """
 
     kind: ClassVar[str] = "cohesion"
@@ -465,6 +478,13 @@ class RollingResistance(Law):
         to a limit — solved coupled over all such contacts by the engine.
     ``"spring"`` (:class:`SpringRollingResistance`, e.g. EPSD): an
         elastic–plastic rolling spring with a dashpot, carried as history.
+
+    Examples
+    --------
+    >>> from granucoh import ConstantDirectionalTorque, RollingResistance
+    >>> cdt = ConstantDirectionalTorque()
+    >>> isinstance(cdt, RollingResistance), cdt.style  # solved as a constraint torque
+    (True, 'constraint')
     """
 
     kind: ClassVar[str] = "rolling"

@@ -45,8 +45,8 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from .. import _validate as v
-from ..materials import Pair
+from ..core import _validate as v
+from ..core.materials import Pair
 from .base import ContactLaw, Option, Parameter
 
 SQRT_5_6 = math.sqrt(5.0 / 6.0)
@@ -61,7 +61,15 @@ def damping_ratio(restitution):
 
 @attrs.frozen
 class HertzMindlin(ContactLaw):
-    """Hertz–Mindlin no-slip contact with restitution damping (Eqs. 4–5)."""
+    """Hertz–Mindlin no-slip contact with restitution damping (Eqs. 4–5).
+
+    Examples
+    --------
+    >>> from granucoh import HertzMindlin, paper_pair
+    >>> contact = HertzMindlin()
+    >>> f"{float(contact.elastic_normal_force(1e-8, paper_pair())):.4e} N"  # 4/3 E* sqrt(R*) d^1.5
+    '7.5770e-09 N'
+    """
 
     name: ClassVar[str] = "hertz_mindlin"
     convention_options: ClassVar[dict] = {"cap_force": "cap_force"}

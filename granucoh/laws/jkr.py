@@ -34,9 +34,9 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from .. import _validate as v
-from ..bond import reference_force
-from ..materials import Pair
+from ..core import _validate as v
+from ..core.bond import reference_force
+from ..core.materials import Pair
 from .base import CohesionLaw, Option, Parameter
 
 BREAK_POINTS = {
@@ -88,7 +88,15 @@ def contact_radius_ratio(reduced_overlap_value):
 
 @attrs.frozen
 class Jkr(CohesionLaw):
-    """Johnson–Kendall–Roberts adhesive elastic contact with hysteresis (Eqs. 7–8)."""
+    """Johnson–Kendall–Roberts adhesive elastic contact with hysteresis (Eqs. 7–8).
+
+    Examples
+    --------
+    >>> from granucoh import Jkr, paper_pair
+    >>> law = Jkr(surface_energy=2.0e-4)  # gamma per surface (J/m^2)
+    >>> f"{law.pull_off_force(paper_pair()):.4e} N"  # 3 pi gamma R*
+    '8.9760e-09 N'
+    """
 
     name: ClassVar[str] = "jkr"
     replaces_elastic: ClassVar[bool] = True

@@ -13,7 +13,7 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from ..materials import Pair
+from ..core.materials import Pair
 from .base import AdditiveCohesionLaw, Parameter
 
 

@@ -19,13 +19,21 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from ..materials import Pair
+from ..core.materials import Pair
 from .base import ConstraintRollingResistance, Parameter, RollingResistance
 
 
 @attrs.frozen
 class ConstantDirectionalTorque(ConstraintRollingResistance):
-    """Constant Directional Torque rolling friction (Ai et al. 2011; Eq. 6)."""
+    """Constant Directional Torque rolling friction (Ai et al. 2011; Eq. 6).
+
+    Examples
+    --------
+    >>> from granucoh import ConstantDirectionalTorque, paper_pair
+    >>> cdt = ConstantDirectionalTorque()
+    >>> f"{float(cdt.torque_limit(1e-9, paper_pair(), 0.3)):.4e} N m"  # mu_r R* F_n
+    '1.4286e-15 N m'
+    """
 
     name: ClassVar[str] = "cdt"
     parameters: ClassVar[tuple[Parameter, ...]] = ()
@@ -37,7 +45,14 @@ class ConstantDirectionalTorque(ConstraintRollingResistance):
 
 @attrs.frozen
 class NoRollingResistance(RollingResistance):
-    """No rolling resistance: free rolling."""
+    """No rolling resistance: free rolling.
+
+    Examples
+    --------
+    >>> from granucoh import NoRollingResistance
+    >>> NoRollingResistance().is_null()
+    True
+    """
 
     name: ClassVar[str] = "none"
     parameters: ClassVar[tuple[Parameter, ...]] = ()

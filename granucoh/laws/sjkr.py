@@ -18,7 +18,7 @@ repulsion (Eq. 11). Which area is an option, ``area``:
 
 With the lens area the equilibrium overlap has no closed form; it is solved
 (to the last bit, by bisection) and the cohesion energy follows in closed
-form from it. :mod:`granucoh.converters` maps LIGGGHTS's k to ours.
+form from it. :mod:`granucoh.core.converters` maps LIGGGHTS's k to ours.
 """
 
 from __future__ import annotations
@@ -29,9 +29,9 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from .. import _validate as v
-from ..bond import reference_force
-from ..materials import Pair
+from ..core import _validate as v
+from ..core.bond import reference_force
+from ..core.materials import Pair
 from .base import AdditiveCohesionLaw, Option, Parameter, hertz_force
 
 AREAS = ("hertz", "lens")
@@ -65,7 +65,15 @@ def lens_area_integral(overlap, pair: Pair):
 
 @attrs.frozen
 class Sjkr(AdditiveCohesionLaw):
-    """Simplified JKR: attraction k * pi R* delta in contact (Eqs. 9–11)."""
+    """Simplified JKR: attraction k * pi R* delta in contact (Eqs. 9–11).
+
+    Examples
+    --------
+    >>> from granucoh import Sjkr, paper_pair
+    >>> law = Sjkr(4.0424e4)  # k (J/m^3): Bo = 500 on the paper's pair
+    >>> f"{law.pull_off_force(paper_pair()):.3e} N"  # 4/27 of F_E with the Hertz area
+    '5.707e-10 N'
+    """
 
     name: ClassVar[str] = "sjkr"
     convention_options: ClassVar[dict] = {"area": "sjkr_area"}

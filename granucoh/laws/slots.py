@@ -31,7 +31,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..materials import Pair
+from ..core.materials import Pair
 from .base import CohesionLaw, ContactLaw, RollingResistance
 
 __all__ = ["NormalSlot", "MindlinSpring", "DirectRolling", "ConstraintRolling",

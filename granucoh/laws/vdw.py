@@ -25,9 +25,9 @@ from typing import ClassVar
 import attrs
 import numpy as np
 
-from .. import _validate as v
-from ..bond import reference_force
-from ..materials import Pair
+from ..core import _validate as v
+from ..core.bond import reference_force
+from ..core.materials import Pair
 from .base import AdditiveCohesionLaw, Option, Parameter
 
 #: Paper Table 4 cut-offs (m).
@@ -44,7 +44,15 @@ def _cutoffs_ordered(instance, attribute, value):
 
 @attrs.frozen
 class Vdw(AdditiveCohesionLaw):
-    """MFIX van der Waals (Hamaker) attraction with constant surface energy in contact (Eq. 12)."""
+    """MFIX van der Waals (Hamaker) attraction with constant surface energy in contact (Eq. 12).
+
+    Examples
+    --------
+    >>> from granucoh import Vdw, paper_pair
+    >>> law = Vdw(hamaker_constant=1e-19)
+    >>> f"{law.pull_off_force(paper_pair()):.4e} N"  # A R* / (6 d_in^2)
+    '4.9603e-07 N'
+    """
 
     name: ClassVar[str] = "vdw"
     parameters: ClassVar[tuple[Parameter, ...]] = (

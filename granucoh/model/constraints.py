@@ -41,7 +41,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import NumericalError
+from ..core.errors import NumericalError
 
 __all__ = ["coupling", "order", "solve", "limiter", "bare", "order_key", "TREATMENTS",
            "not_converged"]

@@ -30,11 +30,11 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ..errors import NumericalError
+from ..core.errors import NumericalError
 from ..laws.base import CohesionLaw, ContactLaw, RollingResistance
 from ..laws.slots import (ConstraintRolling, DirectRolling, MindlinSpring, NormalSlot,
                           SpringRolling, rolling_slot)
-from ..materials import Pair
+from ..core.materials import Pair
 from .geometry import Geometry
 
 __all__ = ["ContactModel", "ContactForces", "ContactMode", "ContactBuildError"]
@@ -131,11 +131,11 @@ class ContactModel:
               track_bond: bool = False, conventions=None) -> ContactModel:
         """The contact model of ``pair`` with these laws; zero terms are left out.
 
-        ``conventions`` (:class:`granucoh.conventions.Conventions`, default the paper's)
+        ``conventions`` (:class:`granucoh.core.conventions.Conventions`, default the paper's)
         sets the rolling torque's normal force and the contact radius. Raises
         :class:`ContactBuildError` (a ``ValueError``) when the laws cannot be combined.
         """
-        from ..conventions import PAPER
+        from ..core.conventions import PAPER
 
         conventions = conventions or PAPER
         _check_kinds(contact, cohesion, rolling)

@@ -5,7 +5,7 @@ A scene module defines ``NAME`` (str), ``SUMMARY`` (one line),
 :class:`~granucoh.scene.Scene` this scene cannot run) and
 ``build(scene) -> Model`` (:class:`~granucoh.scenes.base.Model`: system,
 initial state, stop rule, scales); optionally ``deck_start(scene)``, where
-the bodies start in another code's input script (:mod:`granucoh.export`; the
+the bodies start in another code's input script (:mod:`granucoh.outputs.export`; the
 wall scene has it). The built-in ones (``wall``,
 ``impulsive``, ``slide``, ``oblique``, ``spin``, ``spin_steady``, ``sphere``, ``head_on``, ``coated``, and ``bodies``, the general scene of bodies, contacts and a stop
 rule given as data) come in through the same ``granucoh`` entry point

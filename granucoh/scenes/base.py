@@ -18,7 +18,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from .. import _validate as v
+from ..core import _validate as v
 from ..model.contact import ContactModel
 from ..model.system import Body, Contact, State, System
 from ..model.vectors import Space

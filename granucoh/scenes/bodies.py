@@ -53,9 +53,9 @@ from types import SimpleNamespace
 import attrs
 import numpy as np
 
-from .. import _validate as v
+from ..core import _validate as v
 from ..laws.base import CohesionLaw
-from ..materials import PAIR_COEFFICIENTS, RADIUS_RANGE, Material, Particle
+from ..core.materials import PAIR_COEFFICIENTS, RADIUS_RANGE, Material, Particle
 from ..model.system import Body, System
 from ..model.vectors import space
 from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
@@ -392,7 +392,7 @@ def pairs(scene) -> dict:
 def cohesion_laws(scene, found: dict | None = None) -> dict:
     """Each cohesive contact's law, built on its pair (``found``: :func:`pairs`, if known)
     from its strength."""
-    from ..bond import bond_for_pull_off
+    from ..core.bond import bond_for_pull_off
     from ..plugins import get_law
     from ..scene import _given_bond, _split_law_options
 
@@ -767,7 +767,7 @@ def _coats(tables: dict, specs: list) -> dict:
     ``count`` APIs on the Fibonacci lattice of the body ``on`` down to ``theta_max_deg``
     below its equator (:func:`granucoh.scenes.coated.coat`; which pairs can meet, judged at
     touching distance from the host: the bonds' laws are built later)."""
-    from ..materials import Particle
+    from ..core.materials import Particle
     from . import coated
 
     if not isinstance(tables, dict):
@@ -829,7 +829,7 @@ def scene_from_table(data: dict, source: str = "<string>"):
     table as given): ``[scene]`` (kind = "bodies"; contact, rolling and conventions by
     name, gravity, planar), ``[wall]`` (youngs_modulus, poisson_ratio), ``[bodies.*]``,
     ``[contacts.*]``, ``[stop]`` (:func:`layout_from_table`)."""
-    from ..materials import Wall
+    from ..core.materials import Wall
     from ..scene import Scene
 
     unknown = sorted(set(data) - set(_FILE_TABLES))
@@ -855,7 +855,7 @@ def scene_from_table(data: dict, source: str = "<string>"):
 
 def load(path):
     """(the Scene, the [search] table) of the bodies scene file at ``path``."""
-    from .._toml import parse, read_text
+    from ..core._toml import parse, read_text
 
     return scene_from_table(parse(read_text(path), str(path)), str(path))
 
@@ -881,7 +881,7 @@ def searched_words(scene) -> dict:
 def summary(scene) -> dict:
     """What a result reports of a bodies scene: the first detaching bond's contact, law and
     Bond number (on its pair's lighter body), and every contact's bodies and law."""
-    from ..bond import bond_number
+    from ..core.bond import bond_number
 
     layout = scene.layout
     names = layout.bond_names

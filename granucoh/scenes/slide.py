@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import _validate as v
-from ..materials import STANDARD_GRAVITY
+from ..core import _validate as v
+from ..core.materials import STANDARD_GRAVITY
 from ..model.system import System
 from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period,
                    overlap_under_load, refuse_unused, space_of, standard_bodies)

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from .. import _validate as v
+from ..core import _validate as v
 from ..model.system import System
 from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
                    make_state, normal_period, refuse_unused, space_of, standard_bodies)
@@ -138,7 +138,7 @@ DECK_IMPACT_TIMES = 4.0
 
 
 def deck_start(scene) -> dict:
-    """The start of one run as another code's deck sets it (:mod:`granucoh.export`): the
+    """The start of one run as another code's deck sets it (:mod:`granucoh.outputs.export`): the
     carrier touching the wall z = 0, the API at theta on it at the equilibrium overlap, both
     at -v0 along z; ``duration`` DECK_IMPACT_TIMES Hertz impact times (s)."""
     rc, ra = scene.carrier.radius, scene.api.radius

@@ -9,7 +9,7 @@ of LAMMPS ``pair granular`` ``dmt``: in contact (delta > 0)
 and no force out of contact: the contact forms and breaks at zero overlap,
 where the force jumps by the pull-off force 2 pi w R*.
 
-Closed forms (checked against quadrature by ``granucoh.testing``):
+Closed forms (checked against quadrature by ``granucoh.studies.testing``):
 
     delta_E = (3 pi w sqrt(R*) / (2 E*))^(2/3)            (Hertz = 2 pi w R*)
     E_coh   = 2 pi w R* delta_E - 8/15 E* sqrt(R*) delta_E^2.5 = 3/5 F_P delta_E
@@ -26,7 +26,7 @@ import attrs
 import numpy as np
 
 import granucoh
-from granucoh.bond import reference_force
+from granucoh.core.bond import reference_force
 from granucoh.laws import AdditiveCohesionLaw, Parameter
 
 __all__ = ["Dmt", "granucoh_register_laws"]

@@ -14,11 +14,11 @@ import time
 
 import numpy as np
 
-from . import analytic
-from ._validate import require_count
-from .integrators import FixedStep
-from .materials import Particle
-from .scene import Scene
+from .. import analytic
+from ..core._validate import require_count
+from ..integrators import FixedStep
+from ..core.materials import Particle
+from ..scene import Scene
 
 __all__ = ["hemisphere_angles", "ordered_mixture", "sphere_points", "repeated_impacts"]
 
@@ -113,8 +113,8 @@ def repeated_impacts(impacts, n_api: int = 200, law: str = "sjkr", bond: float =
     """
     from scipy.spatial.transform import Rotation
 
-    from . import impact
-    from .scenes.wall import highest_sin_theta
+    from .. import impact
+    from ..scenes.wall import highest_sin_theta
 
     if reorient not in ("random", "none"):
         raise ValueError(f"reorient must be 'random' or 'none', got {reorient!r}")

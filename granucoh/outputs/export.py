@@ -2,7 +2,7 @@
 
 :func:`export_deck` writes the scene at one impact speed in the other code's
 own syntax, every parameter converted to that code's meaning
-(:mod:`granucoh.converters`, :mod:`granucoh.conventions`), at granucoh's time
+(:mod:`granucoh.core.converters`, :mod:`granucoh.core.conventions`), at granucoh's time
 step, and says what granucoh itself gives at that speed and step. Run the deck
 with the real program (``liggghts -in in.liggghts``, ``lmp -in in.lammps``);
 its last line reads ``granucoh-check: detached 1`` or ``... 0``, the same test
@@ -55,7 +55,7 @@ from typing import Any
 import attrs
 import numpy as np
 
-from .converters import jkr_to_lammps, sjkr_to_liggghts
+from ..core.converters import jkr_to_lammps, sjkr_to_liggghts
 
 __all__ = ["CODES", "PROGRAMS", "export_deck", "deck_text", "run_deck", "read_outcome",
            "run_steps"]
@@ -72,7 +72,7 @@ def run_steps(scene, v0: float, dt: float) -> int:
 
 
 def _layout(scene) -> dict:
-    from . import scenes
+    from .. import scenes
 
     start = getattr(scenes.get(scene.kind), "deck_start", None)
     if start is None:
@@ -278,7 +278,7 @@ def deck_text(scene, code: str, dt: float, steps: int | None = None,
               thermo: int = 1) -> tuple[str, dict]:
     """The input script of ``scene`` (one run at ``scene.v0``) for ``code`` at step ``dt``,
     and a dict of what was converted and noted."""
-    from . import version
+    from .. import version
 
     notes = _check(scene, code)
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
@@ -345,7 +345,7 @@ def export_deck(scene, code: str, out, dt: float | None = None, run: bool = Fals
     real program and reports its verdict. Returns the files, settings, conversions, notes and
     verdicts.
     """
-    from .integrators import FixedStep
+    from ..integrators import FixedStep
 
     _check(scene, code)
     model = scene.model()

@@ -85,14 +85,14 @@ def plot_histories(result, model, path, index: tuple = ()):
     for ax in (ax_w, ax_r):
         ax.set_xlabel("t / tau" + (f" ({wall} contact time)" if wall else ""))
     s = model.scene
-    from . import scenes
+    from .. import scenes
 
     words = scenes.searched(s) or {}
     outcome = (words.get("happened", "detached") if bool(np.asarray(result.detached)[index])
                else words.get("not_happened", "stays attached"))
     law, body = s.cohesion.name, words.get("body", "API")
     if s.layout is not None:  # the bodies scene: its first detaching bond's law and body
-        from .scenes.bodies import summary
+        from ..scenes.bodies import summary
 
         info = summary(s)
         law, body = info["law"], info["body"] or body

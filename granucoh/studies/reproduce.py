@@ -1,7 +1,7 @@
 """The paper's DEM results, recomputed: data for Table 3 and Figs. 4, 5, 8 and 9.
 
 Each function returns plain data (dicts of lists and arrays) that the scripts in
-``examples/`` print and :mod:`granucoh.figures` plots. The paper's own numbers
+``examples/`` print and :mod:`granucoh.outputs.figures` plots. The paper's own numbers
 are here too, so that every comparison shows both.
 """
 
@@ -13,11 +13,11 @@ import time
 import attrs
 import numpy as np
 
-from . import analytic
+from .. import analytic
 from .escape import find_escape_velocity
-from .integrators import FixedStep
-from .plugins import get_law
-from .scene import Scene
+from ..integrators import FixedStep
+from ..plugins import get_law
+from ..scene import Scene
 
 __all__ = ["TABLE3_BONDS", "TABLE3_PAPER", "table3", "fig8", "fig9", "figs4_5"]
 

@@ -25,7 +25,7 @@ import math
 import attrs
 import numpy as np
 
-from .materials import Material, Particle, Wall
+from ..core.materials import Material, Particle, Wall
 
 __all__ = ["jkr_sticking_velocity", "jkr_rebound_coefficient", "CHUNG_OOI_MATERIAL",
            "CHUNG_OOI_RADIUS", "CHUNG_OOI_SPEED", "CHUNG_OOI_ET", "CHUNG_OOI_SPIN",
@@ -92,9 +92,9 @@ def chung_ooi_rebound(angles_deg, integrator=None):
     """(v_x', v_z', omega') after the rebound of Chung & Ooi's Test 4 at incident angles
     ``angles_deg`` (one batched run of the sphere scene, no cohesion or rolling resistance;
     default a fixed step of 3e-8 s, about 200 steps a contact)."""
-    from .integrators import FixedStep
-    from .laws import NoCohesion, NoRollingResistance
-    from .scene import Scene
+    from ..integrators import FixedStep
+    from ..laws import NoCohesion, NoRollingResistance
+    from ..scene import Scene
 
     sphere = Particle(CHUNG_OOI_RADIUS, CHUNG_OOI_MATERIAL)
     rigid = Wall(attrs.evolve(CHUNG_OOI_MATERIAL, youngs_modulus=math.inf))

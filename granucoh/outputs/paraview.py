@@ -32,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ._validate import require_count
+from ..core._validate import require_count
 
 __all__ = ["write_vtk", "frame_indices"]
 

@@ -66,8 +66,8 @@ from typing import Any
 import attrs
 import numpy as np
 
-from ._validate import require_count
-from .materials import BODY_KEYS, PAIR_COEFFICIENTS, WALL_PAIR_NAMES
+from ..core._validate import require_count
+from ..core.materials import BODY_KEYS, PAIR_COEFFICIENTS, WALL_PAIR_NAMES
 
 __all__ = ["SceneFile", "BodiesSweep", "load_scene_file", "parse_scene_file", "run_sweep",
            "solve_point", "SWEEPABLE", "COLUMNS"]
@@ -119,8 +119,8 @@ _DEFAULTS = {"kind": "wall", "law": "sjkr", "bond": 500.0, "theta_deg": 0.0, "al
 
 def _physical(key: str) -> tuple | None:
     """The physical range of a scene-file key (as on the command line), if it has one."""
-    from .bond import BOND_RANGE
-    from .materials import PHYSICAL_RANGES
+    from ..core.bond import BOND_RANGE
+    from ..core.materials import PHYSICAL_RANGES
 
     name = key.rsplit(".", 1)[-1]
     if name in ("api_radius", "carrier_radius"):
@@ -190,7 +190,7 @@ class SceneFile:
 
 def parse_scene_file(text: str, source: str = "<string>") -> SceneFile:
     """Parse and validate a scene file's TOML text."""
-    from ._toml import parse
+    from ..core._toml import parse
 
     data = parse(text, source)
     unknown = set(data) - set(_TABLES) - set(_NESTED) - {"law_options", "sweep"}
@@ -286,7 +286,7 @@ def _nested_tables(data: dict, source: str) -> dict:
                 out[f"{table}.{who}.{key}"] = _in_range(
                     f"{table}.{who}", key, _typed(f"{table}.{who}", key, value, float))
     from .vocabulary import body_materials
-    from .scene import _pair_coefficients
+    from ..scene import _pair_coefficients
 
     nested = _nested_args(out)
     try:  # here, once, so that the message names the tables (make_scene checks them again)
@@ -321,11 +321,11 @@ def _flatten(table: dict, prefix: str = "") -> dict:
 
 def load_scene_file(path, kernel: str | None = None) -> SceneFile:
     """Read and validate a scene file (TOML); ``kernel`` replaces its [search] kernel."""
-    from ._toml import read_text
+    from ..core._toml import read_text
 
     p = Path(path)
     text = read_text(p)
-    from ._toml import parse
+    from ..core._toml import parse
 
     data = parse(text, str(p))
     if isinstance(data.get("scene"), dict) and data["scene"].get("kind") == BODIES:
@@ -414,7 +414,7 @@ class BodiesSweep:
 def _bodies_scene(point: dict):
     """(the Scene, the integrator and search settings) of a bodies sweep's point."""
     from .vocabulary import INTEGRATOR_DEFAULTS, SEARCH_DEFAULTS, _split
-    from .scenes.bodies import scene_from_table
+    from ..scenes.bodies import scene_from_table
 
     scene, search = scene_from_table(point["table"], point["scene_file"])
     try:
@@ -426,7 +426,7 @@ def _bodies_scene(point: dict):
 
 def _bodies_row(point: dict) -> dict:
     """A bodies sweep point's CSV row: its swept values and its escape velocity."""
-    from . import __version__
+    from .. import __version__
     from .vocabulary import _search as search
 
     scene, integrator, settings = _bodies_scene(point)
@@ -446,7 +446,7 @@ def _bodies_row(point: dict) -> dict:
 
 
 def _check_kernel(where: str, kernel) -> None:
-    from .integrators import KERNELS
+    from ..integrators import KERNELS
 
     if kernel not in KERNELS:
         raise ValueError(f"{where} = {kernel!r}: expected one of "
@@ -455,7 +455,7 @@ def _check_kernel(where: str, kernel) -> None:
 
 def _check_point(spec: SceneFile, point: dict) -> None:
     """Build the point's scene and integrator once, so a bad value fails at load time."""
-    from .conventions import get
+    from ..core.conventions import get
 
     _scene(point, spec.law_options)
     _integrator(point)
@@ -488,7 +488,7 @@ def point_law_options(point: dict, law_options: dict) -> dict:
 
 def _scene(point: dict, law_options: dict):
     from .vocabulary import make_scene
-    from .materials import Material
+    from ..core.materials import Material
 
     law_options = point_law_options(point, law_options)
 
@@ -514,7 +514,7 @@ CHECK_ALL_POINTS = 1000
 def point_key(point: dict, law_options: dict) -> str:
     """A digest of everything that decides a point's result: every resolved parameter of
     the point, the law options and granucoh's version. A row is reused only under it."""
-    from . import __version__
+    from .. import __version__
 
     text = json.dumps({"point": point, "law_options": law_options, "version": __version__,
                        "laws": _provenance(point)}, sort_keys=True, default=repr)
@@ -524,7 +524,7 @@ def point_key(point: dict, law_options: dict) -> str:
 def _provenance(point: dict) -> dict:
     """Which distribution (and version) provides each law and the scene a point uses, so a
     row computed with another implementation of the same name is never reused."""
-    from .plugins import registry
+    from ..plugins import registry
 
     reg = registry()
     out = {}
@@ -561,7 +561,7 @@ def _search(point: dict, law_options: dict):
 
 def _row(point: dict, law_options: dict, res, n: tuple = ()) -> dict:
     """A point's CSV row from a search result (``n``: the point's index in a batch)."""
-    from . import __version__
+    from .. import __version__
 
     def at(a):
         return np.asarray(a)[n]
@@ -603,7 +603,7 @@ def batch_groups(todo: list, law_options: dict) -> list[list]:
     <granucoh.integrators.fixed_step.FixedStep.resolved>`), the one it would take alone.
     The event-driven integrator, and a scene with its own bracket (which may depend on the
     whole batch), run their points alone."""
-    from . import scenes
+    from .. import scenes
 
     groups: dict = {}
     for i, p in todo:
@@ -652,7 +652,7 @@ def _done(out: Path, wanted: set, columns: tuple = COLUMNS) -> set:
         torn = len(rows) - 1 - len(good) + (end < len(raw))
         print(f"granucoh: note: {out}: dropped {torn} torn row(s); computed again, in the "
               "grid's place", file=sys.stderr)
-    from .results import refuse_repeated
+    from ..core.results import refuse_repeated
 
     refuse_repeated(out, [r[0] for r in good])
     keys = {r[0] for r in good}
@@ -794,7 +794,7 @@ def _sweep(spec, out: Path, points, keys, workers, scheduler, progress, batch) -
 
 def _run_here(tasks: list, n_todo: int, law_options: dict, record) -> None:
     """The tasks in this process, with a time estimate after the first."""
-    from .integrators import compiled
+    from ..integrators import compiled
 
     with compiled.eagerly() if n_todo >= WARM_POINTS else contextlib.nullcontext():
         for n, group in enumerate(tasks):
@@ -873,7 +873,7 @@ WARM_POINTS = 4
 
 def _warm() -> None:
     """A worker process's initializer: its every search compiled where it can."""
-    from .integrators import compiled
+    from ..integrators import compiled
 
     compiled.warm()
 

@@ -89,6 +89,16 @@ class Material:
     rolling_friction : float
         Rolling friction coefficient mu_r of the CDT model, Eq. 6 (-), >= 0.
         Paper: 0.30.
+
+    Examples
+    --------
+    >>> from granucoh import Material
+    >>> Material().youngs_modulus  # the paper's Table 1
+    5000000.0
+    >>> Material(density=-1.0)
+    Traceback (most recent call last):
+        ...
+    ValueError: density must be in [0.001, 1e+13] kg/m^3, got -1.0
     """
 
     density: float = attrs.field(default=1500.0, converter=v.as_float,
@@ -127,6 +137,13 @@ class Particle:
         Radius R (m), in [1e-9, 1e6].
     material : Material
         Its material (default: paper Table 1).
+
+    Examples
+    --------
+    >>> from granucoh import Particle
+    >>> api = Particle(5e-6)  # the paper's API: 5 µm, Table 1's material
+    >>> f"{api.mass:.4e} kg"
+    '7.8540e-13 kg'
     """
 
     radius: float = attrs.field(converter=v.as_float,
@@ -171,7 +188,16 @@ class Particle:
 class Wall:
     """A flat, immovable wall: infinite radius and mass. Its material's E and nu enter
     the contacts' E* and G*; ``Material(youngs_modulus=math.inf)`` is a rigid wall (E*,
-    G* then the particle's alone). Its density does not enter anything."""
+    G* then the particle's alone). Its density does not enter anything.
+
+    Examples
+    --------
+    >>> import math
+    >>> from granucoh import Material, Pair, Particle, Wall
+    >>> rigid = Wall(Material(youngs_modulus=math.inf))
+    >>> f"{Pair(Particle(100e-6), rigid).effective_modulus:.4e} Pa"  # E / (1 - nu^2)
+    '5.2083e+06 Pa'
+    """
 
     material: Material = attrs.field(
         factory=Material, validator=attrs.validators.instance_of(Material)
@@ -240,6 +266,13 @@ class Pair:
         The contact's coefficients. When omitted they are taken from the two
         materials, which must then agree (there is no universal mixing rule for
         them, so granucoh asks rather than guesses).
+
+    Examples
+    --------
+    >>> from granucoh import Pair, Particle
+    >>> pair = Pair(Particle(5e-6), Particle(100e-6))  # API on the paper's carrier
+    >>> f"R* = {pair.effective_radius:.4e} m, E* = {pair.effective_modulus:.4e} Pa"
+    'R* = 4.7619e-06 m, E* = 2.6042e+06 Pa'
     """
 
     first: Particle = attrs.field(validator=attrs.validators.instance_of(Particle))

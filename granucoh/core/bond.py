@@ -43,12 +43,27 @@ def check_bond(bond):
 
 
 def reference_force(bond, pair: Pair):
-    """F_E = Bo m g of the lighter body of ``pair`` (N). Eq. 14 / A38."""
+    """F_E = Bo m g of the lighter body of ``pair`` (N). Eq. 14 / A38.
+
+    Examples
+    --------
+    >>> from granucoh import Pair, Particle, reference_force
+    >>> pair = Pair(Particle(5e-6), Particle(100e-6))
+    >>> f"{reference_force(500, pair):.4e} N"  # F_E at Bo = 500 (Table 3's first row)
+    '3.8524e-09 N'
+    """
     return check_bond(bond) * pair.lightest_mass * STANDARD_GRAVITY
 
 
 def bond_number(force, pair: Pair):
-    """Bo = F / (m g) of the lighter body (-): the inverse of :func:`reference_force`."""
+    """Bo = F / (m g) of the lighter body (-): the inverse of :func:`reference_force`.
+
+    Examples
+    --------
+    >>> from granucoh import Pair, Particle, bond_number
+    >>> round(bond_number(3.8524e-9, Pair(Particle(5e-6), Particle(100e-6))))
+    500
+    """
     return v.require_positive("force", force) / (pair.lightest_mass * STANDARD_GRAVITY)
 
 

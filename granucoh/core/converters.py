@@ -37,9 +37,9 @@ converter is tested against the other code's own formula written out in
 from __future__ import annotations
 
 from . import _validate as v
-from .laws.jkr import Jkr
-from .laws.sjkr import Sjkr
-from .laws.vdw import Vdw
+from ..laws.jkr import Jkr
+from ..laws.sjkr import Sjkr
+from ..laws.vdw import Vdw
 
 __all__ = ["sjkr_from_liggghts", "jkr_from_edem", "jkr_from_lammps", "vdw_from_mfix",
            "sjkr_to_liggghts", "jkr_to_lammps"]

@@ -1,6 +1,6 @@
 """Results in notebooks: plain dicts, pandas DataFrames and an HTML summary.
 
-Every result (:class:`~granucoh.escape.EscapeResult`,
+Every result (:class:`~granucoh.studies.escape.EscapeResult`,
 :class:`~granucoh.integrators.RunResult`, :class:`~granucoh.integrators.Trajectory`,
 :class:`SweepResults`) has ``to_dict()`` (plain Python, JSON-ready), a one-line
 ``repr`` and an HTML table for Jupyter (``_repr_html_``); tabular ones have
@@ -39,14 +39,36 @@ def plain(value: Any) -> Any:
 
 class Result(dict):
     """What a command of :mod:`granucoh.api` returns: the plain, JSON-ready dictionary its
-    ``--json`` prints (it *is* that dict), with :meth:`to_dict` and :meth:`to_pandas`.
+    ``--json`` prints (it *is* that dict), with :meth:`to_dict` and :meth:`to_pandas`. Its
+    keys read as attributes too, as in SciPy's ``OptimizeResult``: ``r.escape_velocity`` is
+    ``r["escape_velocity"]``.
 
     Examples
     --------
     >>> r = Result({"law": "jkr", "theta_deg": [0, 90], "escape_velocity": [0.81, 0.0082]})
     >>> r.to_dict() == {"law": "jkr", "theta_deg": [0, 90], "escape_velocity": [0.81, 0.0082]}
     True
+    >>> r.law, r.escape_velocity[1]
+    ('jkr', 0.0082)
+    >>> r.table()["theta_deg"]  # a row per angle for to_pandas()
+    [0, 90]
+    >>> r.speed
+    Traceback (most recent call last):
+        ...
+    AttributeError: Result has no key 'speed'; its keys: law, theta_deg, escape_velocity
     """
+
+    def __getattr__(self, name: str):
+        try:
+            return self[name]
+        except KeyError:
+            if name.startswith("__"):  # copy, pickle and friends probing for a protocol
+                raise AttributeError(name) from None
+            raise AttributeError(f"{type(self).__name__} has no key {name!r}; its keys: "
+                                 + ", ".join(map(str, self))) from None
+
+    def __dir__(self):
+        return [*super().__dir__(), *(k for k in self if isinstance(k, str))]
 
     def to_dict(self) -> dict:
         """A plain dict of it (a copy)."""
@@ -120,7 +142,14 @@ def _number(text: str):
 
 
 class SweepResults:
-    """The rows of a sweep's CSV (``granucoh sweep``), read back, in grid order."""
+    """The rows of a sweep's CSV (``granucoh sweep``), read back, in grid order.
+
+    Examples
+    --------
+    >>> rows = SweepResults("fig3.csv", [{"key": "a", "bond": 500, "escape_velocity": 0.15}])
+    >>> len(rows), rows.to_dict()["rows"][0]["bond"]
+    (1, 500)
+    """
 
     def __init__(self, path, rows: list[dict]):
         self.path, self.rows = str(path), rows

@@ -1,7 +1,7 @@
 """The commands' vocabulary: scenes, integrators and searches from names and SI numbers.
 
 What every command (:mod:`granucoh.api`, the CLI) and every study built on them
-(:mod:`granucoh.sweep`, :mod:`granucoh.fraction`, :mod:`granucoh.gallery`) turns its options
+(:mod:`granucoh.studies.sweep`, :mod:`granucoh.studies.fraction`, :mod:`granucoh.outputs.gallery`) turns its options
 into: :func:`make_scene` (the paper's Table 1 by default, laws by their registered names,
 angles in degrees), :func:`make_integrator`, the option tables with their defaults
 (:data:`SCENE_DEFAULTS`, :data:`INTEGRATOR_DEFAULTS`, :data:`SEARCH_DEFAULTS`) and their
@@ -17,8 +17,8 @@ from typing import Any
 import attrs
 import numpy as np
 
-from .materials import BODY_KEYS, Material, Pair, Particle, Wall
-from .plugins import get_law
+from ..core.materials import BODY_KEYS, Material, Pair, Particle, Wall
+from ..plugins import get_law
 
 __all__ = ["make_scene", "make_integrator", "body_materials", "paper_pair", "SCENE_DEFAULTS",
            "INTEGRATOR_DEFAULTS", "SEARCH_DEFAULTS", "DEFAULT_BOND", "refuse_unused_settings"]
@@ -43,7 +43,7 @@ def _plain(value: Any) -> Any:
 def body_materials(material: Material | None = None, materials: dict | None = None) -> dict:
     """Each body's material: ``material`` (default the paper's Table 1, shared by all
     three bodies) with that body's own values from ``materials``, ``{body: {key: value}}``
-    (bodies and keys :data:`granucoh.materials.BODY_KEYS`; ``youngs_modulus = inf`` for a
+    (bodies and keys :data:`granucoh.core.materials.BODY_KEYS`; ``youngs_modulus = inf`` for a
     rigid wall) or ``{body: Material}``."""
     base = material or Material()
     given = materials or {}
@@ -81,7 +81,15 @@ def body_materials(material: Material | None = None, materials: dict | None = No
 def paper_pair(api_radius: float = 5.0e-6, carrier_radius: float = 100.0e-6,
                material: Material | None = None, materials: dict | None = None) -> Pair:
     """API–carrier pair with the paper's Table 1 material (radii in m), or each body's own
-    (:func:`body_materials`)."""
+    (:func:`body_materials`).
+
+    Examples
+    --------
+    >>> from granucoh import api
+    >>> pair = api.paper_pair(api_radius=2.5e-6)  # the carrier keeps Table 1's 100 µm
+    >>> pair.first.radius, pair.second.radius
+    (2.5e-06, 0.0001)
+    """
     mats = body_materials(material, materials)
     return Pair(Particle(api_radius, mats["api"]), Particle(carrier_radius, mats["carrier"]))
 
@@ -167,8 +175,16 @@ def refuse_unused_settings(given: dict) -> None:
 def make_scene(**spec: Any):
     """A :class:`~granucoh.scene.Scene` from the CLI's vocabulary (angles in degrees; laws
     by their registered names; the cohesion law from ``bond`` or, with ``bond=None``, from
-    ``surface_energy``); keys and defaults: :data:`SCENE_DEFAULTS`."""
-    from .scene import Scene
+    ``surface_energy``); keys and defaults: :data:`SCENE_DEFAULTS`.
+
+    Examples
+    --------
+    >>> from granucoh import api
+    >>> scene = api.make_scene(scene="wall", law="jkr", bond=500, theta_deg=30.0, v0=0.5)
+    >>> scene.kind, round(float(scene.theta), 4)  # theta in radians inside
+    ('wall', 0.5236)
+    """
+    from ..scene import Scene
 
     (s,) = _split(spec, SCENE_DEFAULTS)
     return Scene.paper(**_paper_arguments(s))
@@ -177,8 +193,8 @@ def make_scene(**spec: Any):
 def _scene_and_bond(s: dict) -> tuple:
     """(the scene of the filled-in scene options ``s``, the Bond number its cohesion law is
     built from: ``bond``, or the one the ``surface_energy`` gives on the scene's cohesion pair,
-    :func:`granucoh.bond.bond_for_surface_energy`, found once)."""
-    from .scene import Scene
+    :func:`granucoh.core.bond.bond_for_surface_energy`, found once)."""
+    from ..scene import Scene
 
     args = _paper_arguments(s)
     bond = Scene.paper_bond(**args)
@@ -188,7 +204,7 @@ def _scene_and_bond(s: dict) -> tuple:
 def _check_bodies(s: dict) -> None:
     """Refuse a body's material or radius for a body the scene does not have (its module's
     BODIES; the sphere scene has no carrier, the head-on scene no wall)."""
-    from . import scenes
+    from .. import scenes
 
     if not isinstance(s["scene"], str):
         return
@@ -205,7 +221,7 @@ def _check_bodies(s: dict) -> None:
 
 def _paper_arguments(s: dict) -> dict:
     """:meth:`Scene.paper`'s arguments from the CLI's vocabulary, angles checked."""
-    from .scene import theta_low
+    from ..scene import theta_low
 
     theta = np.asarray(s["theta_deg"], dtype=float)
     low = math.degrees(theta_low(s["scene"])) if isinstance(s["scene"], str) else 0.0
@@ -240,8 +256,15 @@ def make_integrator(integrator: str = "verlet", dt: float | None = None, method:
                     rtol: float = 1e-8, atol: float | None = None, kernel: str = "auto"):
     """An integrator by its command-line name (:data:`granucoh.integrators.INTEGRATORS`):
     ``"verlet"`` (fixed step; dt None is "auto") or ``"ivp"`` (solve_ivp with events);
-    ``kernel`` where its hot loop runs: "auto", "numpy" or "compiled"."""
-    from .integrators import INTEGRATORS, compiled
+    ``kernel`` where its hot loop runs: "auto", "numpy" or "compiled".
+
+    Examples
+    --------
+    >>> from granucoh import api
+    >>> api.make_integrator("ivp", rtol=1e-9)
+    EventDriven(...)
+    """
+    from ..integrators import INTEGRATORS, compiled
 
     if integrator not in INTEGRATORS:
         raise ValueError(f"integrator must be one of {', '.join(map(repr, INTEGRATORS))}, "

@@ -15,15 +15,17 @@ from typing import Callable
 
 import numpy as np
 
-from . import analytic, figures, reproduce
-from .vocabulary import paper_pair
-from .escape import find_escape_velocity
-from .integrators import FixedStep
-from .laws.jkr import Jkr, reduced_force, reduced_overlap
-from .laws.sjkr import Sjkr
-from .laws.vdw import Vdw
-from .materials import Material, Pair, Particle, Wall
-from .scene import Scene
+from .. import analytic
+from ..studies import reproduce
+from . import figures
+from ..studies.vocabulary import paper_pair
+from ..studies.escape import find_escape_velocity
+from ..integrators import FixedStep
+from ..laws.jkr import Jkr, reduced_force, reduced_overlap
+from ..laws.sjkr import Sjkr
+from ..laws.vdw import Vdw
+from ..core.materials import Material, Pair, Particle, Wall
+from ..scene import Scene
 
 plt = figures.plt
 
@@ -62,7 +64,7 @@ def table2(out: Path):
 
 
 def table3(out: Path):
-    from .results import with_error
+    from ..core.results import with_error
 
     rows = []
     for rolling in ("cdt", "none"):
@@ -197,8 +199,8 @@ def figA2(out: Path):
 
 
 def figA4(out: Path, bond=50_000.0, carrier_radius=50e-6, n_api=100):
-    """A58 against the ordered-mixture DEM (granucoh.mixture): N APIs on the lower hemisphere."""
-    from .mixture import ordered_mixture
+    """A58 against the ordered-mixture DEM (granucoh.studies.mixture): N APIs on the lower hemisphere."""
+    from ..studies.mixture import ordered_mixture
 
     paths = []
     for tag, api_radius in (("a", 2.5e-6), ("b", 5.0e-6)):
@@ -288,8 +290,8 @@ def oblique(out: Path):
     """Beyond the paper: DEM v_e against impact angle at API positions (the leading and the
     trailing side of the plane of incidence), the analytic extension's curves over them, and
     the table of its error (markdown beside the PNG)."""
-    from . import impact
-    from .vocabulary import make_scene
+    from .. import impact
+    from ..studies.vocabulary import make_scene
 
     a, t, p = np.meshgrid(OBLIQUE_ALPHA, OBLIQUE_THETA, (0.0, 180.0), indexing="ij")
     scene = make_scene(scene="oblique", law="sjkr", bond=500.0, alpha_deg=a, theta_deg=t,
@@ -335,7 +337,7 @@ def detachment_map(out: Path, v0: float = 3.5, alpha_deg: float = 45.0,
     """Beyond the paper: which positions on the carrier lose their API in one impact, by the
     analytic extension (rigid jump), coloured by v_e / v0 — an equal-area (Mollweide) map of
     the whole surface and the view from below the carrier."""
-    from . import impact
+    from .. import impact
 
     pair = Pair(Particle(api_radius), Particle(100e-6))
     law = Jkr(pull_off_force / (3 * math.pi * pair.effective_radius))  # A20
@@ -387,7 +389,7 @@ def repeated(out: Path, v0: float = 0.08, alpha_deg: float = 30.0, n: int = 5,
     """Beyond the paper: the share of an ordered mixture (APIs over the whole carrier) still
     attached after each of n identical oblique impacts, DEM and analytic, the carrier
     tumbling at random between impacts or not turning at all."""
-    from .mixture import repeated_impacts
+    from ..studies.mixture import repeated_impacts
 
     fig, ax = plt.subplots(figsize=(6.8, 4.6))
     k = np.arange(0, n + 1)
@@ -413,7 +415,7 @@ def fraction(out: Path, half_width: float = 0.01):
     against the API's position (its elevation below the equator, 90° facing the wall), per
     adhesion level, for the inhaler scene file's defaults (the paper's Sec. 4.8 setting),
     beside the analytic shortcut's share of the same samples."""
-    from .fraction import parse, run
+    from ..studies.fraction import parse, run
 
     spec = parse(f"[fraction]\nhalf_width = {half_width!r}\n", "the defaults")
     result = run(spec)
@@ -432,7 +434,7 @@ def fraction(out: Path, half_width: float = 0.01):
                      f"the analytic shortcut: {row['analytic']['fraction']:.1%}")
             ax.plot(mid[seen], hits[seen] / runs[seen], "o-" if dem else "--", color=color,
                     ms=4, lw=1.5 if dem else 1, label=label)
-    from .scenes.wall import highest_sin_theta
+    from ..scenes.wall import highest_sin_theta
 
     cap = math.degrees(math.asin(highest_sin_theta(100e-6, 2.5e-6, 0.0)))
     ax.axvspan(cap, 90.0, color="0.85", zorder=0)
@@ -456,7 +458,7 @@ def _fraction_oblique(out: Path, half_width: float) -> Path:
     """The same against the impact angle too: 25 nN, impacts at 3–4 m/s and 0–60° (3-D
     runs, the API anywhere), the detached share by DEM and by the shortcut per polar
     position and impact angle."""
-    from .fraction import parse, run
+    from ..studies.fraction import parse, run
 
     spec = parse(f"[fraction]\nhalf_width = {half_width!r}\nmax_samples = 8192\n"
                  "[fraction.distributions]\n"
@@ -499,8 +501,8 @@ def validation(out: Path):
 
 
 def _validation_sticking(out: Path):
-    from .vocabulary import make_scene
-    from .validation import jkr_rebound_coefficient, jkr_sticking_velocity
+    from ..studies.vocabulary import make_scene
+    from ..studies.validation import jkr_rebound_coefficient, jkr_sticking_velocity
 
     fig, (ax_s, ax_d, ax_e) = plt.subplots(1, 3, figsize=(15, 4.3))
     gamma = np.array(STICKING_GAMMA)
@@ -555,7 +557,7 @@ def _validation_sticking(out: Path):
 
 
 def _validation_chung_ooi(out: Path):
-    from .validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS,
+    from ..studies.validation import (CHUNG_OOI_ET, CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS,
                              CHUNG_OOI_SPEED, CHUNG_OOI_SPIN, chung_ooi_rebound)
 
     angles = np.linspace(4.0, 88.0, 43)
@@ -605,7 +607,7 @@ def make(name: str, out, progress=None, kernel: str = "auto") -> list[str]:
             raise ValueError(f"figure must be one of {', '.join(FIGURES)} or 'all', got {name!r}")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    from .integrators import compiled
+    from ..integrators import compiled
 
     # a figure runs many searches: every run compiled where it can
     eager = compiled.eagerly() if kernel != "numpy" else contextlib.nullcontext()

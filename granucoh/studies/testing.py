@@ -22,8 +22,8 @@ import numpy as np
 from hypothesis import strategies as st
 from scipy import integrate
 
-from .laws.base import CohesionLaw, ContactLaw, RollingResistance
-from .materials import Material, Pair, Particle
+from ..laws.base import CohesionLaw, ContactLaw, RollingResistance
+from ..core.materials import Material, Pair, Particle
 
 __all__ = [
     "materials",
@@ -399,8 +399,8 @@ def compatible_cohesion(contact: ContactLaw, bond: float, pair: Pair) -> Cohesio
     bond at rest with ``contact`` on ``pair``: a bonded equilibrium the contact model finds,
     for testing a contact law with a cohesion law it can work with. Raises
     ``AssertionError`` naming why each was refused."""
-    from .laws import Jkr, Sjkr, Vdw
-    from .model.contact import ContactModel
+    from ..laws import Jkr, Sjkr, Vdw
+    from ..model.contact import ContactModel
 
     reasons = []
     for law in (Sjkr, Vdw, Jkr):
@@ -435,10 +435,10 @@ def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw
     checks that for the law).
     Returns the detachment times by (scene, integrator, space).
     """
-    from .integrators import EventDriven, FixedStep
-    from .materials import Particle
-    from .scene import Scene
-    from .laws import ConstantDirectionalTorque, HertzMindlin
+    from ..integrators import EventDriven, FixedStep
+    from ..core.materials import Particle
+    from ..scene import Scene
+    from ..laws import ConstantDirectionalTorque, HertzMindlin
 
     contact = contact or HertzMindlin()
     rolling = rolling or ConstantDirectionalTorque()
@@ -482,10 +482,10 @@ def check_law_compiles(contact: ContactLaw | None = None,
     for a law meant to compile; it compiles a kernel the first time (seconds, once per
     install).
     """
-    from .integrators import FixedStep, compiled
-    from .laws import ConstantDirectionalTorque, HertzMindlin, Sjkr
-    from .materials import Particle
-    from .scene import Scene
+    from ..integrators import FixedStep, compiled
+    from ..laws import ConstantDirectionalTorque, HertzMindlin, Sjkr
+    from ..core.materials import Particle
+    from ..scene import Scene
 
     if not compiled.available():
         return "numba is not installed (pip install \".[fast]\")"
@@ -514,7 +514,7 @@ def _turned(model, phi: float, spin):
     then works in all three dimensions."""
     import attrs as _attrs
 
-    from .scenes.base import make_state
+    from ..scenes.base import make_state
 
     p, v = model.initial.position, model.initial.velocity
     c, s = math.cos(phi), math.sin(phi)
@@ -530,8 +530,8 @@ def _turned(model, phi: float, spin):
 def _turned_runs(cohesion, contact, rolling, kind, v0, theta, watch, rtol) -> dict:
     """The same scene turned by 0.6 rad about z, the API spinning about (1, 1, 1) v0/R: both
     integrators end alike (to 0.5 % in the detachment time) and the ledger closes."""
-    from .integrators import EventDriven, FixedStep
-    from .scene import Scene
+    from ..integrators import EventDriven, FixedStep
+    from ..scene import Scene
 
     scene = Scene(kind, cohesion, v0, theta, contact=contact, rolling=rolling, restitution=0.8,
                   planar=False, watch=watch)

@@ -3,7 +3,7 @@ overlap and relative speed beside them.
 
 ``.mp4`` is written with ffmpeg where matplotlib finds it, ``.gif`` with Pillow
 (which matplotlib itself needs, so it is always there). Frames are evenly spaced
-in time (:func:`granucoh.paraview.frame_indices`). Three panels, all in the x–z
+in time (:func:`granucoh.outputs.paraview.frame_indices`). Three panels, all in the x–z
 plane (a 3-D run is shown projected onto it):
 
 * the scene to scale: carrier, API and the wall z = 0;
@@ -110,7 +110,7 @@ class _Frames:
         self.title = fig.suptitle("")
         outcome = (f"detached at {float(result.detach_time) * 1e6:.3g} µs"
                    if bool(np.asarray(result.detached)) else "stays attached")
-        from . import scenes
+        from .. import scenes
 
         spin = (scenes.searched(scene) or {}).get("unit") == "rad/s"
         speed = (f"omega = {float(scene.v0):g} rad/s" if spin else

@@ -13,7 +13,7 @@ score interval of those runs; samples are drawn in blocks until the interval's h
 is ``half_width`` (or ``max_samples``). ``check`` of the samples are rerun at half the step:
 where a verdict changes, the shift (with its paired interval) is folded into the interval.
 An API drawn in the cap under the contact point is pressed between carrier and wall, where
-the scene cannot start it: it stays (as in :mod:`granucoh.mixture`), and its share is
+the scene cannot start it: it stays (as in :mod:`granucoh.studies.mixture`), and its share is
 reported. Beside each fraction: the
 analytic shortcut on the same samples and its bias against DEM (a paired interval), and
 the map of runs and detachments by the API's polar position and the impact angle.
@@ -61,9 +61,9 @@ from typing import Any
 
 import numpy as np
 
-from . import _validate as v
-from .bond import BOND_RANGE
-from .materials import PHYSICAL_RANGES
+from ..core import _validate as v
+from ..core.bond import BOND_RANGE
+from ..core.materials import PHYSICAL_RANGES
 
 __all__ = ["FractionSpec", "load", "parse", "run", "wilson_interval", "escape_ratios",
            "DEFAULTS"]
@@ -78,7 +78,7 @@ KEYS = ("v0", "alpha_deg", "api_radius", "carrier_radius", "pull_off_force", "bo
         "theta_deg", "phi_deg", "spin_x", "spin_y", "spin_z")
 SPINS = ("spin_x", "spin_y", "spin_z")
 #: The physical range of each sampled quantity (the command line's: radii and the Bond
-#: number from granucoh.materials and granucoh.bond, v0 and alpha as for an impact scene).
+#: number from granucoh.core.materials and granucoh.core.bond, v0 and alpha as for an impact scene).
 RANGES = {"v0": (1e-6, 1e3), "alpha_deg": (0.0, 89.0), "theta_deg": (-90.0, 90.0),
           "phi_deg": (0.0, 360.0), **{k: (-1e5, 1e5) for k in ("spin_x", "spin_y", "spin_z")},
           "api_radius": PHYSICAL_RANGES["radius"], "carrier_radius": PHYSICAL_RANGES["radius"],
@@ -169,7 +169,7 @@ def _in_range(key: str, value, where: str) -> None:
 
 def parse(text: str, source: str = "<string>", overrides: dict | None = None) -> FractionSpec:
     """A scene file's text; ``overrides`` replace its [fraction] settings (the CLI's)."""
-    from ._toml import parse as parse_toml
+    from ..core._toml import parse as parse_toml
 
     data = parse_toml(text, source)
     if overrides and isinstance(data.setdefault("fraction", {}), dict):
@@ -229,7 +229,7 @@ def _smallest(d) -> float:
 
 
 def _check_settings(s: dict, source: str) -> None:
-    from .plugins import get_law
+    from ..plugins import get_law
 
     where = f"{source}: [fraction]"
     if not isinstance(s["law"], str):
@@ -255,8 +255,8 @@ def _check_settings(s: dict, source: str) -> None:
     c = s["confidence"]
     if isinstance(c, bool) or not isinstance(c, (int, float)) or not 0.5 <= c < 1:
         raise ValueError(f"{where} confidence must be in [0.5, 1), got {c!r}")
-    from .impact import JUMPS
-    from .integrators import compiled
+    from ..impact import JUMPS
+    from ..integrators import compiled
 
     compiled.check_kernel(s["kernel"], f"{where} kernel")
     if s["jump"] not in JUMPS:
@@ -265,7 +265,7 @@ def _check_settings(s: dict, source: str) -> None:
 
 
 def load(path, overrides: dict | None = None) -> FractionSpec:
-    from ._toml import read_text
+    from ..core._toml import read_text
 
     return parse(read_text(path, "fraction file"), str(path), overrides)
 
@@ -311,8 +311,8 @@ def _samples(spec: FractionSpec, level_key, level, n: int, rng) -> dict:
 def _law_and_pair(law_name: str, s: dict):
     """The cohesion law per sample: from the Bond number, or scaled so that its pull-off
     force is the sample's (every law's pull-off force is proportional to its F_E)."""
-    from .materials import Pair, Particle
-    from .plugins import get_law
+    from ..core.materials import Pair, Particle
+    from ..plugins import get_law
 
     pair = Pair(Particle(s["api_radius"]), Particle(s["carrier_radius"]))
     cls = get_law("cohesion", law_name)
@@ -325,7 +325,7 @@ def _law_and_pair(law_name: str, s: dict):
 
 def _ratios(spec: FractionSpec, s: dict) -> np.ndarray:
     """The analytic energy ratio of each sample (>= 1 detaches; granucoh.impact)."""
-    from .impact import energy_ratio
+    from ..impact import energy_ratio
 
     law, pair, _ = _law_and_pair(spec.settings["law"], s)
     return energy_ratio(law, pair, s["v0"], np.radians(s["alpha_deg"]), s["theta"], s["phi"],
@@ -359,7 +359,7 @@ def _chunks(spec: FractionSpec, key, level, n: int, rng):
 def escape_ratios(spec: FractionSpec, samples: int | None = None) -> dict:
     """v_e / v0 of every sample, per level (< 1: the API comes off): the distribution behind
     the fraction. ``samples`` per level (default the spec's)."""
-    from .impact import speed_factor
+    from ..impact import speed_factor
 
     key, values = spec.levels()
     n = samples or spec.settings["samples"]
@@ -374,7 +374,7 @@ def _runnable(s: dict) -> np.ndarray:
     """The samples the DEM scene can start: anywhere on the carrier (the oblique scene takes
     the whole sphere) but the cap under the contact point, where the API would start inside
     the wall (the wall scene's limit on theta at zero overlap, less a margin)."""
-    from .scenes.wall import highest_sin_theta
+    from ..scenes.wall import highest_sin_theta
 
     return np.sin(s["theta"]) <= highest_sin_theta(s["carrier_radius"], s["api_radius"],
                                                    0.0) - 1e-6
@@ -396,10 +396,10 @@ def _dem(spec: FractionSpec, s: dict, refine: int = 1) -> tuple[np.ndarray, np.n
     (detached, failed — the runs whose state stopped being finite, whose coupled
     rolling constraints did not converge or that ran over the step budget —, the run's
     settings)."""
-    from .errors import NumericalError
-    from .integrators import FixedStep, compiled
-    from .integrators.fixed_step import member_time_steps
-    from .jit.values import NotCompilable
+    from ..core.errors import NumericalError
+    from ..integrators import FixedStep, compiled
+    from ..integrators.fixed_step import member_time_steps
+    from ..jit.values import NotCompilable
 
     model = _dem_model(spec, s)
     dt = member_time_steps(model) / refine
@@ -557,7 +557,7 @@ def _dem_blocks(spec: FractionSpec, key, level, rng, progress, report):
         at = 0
         for b, ok in zip(blocks, runnable):
             # an API in the cap under the contact point is pressed between carrier and
-            # wall: it stays (as in granucoh.mixture), and is not run
+            # wall: it stays (as in granucoh.studies.mixture), and is not run
             m = int(ok.sum())
             v, f = np.zeros(BLOCK, bool), np.zeros(BLOCK, bool)
             v[ok], f[ok] = verdict[at:at + m], failed[at:at + m]
@@ -570,7 +570,7 @@ def _dem_blocks(spec: FractionSpec, key, level, rng, progress, report):
                 done = True
                 break
         if n == 0:
-            from .errors import NumericalError
+            from ..core.errors import NumericalError
 
             raise NumericalError(f"{spec.source}: every DEM run of the first {len(kept) * BLOCK}"
                                  " samples failed (the state stopped being finite, the coupled "

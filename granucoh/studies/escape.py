@@ -52,12 +52,12 @@ from typing import Any
 import attrs
 import numpy as np
 
-from . import _validate as v
-from ._identity import ByIdentity
-from .analytic import escape_velocity as analytic_escape_velocity
-from .integrators.fixed_step import FixedStep, StepBudgetError
-from .results import setting_text
-from .scene import Scene
+from ..core import _validate as v
+from ..core._identity import ByIdentity
+from ..analytic import escape_velocity as analytic_escape_velocity
+from ..integrators.fixed_step import FixedStep, StepBudgetError
+from ..core.results import setting_text
+from ..scene import Scene
 
 __all__ = ["EscapeResult", "Level", "BracketError", "find_escape_velocity", "METHODS",
            "DEFAULT_ACCURACY"]
@@ -81,7 +81,18 @@ REFINED_SHARE = 0.1
 
 
 class BracketError(RuntimeError):
-    """The search bracket does not hold (the low end detaches or the high end stays)."""
+    """The search bracket does not hold (the low end detaches or the high end stays).
+
+    Examples
+    --------
+    >>> from granucoh import BracketError, Scene, find_escape_velocity
+    >>> try:
+    ...     find_escape_velocity(Scene.paper("wall", "sjkr", 500.0), bracket=(0.2, 0.3),
+    ...                          max_expand=0)  # no widening: 0.2 m/s already detaches
+    ... except BracketError as exc:
+    ...     print(str(exc)[:43])
+    the bracket does not hold after 0 widenings
+    """
 
 
 @attrs.frozen
@@ -103,7 +114,16 @@ class Level:
 
 @attrs.frozen
 class EscapeResult:
-    """Escape velocities of a sweep with their errors (arrays of the scene's batch shape)."""
+    """Escape velocities of a sweep with their errors (arrays of the scene's batch shape).
+
+    Examples
+    --------
+    >>> from granucoh import Scene, find_escape_velocity
+    >>> r = find_escape_velocity(Scene.paper("wall", "sjkr", 500.0), accuracy=0.02)
+    >>> d = r.to_dict()  # plain Python, JSON-ready; r.to_pandas() for a table
+    >>> round(d["escape_velocity"], 3), d["met"]
+    (0.154, True)
+    """
 
     escape_velocity: np.ndarray  # m/s, midpoint of the finest bracket
     low: np.ndarray  # m/s, fastest speed found at which the API stays (finest level)
@@ -152,7 +172,7 @@ class EscapeResult:
 
     def to_pandas(self):
         """One row per batch member: v_e, its bracket, error and target (m/s), met, monotonic."""
-        from .results import batch_columns, dataframe
+        from ..core.results import batch_columns, dataframe
 
         shape = np.shape(self.escape_velocity)
         return dataframe(batch_columns({
@@ -161,7 +181,7 @@ class EscapeResult:
             "monotonic": self.monotonic}, shape))
 
     def _summary(self) -> str:
-        from .results import with_error
+        from ..core.results import with_error
 
         v, e = np.asarray(self.escape_velocity), np.asarray(self.error_estimate)
         q = self.quantity or {"symbol": "v_e", "unit": "m/s"}
@@ -177,7 +197,7 @@ class EscapeResult:
         return f"EscapeResult({self._summary()})"
 
     def _repr_html_(self) -> str:
-        from .results import html_table
+        from ..core.results import html_table
 
         d = self.as_dict()
         keys = ("escape_velocity", "error_estimate", "error_parts", "bracket", "target", "met",
@@ -220,7 +240,7 @@ def _prepared(scene: Scene, speeds: np.ndarray, integrator, rows: int):
     prepare = getattr(integrator, "prepare", None)
     if prepare is None:
         return None
-    from .integrators import compiled
+    from ..integrators import compiled
 
     # (the path a stepper of kernel "auto" takes depends on compiled.preferring)
     key = (integrator, compiled.resolve(getattr(integrator, "kernel", "auto")))
@@ -264,7 +284,7 @@ def _used(used: dict, settings: dict, runs: int) -> None:
 
 
 def _scene_module(scene: Scene):
-    from . import scenes
+    from .. import scenes
 
     return scenes.get(scene.kind)
 
@@ -291,7 +311,7 @@ def _hold_bracket(scene, integrator, lo, hi, max_expand, used, rows=2):
         if not (lo_bad.any() or hi_bad.any()):
             return lo, hi, sims
         if attempt == max_expand:
-            from . import scenes
+            from .. import scenes
 
             words = scenes.searched(scene) or {}
             who = f"the {words.get('body', 'API')}"
@@ -312,7 +332,7 @@ def _step_note(scene, integrator) -> str:
     dt = getattr(integrator, "dt", "auto")
     if isinstance(dt, str) or np.ndim(dt):
         return ""
-    from .stability import stability
+    from ..stability import stability
 
     report = stability(scene.model())
     if dt <= report.critical_time_step:
@@ -448,6 +468,13 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
     progress : callable, optional
         Called after every batch of runs with an object carrying ``simulations`` and
         ``rounds`` so far (the command line draws a progress bar with it).
+
+    Examples
+    --------
+    >>> from granucoh import Scene, find_escape_velocity
+    >>> r = find_escape_velocity(Scene.paper("wall", "sjkr", 500.0), accuracy=0.02)
+    >>> f"{float(r.escape_velocity):.3f} ± {float(r.error_estimate):.4f} m/s", bool(r.met)
+    ('0.154 ± 0.0006 m/s', True)
     """
     accuracy, tol, points = _check(accuracy, tol, method, points)
     flat, shape = _flat(scene)
@@ -465,7 +492,7 @@ def find_escape_velocity(scene: Scene, integrator=None, accuracy: float | None =
     tally = _Tally(monotonic=np.ones(n, bool), progress=progress)
     run = _Searcher(flat, shape, points, max_expand, tally, accuracy, tol)
     lo, hi = run.level(integ, lo, hi, np.arange(n), FIRST_SHARE)
-    from . import scenes
+    from .. import scenes
 
     result = run.finish(integ, lo, hi, levels if estimate else 0, method)
     quantity = scenes.searched(scene)
