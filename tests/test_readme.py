@@ -53,12 +53,18 @@ def test_a_readme_command_prints_what_the_readme_shows(command, lines, tmp_path,
 #: package (the rest — the fraction, sweeps, event-driven searches, per-bond searches, the
 #: plugin packages, LIGGGHTS runs, the 3-D oblique, coated and head-on searches — by their
 #: own tests).
-SKIP = ("|", "--run", "dmt", "epsd", "granucoh fraction", "granucoh sweep", "--each-bond",
-        "--scene oblique", "--scene coated", "head_on",
-        "--integrator ivp", "--animate", "--vtk", "--scene coated --apis 4 --law sjkr "
-        "--bond 500 --v0 0.5 --out")
+#: Never run here: a pipe, the real LIGGGHTS (tests/test_export.py runs it), the example
+#: plugins (the suite loads no plugin; tests/test_plugin_packages.py runs them).
+NEVER = ("|", "--run", "dmt", "epsd")
+#: Minutes in all: run by the slow test below (``--run-slow``), not by default.
+SLOW = ("granucoh fraction", "granucoh sweep", "--each-bond", "--scene oblique",
+        "--scene coated", "head_on", "--integrator ivp", "--animate", "--vtk")
+SKIP = NEVER + SLOW
 DOCS = [(page.name, command, lines) for page in sorted((ROOT / "docs").glob("*.md"))
         for command, lines in shown(page) if not any(s in command for s in SKIP)]
+SLOW_PAGES = sorted({page.name for page in (ROOT / "docs").glob("*.md")
+                     for command, _ in shown(page) if any(s in command for s in SLOW)
+                     and not any(s in command for s in NEVER)})
 
 
 @pytest.mark.parametrize("page, command, lines", DOCS,
@@ -72,6 +78,29 @@ def test_a_docs_command_prints_what_its_page_shows(page, command, lines, tmp_pat
     got = capsys.readouterr()
     printed = got.out.splitlines() if code == 0 else got.err.splitlines()
     assert printed[:len(lines)] == lines, page
+
+
+def _progress_bar(line: str) -> bool:
+    return "%|" in line and ("/s]" in line or "it]" in line)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("page", SLOW_PAGES)
+def test_the_slow_docs_commands_print_what_their_page_shows(page, tmp_path, monkeypatch,
+                                                            capsys):
+    """The commands the default run leaves out, a page's in its order in one folder (a sweep
+    shown twice resumes), their output against the page's but for progress bars, which
+    only a terminal shows."""
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    for command, lines in shown(ROOT / "docs" / page):
+        if any(s in command for s in NEVER):
+            continue
+        code = main(shlex.split(command)[1:])
+        got = capsys.readouterr()
+        printed = got.out.splitlines() if code == 0 else got.err.splitlines()
+        shown_lines = [line for line in lines if not _progress_bar(line)]
+        assert printed[:len(shown_lines)] == shown_lines, command
 
 
 def test_the_readme_python_example_runs_and_prints_what_it_says(capsys):
