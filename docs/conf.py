@@ -31,7 +31,6 @@ nb_execution_raise_on_error = True
 nb_execution_timeout = 600
 nb_execution_in_temp = True  # its figure file goes to a temporary folder, not into docs/
 nb_merge_streams = True
-suppress_warnings = ["myst.xref_missing"]  # links into the repository's files, not pages
 
 html_theme = "pydata_sphinx_theme"
 html_title = "granucoh"
