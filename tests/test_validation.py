@@ -23,6 +23,7 @@ import attrs
 import numpy as np
 import pytest
 
+from granucoh.laws import HertzMindlin
 from granucoh.studies import validation
 from granucoh.cli import main
 from granucoh.integrators import FixedStep
@@ -393,3 +394,91 @@ def test_two_spheres_meeting_head_on_follow_hertz_theory_from_a_scene_file(tmp_p
     # elastic: they part at their approach speed, each back at 10 m/s
     assert rows["upper_vz"][-1] == pytest.approx(10.0, rel=1e-6)
     assert rows["lower_vz"][-1] == pytest.approx(-10.0, rel=1e-6)
+
+
+# --- Chung & Ooi (2011): Tests 5 and 6, the partial-slip range -------------------------------
+
+def validation_scene(sphere, wall, spin, contact=None):
+    from granucoh.laws import HertzMindlin, NoCohesion, NoRollingResistance
+    from granucoh.scene import Scene
+
+    return Scene("sphere", NoCohesion(), v0=validation.CHUNG_OOI_T6_NORMAL_SPEED, api=sphere,
+                 wall=wall, rolling=NoRollingResistance(), spin=spin,
+                 contact=contact or HertzMindlin())
+
+
+def _curve(points):
+    return np.array([p[0] for p in points]), np.array([p[1] for p in points])
+
+
+def test_chung_ooi_test5_oblique_impact_at_constant_normal_speed():
+    """Their Test 5 (a steel sphere, v_n = 5 m/s, mu = 0.3, e = 1, at incidences
+    x = v_t / (mu v_n)): in gross sliding (x > 7) the recoil x - 7 and the spin -5, as their
+    published points; in partial slip the finite-element reference's shape — the recoil's
+    minimum and where it turns positive again — while the published DEM curve lies below
+    both (docs/validation.md says where and by how much)."""
+    x_r, recoil_pub = _curve(validation.CHUNG_OOI_T5_RECOIL)
+    x_s, spin_pub = _curve(validation.CHUNG_OOI_T5_SPIN)
+    fine = np.linspace(3.0, 8.0, 101)
+    recoil, spin = validation.chung_ooi_test5(np.concatenate([x_r, x_s, fine]))
+    n_r, n_s = len(x_r), len(x_s)
+    slide_r, slide_s = x_r > 7.0, x_s > 7.0
+    assert slide_r.sum() == 2 and slide_s.sum() == 2
+    assert recoil[:n_r][slide_r] == pytest.approx(recoil_pub[slide_r], rel=0.01)
+    assert recoil[:n_r][slide_r] == pytest.approx(x_r[slide_r] - 7.0, rel=0.01)
+    # the spin: -5 less the lever arm R - delta of the torque against a wall (0.5 %)
+    assert spin[n_r:n_r + n_s][slide_s] == pytest.approx(spin_pub[slide_s], rel=0.01)
+    assert spin[n_r:n_r + n_s][slide_s] == pytest.approx(-5.0, rel=0.01)
+    curve = recoil[n_r + n_s:]
+    x_fem, y_fem = _curve(validation.CHUNG_OOI_T5_OTHERS["recoil, FEM"])
+    up = np.flatnonzero((y_fem[:-1] < 0) & (y_fem[1:] >= 0))[0]
+    fem_zero = np.interp(0.0, y_fem[up:up + 2], x_fem[up:up + 2])
+    k = np.flatnonzero((curve[:-1] < 0) & (curve[1:] >= 0))[0]
+    ours_zero = np.interp(0.0, curve[k:k + 2], fine[k:k + 2])
+    assert ours_zero == pytest.approx(fem_zero, abs=0.1)  # 6.97 against 6.99
+    assert 3.5 < fine[np.argmin(curve)] < 5.0  # FEM: 4.0-4.8, published DEM: 4.0
+    assert curve.min() == pytest.approx(y_fem.min(), rel=0.15)  # -1.49 against -1.72
+    assert curve.min() > recoil_pub.min() + 1.0  # the published DEM: -2.79
+
+
+@attrs.frozen
+class _NoTangentialDashpot(HertzMindlin):
+    """Hertz–Mindlin with the tangential dashpot off (the normal one on)."""
+
+    def tangential_damping_coefficient(self, overlap, pair, restitution, contact_radius=None):
+        return 0.0 * np.asarray(overlap)
+
+
+def test_chung_ooi_test6_backspin_in_gross_sliding_and_why_granucoh_differs():
+    """Their Test 6 (an aluminium-alloy sphere, v_n = 0.2 m/s, mu = 0.4, e = 0.5, spinning so
+    that its contact point slips at v_c): their published points in gross sliding follow
+    rigid-body Coulomb impact (a friction impulse mu J_n); granucoh's friction impulse is
+    larger, and by exactly its two named parts: the tangential dashpot acting below the
+    Coulomb limit as the fast-slipping contact starts (LIGGGHTS' tangential history, the
+    paper's), and the Coulomb cap's |F_n| over the damped contact's tensile end."""
+    m = validation.CHUNG_OOI_T6_MATERIALS["aluminium_alloy"]
+    mu, e, vn = m.static_friction, m.restitution, validation.CHUNG_OOI_T6_NORMAL_SPEED
+    x_b, beta_pub = _curve(validation.CHUNG_OOI_T6_BETA)
+    x_a, angle_pub = _curve(validation.CHUNG_OOI_T6_ANGLE)
+    sliding_b, sliding_a = x_b < 0.9, x_a > 2.5
+    assert beta_pub[sliding_b] == pytest.approx(-(1 - x_b[sliding_b]), abs=0.03)
+    assert angle_pub[sliding_a] == pytest.approx(
+        (x_a[sliding_a] - 3.5 * mu * (1 + e)) / e, rel=0.02)
+    sphere = validation.Particle(validation.CHUNG_OOI_T6_RADIUS, m)
+    rigid = validation.Wall(attrs.evolve(m, youngs_modulus=math.inf))
+    slip = np.array([0.6, 0.9, 1.22])  # m/s: 7/2 mu (1 + e) v_n = 0.42 m/s, sliding throughout
+    ratios = {}
+    for contact in (None, _NoTangentialDashpot()):
+        scene = validation_scene(sphere, rigid, spin=(0.0, -slip / sphere.radius, 0.0),
+                                 contact=contact)
+        run = FixedStep(dt=validation._contact_time(sphere, vn) / 400, record_every=1).run(
+            scene.model(), record=True)
+        tr = run.trajectory
+        normal = np.trapezoid(np.asarray(tr.normal_force["sphere-wall"]), tr.time, axis=0)
+        absolute = np.trapezoid(np.abs(tr.normal_force["sphere-wall"]), tr.time, axis=0)
+        assert normal / sphere.mass == pytest.approx(vn * (1 + e), rel=0.005)  # J_n, recorded
+        ratios[contact is None] = (-tr.vx[-1, :, 0] / (mu * vn * (1 + e)), absolute / normal)
+    with_dashpot, (without, cap) = ratios[True][0], ratios[False]
+    assert without == pytest.approx(cap, rel=0.01)  # the |F_n| cap alone: 1.059-1.064, 1.067
+    assert np.all(with_dashpot > without + 0.08)  # the dashpot's part: +0.11
+    assert np.all(with_dashpot < 1.2)

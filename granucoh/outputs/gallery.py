@@ -496,8 +496,9 @@ REBOUND_SPEEDS = (1.01, 1.03, 1.1, 1.25, 1.5, 2.0, 3.0, 5.0)
 def validation(out: Path):
     """The sphere scene against Thornton & Ning (1998) — the sticking velocity over surface
     energy and the rebound above it, at both JKR break points — and Chung & Ooi (2011)'s
-    Test 4 (``docs/validation.md``)."""
-    return [_validation_sticking(out), _validation_chung_ooi(out)]
+    Tests 4, 5 and 6 (``docs/validation.md``)."""
+    return [_validation_sticking(out), _validation_chung_ooi(out),
+            _validation_chung_ooi_5_6(out)]
 
 
 def _validation_sticking(out: Path):
@@ -586,6 +587,71 @@ def _validation_chung_ooi(out: Path):
     fig.suptitle("Chung & Ooi (2011) Test 4: an alumina sphere (R = 2.5 mm) at 3.9 m/s on a "
                  "rigid plane, μ = 0.092, e = 0.98", fontsize=10)
     return figures._save(fig, out / "validation_chung_ooi.png")
+
+
+def _published(ax, points, style, label, color):
+    ax.plot(*zip(*points), style, mfc="none", color=color, ms=5, label=label)
+
+
+def _validation_chung_ooi_5_6(out: Path):
+    """Chung & Ooi's Tests 5 (oblique, constant normal speed) and 6 (backspin): the sphere
+    scene against their published DEM curves and, for Test 5, the finite-element reference."""
+    from ..studies import validation as val
+
+    fig, axes = plt.subplots(2, 2, figsize=(11, 8))
+    x5 = np.linspace(0.05, 14.0, 140)
+    others = val.CHUNG_OOI_T5_OTHERS
+    for (name, color) in (("steel", "C0"), ("polyethylene", "C2")):
+        recoil, spin = val.chung_ooi_test5(x5, name)
+        nu = val.CHUNG_OOI_T5_MATERIALS[name].poisson_ratio
+        axes[0, 0].plot(x5, recoil, "-", color=color, label=f"granucoh, {name} (ν {nu:g})")
+        axes[0, 1].plot(x5, spin, "-", color=color, label=f"granucoh, {name} (ν {nu:g})")
+    _published(axes[0, 0], val.CHUNG_OOI_T5_RECOIL, "o", "published DEM, steel", "C0")
+    _published(axes[0, 0], others["recoil, polyethylene"], "s", "published DEM, polyethylene",
+               "C2")
+    _published(axes[0, 0], others["recoil, FEM"], "^", "finite elements (Wu et al.)", "k")
+    _published(axes[0, 1], val.CHUNG_OOI_T5_SPIN, "o", "published DEM, steel", "C0")
+    _published(axes[0, 1], others["spin, polyethylene"], "s", "published DEM, polyethylene",
+               "C2")
+    _published(axes[0, 1], others["spin, FEM"], "^", "finite elements (Wu et al.)", "k")
+    sliding = x5[x5 > 7.0]
+    axes[0, 0].plot(sliding, sliding - 7.0, "--", color="grey", lw=1, label="gross sliding: x − 7")
+    axes[0, 0].set_ylabel("recoil of the contact point v_c' / (μ v_n')")
+    axes[0, 1].set_ylabel("spin −R ω' / (μ v_n)")
+    for ax in axes[0]:
+        ax.set_xlabel("incidence v_t / (μ v_n)")
+        ax.set_title("Test 5: v_n = 5 m/s, μ = 0.3, e = 1, rigid plane", fontsize=9)
+    beta_x = np.geomspace(0.15, 25.0, 80)
+    angle_x = np.linspace(0.05, 6.2, 80)
+    t6 = val.CHUNG_OOI_T6_OTHERS
+    for (name, color, beta_pub, angle_pub) in (
+            ("aluminium_alloy", "C0", val.CHUNG_OOI_T6_BETA, val.CHUNG_OOI_T6_ANGLE),
+            ("nylon", "C2", t6["beta, nylon"], t6["angle, nylon"])):
+        m = val.CHUNG_OOI_T6_MATERIALS[name]
+        scale = 3.5 * m.static_friction * (1 + m.restitution)
+        beta, _, _ = val.chung_ooi_test6(scale / beta_x, name)
+        _, angle, _ = val.chung_ooi_test6(angle_x, name)
+        label = name.replace("_", " ")
+        axes[1, 0].plot(beta_x, beta, "-", color=color, label=f"granucoh, {label}")
+        axes[1, 1].plot(angle_x, angle, "-", color=color, label=f"granucoh, {label}")
+        _published(axes[1, 0], beta_pub, "o", f"published DEM, {label}", color)
+        _published(axes[1, 1], angle_pub, "o", f"published DEM, {label}", color)
+    axes[1, 0].set_xscale("log")
+    axes[1, 0].set_xlabel("7/2 μ (1 + e) v_n / v_c")
+    axes[1, 0].set_ylabel("β = −v_c' / v_c")
+    axes[1, 1].set_xlabel("v_c / v_n (the backspin's contact-point speed)")
+    axes[1, 1].set_ylabel("v_c' / v_n'")
+    for ax in axes[1]:
+        ax.set_title("Test 6: backspin, v_n = 0.2 m/s, μ = 0.4, e = 0.5, rigid plane",
+                     fontsize=9)
+    for ax in axes.ravel():
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6)
+    fig.suptitle("Chung & Ooi (2011) Tests 5 and 6 (published curves as the Kratos DEM suite "
+                 "distributes them) against granucoh's sphere scene, Hertz–Mindlin no-slip",
+                 fontsize=10)
+    fig.tight_layout()
+    return figures._save(fig, out / "validation_chung_ooi_5_6.png")
 
 
 FIGURES: dict[str, Callable[[Path], list]] = {

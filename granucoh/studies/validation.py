@@ -13,6 +13,11 @@
   Kratos DEM test suite distributes them (``DEMApplication/tests/test_examples/
   basic_benchmarks/paper_data/benchmark4_graph1.dat`` and ``_graph2.dat``);
   :func:`chung_ooi_rebound` runs the sphere scene on the test.
+* **Chung & Ooi (2011)**, Tests No. 5 (oblique impacts at a constant normal speed) and 6
+  (impacts with backspin): their normalised curves, published DEM and (Test 5) the
+  finite-element reference, from the same suite's ``benchmark5_graph1.dat``, ``_graph2.dat``,
+  ``benchmark6_graph1.dat`` and ``_graph2.dat``; :func:`chung_ooi_test5` and
+  :func:`chung_ooi_test6` run the sphere scene on them (:func:`sphere_rebound`).
 
 ``tests/test_validation.py`` holds the comparisons; ``granucoh figure validation`` draws them
 (``docs/validation.md``).
@@ -29,7 +34,7 @@ from ..core.materials import Material, Particle, Wall
 
 __all__ = ["jkr_sticking_velocity", "jkr_rebound_coefficient", "CHUNG_OOI_MATERIAL",
            "CHUNG_OOI_RADIUS", "CHUNG_OOI_SPEED", "CHUNG_OOI_ET", "CHUNG_OOI_SPIN",
-           "chung_ooi_rebound"]
+           "chung_ooi_rebound", "sphere_rebound", "chung_ooi_test5", "chung_ooi_test6"]
 
 
 def jkr_sticking_velocity(radius: float, mass: float, effective_modulus: float,
@@ -107,3 +112,157 @@ def chung_ooi_rebound(angles_deg, integrator=None):
                            f"{sorted(set(np.asarray(run.reason).ravel().tolist()))}")
     tr = run.trajectory  # the last sample is the rebound: the contact has just ended
     return tr.vx[-1, ..., 0], tr.vz[-1, ..., 0], tr.omega[-1, ..., 0]
+
+
+# --- Chung & Ooi's Tests 5 and 6: the partial-slip range, against their published curves ---
+#
+# Both are normalised (Maw, Barber & Fawcett 1976): for an elastic Hertz–Mindlin contact the
+# curves depend on the sphere's Poisson ratio (through the ratio of tangential to normal
+# stiffness, 2(1 − ν)/(2 − ν) on a rigid plane), the friction and the restitution only, not on
+# the radius, the density, E or the normal speed — so only those enter below. The radii and
+# speeds are the Kratos suite's (``benchmark5DEM.mdpa``, ``benchmark6DEM.mdpa``).
+
+#: Test 5's spheres: steel (ν 0.30) and polyethylene (ν 0.40), μ = 0.3, elastic (e = 1);
+#: E and density: steel's as Kratos gives them, polyethylene's typical values (they do not
+#: enter the normalised curves).
+CHUNG_OOI_T5_MATERIALS = {
+    "steel": Material(density=7850.0, youngs_modulus=2.08e11, poisson_ratio=0.30,
+                      restitution=1.0, static_friction=0.3, rolling_friction=0.0),
+    "polyethylene": Material(density=1400.0, youngs_modulus=1.0e9, poisson_ratio=0.40,
+                             restitution=1.0, static_friction=0.3, rolling_friction=0.0),
+}
+CHUNG_OOI_T5_RADIUS, CHUNG_OOI_T5_NORMAL_SPEED = 1.0e-5, 5.0
+#: Test 5, published (``benchmark5_graph1.dat``): (v_t / (μ v_n), the contact point's
+#: tangential speed after the impact over μ v_n'), steel's DEM curve.
+CHUNG_OOI_T5_RECOIL = (
+    (0.0665, -0.080), (0.3323, -0.280), (0.6707, -0.4933), (1.0091, -0.7467), (1.3353, -1.0),
+    (1.6616, -1.2667), (2.0, -1.5333), (2.3505, -1.8133), (2.9909, -2.44), (3.3414, -2.6933),
+    (4.0060, -2.7867), (4.9970, -2.0), (6.0, -1.0133), (9.9879, 3.0133), (12.9607, 6.0133))
+#: Test 5, published (``benchmark5_graph2.dat``): (v_t / (μ v_n), −R ω' / (μ v_n), ω' the
+#: spin rolling the sphere along its slip), steel's DEM curve.
+CHUNG_OOI_T5_SPIN = (
+    (0.0578, -0.1055), (0.3526, -0.4301), (0.6821, -0.8197), (0.9942, -1.2498),
+    (1.3410, -1.6637), (1.6879, -2.0938), (2.0, -2.5240), (2.3295, -2.9784), (2.9884, -3.9037),
+    (3.3179, -4.2932), (3.9942, -4.8368), (5.0, -5.0068), (6.0058, -5.0062),
+    (10.0116, -5.0041), (20.0, -4.9905))
+#: The same figures' other curves: polyethylene's DEM and the finite-element reference
+#: (Wu, Thornton & Li), (x, y) as above.
+CHUNG_OOI_T5_OTHERS = {
+    "recoil, polyethylene": (
+        (0.0785, -0.080), (0.3444, -0.2933), (0.6707, -0.5733), (0.9970, -0.880),
+        (1.3474, -1.120), (1.6737, -1.440), (2.0121, -1.760), (2.3263, -2.0533),
+        (2.9909, -2.680), (3.3414, -2.9467), (3.9940, -2.9333), (4.9970, -2.0),
+        (5.9879, -1.0), (10.0, 3.0), (12.9607, 6.0133)),
+    "recoil, FEM": (
+        (0.0060, -0.0267), (0.2719, -0.0267), (0.5861, -0.0267), (0.8761, -0.080),
+        (1.1903, -0.2133), (1.5529, -0.3733), (1.9154, -0.6267), (2.3142, -0.9467),
+        (2.7855, -1.2533), (3.3172, -1.520), (3.9698, -1.720), (4.7553, -1.7067),
+        (5.7583, -1.200), (7.1239, 0.1333), (9.1178, 2.1467), (12.3565, 5.4267),
+        (12.9607, 6.0133)),
+    "spin, polyethylene": (
+        (0.0751, -0.0974), (0.3526, -0.4382), (0.6821, -0.9009), (0.9942, -1.3310),
+        (1.3410, -1.7611), (1.6879, -2.2156), (2.0173, -2.6701), (2.3468, -3.1165),
+        (3.0231, -4.0498), (3.3353, -4.4556), (4.0116, -4.9342), (5.0, -4.9662),
+        (6.0058, -4.9575), (9.9942, -4.9635), (20.0, -4.9418)),
+    "spin, FEM": (
+        (0.0058, 0.0), (0.3179, -0.1866), (0.5954, -0.4056), (0.8902, -0.6653),
+        (1.1850, -0.9818), (1.5318, -1.3551), (1.8960, -1.7933), (2.2775, -2.3208),
+        (2.7630, -2.8564), (3.3006, -3.4407), (3.8902, -4.0412), (4.6879, -4.5685),
+        (5.6590, -4.9415), (7.0289, -4.9407), (9.0405, -4.9721), (12.3353, -4.9703),
+        (18.8035, -4.9749)),
+}
+
+#: Test 6's spheres: aluminium alloy (ν 0.33) and nylon (ν 0.40), R = 0.1 m, μ = 0.4,
+#: e = 0.5, meeting the rigid plane at 0.2 m/s with no tangential speed but a backspin.
+CHUNG_OOI_T6_MATERIALS = {
+    "aluminium_alloy": Material(density=2700.0, youngs_modulus=7.0e10, poisson_ratio=0.33,
+                                restitution=0.5, static_friction=0.4, rolling_friction=0.0),
+    "nylon": Material(density=1000.0, youngs_modulus=2.5e9, poisson_ratio=0.40,
+                      restitution=0.5, static_friction=0.4, rolling_friction=0.0),
+}
+CHUNG_OOI_T6_RADIUS, CHUNG_OOI_T6_NORMAL_SPEED = 0.1, 0.2
+#: Test 6, published (``benchmark6_graph1.dat``): (7/2 μ (1 + e) v_n / v_c, the contact point's
+#: tangential speed after over before, negated: β = −v_c' / v_c), aluminium alloy.
+CHUNG_OOI_T6_BETA = (
+    (0.1762, -0.8200), (0.3524, -0.6335), (0.5507, -0.4447), (0.7709, -0.2428),
+    (0.9692, -0.0277), (1.1894, 0.0974), (1.4537, 0.1193), (1.7401, 0.0996), (2.0925, 0.0579),
+    (2.4890, 0.0052), (2.9956, -0.0497), (3.6344, -0.1001), (4.5154, -0.1396),
+    (5.7489, -0.1748), (7.8194, -0.2077), (11.8943, -0.2582), (24.0088, -0.3416))
+#: Test 6, published (``benchmark6_graph2.dat``): (v_c / v_n, v_c' / v_n'), aluminium alloy.
+CHUNG_OOI_T6_ANGLE = (
+    (0.0848, 0.0216), (0.1731, 0.0619), (0.2681, 0.0889), (0.3632, 0.1024), (0.4650, 0.0893),
+    (0.5737, 0.0895), (0.6958, 0.0495), (0.8384, -0.0305), (1.0012, -0.1507),
+    (1.1981, -0.2708), (1.4288, -0.3507), (1.7344, -0.3769), (2.1488, 0.0523),
+    (2.7471, 1.2717), (3.7329, 3.2414), (5.6774, 7.1273), (6.1057, 7.9849))
+#: The same figures' nylon curves, (x, y) as above.
+CHUNG_OOI_T6_OTHERS = {
+    "beta, nylon": (
+        (0.1762, -0.8244), (0.3744, -0.6379), (0.5727, -0.4425), (0.7489, -0.2428),
+        (0.9692, -0.0255), (1.1894, 0.0930), (1.4537, 0.1193), (1.7401, 0.1171),
+        (2.0925, 0.0952), (2.5110, 0.0557), (2.9956, 0.0074), (3.6123, -0.0562),
+        (4.5154, -0.1199), (5.7709, -0.1594), (7.8194, -0.1177), (11.9163, -0.1133),
+        (24.0088, -0.1155)),
+    "angle, nylon": (
+        (0.0848, 0.0216), (0.1798, 0.0485), (0.2613, 0.0487), (0.3632, 0.0891),
+        (0.4650, 0.0625), (0.5736, 0.0359), (0.6958, -0.0308), (0.8383, -0.1242),
+        (0.9944, -0.2310), (1.1912, -0.3244), (1.4220, -0.3775), (1.7344, -0.3769),
+        (2.1420, 0.0523), (2.7471, 1.2717), (3.7329, 3.2548), (5.6706, 7.1273),
+        (6.1057, 7.9983)),
+}
+
+
+def _contact_time(particle: Particle, normal_speed: float) -> float:
+    """Hertz's contact time of a sphere on a rigid plane (Johnson 1985, Eq. 11.24)."""
+    m = particle.material
+    e_star = m.youngs_modulus / (1.0 - m.poisson_ratio**2)
+    return 2.868 * (particle.mass**2 / (particle.radius * e_star**2 * normal_speed)) ** 0.2
+
+
+def sphere_rebound(material: Material, radius: float, normal_speed: float, slip, spin_slip=0.0,
+                   steps: int = 400):
+    """(the contact point's tangential speed after, the normal speed after, ω' R) of a sphere
+    of ``material`` and ``radius`` meeting a rigid plane of the same friction at
+    ``normal_speed``, its centre moving along the plane at ``slip`` (m/s) and spinning so that
+    its contact point moves at ``spin_slip`` more (m/s, from the spin alone) — arrays batch.
+    Signs: the contact point's initial tangential speed is ``slip + spin_slip``; ω' R is
+    positive for the spin that rolls the sphere along +x. One batched run of the sphere scene
+    without cohesion or rolling resistance at ``steps`` fixed steps per Hertz contact time."""
+    from ..integrators import FixedStep
+    from ..laws import NoCohesion, NoRollingResistance
+    from ..scene import Scene
+
+    slip, spin_slip = np.broadcast_arrays(np.asarray(slip, float), np.asarray(spin_slip, float))
+    sphere = Particle(radius, material)
+    rigid = Wall(attrs.evolve(material, youngs_modulus=math.inf))
+    # planar: spin about y, the contact point (0, 0, -R) moves at v_x - omega_y R
+    scene = Scene("sphere", NoCohesion(), v0=np.hypot(slip, normal_speed),
+                  alpha=np.arctan2(slip, normal_speed), api=sphere, wall=rigid,
+                  rolling=NoRollingResistance(), spin=(0.0, -spin_slip / radius, 0.0))
+    dt = _contact_time(sphere, normal_speed) / steps
+    run = FixedStep(dt=dt, record_every=steps).run(scene.model(), record=True)
+    if not np.all(run.reason == "detached"):
+        raise RuntimeError("a Chung & Ooi impact did not end in a rebound; reasons: "
+                           f"{sorted(set(np.asarray(run.reason).ravel().tolist()))}")
+    tr = run.trajectory  # the last sample is the rebound: the contact has just ended
+    vx, vz, w = tr.vx[-1, ..., 0], tr.vz[-1, ..., 0], tr.omega[-1, ..., 0]
+    return vx - w * radius, vz, w * radius
+
+
+def chung_ooi_test5(x, material: str = "steel"):
+    """Chung & Ooi's Test 5 at normalised incidences ``x`` = v_t / (μ v_n): (the recoil
+    v_c' / (μ v_n'), the spin −R ω' / (μ v_n)) — the quantities of their Figs. for Test 5."""
+    m = CHUNG_OOI_T5_MATERIALS[material]
+    mu, vn = m.static_friction, CHUNG_OOI_T5_NORMAL_SPEED
+    vc, vn_after, wr = sphere_rebound(m, CHUNG_OOI_T5_RADIUS, vn, np.asarray(x) * mu * vn)
+    return vc / (mu * vn_after), -wr / (mu * vn)
+
+
+def chung_ooi_test6(contact_slip_over_vn, material: str = "aluminium_alloy"):
+    """Chung & Ooi's Test 6 at initial contact-point speeds v_c = ``contact_slip_over_vn`` ×
+    v_n given by the backspin alone: (β = −v_c' / v_c, v_c' / v_n', the abscissa of their
+    β figure 7/2 μ (1 + e) v_n / v_c)."""
+    m = CHUNG_OOI_T6_MATERIALS[material]
+    vn = CHUNG_OOI_T6_NORMAL_SPEED
+    vc0 = np.asarray(contact_slip_over_vn, float) * vn
+    vc, vn_after, _ = sphere_rebound(m, CHUNG_OOI_T6_RADIUS, vn, 0.0 * vc0, spin_slip=vc0)
+    return -vc / vc0, vc / vn_after, 3.5 * m.static_friction * (1 + m.restitution) * vn / vc0
