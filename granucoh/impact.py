@@ -11,8 +11,8 @@ the carrier's centre. Our extension, with its assumptions stated:
    v = v0 (sin alpha, 0, -cos alpha) with spin omega_0. Normal impulse
    J_n = M (1 + e) v_n, v_n = v0 cos alpha. The contact point slips at
    u = v_t + omega_0 x (-R z); a tangential impulse J_t changes u by (7/2) J_t / M, so the
-   carrier sticks (leaves rolling) if (2/7) |u| <= mu (1 + e) v_n and slides otherwise:
-   J_t = -M min((2/7) |u|, mu (1 + e) v_n) u / |u|. Then
+   carrier sticks (leaves rolling) if (2/7) ``|u|`` <= mu (1 + e) v_n and slides otherwise:
+   ``J_t = -M min((2/7) |u|, mu (1 + e) v_n) u / |u|``. Then
    dv = (1 + e) v_n z + J_t / M and domega = -(5 / (2 M R)) z x J_t: for omega_0 = 0 a
    carrier that sticks leaves rolling at (5/7) v_t (Appendix A's limit), one that slides
    with v_t' = v_t - mu (1 + e) v_n and R omega' = (5/2) mu (1 + e) v_n.
@@ -26,7 +26,7 @@ the carrier's centre. Our extension, with its assumptions stated:
    its velocity relative to the carrier's centre after the jump is
    u = omega_0 x r - dv: normal part u_n = u . n (> 0 pulls the bond), tangential u_t.
 3. **Eq. 24's balance** (Eqs. 21-23): it detaches if
-   1/2 m u_n^2 f + m |u_t|^2 / d L >= E_coh, with L the centrifugal path (Eq. 19,
+   1/2 m u_n^2 f + m ``|u_t|^2`` / d L >= E_coh, with L the centrifugal path (Eq. 19,
    ``path`` as in :mod:`granucoh.analytic`) and f = 1 for a pull (u_n > 0) and
    f = e_pp^2 for a push (the bond's contact gives back e_pp^2 of the energy before it
    pulls: an assumption, exact for the paper's e = 1). The tangential term holds the
@@ -126,7 +126,7 @@ def _relative(v0, alpha, theta, phi, d, restitution, friction, spin, radius, jum
 def energy_ratio(law: CohesionLaw, pair: Pair, v0, alpha, theta, phi=0.0, restitution=1.0,
                  friction=0.45, spin=(0.0, 0.0, 0.0), api_restitution=1.0,
                  jump: str = "rigid", path: str = "paper"):
-    """(1/2 m u_n^2 f + m |u_t|^2 L / d) / E_coh (module notes): >= 1 detaches.
+    """(1/2 m u_n^2 f + m ``|u_t|^2`` L / d) / E_coh (module notes): >= 1 detaches.
 
     ``v0`` (m/s) and ``alpha`` (rad, 0 normal) of the impact; ``theta``, ``phi`` (rad) the
     API's position; ``restitution`` and ``friction`` of the carrier-wall contact; ``spin``

@@ -109,3 +109,16 @@ def test_the_readme_python_example_runs_and_prints_what_it_says(capsys):
     first, second, third = capsys.readouterr().out.splitlines()
     assert first.startswith("[0.8098") and "0.01156" in first and "0.008175" in first
     assert third.startswith("EscapeResult(v_e = 1.38169 ± 0.00011 m/s, target met")
+
+
+def test_the_python_page_examples_run(capsys):
+    """docs/python.md's two examples, the commands and the objects underneath, run."""
+    text = (ROOT / "docs" / "python.md").read_text()
+    blocks = [b.split("```", 1)[0] for b in text.split("```python\n")[1:]]
+    assert len(blocks) == 2
+    namespace: dict = {}
+    for block in blocks:
+        exec(compile(block, "docs/python.md", "exec"), namespace)
+    assert namespace["result"].escape_velocity.shape == (2,)
+    assert float(namespace["r"].escape_velocity) == pytest.approx(
+        float(namespace["result"].escape_velocity[0]), rel=0.03)

@@ -1,23 +1,23 @@
 """Converters from other DEM codes' cohesion parameters to granucoh's.
 
 The same symbol means different forces in different codes. granucoh keeps one
-meaning per parameter (the paper's) and converts:
+meaning per parameter (the paper's) and converts::
 
-========================  =====================================  ===========================
-code and keyword          their force                            granucoh
-========================  =====================================  ===========================
-LIGGGHTS ``sjkr``         k_L * (sphere–sphere lens area)        Sjkr(k_L, area="lens") exactly;
-                                                                 k = 2 k_L to first order
-LIGGGHTS ``sjkr2``        k_L * 2 pi delta (2 R*)                k = 4 k_L exactly
-EDEM JKR "surface         pull-off 3/2 pi gamma_E R*: gamma_E    gamma = gamma_E / 2
-energy"                   is a work of adhesion w = 2 gamma
-LAMMPS ``jkr``            pull-off 3 pi gamma R*, breaks at      gamma = gamma_L,
-                          the force minimum                      break_at="pull_off_force"
-MFIX ``HAMAKER_CONSTANT``,  A EQ_R / (12 z^2), EQ_R = 2 R*;       Vdw(A, z_in, z_out),
-``VDW_INNER_CUTOFF``,     2 pi gamma EQ_R inside z_in with       gamma = A / (24 pi z_in^2)
-``VDW_OUTER_CUTOFF``,     gamma = A / (24 pi z_in^2)
-``ASPERITIES``
-========================  =====================================  ===========================
+    ========================  =====================================  ===========================
+    code and keyword          their force                            granucoh
+    ========================  =====================================  ===========================
+    LIGGGHTS ``sjkr``         k_L * (sphere–sphere lens area)        Sjkr(k_L, area="lens") exactly;
+                                                                     k = 2 k_L to first order
+    LIGGGHTS ``sjkr2``        k_L * 2 pi delta (2 R*)                k = 4 k_L exactly
+    EDEM JKR "surface         pull-off 3/2 pi gamma_E R*: gamma_E    gamma = gamma_E / 2
+    energy"                   is a work of adhesion w = 2 gamma
+    LAMMPS ``jkr``            pull-off 3 pi gamma R*, breaks at      gamma = gamma_L,
+                              the force minimum                      break_at="pull_off_force"
+    MFIX ``HAMAKER_CONSTANT``,  A EQ_R / (12 z^2), EQ_R = 2 R*;       Vdw(A, z_in, z_out),
+    ``VDW_INNER_CUTOFF``,     2 pi gamma EQ_R inside z_in with       gamma = A / (24 pi z_in^2)
+    ``VDW_OUTER_CUTOFF``,     gamma = A / (24 pi z_in^2)
+    ``ASPERITIES``
+    ========================  =====================================  ===========================
 
 LIGGGHTS ``sjkr2`` with k_L = k / 4 is the paper's SJKR exactly. LIGGGHTS
 ``sjkr`` multiplies k_L by the lens area, 2 pi R* delta (1 - O(delta / R*)), so
