@@ -1,6 +1,7 @@
 """Regenerate the gallery's validation figures: the sphere scene against Thornton & Ning
-(1998)'s sticking velocity and Chung & Ooi (2011)'s oblique impacts (granucoh.outputs.gallery; same
-as `granucoh figure validation`; about 10 seconds).
+(1998)'s sticking velocity and Chung & Ooi (2011)'s Tests 4, 5 and 6, and the wall scene in
+the real LIGGGHTS and LAMMPS where they are installed (granucoh.outputs.gallery; same as
+`granucoh figure validation`; about a minute).
 
 Writes into the directory given as the first argument (default examples/figures/).
 """

@@ -19,7 +19,8 @@ import pytest
 
 from granucoh.api import make_scene
 from granucoh.studies.escape import find_escape_velocity
-from granucoh.outputs.export import MARK, deck_text, export_deck, read_outcome, run_deck
+from granucoh.outputs.export import (MARK, deck_text, export_deck, program_escape_velocity,
+                                     read_outcome, run_deck)
 from granucoh.integrators import FixedStep
 
 
@@ -177,3 +178,18 @@ def test_lammps_tells_the_paper_break_apart():
     paper = _scene("jkr", rolling="none")
     v, dt = _escape_at_fixed_dt(paper, "lammps")
     assert _program_detaches(scene, "lammps", 0.996 * v, dt)
+
+
+@_needs("liggghts")
+def test_the_real_programs_escape_velocity_by_bisection():
+    """program_escape_velocity (the validation figure's): LIGGGHTS' own escape velocity of the
+    paper's set-up at granucoh's step, bisected to 1e-4, brackets granucoh's to 0.03 %
+    (measured: 0.001 %); a bracket that does not hold is reported, not searched."""
+    scene = _scene("sjkr")
+    ours, dt = _escape_at_fixed_dt(scene, "liggghts")
+    low, high = program_escape_velocity(scene, "liggghts", 0.99 * ours, 1.01 * ours, dt,
+                                        rel=1e-4)
+    assert high - low <= 1e-4 * high
+    assert low < ours * (1 + 3e-4) and high > ours * (1 - 3e-4)
+    with pytest.raises(RuntimeError, match="does not hold"):
+        program_escape_velocity(scene, "liggghts", 1.01 * ours, 1.02 * ours, dt)

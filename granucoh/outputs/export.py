@@ -49,6 +49,7 @@ from __future__ import annotations
 import math
 import shutil
 import subprocess
+import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -58,7 +59,7 @@ import numpy as np
 from ..core.converters import jkr_to_lammps, sjkr_to_liggghts
 
 __all__ = ["CODES", "PROGRAMS", "export_deck", "deck_text", "run_deck", "read_outcome",
-           "run_steps"]
+           "run_steps", "program_escape_velocity"]
 
 #: The codes a deck can be written for, and the program that runs each.
 CODES = ("liggghts", "lammps")
@@ -368,3 +369,26 @@ def export_deck(scene, code: str, out, dt: float | None = None, run: bool = Fals
         result.update({f"{code}_detached": theirs,
                        "agree": theirs == result["granucoh_detached"]})
     return result
+
+
+def program_escape_velocity(scene, code: str, low: float, high: float, dt: float,
+                            rel: float = 2e-5) -> tuple[float, float]:
+    """The real program's escape velocity of ``scene`` (m/s) at the time step ``dt``, by
+    bisection of its verdicts on decks at speeds between ``low`` (it keeps the API) and
+    ``high`` (it loses it) until the bracket is ``rel`` of its top: the last (low, high).
+    A bracket that does not hold is reported, not searched."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / f"in.{code}"
+
+        def detaches(v0: float) -> bool:
+            path.write_text(deck_text(attrs.evolve(scene, v0=v0), code, dt)[0])
+            return run_deck(path, code)
+
+        if detaches(low) or not detaches(high):
+            raise RuntimeError(f"{PROGRAMS[code]}: the bracket [{low:g}, {high:g}] m/s does "
+                               "not hold (it should keep the API at the low end and lose it at "
+                               "the high end)")
+        while high - low > rel * high:
+            mid = 0.5 * (low + high)
+            low, high = (low, mid) if detaches(mid) else (mid, high)
+    return low, high

@@ -8,11 +8,12 @@ inputs are not stated in the paper, the choice is made here and written on the f
 from __future__ import annotations
 
 import contextlib
-
 import math
+import shutil
 from pathlib import Path
 from typing import Callable
 
+import attrs
 import numpy as np
 
 from .. import analytic
@@ -496,9 +497,10 @@ REBOUND_SPEEDS = (1.01, 1.03, 1.1, 1.25, 1.5, 2.0, 3.0, 5.0)
 def validation(out: Path):
     """The sphere scene against Thornton & Ning (1998) — the sticking velocity over surface
     energy and the rebound above it, at both JKR break points — and Chung & Ooi (2011)'s
-    Tests 4, 5 and 6 (``docs/validation.md``)."""
+    Tests 4, 5 and 6, and the real LIGGGHTS and LAMMPS on the wall scene where they are
+    installed (``docs/validation.md``)."""
     return [_validation_sticking(out), _validation_chung_ooi(out),
-            _validation_chung_ooi_5_6(out)]
+            _validation_chung_ooi_5_6(out), _validation_codes(out)]
 
 
 def _validation_sticking(out: Path):
@@ -652,6 +654,61 @@ def _validation_chung_ooi_5_6(out: Path):
                  fontsize=10)
     fig.tight_layout()
     return figures._save(fig, out / "validation_chung_ooi_5_6.png")
+
+
+#: The cross-check set-ups of docs/validation.md: (code, label, make_scene's keywords).
+CODE_SETUPS = (
+    ("liggghts", "SJKR lens (liggghts conventions)\nBo 500, CDT",
+     dict(law="sjkr", bond=500.0, conventions="liggghts")),
+    ("liggghts", "SJKR (paper, sjkr2)\nBo 500, CDT", dict(law="sjkr", bond=500.0)),
+    ("liggghts", "SJKR (paper, sjkr2)\nBo 5000, CDT", dict(law="sjkr", bond=5000.0)),
+    ("lammps", "JKR (lammps conventions)\nBo 500, no rolling",
+     dict(law="jkr", bond=500.0, conventions="lammps", rolling="none")),
+    ("lammps", "JKR (lammps conventions)\nBo 500, CDT as rolling sds",
+     dict(law="jkr", bond=500.0, conventions="lammps")),
+)
+
+
+def _validation_codes(out: Path):
+    """The wall scene's escape velocity in the real LIGGGHTS and LAMMPS (bisection of their
+    verdicts on granucoh's decks) against granucoh's at the same fixed step."""
+    from ..studies.vocabulary import make_scene
+    from .export import PROGRAMS, program_escape_velocity
+
+    fig, ax = plt.subplots(figsize=(10, 4.6))
+    labels = []
+    for i, (code, label, keywords) in enumerate(CODE_SETUPS):
+        labels.append(label)
+        scene = make_scene(scene="wall", **keywords)
+        stepper = FixedStep(cdt="bare" if code == "liggghts" else "stick").resolved(
+            attrs.evolve(scene, v0=0.3).model())  # the step planned near these v_e
+        ours = float(find_escape_velocity(scene, integrator=stepper, estimate=False,
+                                          accuracy=1e-5).escape_velocity)
+        if shutil.which(PROGRAMS[code]) is None:
+            ax.annotate(f"{PROGRAMS[code]} not installed", (i, 0.0), ha="center", fontsize=7)
+            continue
+        low, high = program_escape_velocity(scene, code, 0.99 * ours, 1.01 * ours,
+                                            float(stepper.dt))
+        mid = 0.5 * (low + high)
+        ax.errorbar(i, 100 * (mid / ours - 1), yerr=100 * (high - low) / (2 * ours), fmt="o",
+                    color="C0" if code == "liggghts" else "C3", capsize=4,
+                    label=f"{code} (bisection of its verdicts)")
+        ax.annotate(f"{PROGRAMS[code]} {mid:.6f} m/s\ngranucoh {ours:.6f} m/s\n"
+                    f"{100 * (mid / ours - 1):+.3f} %", (i, 100 * (mid / ours - 1)),
+                    textcoords="offset points", xytext=(-30, -42), fontsize=7)
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_ylim(-0.42, 0.08)
+    ax.set_xticks(range(len(labels)), labels, fontsize=7)
+    ax.set_xlim(-0.5, len(labels) - 0.2)
+    ax.set_ylabel("program's v_e / granucoh's − 1 (%)")
+    handles, names = ax.get_legend_handles_labels()
+    unique = dict(zip(names, handles))
+    ax.legend(unique.values(), unique.keys(), fontsize=7)
+    ax.grid(alpha=0.3)
+    ax.set_title("The wall scene's escape velocity in the real LIGGGHTS 3.8 and LAMMPS "
+                 "(Debian's packages), each at granucoh's fixed step\n(the last set-up's CDT "
+                 "is approximated by LAMMPS' rolling sds)", fontsize=9)
+    return figures._save(fig, out / "validation_codes.png")
 
 
 FIGURES: dict[str, Callable[[Path], list]] = {
