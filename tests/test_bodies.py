@@ -214,12 +214,19 @@ def test_a_rebound_is_the_event_of_the_sphere_leaving_the_wall():
     assert float(runs[0].detach_time) == float(runs[1].detach_time)
 
 
-def test_a_stop_time_ends_the_run_and_the_compiled_path_says_it_runs_on_numpy():
+def test_a_stop_time_and_a_rebound_end_the_run_alike_on_both_paths():
     model = Scene.bodies(sphere_layout(time=2e-7), v0=0.001).model()
     run = FixedStep(kernel="numpy", dt=1e-8).run(model)
     assert str(run.reason) == "time" and 2e-7 <= float(run.end_time) < 2e-7 + 1.01e-8
-    with pytest.raises(Exception, match="end time runs on NumPy"):
-        FixedStep(kernel="compiled").run(model)
+    fast = FixedStep(kernel="compiled", dt=1e-8).run(model)
+    assert fast.integrator["kernel"] == "compiled"
+    assert str(fast.reason) == "time" and float(fast.end_time) == float(run.end_time)
+    # a rebound: stuck at the slow speed, off the wall at the fast one, the same instant
+    model = Scene.bodies(sphere_layout(rebound="sphere"), v0=np.array([0.002, 0.01])).model()
+    runs = [FixedStep(kernel=k).run(model) for k in ("numpy", "compiled")]
+    assert runs[0].reason.tolist() == runs[1].reason.tolist() == ["watch", "detached"]
+    assert np.array_equal(runs[0].detach_time, runs[1].detach_time, equal_nan=True)
+    assert runs[1].integrator["kernel"] == "compiled"
 
 
 @pytest.mark.parametrize("stop, words", [

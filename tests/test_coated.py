@@ -52,22 +52,37 @@ def test_mode_all_ends_at_the_last_break_and_first_at_the_first():
 
 
 def test_a_bonds_break_time_is_the_stop_rules_detach_time():
-    for kernel in ("numpy",):
+    for kernel in ("numpy", "compiled"):
         r = FixedStep(kernel=kernel).run(Scene.paper("wall", "sjkr", 500.0, v0=0.5,
                                                      theta=0.5).model())
         assert bool(r.bonds["bond"]["broken"]) == bool(r.detached)
         assert float(r.bonds["bond"]["break_time"]) == float(r.detach_time)
 
 
-def test_mode_all_needs_bonds_and_runs_on_numpy_saying_why():
+def _same_runs(a, b) -> None:
+    """Two RunResults equal to the last digit: outcome, times and every bond's break."""
+    for name in ("detached", "detach_time", "end_time", "leave_time"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+    assert (np.asarray(a.reason) == np.asarray(b.reason)).all()
+    assert a.bonds.keys() == b.bonds.keys()
+    for role in a.bonds:
+        for key in ("broken", "break_time"):
+            assert np.array_equal(a.bonds[role][key], b.bonds[role][key], equal_nan=True)
+
+
+def test_mode_all_needs_bonds_and_runs_the_same_on_both_paths():
     with pytest.raises(ValueError, match="mode = 'all'.*give detach"):
         StopSpec((), "carrier_wall", mode="all")
     with pytest.raises(ValueError, match="mode must be one of"):
         StopSpec(("b",), mode="every")
-    model = Scene.bodies(two_apis("all"), v0=0.5).model()
-    assert "mode 'all' runs on NumPy" in compiled.structure_why_not(model)
-    with pytest.raises(Exception, match="mode 'all' runs on NumPy"):
-        FixedStep(kernel="compiled").run(model)
+    for mode in ("all", "first"):  # at a speed where the APIs come off one after the other
+        model = Scene.bodies(two_apis(mode), v0=np.array([0.05, 0.5, 2.0])).model()
+        assert compiled.structure_why_not(model) is None
+        numpy_run = FixedStep(kernel="numpy").run(model)
+        compiled_run = FixedStep(kernel="compiled").run(model)
+        assert compiled_run.integrator["kernel"] == "compiled"
+        _same_runs(numpy_run, compiled_run)
+        assert numpy_run.broken.tolist() != [0, 0, 0]  # some bonds broke, in some runs
 
 
 def test_the_lattice_covers_its_zone_evenly():

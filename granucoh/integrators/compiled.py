@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
+import math
 import importlib.util
 import os
 import threading
@@ -49,7 +50,7 @@ __all__ = ["available", "why_not", "laws_why_not", "run", "warm", "eagerly", "re
 #: "compiled" (refused, with the reason, where it cannot run).
 KERNELS = ("auto", "numpy", "compiled")
 
-REASONS = np.array(["", "detached", "watch", "timeout"])
+REASONS = np.array(["", "detached", "watch", "timeout", "time"])
 NOT_FINITE, TOO_MANY_STEPS, NOT_CONVERGED = 1, 2, 3
 #: batches smaller than this run on one thread (starting the threads costs more)
 SERIAL_BELOW = 8
@@ -156,10 +157,16 @@ _FAILED: dict = {}
 _LOCK = threading.RLock()
 
 
+def _stop_key(stop) -> tuple:
+    """What of a stop rule the fixed-step kernel is written for (its end time is a number
+    of the run, LIM's last column)."""
+    return stop.detach, stop.watch_after, stop.mode, stop.rebound
+
+
 def _structure(system, stop=None) -> tuple:
     """A cheap key of what a kernel depends on (its guards decide in the end): the system's
     structure and the stop rule's contacts (written into the fixed-step kernel)."""
-    parts = [system.space.name, None if stop is None else (stop.detach, stop.watch_after)]
+    parts = [system.space.name, None if stop is None else _stop_key(stop)]
     for b in system.bodies:
         parts.append((b.kind, b.fixed))
     for c in system.contacts:
@@ -202,7 +209,7 @@ _BY_SYSTEM = ByIdentity(256)  # the kernel whose guards a system (and stop rule)
 def kernel_for(model) -> Kernel:
     """The compiled kernel of ``model``'s structure (generated and loaded once per process);
     raises :class:`~granucoh.jit.values.NotCompilable` where its code does not compile."""
-    system, stop = model.system, (model.stop.detach, model.stop.watch_after)
+    system, stop = model.system, _stop_key(model.stop)
     known = _BY_SYSTEM.get(system, stop)
     if known is not None:
         return known
@@ -255,14 +262,6 @@ def structure_why_not(model) -> str | None:
     if n > MAX_CONTACTS:
         return (f"its {n} contacts are more than the compiled kernel is written out for "
                 f"({MAX_CONTACTS}); NumPy runs any number")
-    stop = model.stop
-    if stop.mode != "first":
-        return (f"its stop rule's mode {stop.mode!r} runs on NumPy (the compiled "
-                "kernel's event is the first break)")
-    if stop.rebound is not None or stop.time is not None:
-        return ("its stop rule's " + ("rebound" if stop.rebound is not None else "end time")
-                + " runs on NumPy (the compiled kernel's stop rule is the bonds' and the "
-                "watch's)")
     return None
 
 
@@ -399,14 +398,32 @@ def _limits(model, members, max_steps, dt, treatment):
     from ..model.constraints import TREATMENTS
 
     stop, shape = model.stop, model.batch_shape
-    limits = np.empty((members, 6))
+    limits = np.empty((members, 7))
     limits[:, 0] = _members(model.scales.time, shape, members)
     limits[:, 1] = stop.watch
     limits[:, 2] = stop.timeout or 0.0
     limits[:, 3] = max_steps
     limits[:, 4] = _members(dt, shape, members)
     limits[:, 5] = TREATMENTS.index(treatment)
+    limits[:, 6] = math.inf if stop.time is None else stop.time
     return limits
+
+
+def _out(system, members: int, fill=np.nan) -> np.ndarray:
+    """A kernel's outcome rows: the member's six columns, then two per tracked bond."""
+    from ..jit.kernels import OUT_COLUMNS, tracked
+
+    return np.full((members, OUT_COLUMNS + 2 * len(tracked(system))), fill)
+
+
+def _bonds(system, out, shape) -> dict:
+    """RunResult.bonds from a kernel's outcome rows (the driver's: per bond by role)."""
+    from ..jit.kernels import OUT_COLUMNS, tracked
+
+    return {system.contacts[n].role: {
+        "broken": (out[:, OUT_COLUMNS + 2 * k] == 1.0).reshape(shape),
+        "break_time": out[:, OUT_COLUMNS + 2 * k + 1].reshape(shape)}
+        for k, n in enumerate(tracked(system))}
 
 
 _POOL: dict = {}
@@ -497,7 +514,7 @@ def run(stepper, model, partial: bool = False):
     members = int(np.prod(shape))
     pos, vel, spin, history = _state(kernel, model, members)
     key = np.array(system.rolling_layout[2], dtype=float)
-    out = np.full((members, 6), np.nan)
+    out = _out(system, members)
     arrays = (pos, vel, spin, history, _table(kernel, system, shape, members),
               _limits(model, members, stepper.max_steps, dt, stepper.cdt), key, out)
     _compile(kernel, arrays, system)
@@ -518,7 +535,7 @@ def run(stepper, model, partial: bool = False):
     result = RunResult((reason == "detached").reshape(shape), out[:, 1].reshape(shape),
                        out[:, 3].reshape(shape), out[:, 2].reshape(shape),
                        reason.reshape(shape), np.broadcast_to(model.scales.time, shape)
-                       .astype(float), used, steps, None)
+                       .astype(float), used, steps, None, _bonds(system, out, shape))
     return (result, failed.reshape(shape)) if partial else result
 
 
@@ -650,11 +667,11 @@ class Prepared:
 
         self.scratch = scratch(system)  # (a prepared run's serial calls are one at a time)
         self._lock = threading.Lock()
-        self._single = (np.zeros_like(self.pos), self.limits.copy(), np.empty((1, 6)))
+        self._single = (np.zeros_like(self.pos), self.limits.copy(), _out(system, 1))
         self.top = float(np.max(model.scene.v0))
         self.dt, self.used = dt, stepper.used(dt, limit, "compiled")
         _compile(self.kernel, (self.pos, self.pos, self.spin, self.history, self.table,
-                               self.limits, self.key, np.zeros((self.members, 6))), system)
+                               self.limits, self.key, _out(system, self.members, 0.0)), system)
 
     def restep(self, stepper) -> Prepared | None:
         """These runs with another step (a search's next level); None where that stepper
@@ -703,7 +720,7 @@ class Prepared:
         vel[:, :, :flat.shape[1]] = np.moveaxis(flat, -1, 0)
         limits = self.limits.copy()
         limits[:, 0] = np.reshape(tau, -1)
-        out = np.empty((self.members, 6))
+        out = _out(self.system, self.members)
         arrays = (self.pos, vel, self.spin, self.history, self.table, limits, self.key, out)
         with self._lock:  # one scratch: one serial call at a time
             _execute(self.kernel, arrays, self.members, self.system, self.scratch)

@@ -176,8 +176,8 @@ class RunResult:
     work: int  # steps (fixed step) or right-hand-side evaluations (event driven)
     trajectory: Trajectory | None = None
     #: per bond (a contact that keeps a bond flag), by role: whether it broke during the
-    #: run and when it first did (s, NaN: never), arrays of the batch shape; None where
-    #: the path does not report them (the compiled kernel reports the stop rule's event)
+    #: run and when it first did (s, NaN: never), arrays of the batch shape, on every path;
+    #: None where a run has no record of them
     bonds: dict[str, dict[str, np.ndarray]] | None = None
 
     def to_dict(self) -> dict[str, Any]:

@@ -28,10 +28,13 @@ from ..model import constraints, geometry
 from .evaluate import Evaluator, prune
 from .values import Dyn, Path, Record, Seq, Static, constant
 
-__all__ = ["Generated", "fixed_step", "REASONS", "STATUS"]
+__all__ = ["Generated", "fixed_step", "REASONS", "STATUS", "tracked", "OUT_COLUMNS"]
 
-#: the ``reason`` column of a member's outcome: 0 none, then these
-REASONS = ("", "detached", "watch", "timeout")
+#: the ``reason`` column of a member's outcome: 0 none, then these (the driver's STOP_REASONS)
+REASONS = ("", "detached", "watch", "timeout", "time")
+#: a member's outcome: reason, detach time, leave time, end time, steps, status; then two
+#: columns per tracked bond (:func:`tracked`): broken (1 or 0) and its break time
+OUT_COLUMNS = 6
 #: the ``status`` column: 0 ok, then these
 STATUS = ("ok", "not_finite", "too_many_steps", "not_converged")
 
@@ -640,51 +643,98 @@ def _indent(lines, depth: int = 1) -> list[str]:
 
 
 # --- the member loop -------------------------------------------------------------------------
+def tracked(system) -> list[int]:
+    """The contacts whose bonds a run reports (the driver's ``Outcome.tracked``)."""
+    return [n for n, c in enumerate(system.contacts) if c.model.track_bond]
+
+
 def _stop_rule(t: _Template) -> tuple[list[str], list[str], list[str]]:
     """(set-up, source lines after the first evaluation, source lines after every step): the
-    driver's stop rule for one member, with the driver's own interpolation formulas."""
-    ev, system, stop = t.ev, t.system, t.model.stop
+    driver's stop rule for one member (``Outcome.update``: every bond's break, a rebound,
+    the detach bonds' event, the watch, the limits), with its own interpolation formulas."""
+    system, stop = t.system, t.model.stop
+    bonds = tracked(system)
     detach = [system.index(role) for role in stop.detach_roles]
     watched = system.index(stop.watch_after) if stop.watch_after else None
-    start, each = [], []
-    if len(detach) == 1:
-        (d,) = detach
-        start.append(f"prev_overlap = d{d}")
-        lines, frac = _detach_fraction(t, d, "prev_overlap")
-        each += [f"if not h{d}_bonded:", *_indent(lines),
-                 f"    detach_time = time0 + {frac} * (time - time0)",
-                 "    reason = 1", "    end = time", "    break"]
-    elif detach:  # the first of several bonds to break ends the run (as the driver's)
-        start += [f"prev_overlap{d} = d{d}" for d in detach]
-        broken = " or ".join(f"not h{d}_bonded" for d in detach)
-        body = ["first = np.inf"]
+    start = [f"prev_overlap{n} = d{n}" for n in bonds]
+    each: list[str] = []
+    for n in bonds:  # every bond's first break
+        lines, frac = _detach_fraction(t, n, f"prev_overlap{n}")
+        each += [f"if not broken{n} and not h{n}_bonded:", *_indent(lines),
+                 f"    brk{n} = time0 + {frac} * (time - time0)", f"    broken{n} = True"]
+    setup = [*(f"broken{n} = False" for n in bonds), *(f"brk{n} = np.nan" for n in bonds)]
+    if stop.rebound is not None:
+        more = _rebound_rule(t, stop.rebound)
+        setup, start, each = setup + more[0], start + more[1], each + more[2]
+    if detach:  # mode "first": the first of them to break; "all": the last, once all have
+        every = stop.mode == "all"
+        pick, fill = ("max", "-np.inf") if every else ("min", "np.inf")
+        lines = [f"event = {fill}"]
         for d in detach:
-            lines, frac = _detach_fraction(t, d, f"prev_overlap{d}")
-            body += [f"if not h{d}_bonded:", *_indent(lines),
-                     f"    first = min(first, {frac})"]
-        each += [f"if {broken}:", *_indent(body),
-                 "    detach_time = time0 + first * (time - time0)",
-                 "    reason = 1", "    end = time", "    break"]
+            lines += [f"if broken{d}:", f"    event = {pick}(event, brk{d})"]
+        each += [f"if {(' and ' if every else ' or ').join(f'broken{d}' for d in detach)}:",
+                 *_indent(lines), "    detach_time = event", "    reason = 1",
+                 "    end = time", "    break"]
     if watched is not None:
         start += [f"prev_touch = d{watched}", f"was_on = on{watched}"]
         code = []
-        ev.reset(code)
-        frac = ev.assign(ev.invoke(driver.leave_fraction, var("prev_touch"), var(f"d{watched}")))
+        t.ev.reset(code)
+        frac = t.ev.assign(t.ev.invoke(driver.leave_fraction, var("prev_touch"),
+                                       var(f"d{watched}")))
         lines = [ast.unparse(ast.fix_missing_locations(s)) for s in code]
         each += [f"if was_on and not on{watched} and math.isnan(leave):", *_indent(lines),
                  f"    leave = time0 + {ast.unparse(frac.expr)} * (time - time0)",
                  "    t_stop = leave + watch * tau",
                  f"prev_touch = d{watched}", f"was_on = on{watched}"]
-    if len(detach) == 1:
-        each.append(f"prev_overlap = d{detach[0]}")
-    else:
-        each += [f"prev_overlap{d} = d{d}" for d in detach]
-    each += ["if time >= t_stop or time >= t_cap:", "    reason = 2 if time >= t_stop else 3",
+    each += [f"prev_overlap{n} = d{n}" for n in bonds]
+    each += ["if time >= t_stop or time >= t_cap or time >= t_time:",
+             "    reason = 2 if time >= t_stop else (3 if time >= t_cap else 4)",
              "    end = time", "    break"]
     first_watch = "np.inf" if watched is not None else "watch * tau"
     cap = "cap_factor * tau if cap_factor > 0 else t_stop" if watched is not None else "t_stop"
-    setup = [f"t_stop = {first_watch}", f"t_cap = {cap}", "prev_overlap = 0.0",
-             "prev_touch = 0.0", "was_on = False"]
+    setup = [f"t_stop = {first_watch}", f"t_cap = {cap}", "t_time = LIM[m, 6]",
+             "prev_touch = 0.0", "was_on = False", *setup]
+    return setup, start, each
+
+
+def _rebound_rule(t: _Template, body: str) -> tuple[list[str], list[str], list[str]]:
+    """The driver's ``Outcome._rebounded`` for one member: the body moving away from the wall,
+    none of its wall contacts acting, after one has; at the latest end of its wall contacts
+    (a bond's break, else its overlap's zero crossing; the step's end where one never
+    ended)."""
+    from ..scenes.base import _wall_contacts
+
+    system = t.system
+    walls = _wall_contacts(system, body)
+    row = system.slot[system.body_index(body)]
+    bonded = {n: any(f[0] == "bonded" for f in t.history[n]) for n in walls}
+    setup = ["touched = False", *(f"wall_end{n} = np.nan" for n in walls)]
+    start = [*(f"prev_wall{n} = d{n}" for n in walls),
+             *(f"prev_wb{n} = h{n}_bonded" for n in walls if bonded[n])]
+    each: list[str] = []
+    for n in walls:
+        if bonded[n]:
+            lines, frac = _detach_fraction(t, n, f"prev_wall{n}")
+            ended = f"prev_wb{n} and not h{n}_bonded"
+        else:
+            code = []
+            t.ev.reset(code)
+            value = t.ev.assign(t.ev.invoke(driver.leave_fraction, var(f"prev_wall{n}"),
+                                            var(f"d{n}")))
+            lines = [ast.unparse(ast.fix_missing_locations(s)) for s in code]
+            frac, ended = ast.unparse(value.expr), f"prev_wall{n} > 0 and d{n} <= 0"
+        each += [f"if {ended}:", *_indent(lines),
+                 f"    wall_end{n} = time0 + {frac} * (time - time0)"]
+    on = " or ".join(f"on{n}" for n in walls) or "False"
+    latest = ["last = -np.inf", "unknown = False"]
+    for n in walls:
+        latest += [f"if math.isnan(wall_end{n}):", "    unknown = True", "else:",
+                   f"    last = max(last, wall_end{n})"]
+    each += [f"if touched and not ({on}) and v{row}_{t.dim - 1} > 0:", *_indent(latest),
+             "    detach_time = time if unknown else last", "    reason = 1",
+             "    end = time", "    break", f"touched = touched or ({on})",
+             *(f"prev_wall{n} = d{n}" for n in walls),
+             *(f"prev_wb{n} = h{n}_bonded" for n in walls if bonded[n])]
     return setup, start, each
 
 
@@ -787,6 +837,9 @@ def fixed_step(model) -> Generated:
             f"if not ({finite}):", "    status = 1", "    end = time", "    break", *each]
     out = ["OUT[m, 0] = reason", "OUT[m, 1] = detach_time", "OUT[m, 2] = leave",
            "OUT[m, 3] = end", "OUT[m, 4] = steps", "OUT[m, 5] = status"]
+    for k, n in enumerate(tracked(t.system)):
+        out += [f"OUT[m, {OUT_COLUMNS + 2 * k}] = 1.0 if broken{n} else 0.0",
+                f"OUT[m, {OUT_COLUMNS + 2 * k + 1}] = brk{n}"]
     lines = [*HEADER, *_imports(t), *consts, "", "",
              "@njit(cache=True, nogil=True, error_model='numpy', _nrt=False)",
              "def run(lo, hi, POS, VEL, SPIN, HIST, P, LIM, KEY, OUT, S):",
