@@ -221,6 +221,14 @@ def spin_escape_rate(law: CohesionLaw, pair: Pair, start: str = "sudden",
         the change of omega with d are neglected).
 
     The maximum is taken over ``samples`` overlaps between delta_E and the break point.
+
+    Examples
+    --------
+    >>> from granucoh import cohesion_law, paper_pair
+    >>> from granucoh.analytic import spin_escape_rate
+    >>> pair = paper_pair()
+    >>> f"{float(spin_escape_rate(cohesion_law('sjkr', 500, pair), pair)):.1f} rad/s"
+    '2256.2 rad/s'
     """
     if start not in SPIN_STARTS:
         raise ValueError(f"start must be one of {', '.join(map(repr, SPIN_STARTS))}, got "

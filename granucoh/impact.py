@@ -62,7 +62,15 @@ def _vector(spin):
 def carrier_jump(v0, alpha, radius, restitution=1.0, friction=0.45, spin=(0.0, 0.0, 0.0),
                  jump: str = "rigid"):
     """The carrier's velocity and spin jump of a rigid-body impact (module notes, item 1):
-    (dv as three arrays (m/s), domega as three arrays (rad/s), sliding: bool array)."""
+    (dv as three arrays (m/s), domega as three arrays (rad/s), sliding: bool array).
+
+    Examples
+    --------
+    >>> from granucoh.impact import carrier_jump
+    >>> dv, dw, slides = carrier_jump(1.0, 0.0, 100e-6)  # normal, elastic, 1 m/s
+    >>> [float(x) for x in dv], bool(slides)  # the rebound: 2 m/s upwards
+    ([-0.0, -0.0, 2.0], False)
+    """
     _check_jump(jump)
     v0, alpha = np.asarray(v0, dtype=float), np.asarray(alpha, dtype=float)
     wx, wy, wz = _vector(spin)
@@ -131,6 +139,14 @@ def energy_ratio(law: CohesionLaw, pair: Pair, v0, alpha, theta, phi=0.0, restit
     ``v0`` (m/s) and ``alpha`` (rad, 0 normal) of the impact; ``theta``, ``phi`` (rad) the
     API's position; ``restitution`` and ``friction`` of the carrier-wall contact; ``spin``
     the carrier's spin before the impact (rad/s); ``api_restitution`` e_pp of the bond.
+
+    Examples
+    --------
+    >>> from granucoh import cohesion_law, paper_pair
+    >>> from granucoh.impact import energy_ratio
+    >>> pair = paper_pair()
+    >>> round(float(energy_ratio(cohesion_law("sjkr", 500, pair), pair, 0.3, 0.0, 0.0)), 2)
+    6.99
     """
     _check_pair(pair)
     m, d = pair.lightest_mass, pair.first.radius + pair.second.radius
@@ -150,18 +166,45 @@ def escape_velocity(law: CohesionLaw, pair: Pair, alpha, theta, phi=0.0, restitu
                     path: str = "paper"):
     """The impact speed v_e (m/s) at which the API at (theta, phi) comes off, without
     initial spin. Every term scales with v0^2 (the switch between sticking and sliding
-    depends on alpha only), so v_e = 1 / sqrt(ratio at v0 = 1 m/s)."""
+    depends on alpha only), so v_e = 1 / sqrt(ratio at v0 = 1 m/s).
+
+    Examples
+    --------
+    >>> from granucoh import cohesion_law, equatorial_escape_velocity, paper_pair
+    >>> from granucoh.impact import escape_velocity
+    >>> pair = paper_pair()
+    >>> law = cohesion_law("sjkr", 500, pair)
+    >>> ours = escape_velocity(law, pair, 0.0, 0.0, jump="paper")  # the paper's jump: Eq. 20
+    >>> bool(abs(ours - equatorial_escape_velocity(law, pair)) < 1e-12)
+    True
+    """
     return speed_factor(energy_ratio(law, pair, 1.0, alpha, theta, phi, restitution, friction,
                                      api_restitution=api_restitution, jump=jump, path=path))
 
 
 def speed_factor(ratio):
     """v_e / v0 from the energy ratio at v0 (every term scales with v0^2): 1 / sqrt(ratio),
-    infinite where the impact loads the bond not at all."""
+    infinite where the impact loads the bond not at all.
+
+    Examples
+    --------
+    >>> from granucoh.impact import speed_factor
+    >>> float(speed_factor(4.0))  # four times the energy needed: half the speed
+    0.5
+    """
     ratio = np.asarray(ratio, dtype=float)
     return np.where(ratio > 0, 1.0 / np.sqrt(np.where(ratio > 0, ratio, 1.0)), np.inf)
 
 
 def detaches(law: CohesionLaw, pair: Pair, v0, alpha, theta, phi=0.0, **options):
-    """True where the API comes off (:func:`energy_ratio` >= 1)."""
+    """True where the API comes off (:func:`energy_ratio` >= 1).
+
+    Examples
+    --------
+    >>> from granucoh import cohesion_law, paper_pair
+    >>> from granucoh.impact import detaches
+    >>> pair = paper_pair()
+    >>> bool(detaches(cohesion_law("sjkr", 500, pair), pair, 0.3, 0.0, 0.0))
+    True
+    """
     return energy_ratio(law, pair, v0, alpha, theta, phi, **options) >= 1.0

@@ -31,12 +31,35 @@ def test_every_public_name_has_a_docstring_with_an_example():
     assert len(_public()) >= 45 and missing == []
 
 
+def _reference():
+    """Every function and class docs/api.md documents: (dotted name, object)."""
+    import importlib
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parent.parent / "docs" / "api.md").read_text()
+    names = re.findall(r"\.\. (?:autoclass|autofunction):: ([\w.]+)", text)
+    for module, members in re.findall(
+            r"\.\. automodule:: ([\w.]+)\n\s+:members:(.*?)\n(?:\n|```)", text, re.S):
+        names += [f"{module}.{m.strip()}" for m in members.replace("\n", " ").split(",")]
+    out = []
+    for name in names:
+        module, _, attr = name.rpartition(".")
+        out.append((name, getattr(importlib.import_module(module), attr)))
+    return out
+
+
+def test_every_name_of_the_api_reference_has_an_example():
+    missing = [name for name, value in _reference() if ">>>" not in (value.__doc__ or "")]
+    assert len(_reference()) >= 75 and missing == []
+
+
 def test_every_docstring_example_of_the_public_names_runs():
-    """The examples of every public name, and of the result classes (Result, SweepResults),
-    run and give what they show: each module that defines one is run as a doctest."""
+    """The examples of every public name and of every name of the API reference run and give
+    what they show: each module that defines one is run as a doctest."""
     import importlib
 
-    modules = {value.__module__ for _, value in _public()} | {"granucoh.core.results"}
+    modules = {value.__module__ for _, value in _public() + _reference()}
     failed, attempted = {}, 0
     for name in sorted(modules):
         result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS,
@@ -44,7 +67,7 @@ def test_every_docstring_example_of_the_public_names_runs():
         attempted += result.attempted
         if result.failed:
             failed[name] = result.failed
-    assert failed == {} and attempted >= 100
+    assert failed == {} and attempted >= 250
 
 
 @pytest.mark.parametrize("call", [

@@ -274,11 +274,20 @@ def test_nothing_outside_the_scene_modules_asks_which_scene_it_is():
                     for c in ast.walk(node)), f"{rel}:{node.lineno} tests the scene kind"
 
 
+def _docstring_lines(node) -> int:
+    first = node.body[0] if node.body else None
+    if isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant) and \
+            isinstance(first.value.value, str):
+        return first.end_lineno - first.lineno + 1
+    return 0
+
+
 def test_functions_are_short_and_no_closure_carries_mutable_state():
+    """At most 60 lines of code a function (its docstring, with its examples, aside)."""
     for path in PACKAGE.rglob("*.py"):
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                length = node.end_lineno - node.lineno + 1
+                length = node.end_lineno - node.lineno + 1 - _docstring_lines(node)
                 assert length <= 60, f"{path.name}: {node.name} has {length} lines"
             assert not isinstance(node, ast.Nonlocal), f"{path.name}:{node.lineno}: nonlocal"
 

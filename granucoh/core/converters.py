@@ -57,6 +57,12 @@ def sjkr_from_liggghts(cohesion_energy_density, model: str = "sjkr",
     exactly. ``sjkr`` is ``Sjkr(k_L, area="lens")`` exactly (``exact=True``,
     default), or the paper's law with k = 2 k_L to first order in delta / R*
     (``exact=False``; see the module notes for how far apart they are).
+
+    Examples
+    --------
+    >>> from granucoh.core.converters import sjkr_from_liggghts
+    >>> sjkr_from_liggghts(1e4, model="sjkr2").cohesion_energy_density  # k = 4 k_L exactly
+    40000.0
     """
     if model not in _LIGGGHTS_AREA_FACTOR:
         raise ValueError(f"model must be 'sjkr' or 'sjkr2', got {model!r}")
@@ -71,6 +77,12 @@ def jkr_from_edem(surface_energy, break_at: str = "max_separation") -> Jkr:
 
     EDEM's pull-off force is 3/2 pi gamma_E R*, the paper's 3 pi gamma R*, so
     gamma = gamma_E / 2.
+
+    Examples
+    --------
+    >>> from granucoh.core.converters import jkr_from_edem
+    >>> jkr_from_edem(0.1).surface_energy  # EDEM's is a work of adhesion: gamma = gamma_E / 2
+    0.05
     """
     return Jkr(v.require_positive("surface_energy", surface_energy) / 2.0, break_at=break_at)
 
@@ -80,6 +92,13 @@ def jkr_from_lammps(surface_energy) -> Jkr:
 
     LAMMPS's gamma already has the paper's meaning (pull-off 3 pi gamma R*),
     but a LAMMPS JKR contact breaks at the force minimum, not at point C.
+
+    Examples
+    --------
+    >>> from granucoh.core.converters import jkr_from_lammps
+    >>> law = jkr_from_lammps(0.05)
+    >>> law.surface_energy, law.break_at  # LAMMPS breaks at the force minimum
+    (0.05, 'pull_off_force')
     """
     return Jkr(v.require_positive("surface_energy", surface_energy), break_at="pull_off_force")
 
@@ -92,6 +111,13 @@ def vdw_from_mfix(hamaker_constant, vdw_inner_cutoff, vdw_outer_cutoff, asperiti
     MFIX's ``ASPERITIES`` (m) multiplies the force by
     a/(a + EQ_R) + 1/(1 + a/z)^2; granucoh's VDW has no asperity term, so
     only ``asperities = 0`` converts exactly.
+
+    Examples
+    --------
+    >>> from granucoh.core.converters import vdw_from_mfix
+    >>> law = vdw_from_mfix(1e-19, 4e-10, 6e-9)
+    >>> law.hamaker_constant, law.inner_cutoff
+    (1e-19, 4e-10)
     """
     asp = v.as_float(asperities)
     if asp != 0.0:
@@ -104,7 +130,15 @@ def vdw_from_mfix(hamaker_constant, vdw_inner_cutoff, vdw_outer_cutoff, asperiti
 def sjkr_to_liggghts(law: Sjkr) -> tuple[str, float]:
     """The LIGGGHTS ``cohesion`` model and ``cohesionEnergyDensity`` (J/m^3) of an SJKR law,
     both exact: the lens area is ``sjkr`` with k itself, the paper's pi R* delta is ``sjkr2``
-    with k / 4 (the inverse of :func:`sjkr_from_liggghts`)."""
+    with k / 4 (the inverse of :func:`sjkr_from_liggghts`).
+
+    Examples
+    --------
+    >>> from granucoh import Sjkr
+    >>> from granucoh.core.converters import sjkr_to_liggghts
+    >>> sjkr_to_liggghts(Sjkr(4e4))  # the paper's SJKR is LIGGGHTS' sjkr2 at k / 4
+    ('sjkr2', 10000.0)
+    """
     if not isinstance(law, Sjkr):
         raise ValueError(f"law must be an Sjkr law, got {type(law).__name__}")
     if law.area == "lens":
@@ -115,7 +149,15 @@ def sjkr_to_liggghts(law: Sjkr) -> tuple[str, float]:
 def jkr_to_lammps(law: Jkr) -> tuple[float, bool]:
     """The LAMMPS ``jkr`` surface energy gamma (J/m^2), the same as granucoh's, and whether
     the conversion is exact: LAMMPS breaks at the force minimum only (``break_at=
-    "pull_off_force"``); the paper's point C has no LAMMPS equal."""
+    "pull_off_force"``); the paper's point C has no LAMMPS equal.
+
+    Examples
+    --------
+    >>> from granucoh import Jkr
+    >>> from granucoh.core.converters import jkr_to_lammps
+    >>> jkr_to_lammps(Jkr(0.05, break_at="pull_off_force"))  # gamma, and whether exact
+    (0.05, True)
+    """
     if not isinstance(law, Jkr):
         raise ValueError(f"law must be a Jkr law, got {type(law).__name__}")
     return law.surface_energy, law.break_at == "pull_off_force"

@@ -179,7 +179,17 @@ class SweepResults:
 
 
 def read_sweep(path) -> SweepResults:
-    """A sweep's CSV as :class:`SweepResults` (numbers as numbers, empty cells as None)."""
+    """A sweep's CSV as :class:`SweepResults` (numbers as numbers, empty cells as None).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> csv = pathlib.Path(tempfile.mkdtemp()) / "fig3.csv"
+    >>> _ = csv.write_text("key,bond,escape_velocity\\na,500,0.1537\\nb,5000,0.5872\\n")
+    >>> rows = read_sweep(csv)
+    >>> len(rows), rows.rows[1]["escape_velocity"]
+    (2, 0.5872)
+    """
     path = Path(path)
     with path.open(newline="") as fh:
         rows = [{k: (None if v == "" else _number(v)) for k, v in row.items()}

@@ -286,7 +286,15 @@ def laws_why_not(model) -> str | None:
 
 
 def why_not(model, record: bool = False, progress=None) -> str | None:
-    """Why ``model`` cannot run on the compiled fixed-step path (None: it can)."""
+    """Why ``model`` cannot run on the compiled fixed-step path (None: it can).
+
+    Examples
+    --------
+    >>> from granucoh import Scene
+    >>> from granucoh.integrators.compiled import why_not
+    >>> why_not(Scene.paper("wall", "sjkr", 500.0, v0=0.16).model()) is None  # it may
+    True
+    """
     if record:
         return "a recorded run (trajectory) runs on NumPy"
     if progress is not None:

@@ -111,6 +111,14 @@ class BodySpec:
     equilibrium overlap of the contact ``bond``; ``velocity`` in units of the searched
     speed (default: its host's, else at rest); ``spin`` (rad/s). ``fixed``: held at the
     origin (the impulsive scene's carrier).
+
+    Examples
+    --------
+    >>> from granucoh.scenes.bodies import BodySpec
+    >>> carrier = BodySpec("carrier", like="carrier", position=(0, 0, 100e-6))
+    >>> api = BodySpec("api", on="carrier", theta=0.0, bond="bond")  # at its equator
+    >>> api.on, carrier.radius is None  # the radius defaults to the scene's carrier's
+    ('carrier', True)
     """
 
     name: str = attrs.field(converter=_name)
@@ -178,7 +186,15 @@ class ContactSpec:
     ``pull_off_force`` (N), and ``law_options`` (or a built law, which has them);
     ``coefficients``: the pair's own
     restitution, static_friction, rolling_friction; ``bonded``: the contact starts bonded
-    (default: where it has a cohesion law)."""
+    (default: where it has a cohesion law).
+
+    Examples
+    --------
+    >>> from granucoh.scenes.bodies import ContactSpec
+    >>> bond = ContactSpec("bond", ("api", "carrier"), law="sjkr", strength={"bond": 500.0})
+    >>> bond.starts_bonded, ContactSpec("carrier_wall", ("carrier", "wall")).starts_bonded
+    (True, False)
+    """
 
     name: str = attrs.field(validator=attrs.validators.instance_of(str))
     between: tuple = attrs.field(converter=tuple)
@@ -256,7 +272,15 @@ class StopSpec:
     ``time``: the run ends at this time (s) at the latest. ``event``: what the searched
     speed is called — ``"escape"`` (a body
     detaches: the escape velocity) or ``"sticking"`` (a sphere leaves the wall it would
-    stick to: the sticking velocity, Thornton & Ning's)."""
+    stick to: the sticking velocity, Thornton & Ning's).
+
+    Examples
+    --------
+    >>> from granucoh.scenes.bodies import StopSpec
+    >>> rule = StopSpec(detach=("bond",), after="carrier_wall").rule()
+    >>> rule.mode, rule.watch
+    ('first', 1.0)
+    """
 
     detach: tuple = attrs.field(default=(), converter=tuple)
     after: str | None = None
@@ -283,7 +307,21 @@ class StopSpec:
 
 @attrs.frozen
 class Layout:
-    """Bodies, contacts and a stop rule: what :mod:`granucoh.scenes.bodies` builds."""
+    """Bodies, contacts and a stop rule: what :mod:`granucoh.scenes.bodies` builds.
+
+    Examples
+    --------
+    >>> from granucoh import FixedStep, Scene
+    >>> from granucoh.scenes.bodies import BodySpec, ContactSpec, Layout, StopSpec
+    >>> sphere = Layout(
+    ...     bodies=[BodySpec("sphere", position=(0, 0, 5e-6), velocity=(0, 0, -1))],
+    ...     contacts=[ContactSpec("sphere_wall", ("sphere", "wall"), law="jkr",
+    ...                           strength={"surface_energy": 8.58375e-5})],
+    ...     stop=StopSpec(rebound="sphere", watch=4.0))
+    >>> run = FixedStep().run(Scene.bodies(sphere, v0=0.01).model())  # above v_s = 0.0066
+    >>> str(run.reason)
+    'detached'
+    """
 
     bodies: tuple = attrs.field(converter=tuple)
     contacts: tuple = attrs.field(converter=tuple)
@@ -854,7 +892,15 @@ def scene_from_table(data: dict, source: str = "<string>"):
 
 
 def load(path):
-    """(the Scene, the [search] table) of the bodies scene file at ``path``."""
+    """(the Scene, the [search] table) of the bodies scene file at ``path``.
+
+    Examples
+    --------
+    >>> from granucoh.scenes import bodies
+    >>> scene, search = bodies.load("examples/scenes/sphere_jkr.toml")  # from the source tree
+    >>> scene.kind, [b.name for b in scene.layout.bodies]
+    ('bodies', ['sphere'])
+    """
     from ..core._toml import parse, read_text
 
     return scene_from_table(parse(read_text(path), str(path)), str(path))

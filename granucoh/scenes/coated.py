@@ -55,7 +55,16 @@ def lattice(n: int, lowest: float = 1.0) -> list[tuple[float, float]]:
     """(theta below the equator, azimuth phi) (rad) of ``n`` points on a Fibonacci lattice
     (González 2010, Math. Geosci. 42:49) over the zone of heights z in [-lowest, 1] of the
     unit sphere: z_k = 1 - (1 + lowest)(2k + 1)/(2n), azimuths k times the golden angle, so
-    that every point covers about the same area (``lowest`` = 1: the whole sphere)."""
+    that every point covers about the same area (``lowest`` = 1: the whole sphere).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from granucoh.scenes.coated import lattice
+    >>> places = lattice(100)  # (theta, phi) of 100 APIs, uniform by area
+    >>> len(places), bool(np.all(np.abs([t for t, _ in places]) <= np.pi / 2))
+    (100, True)
+    """
     out = []
     for k in range(n):
         z = 1.0 - (1.0 + lowest) * (2.0 * k + 1.0) / (2.0 * n)

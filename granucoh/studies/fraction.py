@@ -265,13 +265,30 @@ def _check_settings(s: dict, source: str) -> None:
 
 
 def load(path, overrides: dict | None = None) -> FractionSpec:
+    """The fraction file at ``path`` (the module notes give its format), checked;
+    ``overrides`` replace its [fraction] settings.
+
+    Examples
+    --------
+    >>> from granucoh.studies import fraction
+    >>> spec = fraction.load("examples/scenes/inhaler.toml")  # from the source tree
+    >>> spec.settings["law"], spec.settings["method"]
+    ('jkr', 'dem')
+    """
     from ..core._toml import read_text
 
     return parse(read_text(path, "fraction file"), str(path), overrides)
 
 
 def wilson_interval(detached: int, n: int, confidence: float) -> tuple[float, float]:
-    """The Wilson score interval of a binomial proportion (Wilson 1927)."""
+    """The Wilson score interval of a binomial proportion (Wilson 1927).
+
+    Examples
+    --------
+    >>> from granucoh.studies.fraction import wilson_interval
+    >>> [round(x, 4) for x in wilson_interval(90, 100, 0.95)]  # 90 of 100 detached
+    [0.8256, 0.9448]
+    """
     from scipy.stats import norm
 
     z = float(norm.ppf(0.5 + confidence / 2))
@@ -682,7 +699,16 @@ def _analytic_level(spec: FractionSpec, key, level, rng, check_rng, progress) ->
 def run(spec: FractionSpec, progress=None, report=None) -> dict:
     """The detached fraction per level (see the module notes); ``progress(step)`` after
     each batch of runs or chunk of samples and each check, ``report(line)`` with the time
-    estimate after a level's first DEM batch."""
+    estimate after a level's first DEM batch.
+
+    Examples
+    --------
+    >>> from granucoh.studies import fraction
+    >>> spec = fraction.load("examples/scenes/inhaler.toml",
+    ...                      {"method": "analytic", "samples": 1000, "check": 0})
+    >>> [round(level["fraction"], 2) for level in fraction.run(spec)["levels"]]  # shortcut
+    [1.0, 0.97, 0.77]
+    """
     st = spec.settings
     key, values = spec.levels()
     out = []

@@ -36,6 +36,13 @@ def ordered_mixture(n_api: int = 100, velocities=None, bond: float = 50_000.0,
     """Detached fraction of an ordered mixture against impact velocity, with A58 beside it.
 
     Defaults are Fig. A4's: Bo = 50,000, R_C = 50 um, R_API = 2.5 um (SJKR, with CDT).
+
+    Examples
+    --------
+    >>> from granucoh.studies.mixture import ordered_mixture
+    >>> r = ordered_mixture(n_api=8, n_velocities=3)  # 8 APIs, 3 speeds, by DEM
+    >>> r["detached_fraction"], [round(x, 2) for x in r["a58"]]  # DEM, and Eq. A58
+    ([0.0, 0.75, 1.0], [0.0, 0.77, 1.0])
     """
     theta = hemisphere_angles(n_api)
     base = Scene.paper("impulsive", law, bond, v0=1.0, theta=theta[None, :], rolling=rolling,
@@ -110,6 +117,13 @@ def repeated_impacts(impacts, n_api: int = 200, law: str = "sjkr", bond: float =
     do not touch one another) and by the analytic extension (:mod:`granucoh.impact`). An
     API in the cap under the contact point, where it would start inside the wall, is
     pressed between carrier and wall and counted as staying, by both.
+
+    Examples
+    --------
+    >>> from granucoh.studies.mixture import repeated_impacts
+    >>> r = repeated_impacts([(0.5, 0.0, (0, 0, 0))] * 2, n_api=50, dem=False)
+    >>> [i["attached_analytic"] for i in r["impacts"]][:1]  # after the first impact
+    [0.04]
     """
     from scipy.spatial.transform import Rotation
 

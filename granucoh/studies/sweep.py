@@ -320,7 +320,15 @@ def _flatten(table: dict, prefix: str = "") -> dict:
 
 
 def load_scene_file(path, kernel: str | None = None) -> SceneFile:
-    """Read and validate a scene file (TOML); ``kernel`` replaces its [search] kernel."""
+    """Read and validate a scene file (TOML); ``kernel`` replaces its [search] kernel.
+
+    Examples
+    --------
+    >>> from granucoh.studies.sweep import load_scene_file
+    >>> spec = load_scene_file("examples/scenes/fig3_sweep.toml")  # from the source tree
+    >>> type(spec).__name__
+    'SceneFile'
+    """
     from ..core._toml import read_text
 
     p = Path(path)
@@ -747,6 +755,25 @@ def run_sweep(spec: SceneFile, out, workers: int = 1, scheduler: str | None = No
     batch : bool
         Run the points that can share a search as one batched search each
         (:func:`batch_groups`: same numbers as alone, tested); False: every point alone.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from granucoh.core.results import read_sweep
+    >>> from granucoh.studies.sweep import load_scene_file, run_sweep
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "two.toml").write_text('''
+    ... [scene]
+    ... law = "sjkr"
+    ... [search]
+    ... accuracy = 0.05
+    ... [sweep]
+    ... bond = [500.0, 5000.0]
+    ... ''')
+    >>> summary = run_sweep(load_scene_file(folder / "two.toml"), folder / "two.csv",
+    ...                     progress=False)
+    >>> summary["computed"], len(read_sweep(folder / "two.csv"))
+    (2, 2)
     """
     require_count("workers", workers)
     out = Path(out)

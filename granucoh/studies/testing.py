@@ -49,7 +49,18 @@ __all__ = [
 
 
 def bond_numbers(min_value: float = 1.0, max_value: float = 1.0e6):
-    """Bond numbers, log-uniform in [min_value, max_value]."""
+    """Bond numbers, log-uniform in [min_value, max_value].
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from granucoh.studies import testing
+    >>> @settings(max_examples=5)
+    ... @given(testing.bond_numbers())
+    ... def test_range(bond):
+    ...     assert 1.0 <= bond <= 1e6
+    >>> test_range()
+    """
     return st.floats(math.log10(min_value), math.log10(max_value)).map(lambda x: 10.0**x)
 
 
@@ -68,7 +79,18 @@ def materials():
 
 
 def pairs(api_radius=(0.5e-6, 20e-6), carrier_radius=(20e-6, 500e-6)):
-    """API–carrier pairs: API radius 0.5–20 um, carrier 20–500 um, one material each."""
+    """API–carrier pairs: API radius 0.5–20 um, carrier 20–500 um, one material each.
+
+    Examples
+    --------
+    >>> from hypothesis import given, settings
+    >>> from granucoh.studies import testing
+    >>> @settings(max_examples=5)
+    ... @given(testing.pairs())
+    ... def test_r_star(pair):
+    ...     assert pair.effective_radius < pair.first.radius
+    >>> test_r_star()
+    """
     return st.builds(
         lambda ra, rc, m1, m2: Pair(Particle(ra, m1), Particle(rc, m2),
                                     restitution=1.0, static_friction=0.45, rolling_friction=0.3),
@@ -257,6 +279,13 @@ def check_cohesion_law(law: CohesionLaw, pair: Pair, rtol: float = 1e-8) -> None
     potential consistency, vectorisation, finiteness over the declared range and
     continuity where the law claims it. Each raises AssertionError saying what
     is wrong.
+
+    Examples
+    --------
+    >>> from granucoh import Sjkr, paper_pair
+    >>> from granucoh.studies import testing
+    >>> pair = paper_pair()
+    >>> testing.check_cohesion_law(Sjkr.from_bond(500, pair), pair)  # silent when it conforms
     """
     assert law.replaces_elastic or not law.has_hysteresis, (
         f"{law.name!r} declares hysteresis but is additive (replaces_elastic False): its "
@@ -305,6 +334,12 @@ def check_contact_law(law: ContactLaw, pair: Pair, restitution: float = 0.7) -> 
     contact whose potential's derivative is the force and whose derivative is the
     normal stiffness (central differences, 1e-5); damping coefficients >= 0 and
     zero at e = 1; tangential stiffness >= 0; the Coulomb-cap force >= 0.
+
+    Examples
+    --------
+    >>> from granucoh import HertzMindlin, paper_pair
+    >>> from granucoh.studies import testing
+    >>> testing.check_contact_law(HertzMindlin(), paper_pair())  # silent when the law conforms; raises naming what fails
     """
     name = f"{law.name}"
     r = float(pair.effective_radius)
@@ -354,6 +389,12 @@ def check_rolling_law(law: RollingResistance, pair: Pair, rolling_friction: floa
     finite, >= 0, vectorised and grows with the normal force. Spring laws:
     stiffness, full-mobilisation limit and dashpot are finite, >= 0 and
     vectorised, and the limit grows with the normal force.
+
+    Examples
+    --------
+    >>> from granucoh import ConstantDirectionalTorque, paper_pair
+    >>> from granucoh.studies import testing
+    >>> testing.check_rolling_law(ConstantDirectionalTorque(), paper_pair())  # silent when the law conforms; raises naming what fails
     """
     force = np.geomspace(1e-12, 1e-6, 7)
     style = getattr(law, "style", "direct")
@@ -434,6 +475,14 @@ def check_law_in_scenes(contact: ContactLaw | None = None, cohesion: CohesionLaw
     The runs take ``kernel="auto"``: the same numbers on either path (:func:`check_law_compiles`
     checks that for the law).
     Returns the detachment times by (scene, integrator, space).
+
+    Examples
+    --------
+    >>> from granucoh import Sjkr, paper_pair
+    >>> from granucoh.studies import testing
+    >>> times = testing.check_law_in_scenes(cohesion=Sjkr.from_bond(500, paper_pair()))
+    >>> len(times)  # detachment times (s; -1: stayed) of its runs in both integrators, 2-D, 3-D
+    18
     """
     from ..integrators import EventDriven, FixedStep
     from ..core.materials import Particle
@@ -481,6 +530,13 @@ def check_law_compiles(contact: ContactLaw | None = None,
     "compiled", or the reason the check could not run (numba not installed) — call it only
     for a law meant to compile; it compiles a kernel the first time (seconds, once per
     install).
+
+    Examples
+    --------
+    >>> from granucoh import Sjkr, paper_pair
+    >>> from granucoh.studies import testing
+    >>> testing.check_law_compiles(cohesion=Sjkr.from_bond(500, paper_pair()))
+    'compiled'
     """
     from ..integrators import FixedStep, compiled
     from ..laws import ConstantDirectionalTorque, HertzMindlin, Sjkr

@@ -44,7 +44,15 @@ def body_materials(material: Material | None = None, materials: dict | None = No
     """Each body's material: ``material`` (default the paper's Table 1, shared by all
     three bodies) with that body's own values from ``materials``, ``{body: {key: value}}``
     (bodies and keys :data:`granucoh.core.materials.BODY_KEYS`; ``youngs_modulus = inf`` for a
-    rigid wall) or ``{body: Material}``."""
+    rigid wall) or ``{body: Material}``.
+
+    Examples
+    --------
+    >>> from granucoh import api
+    >>> mats = api.body_materials(materials={"wall": {"youngs_modulus": 2e11}})
+    >>> mats["wall"].youngs_modulus, mats["api"].youngs_modulus  # a steel wall, Table 1 else
+    (200000000000.0, 5000000.0)
+    """
     base = material or Material()
     given = materials or {}
     if not isinstance(given, dict):
