@@ -30,8 +30,8 @@ from __future__ import annotations
 
 import contextlib
 import contextvars
-import math
 import importlib.util
+import math
 import os
 import threading
 import warnings
