@@ -75,7 +75,7 @@ def test_mode_all_needs_bonds_and_runs_the_same_on_both_paths():
         StopSpec((), "carrier_wall", mode="all")
     with pytest.raises(ValueError, match="mode must be one of"):
         StopSpec(("b",), mode="every")
-    for mode in ("all", "first"):  # at a speed where the APIs come off one after the other
+    for mode in ("all",):  # (mode first over several bonds: tests/test_head_on.py's paths)
         model = Scene.bodies(two_apis(mode), v0=np.array([0.05, 0.5, 2.0])).model()
         assert compiled.structure_why_not(model) is None
         numpy_run = FixedStep(kernel="numpy").run(model)

@@ -48,9 +48,11 @@ def test_table3_study(tmp_path, monkeypatch, capsys):
 @pytest.mark.parametrize("name", ["05_table2.py", "06_table4.py", "07_fig2.py", "08_fig3.py",
                                   "09_fig7.py", "10_fig10.py", "11_fig11.py", "12_figA2.py",
                                   "13_figA4.py", "14_table3_png.py", "15_wall_modulus.py",
-                                  "17_detachment_map.py", "20_validation.py",
-                                  pytest.param("19_fraction.py", marks=pytest.mark.slow)])
+                                  "17_detachment_map.py",
+                                  pytest.param("19_fraction.py", marks=pytest.mark.slow),
+                                  pytest.param("20_validation.py", marks=pytest.mark.slow)])
 def test_gallery_example_scripts(name, tmp_path, monkeypatch, capsys):
-    # 19_fraction.py: about 30,000 DEM runs (40 s)
+    # 19_fraction.py: about 30,000 DEM runs (40 s); 20_validation.py: the real LIGGGHTS and
+    # LAMMPS bisected (30 s; tests/test_export.py bisects one set-up in the default run)
     out = run_example(name, tmp_path, monkeypatch, capsys).split()
     assert out and all(Path(p).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in out)

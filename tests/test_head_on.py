@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import math
 
+import attrs
 import numpy as np
 import pytest
 
@@ -60,6 +61,14 @@ def test_head_on_on_every_path():
     assert np.array_equal(numpy_.escape_velocity, fast.escape_velocity)
     assert numpy_.met.all()
     assert scene.element((1,)).model().scales.overlaps["api_api"] is not None
+    # one run at a speed where the first bond breaks: the same event and every bond's break
+    model = attrs.evolve(scene, v0=1.2 * numpy_.escape_velocity).model()
+    runs = [FixedStep(kernel=k).run(model) for k in ("numpy", "compiled")]
+    assert runs[1].integrator["kernel"] == "compiled" and runs[0].detached.all()
+    assert np.array_equal(runs[0].detach_time, runs[1].detach_time)
+    for role, bond in runs[0].bonds.items():
+        for key in ("broken", "break_time"):
+            assert np.array_equal(bond[key], runs[1].bonds[role][key], equal_nan=True)
 
 
 def test_head_on_from_the_command_line(capsys):
