@@ -419,19 +419,19 @@ def _limits(model, members, max_steps, dt, treatment):
 
 def _out(system, members: int, fill=np.nan) -> np.ndarray:
     """A kernel's outcome rows: the member's six columns, then two per tracked bond."""
-    from ..jit.kernels import OUT_COLUMNS, tracked
+    from ..jit.kernels import OUT_COLUMNS
 
-    return np.full((members, OUT_COLUMNS + 2 * len(tracked(system))), fill)
+    return np.full((members, OUT_COLUMNS + 2 * len(system.tracked)), fill)
 
 
 def _bonds(system, out, shape) -> dict:
     """RunResult.bonds from a kernel's outcome rows (the driver's: per bond by role)."""
-    from ..jit.kernels import OUT_COLUMNS, tracked
+    from ..jit.kernels import OUT_COLUMNS
 
     return {system.contacts[n].role: {
         "broken": (out[:, OUT_COLUMNS + 2 * k] == 1.0).reshape(shape),
         "break_time": out[:, OUT_COLUMNS + 2 * k + 1].reshape(shape)}
-        for k, n in enumerate(tracked(system))}
+        for k, n in enumerate(system.tracked)}
 
 
 _POOL: dict = {}

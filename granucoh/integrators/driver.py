@@ -135,7 +135,7 @@ class Outcome:
             self.wall_break = [np.broadcast_to(system.contacts[n].model.normal.break_overlap(),
                                                shape).astype(float) for n in walls]
         # every bond (a contact keeping a bond flag): whether and when it first broke
-        self.tracked = tuple(n for n, c in enumerate(system.contacts) if c.model.track_bond)
+        self.tracked = system.tracked
         self.roles = tuple(system.contacts[n].role for n in self.tracked)
         self.tracked_break = [np.broadcast_to(system.contacts[n].model.normal.break_overlap(),
                                               shape).astype(float) for n in self.tracked]

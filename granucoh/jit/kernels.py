@@ -28,12 +28,12 @@ from ..model import constraints, geometry
 from .evaluate import Evaluator, prune
 from .values import Dyn, Path, Record, Seq, Static, constant
 
-__all__ = ["Generated", "fixed_step", "REASONS", "STATUS", "tracked", "OUT_COLUMNS"]
+__all__ = ["Generated", "fixed_step", "REASONS", "STATUS", "OUT_COLUMNS"]
 
 #: the ``reason`` column of a member's outcome: 0 none, then these (the driver's STOP_REASONS)
 REASONS = ("", "detached", "watch", "timeout", "time")
 #: a member's outcome: reason, detach time, leave time, end time, steps, status; then two
-#: columns per tracked bond (:func:`tracked`): broken (1 or 0) and its break time
+#: columns per tracked bond (``System.tracked``): broken (1 or 0) and its break time
 OUT_COLUMNS = 6
 #: the ``status`` column: 0 ok, then these
 STATUS = ("ok", "not_finite", "too_many_steps", "not_converged")
@@ -643,17 +643,12 @@ def _indent(lines, depth: int = 1) -> list[str]:
 
 
 # --- the member loop -------------------------------------------------------------------------
-def tracked(system) -> list[int]:
-    """The contacts whose bonds a run reports (the driver's ``Outcome.tracked``)."""
-    return [n for n, c in enumerate(system.contacts) if c.model.track_bond]
-
-
 def _stop_rule(t: _Template) -> tuple[list[str], list[str], list[str]]:
     """(set-up, source lines after the first evaluation, source lines after every step): the
     driver's stop rule for one member (``Outcome.update``: every bond's break, a rebound,
     the detach bonds' event, the watch, the limits), with its own interpolation formulas."""
     system, stop = t.system, t.model.stop
-    bonds = tracked(system)
+    bonds = system.tracked
     detach = [system.index(role) for role in stop.detach_roles]
     watched = system.index(stop.watch_after) if stop.watch_after else None
     start = [f"prev_overlap{n} = d{n}" for n in bonds]
@@ -677,13 +672,9 @@ def _stop_rule(t: _Template) -> tuple[list[str], list[str], list[str]]:
                  "    end = time", "    break"]
     if watched is not None:
         start += [f"prev_touch = d{watched}", f"was_on = on{watched}"]
-        code = []
-        t.ev.reset(code)
-        frac = t.ev.assign(t.ev.invoke(driver.leave_fraction, var("prev_touch"),
-                                       var(f"d{watched}")))
-        lines = [ast.unparse(ast.fix_missing_locations(s)) for s in code]
+        lines, frac = _inlined(t, driver.leave_fraction, var("prev_touch"), var(f"d{watched}"))
         each += [f"if was_on and not on{watched} and math.isnan(leave):", *_indent(lines),
-                 f"    leave = time0 + {ast.unparse(frac.expr)} * (time - time0)",
+                 f"    leave = time0 + {frac} * (time - time0)",
                  "    t_stop = leave + watch * tau",
                  f"prev_touch = d{watched}", f"was_on = on{watched}"]
     each += [f"prev_overlap{n} = d{n}" for n in bonds]
@@ -707,7 +698,7 @@ def _rebound_rule(t: _Template, body: str) -> tuple[list[str], list[str], list[s
     system = t.system
     walls = _wall_contacts(system, body)
     row = system.slot[system.body_index(body)]
-    bonded = {n: any(f[0] == "bonded" for f in t.history[n]) for n in walls}
+    bonded = {n: system.contacts[n].model.track_bond for n in walls}  # it keeps a flag
     setup = ["touched = False", *(f"wall_end{n} = np.nan" for n in walls)]
     start = [*(f"prev_wall{n} = d{n}" for n in walls),
              *(f"prev_wb{n} = h{n}_bonded" for n in walls if bonded[n])]
@@ -717,12 +708,8 @@ def _rebound_rule(t: _Template, body: str) -> tuple[list[str], list[str], list[s
             lines, frac = _detach_fraction(t, n, f"prev_wall{n}")
             ended = f"prev_wb{n} and not h{n}_bonded"
         else:
-            code = []
-            t.ev.reset(code)
-            value = t.ev.assign(t.ev.invoke(driver.leave_fraction, var(f"prev_wall{n}"),
-                                            var(f"d{n}")))
-            lines = [ast.unparse(ast.fix_missing_locations(s)) for s in code]
-            frac, ended = ast.unparse(value.expr), f"prev_wall{n} > 0 and d{n} <= 0"
+            lines, frac = _inlined(t, driver.leave_fraction, var(f"prev_wall{n}"), var(f"d{n}"))
+            ended = f"prev_wall{n} > 0 and d{n} <= 0"
         each += [f"if {ended}:", *_indent(lines),
                  f"    wall_end{n} = time0 + {frac} * (time - time0)"]
     on = " or ".join(f"on{n}" for n in walls) or "False"
@@ -738,15 +725,21 @@ def _rebound_rule(t: _Template, body: str) -> tuple[list[str], list[str], list[s
     return setup, start, each
 
 
+def _inlined(t: _Template, function, *args) -> tuple[list[str], str]:
+    """(source lines, expression) of one of the driver's interpolations, ``function`` of
+    ``args``, written out by the evaluator."""
+    code = []
+    t.ev.reset(code)
+    value = t.ev.assign(t.ev.invoke(function, *args))
+    return [ast.unparse(ast.fix_missing_locations(s)) for s in code], ast.unparse(value.expr)
+
+
 def _detach_fraction(t: _Template, d: int, previous: str) -> tuple[list[str], str]:
     """(source lines, expression) of the driver's interpolation of where in the step
     contact ``d``'s bond broke, from the overlap ``previous`` before the step."""
     ev = t.ev
     brk = ev.method(ev.get(ev.get(t.contacts[d], "model"), "normal"), "break_overlap")
-    code = []
-    ev.reset(code)
-    frac = ev.assign(ev.invoke(driver.detach_fraction, var(previous), var(f"d{d}"), brk))
-    return [ast.unparse(ast.fix_missing_locations(s)) for s in code], ast.unparse(frac.expr)
+    return _inlined(t, driver.detach_fraction, var(previous), var(f"d{d}"), brk)
 
 
 def _state_lines(t: _Template) -> list[str]:
@@ -837,7 +830,7 @@ def fixed_step(model) -> Generated:
             f"if not ({finite}):", "    status = 1", "    end = time", "    break", *each]
     out = ["OUT[m, 0] = reason", "OUT[m, 1] = detach_time", "OUT[m, 2] = leave",
            "OUT[m, 3] = end", "OUT[m, 4] = steps", "OUT[m, 5] = status"]
-    for k, n in enumerate(tracked(t.system)):
+    for k, n in enumerate(t.system.tracked):
         out += [f"OUT[m, {OUT_COLUMNS + 2 * k}] = 1.0 if broken{n} else 0.0",
                 f"OUT[m, {OUT_COLUMNS + 2 * k + 1}] = brk{n}"]
     lines = [*HEADER, *_imports(t), *consts, "", "",

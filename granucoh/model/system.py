@@ -151,6 +151,11 @@ class System:
         return _per_body([self.bodies[i].inertia for i in self.free], self.batch_shape)
 
     @functools.cached_property
+    def tracked(self) -> tuple[int, ...]:
+        """Indices of the contacts that keep a bond flag: the bonds a run reports."""
+        return tuple(n for n, c in enumerate(self.contacts) if c.model.track_bond)
+
+    @functools.cached_property
     def _roles(self) -> dict[str, int]:
         out: dict[str, int] = {}
         for n, c in enumerate(self.contacts):
