@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 from granucoh.laws import HertzMindlin
+from granucoh.scenes.base import hertz_impact_time
 from granucoh.studies import validation
 from granucoh.cli import main
 from granucoh.integrators import FixedStep
@@ -398,15 +399,6 @@ def test_two_spheres_meeting_head_on_follow_hertz_theory_from_a_scene_file(tmp_p
 
 # --- Chung & Ooi (2011): Tests 5 and 6, the partial-slip range -------------------------------
 
-def validation_scene(sphere, wall, spin, contact=None):
-    from granucoh.laws import HertzMindlin, NoCohesion, NoRollingResistance
-    from granucoh.scene import Scene
-
-    return Scene("sphere", NoCohesion(), v0=validation.CHUNG_OOI_T6_NORMAL_SPEED, api=sphere,
-                 wall=wall, rolling=NoRollingResistance(), spin=spin,
-                 contact=contact or HertzMindlin())
-
-
 def _curve(points):
     return np.array([p[0] for p in points]), np.array([p[1] for p in points])
 
@@ -464,15 +456,15 @@ def test_chung_ooi_test6_backspin_in_gross_sliding_and_why_granucoh_differs():
     assert beta_pub[sliding_b] == pytest.approx(-(1 - x_b[sliding_b]), abs=0.03)
     assert angle_pub[sliding_a] == pytest.approx(
         (x_a[sliding_a] - 3.5 * mu * (1 + e)) / e, rel=0.02)
-    sphere = validation.Particle(validation.CHUNG_OOI_T6_RADIUS, m)
-    rigid = validation.Wall(attrs.evolve(m, youngs_modulus=math.inf))
+    radius = validation.CHUNG_OOI_T6_RADIUS
     slip = np.array([0.6, 0.9, 1.22])  # m/s: 7/2 mu (1 + e) v_n = 0.42 m/s, sliding throughout
     ratios = {}
     for contact in (None, _NoTangentialDashpot()):
-        scene = validation_scene(sphere, rigid, spin=(0.0, -slip / sphere.radius, 0.0),
-                                 contact=contact)
-        run = FixedStep(dt=validation._contact_time(sphere, vn) / 400, record_every=1).run(
-            scene.model(), record=True)
+        scene = validation.sphere_scene(m, radius, vn, spin=(0.0, -slip / radius, 0.0),
+                                        contact=contact)
+        sphere = scene.api
+        run = FixedStep(dt=hertz_impact_time(scene.api_wall_pair(), vn) / 400,
+                        record_every=1).run(scene.model(), record=True)
         tr = run.trajectory
         normal = np.trapezoid(np.asarray(tr.normal_force["sphere-wall"]), tr.time, axis=0)
         absolute = np.trapezoid(np.abs(tr.normal_force["sphere-wall"]), tr.time, axis=0)

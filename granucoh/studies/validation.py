@@ -34,7 +34,8 @@ from ..core.materials import Material, Particle, Wall
 
 __all__ = ["jkr_sticking_velocity", "jkr_rebound_coefficient", "CHUNG_OOI_MATERIAL",
            "CHUNG_OOI_RADIUS", "CHUNG_OOI_SPEED", "CHUNG_OOI_ET", "CHUNG_OOI_SPIN",
-           "chung_ooi_rebound", "sphere_rebound", "chung_ooi_test5", "chung_ooi_test6"]
+           "chung_ooi_rebound", "sphere_scene", "sphere_rebound", "chung_ooi_test5",
+           "chung_ooi_test6"]
 
 
 def jkr_sticking_velocity(radius: float, mass: float, effective_modulus: float,
@@ -93,25 +94,41 @@ CHUNG_OOI_SPIN = ((4.951, 19.27), (10.079, 213.00), (14.970, 377.83), (19.941, 5
                   (85.030, 63.15))
 
 
+def sphere_scene(material: Material, radius: float, v0, alpha=0.0, spin=(0.0, 0.0, 0.0),
+                 contact=None):
+    """The sphere scene of the Chung & Ooi tests: a sphere of ``material`` and ``radius`` at
+    ``v0`` and incidence ``alpha`` (rad), spinning at ``spin`` (rad/s), on a rigid plane of
+    the same friction; no cohesion or rolling resistance; ``contact`` a contact law other
+    than Hertz–Mindlin."""
+    from ..laws import HertzMindlin, NoCohesion, NoRollingResistance
+    from ..scene import Scene
+
+    rigid = Wall(attrs.evolve(material, youngs_modulus=math.inf))
+    return Scene("sphere", NoCohesion(), v0=v0, alpha=alpha, api=Particle(radius, material),
+                 wall=rigid, rolling=NoRollingResistance(), spin=spin,
+                 contact=contact or HertzMindlin())
+
+
+def _rebound(scene, integrator):
+    """(v_x', v_z', omega') of ``scene``'s sphere after its rebound: the last recorded sample,
+    the contact having just ended."""
+    run = integrator.run(scene.model(), record=True)
+    if not np.all(run.reason == "detached"):
+        raise RuntimeError("a Chung & Ooi impact did not end in a rebound; reasons: "
+                           f"{sorted(set(np.asarray(run.reason).ravel().tolist()))}")
+    tr = run.trajectory
+    return tr.vx[-1, ..., 0], tr.vz[-1, ..., 0], tr.omega[-1, ..., 0]
+
+
 def chung_ooi_rebound(angles_deg, integrator=None):
     """(v_x', v_z', omega') after the rebound of Chung & Ooi's Test 4 at incident angles
     ``angles_deg`` (one batched run of the sphere scene, no cohesion or rolling resistance;
     default a fixed step of 3e-8 s, about 200 steps a contact)."""
     from ..integrators import FixedStep
-    from ..laws import NoCohesion, NoRollingResistance
-    from ..scene import Scene
 
-    sphere = Particle(CHUNG_OOI_RADIUS, CHUNG_OOI_MATERIAL)
-    rigid = Wall(attrs.evolve(CHUNG_OOI_MATERIAL, youngs_modulus=math.inf))
-    scene = Scene("sphere", NoCohesion(), v0=CHUNG_OOI_SPEED,
-                  alpha=np.radians(np.asarray(angles_deg, dtype=float)), api=sphere,
-                  wall=rigid, rolling=NoRollingResistance())
-    run = (integrator or FixedStep(dt=3e-8, record_every=50)).run(scene.model(), record=True)
-    if not np.all(run.reason == "detached"):
-        raise RuntimeError("a Chung & Ooi impact did not end in a rebound; reasons: "
-                           f"{sorted(set(np.asarray(run.reason).ravel().tolist()))}")
-    tr = run.trajectory  # the last sample is the rebound: the contact has just ended
-    return tr.vx[-1, ..., 0], tr.vz[-1, ..., 0], tr.omega[-1, ..., 0]
+    scene = sphere_scene(CHUNG_OOI_MATERIAL, CHUNG_OOI_RADIUS, CHUNG_OOI_SPEED,
+                         np.radians(np.asarray(angles_deg, dtype=float)))
+    return _rebound(scene, integrator or FixedStep(dt=3e-8, record_every=50))
 
 
 # --- Chung & Ooi's Tests 5 and 6: the partial-slip range, against their published curves ---
@@ -211,13 +228,6 @@ CHUNG_OOI_T6_OTHERS = {
 }
 
 
-def _contact_time(particle: Particle, normal_speed: float) -> float:
-    """Hertz's contact time of a sphere on a rigid plane (Johnson 1985, Eq. 11.24)."""
-    m = particle.material
-    e_star = m.youngs_modulus / (1.0 - m.poisson_ratio**2)
-    return 2.868 * (particle.mass**2 / (particle.radius * e_star**2 * normal_speed)) ** 0.2
-
-
 def sphere_rebound(material: Material, radius: float, normal_speed: float, slip, spin_slip=0.0,
                    steps: int = 400):
     """(the contact point's tangential speed after, the normal speed after, ω' R) of a sphere
@@ -228,23 +238,14 @@ def sphere_rebound(material: Material, radius: float, normal_speed: float, slip,
     positive for the spin that rolls the sphere along +x. One batched run of the sphere scene
     without cohesion or rolling resistance at ``steps`` fixed steps per Hertz contact time."""
     from ..integrators import FixedStep
-    from ..laws import NoCohesion, NoRollingResistance
-    from ..scene import Scene
+    from ..scenes.base import hertz_impact_time
 
     slip, spin_slip = np.broadcast_arrays(np.asarray(slip, float), np.asarray(spin_slip, float))
-    sphere = Particle(radius, material)
-    rigid = Wall(attrs.evolve(material, youngs_modulus=math.inf))
     # planar: spin about y, the contact point (0, 0, -R) moves at v_x - omega_y R
-    scene = Scene("sphere", NoCohesion(), v0=np.hypot(slip, normal_speed),
-                  alpha=np.arctan2(slip, normal_speed), api=sphere, wall=rigid,
-                  rolling=NoRollingResistance(), spin=(0.0, -spin_slip / radius, 0.0))
-    dt = _contact_time(sphere, normal_speed) / steps
-    run = FixedStep(dt=dt, record_every=steps).run(scene.model(), record=True)
-    if not np.all(run.reason == "detached"):
-        raise RuntimeError("a Chung & Ooi impact did not end in a rebound; reasons: "
-                           f"{sorted(set(np.asarray(run.reason).ravel().tolist()))}")
-    tr = run.trajectory  # the last sample is the rebound: the contact has just ended
-    vx, vz, w = tr.vx[-1, ..., 0], tr.vz[-1, ..., 0], tr.omega[-1, ..., 0]
+    scene = sphere_scene(material, radius, np.hypot(slip, normal_speed),
+                         np.arctan2(slip, normal_speed), spin=(0.0, -spin_slip / radius, 0.0))
+    dt = hertz_impact_time(scene.api_wall_pair(), normal_speed) / steps
+    vx, vz, w = _rebound(scene, FixedStep(dt=dt, record_every=steps))
     return vx - w * radius, vz, w * radius
 
 
