@@ -11,17 +11,12 @@ import re
 import shutil
 import subprocess
 import sys
-import tempfile
-from pathlib import Path
 
-import attrs
 import pytest
 
 from granucoh.api import make_scene
-from granucoh.studies.escape import find_escape_velocity
-from granucoh.outputs.export import (MARK, deck_text, export_deck, program_escape_velocity,
-                                     read_outcome, run_deck)
-from granucoh.integrators import FixedStep
+from granucoh.outputs.export import (MARK, deck_text, escape_at_deck_step, program_detaches,
+                                     program_escape_velocity, read_outcome)
 
 
 def _scene(law, conventions="paper", **kw):
@@ -125,22 +120,6 @@ def _needs(code):
                               reason=f"{program} not installed: apt-get install {code}")
 
 
-def _escape_at_fixed_dt(scene, code):
-    # the auto step planned at 0.3 m/s, near these escape velocities (at the scene's
-    # default v0 = 1 m/s it would be finer than these searches need)
-    stepper = FixedStep(cdt="bare" if code == "liggghts" else "stick").resolved(
-        attrs.evolve(scene, v0=0.3).model())
-    res = find_escape_velocity(scene, integrator=stepper, estimate=False, accuracy=1e-4)
-    return float(res.escape_velocity), float(stepper.dt)
-
-
-def _program_detaches(scene, code, v0, dt):
-    with tempfile.TemporaryDirectory() as tmp:
-        path = Path(tmp) / f"in.{code}"
-        path.write_text(deck_text(attrs.evolve(scene, v0=v0), code, dt)[0])
-        return run_deck(path, code)
-
-
 CASES = [
     pytest.param("liggghts", dict(law="sjkr", conventions="liggghts"), marks=_needs("liggghts"),
                  id="liggghts-sjkr-lens"),
@@ -165,9 +144,9 @@ CASES = [
 @pytest.mark.parametrize("code, kwargs", CASES)
 def test_real_program_agrees_on_both_sides(code, kwargs):
     scene = _scene(kwargs.pop("law"), kwargs.pop("conventions", "paper"), **kwargs)
-    v, dt = _escape_at_fixed_dt(scene, code)
-    assert not _program_detaches(scene, code, 0.99 * v, dt)
-    assert _program_detaches(scene, code, 1.01 * v, dt)
+    v, dt = escape_at_deck_step(scene, code)
+    assert not program_detaches(scene, code, 0.99 * v, dt)
+    assert program_detaches(scene, code, 1.01 * v, dt)
 
 
 @_needs("lammps")
@@ -176,8 +155,8 @@ def test_lammps_tells_the_paper_break_apart():
     0.8 % higher, and LAMMPS already loses the API 0.4 % below it."""
     scene = _scene("jkr", "lammps", rolling="none")
     paper = _scene("jkr", rolling="none")
-    v, dt = _escape_at_fixed_dt(paper, "lammps")
-    assert _program_detaches(scene, "lammps", 0.996 * v, dt)
+    v, dt = escape_at_deck_step(paper, "lammps")
+    assert program_detaches(scene, "lammps", 0.996 * v, dt)
 
 
 @_needs("liggghts")
@@ -186,7 +165,7 @@ def test_the_real_programs_escape_velocity_by_bisection():
     paper's set-up at granucoh's step, bisected to 1e-4, brackets granucoh's to 0.03 %
     (measured: 0.001 %); a bracket that does not hold is reported, not searched."""
     scene = _scene("sjkr")
-    ours, dt = _escape_at_fixed_dt(scene, "liggghts")
+    ours, dt = escape_at_deck_step(scene, "liggghts")
     low, high = program_escape_velocity(scene, "liggghts", 0.99 * ours, 1.01 * ours, dt,
                                         rel=1e-4)
     assert high - low <= 1e-4 * high

@@ -59,7 +59,8 @@ import numpy as np
 from ..core.converters import jkr_to_lammps, sjkr_to_liggghts
 
 __all__ = ["CODES", "PROGRAMS", "export_deck", "deck_text", "run_deck", "read_outcome",
-           "run_steps", "program_escape_velocity"]
+           "run_steps", "deck_stepper", "escape_at_deck_step", "program_detaches",
+           "program_escape_velocity"]
 
 #: The codes a deck can be written for, and the program that runs each.
 CODES = ("liggghts", "lammps")
@@ -336,6 +337,26 @@ def run_deck(path, code: str, timeout: float = 600.0) -> bool:
     return read_outcome(done.stdout)
 
 
+def deck_stepper(code: str, **options):
+    """granucoh's fixed step beside ``code``'s deck: ``cdt="bare"`` for LIGGGHTS, whose CDT
+    is the bare law; ``options`` as FixedStep's."""
+    from ..integrators import FixedStep
+
+    return FixedStep(cdt="bare" if code == "liggghts" else "stick", **options)
+
+
+def escape_at_deck_step(scene, code: str, accuracy: float = 1e-4) -> tuple[float, float]:
+    """(granucoh's escape velocity of the wall ``scene`` in m/s, the step in s) at the fixed
+    step a deck for ``code`` runs at: the auto step planned at 0.3 m/s, near these escape
+    velocities (at the scene's default v0 = 1 m/s it would be finer than these searches
+    need), searched to ``accuracy`` without refinement."""
+    from ..studies.escape import find_escape_velocity
+
+    stepper = deck_stepper(code).resolved(attrs.evolve(scene, v0=0.3).model())
+    res = find_escape_velocity(scene, integrator=stepper, estimate=False, accuracy=accuracy)
+    return float(res.escape_velocity), float(stepper.dt)
+
+
 def export_deck(scene, code: str, out, dt: float | None = None, run: bool = False,
                 kernel: str = "auto") -> dict[str, Any]:
     """Write ``out/in.<code>`` for ``scene`` at its ``v0``, with granucoh's answer beside it.
@@ -346,13 +367,11 @@ def export_deck(scene, code: str, out, dt: float | None = None, run: bool = Fals
     real program and reports its verdict. Returns the files, settings, conversions, notes and
     verdicts.
     """
-    from ..integrators import FixedStep
-
     _check(scene, code)
     model = scene.model()
     # a cross-check at an unstable step means nothing: refused, not warned
-    stepper = FixedStep(cdt="bare" if code == "liggghts" else "stick", on_unstable="raise",
-                        kernel=kernel, **({} if dt is None else {"dt": dt}))
+    stepper = deck_stepper(code, on_unstable="raise", kernel=kernel,
+                           **({} if dt is None else {"dt": dt}))
     dt_used = float(stepper.resolved(model).dt)
     text, info = deck_text(scene, code, dt_used)
     ours = stepper.resolved(model).run(model)
@@ -377,18 +396,20 @@ def program_escape_velocity(scene, code: str, low: float, high: float, dt: float
     bisection of its verdicts on decks at speeds between ``low`` (it keeps the API) and
     ``high`` (it loses it) until the bracket is ``rel`` of its top: the last (low, high).
     A bracket that does not hold is reported, not searched."""
+    if program_detaches(scene, code, low, dt) or not program_detaches(scene, code, high, dt):
+        raise RuntimeError(f"{PROGRAMS[code]}: the bracket [{low:g}, {high:g}] m/s does "
+                           "not hold (it should keep the API at the low end and lose it at "
+                           "the high end)")
+    while high - low > rel * high:
+        mid = 0.5 * (low + high)
+        low, high = (low, mid) if program_detaches(scene, code, mid, dt) else (mid, high)
+    return low, high
+
+
+def program_detaches(scene, code: str, v0: float, dt: float) -> bool:
+    """The real program's verdict on ``scene``'s deck at impact speed ``v0`` and step ``dt``
+    (written to a temporary folder): does it lose the API?"""
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / f"in.{code}"
-
-        def detaches(v0: float) -> bool:
-            path.write_text(deck_text(attrs.evolve(scene, v0=v0), code, dt)[0])
-            return run_deck(path, code)
-
-        if detaches(low) or not detaches(high):
-            raise RuntimeError(f"{PROGRAMS[code]}: the bracket [{low:g}, {high:g}] m/s does "
-                               "not hold (it should keep the API at the low end and lose it at "
-                               "the high end)")
-        while high - low > rel * high:
-            mid = 0.5 * (low + high)
-            low, high = (low, mid) if detaches(mid) else (mid, high)
-    return low, high
+        path.write_text(deck_text(attrs.evolve(scene, v0=v0), code, dt)[0])
+        return run_deck(path, code)

@@ -13,7 +13,6 @@ import shutil
 from pathlib import Path
 from typing import Callable
 
-import attrs
 import numpy as np
 
 from .. import analytic
@@ -673,22 +672,18 @@ def _validation_codes(out: Path):
     """The wall scene's escape velocity in the real LIGGGHTS and LAMMPS (bisection of their
     verdicts on granucoh's decks) against granucoh's at the same fixed step."""
     from ..studies.vocabulary import make_scene
-    from .export import PROGRAMS, program_escape_velocity
+    from .export import PROGRAMS, escape_at_deck_step, program_escape_velocity
 
     fig, ax = plt.subplots(figsize=(10, 4.6))
     labels = []
     for i, (code, label, keywords) in enumerate(CODE_SETUPS):
         labels.append(label)
         scene = make_scene(scene="wall", **keywords)
-        stepper = FixedStep(cdt="bare" if code == "liggghts" else "stick").resolved(
-            attrs.evolve(scene, v0=0.3).model())  # the step planned near these v_e
-        ours = float(find_escape_velocity(scene, integrator=stepper, estimate=False,
-                                          accuracy=1e-5).escape_velocity)
+        ours, dt = escape_at_deck_step(scene, code, accuracy=1e-5)
         if shutil.which(PROGRAMS[code]) is None:
             ax.annotate(f"{PROGRAMS[code]} not installed", (i, 0.0), ha="center", fontsize=7)
             continue
-        low, high = program_escape_velocity(scene, code, 0.99 * ours, 1.01 * ours,
-                                            float(stepper.dt))
+        low, high = program_escape_velocity(scene, code, 0.99 * ours, 1.01 * ours, dt)
         mid = 0.5 * (low + high)
         ax.errorbar(i, 100 * (mid / ours - 1), yerr=100 * (high - low) / (2 * ours), fmt="o",
                     color="C0" if code == "liggghts" else "C3", capsize=4,
