@@ -109,15 +109,7 @@ def test_every_command_returns_a_result_with_a_table():
 
 
 def test_every_public_name_is_in_the_api_reference():
-    """docs/api.md documents each public name: an autodoc directive of its defining module,
-    or a member of its ``automodule:: granucoh.api`` block."""
-    import re
-    from pathlib import Path
-
-    text = (Path(__file__).resolve().parent.parent / "docs" / "api.md").read_text()
-    block = re.search(r"automodule:: granucoh\.api\n\s+:members:(.*?)\n\n", text, re.S)
-    members = {m.strip() for m in block.group(1).split(",")}
-    missing = [name for name, value in _public()
-               if f"{value.__module__}.{value.__qualname__}" not in text
-               and name.rsplit(".", 1)[1] not in members]
-    assert missing == []
+    """docs/api.md documents each public name: an autodoc directive or an automodule member
+    of the page names the very object."""
+    documented = {id(value) for _, value in _reference()}
+    assert [name for name, value in _public() if id(value) not in documented] == []

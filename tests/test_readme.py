@@ -72,12 +72,22 @@ SLOW_PAGES = sorted({page.name for page in (ROOT / "docs").glob("*.md")
 def test_a_docs_command_prints_what_its_page_shows(page, command, lines, tmp_path,
                                                    monkeypatch, capsys):
     """A page may show the first lines of the output only."""
+    _in_a_folder(tmp_path, monkeypatch)
+    printed = _printed(command, capsys)
+    assert printed[:len(lines)] == lines, page
+
+
+def _in_a_folder(tmp_path, monkeypatch) -> None:
+    """Run where the pages' commands run: a folder of their own, the examples beside."""
     monkeypatch.chdir(tmp_path)
     (tmp_path / "examples").symlink_to(ROOT / "examples")
+
+
+def _printed(command: str, capsys) -> list[str]:
+    """The lines ``command`` prints: its output, or its error where it fails."""
     code = main(shlex.split(command)[1:])
     got = capsys.readouterr()
-    printed = got.out.splitlines() if code == 0 else got.err.splitlines()
-    assert printed[:len(lines)] == lines, page
+    return got.out.splitlines() if code == 0 else got.err.splitlines()
 
 
 def _progress_bar(line: str) -> bool:
@@ -91,14 +101,11 @@ def test_the_slow_docs_commands_print_what_their_page_shows(page, tmp_path, monk
     """The commands the default run leaves out, a page's in its order in one folder (a sweep
     shown twice resumes), their output against the page's but for progress bars, which
     only a terminal shows."""
-    monkeypatch.chdir(tmp_path)
-    (tmp_path / "examples").symlink_to(ROOT / "examples")
+    _in_a_folder(tmp_path, monkeypatch)
     for command, lines in shown(ROOT / "docs" / page):
         if any(s in command for s in NEVER):
             continue
-        code = main(shlex.split(command)[1:])
-        got = capsys.readouterr()
-        printed = got.out.splitlines() if code == 0 else got.err.splitlines()
+        printed = _printed(command, capsys)
         shown_lines = [line for line in lines if not _progress_bar(line)]
         assert printed[:len(shown_lines)] == shown_lines, command
 
