@@ -460,9 +460,12 @@ def planar_vs_3d(repeat):
 
 
 def coated(sizes=(10, 100, 1000), steps=40, v0=0.5):
-    """The coated scene (a carrier with N APIs, 3-D, SJKR Bo 500, CDT) on the NumPy path:
-    its contacts after the scene's broad phase, the build time, and the seconds per fixed
-    step and per contact-step over ``steps`` steps of its impact (one batch member)."""
+    """The coated scene (a carrier with N APIs, 3-D, SJKR Bo 500, CDT): its contacts after
+    the scene's broad phase, the build time, and the seconds per fixed step and per
+    contact-step on the NumPy path over ``steps`` steps of its impact (one batch member);
+    on the compiled path (the contact-looped kernel), a whole run to its stop rule after a
+    first one (which generates the kernel, reads its parameters and, once per install,
+    compiles it: ``compiled_first_seconds``)."""
     from granucoh.integrators import FixedStep
 
     out = {}
@@ -477,10 +480,19 @@ def coated(sizes=(10, 100, 1000), steps=40, v0=0.5):
             carry = stepper.step(model, carry, math.inf)
         seconds = (time.perf_counter() - start) / steps
         contacts = len(model.system.contacts)
+        fast = FixedStep(kernel="compiled")
+        start = time.perf_counter()
+        fast.run(model)
+        first = time.perf_counter() - start
+        run_seconds, run = best_of(lambda m=model: fast.run(m), 1)
         out[str(n)] = {"apis": n, "bodies": len(model.system.bodies), "contacts": contacts,
                        "build_seconds": built, "seconds_per_step": seconds,
                        "seconds_per_contact_step": seconds / contacts,
-                       "dt": carry.settings["dt"]}
+                       "dt": carry.settings["dt"], "compiled_first_seconds": first,
+                       "compiled_run_seconds": run_seconds, "compiled_steps": run.work,
+                       "compiled_seconds_per_contact_step": run_seconds / run.work / contacts,
+                       "compiled_bonds_broken": int(sum(bool(b["broken"])
+                                                        for b in run.bonds.values()))}
     return out
 
 

@@ -132,13 +132,6 @@ def test_too_many_apis_and_apis_elsewhere_are_refused():
         Scene.paper("coated", "sjkr", 500.0, theta=0.3, apis=4)
 
 
-def test_many_contacts_run_on_numpy_and_the_compiled_kernel_says_why():
-    model = Scene.paper("coated", "sjkr", 500.0, v0=0.5, apis=20).model()
-    assert len(model.system.contacts) > compiled.MAX_CONTACTS
-    why = compiled.structure_why_not(model)
-    assert why.startswith(f"its {len(model.system.contacts)} contacts are more than")
-
-
 def test_the_energy_ledger_holds_over_many_bodies():
     """Elastic, frictionless, no rolling resistance: what the bonds and contacts store and
     release must add up, over 9 bodies and their contacts."""

@@ -166,7 +166,7 @@ def _stop_key(stop) -> tuple:
 def _structure(system, stop=None) -> tuple:
     """A cheap key of what a kernel depends on (its guards decide in the end): the system's
     structure and the stop rule's contacts (written into the fixed-step kernel)."""
-    parts = [system.space.name, None if stop is None else _stop_key(stop)]
+    parts = [system.space.name, None if stop is None else _stop_key(stop), looped(system)]
     for b in system.bodies:
         parts.append((b.kind, b.fixed))
     for c in system.contacts:
@@ -187,6 +187,17 @@ class Kernel:
         self.history, self.columns = generated.history
         self._checked = None  # the system last found to pass the guards
         self.failed = None  # why numba did not compile the generated code, where it did not
+
+    def scratch(self, system) -> tuple:
+        """The working arrays of a call (one set per thread), with the looped kernel's
+        tables."""
+        if self.generated.tables is None:
+            from ..jit.kernels import scratch
+
+            return scratch(system)
+        from ..jit.looped import scratch
+
+        return (*scratch(system), self.generated.tables)
 
     def fits(self, system) -> bool:
         if self._checked is system:
@@ -250,18 +261,26 @@ def _ready(kernel) -> bool:
     return getattr(kernel.module, "_granucoh_compiled", False) or kernel.module.READY.exists()
 
 
-#: The most contacts a compiled kernel is written out for: it holds every contact's state
-#: and the rolling coupling of every pair of contacts in its own variables.
+#: The most contacts a fixed-step kernel is written out for, every contact's state and the
+#: rolling coupling of every pair of contacts in variables of its own (the head-on scene's
+#: six; its compile time grows fast with the contacts: 31 took 200 s here); a model of more
+#: runs the contact-looped kernel (:mod:`granucoh.jit.looped`, about 10 s to compile for any
+#: number), which gives the same numbers.
+WRITTEN_OUT = 6
+#: The most contacts the compiled event-driven right-hand side is written out for (it has
+#: no looped form: more run on NumPy).
 MAX_CONTACTS = 16
 
 
+def looped(system) -> bool:
+    """Whether ``system`` runs the contact-looped fixed-step kernel."""
+    return len(system.contacts) > WRITTEN_OUT
+
+
 def structure_why_not(model) -> str | None:
-    """Why the structure of ``model`` (its contacts and stop rule) does not run compiled,
-    before any kernel is generated (None: it may)."""
-    n = len(model.system.contacts)
-    if n > MAX_CONTACTS:
-        return (f"its {n} contacts are more than the compiled kernel is written out for "
-                f"({MAX_CONTACTS}); NumPy runs any number")
+    """Why the structure of ``model`` (its contacts and stop rule) does not run on the
+    compiled fixed step, before any kernel is generated (None: it may). Any number of
+    contacts does."""
     return None
 
 
@@ -469,10 +488,8 @@ def threads() -> int:
 def _execute(kernel, arrays, members, system, own=None) -> None:
     """The kernel over every member: in chunks on the thread pool for a large batch (each
     chunk with its own working arrays; ``own``: the caller's for a serial run)."""
-    from ..jit.kernels import scratch
-
     if members < SERIAL_BELOW or threads() == 1:
-        kernel.run(0, members, *arrays, own if own is not None else scratch(system))
+        kernel.run(0, members, *arrays, own if own is not None else kernel.scratch(system))
         return
     n = threads()
     from concurrent.futures import ThreadPoolExecutor
@@ -481,7 +498,7 @@ def _execute(kernel, arrays, members, system, own=None) -> None:
     if pool is None:
         pool = _POOL[n] = ThreadPoolExecutor(n, thread_name_prefix="granucoh")
     edges = np.linspace(0, members, n + 1).astype(int)
-    futures = [pool.submit(kernel.run, int(lo), int(hi), *arrays, scratch(system))
+    futures = [pool.submit(kernel.run, int(lo), int(hi), *arrays, kernel.scratch(system))
                for lo, hi in zip(edges[:-1], edges[1:]) if hi > lo]
     for future in futures:
         future.result()
@@ -494,14 +511,13 @@ def _compile(kernel, arrays, system) -> None:
     from numba.core.errors import NumbaError
 
     from ..jit import cache
-    from ..jit.kernels import scratch
     from ..jit.values import NotCompilable
 
     if kernel.failed:
         raise NotCompilable(kernel.failed)
     try:
         cache.compile_in_the_open(kernel.module,
-                                  lambda: kernel.run(0, 0, *arrays, scratch(system)),
+                                  lambda: kernel.run(0, 0, *arrays, kernel.scratch(system)),
                                   "this scene's structure")
     except NumbaError as exc:  # generated code numba does not take: NumPy, with the reason
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
@@ -603,8 +619,11 @@ class FastRates:
             return None, "a recorded run's power integrals are the NumPy ledger's"
         if not available() or not _numba_loads():
             return None, laws_why_not(model)
-        if len(model.system.contacts) > MAX_CONTACTS:  # its stop rule is the driver's
-            return None, structure_why_not(model)
+        n = len(model.system.contacts)
+        if n > MAX_CONTACTS:
+            return None, (f"its {n} contacts are more than the compiled event-driven "
+                          f"right-hand side is written out for ({MAX_CONTACTS}); NumPy runs "
+                          "any number")
         try:
             kernel = rates_kernel_for(model, slots)
         except NotCompilable as exc:
@@ -671,9 +690,7 @@ class Prepared:
                                                               base.history)
             self.table, self.key = base.table, base.key
         self.limits = _limits(model, self.members, stepper.max_steps, dt, stepper.cdt)
-        from ..jit.kernels import scratch
-
-        self.scratch = scratch(system)  # (a prepared run's serial calls are one at a time)
+        self.scratch = self.kernel.scratch(system)  # (its serial calls are one at a time)
         self._lock = threading.Lock()
         self._single = (np.zeros_like(self.pos), self.limits.copy(), _out(system, 1))
         self.top = float(np.max(model.scene.v0))

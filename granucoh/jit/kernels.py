@@ -53,6 +53,10 @@ class Generated:
     """A generated kernel: its source, the paths of its parameters (read from the model's
     system at every run), the guards it depends on, and the layout of its state."""
 
+    #: the contact-looped kernel's tables (:mod:`granucoh.jit.looped`), passed as the last
+    #: of its working arrays; None for a written-out kernel
+    tables = None
+
     def __init__(self, source, params, guards, history, name):
         self.source, self.params, self.guards, self.history = source, params, guards, history
         self.name = name
@@ -803,7 +807,15 @@ def scratch(system):
 
 def fixed_step(model) -> Generated:
     """The compiled fixed-step kernel of ``model`` (its structure: any model with equal
-    guards runs on it); the rolling-constraint treatment is a run's setting (LIM)."""
+    guards runs on it); the rolling-constraint treatment is a run's setting (LIM). A model of
+    more contacts than :data:`~granucoh.integrators.compiled.WRITTEN_OUT` gets the
+    contact-looped kernel (:mod:`granucoh.jit.looped`)."""
+    from ..integrators.compiled import looped
+
+    if looped(model.system):
+        from .looped import fixed_step as contact_loop
+
+        return contact_loop(model)
     t = _Template(model)
     assembly = _assembly(t)
     setup, start, each = _stop_rule(t)

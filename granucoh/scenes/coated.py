@@ -23,8 +23,9 @@ evaluates a listed contact only while its bodies are within its reach.
 The stop rule's event is the last bond to break (mode ``"all"``): the escape search finds
 the smallest speed at which the carrier loses every API, and a run goes on through the
 earlier breaks to ``watch`` tau (default 1) after the carrier leaves the wall (at most 50
-tau), reporting each bond's break and its time (``RunResult.bonds``). It runs on NumPy (the
-compiled kernel is written out for a few contacts).
+tau), reporting each bond's break and its time (``RunResult.bonds``). It runs on both paths;
+compiled, on the contact-looped kernel (:mod:`granucoh.jit.looped`), whose cost grows
+linearly with the contacts.
 """
 
 from __future__ import annotations
