@@ -58,6 +58,7 @@ import pstats
 import time
 from pathlib import Path
 
+import attrs
 import numpy as np
 
 from granucoh import analytic
@@ -459,13 +460,13 @@ def planar_vs_3d(repeat):
     return out
 
 
-def coated(sizes=(10, 100, 1000), steps=40, v0=0.5):
+def coated(sizes=(10, 100, 1000), steps=40, v0=0.5, compiled_steps=2000):
     """The coated scene (a carrier with N APIs, 3-D, SJKR Bo 500, CDT): its contacts after
     the scene's broad phase, the build time, and the seconds per fixed step and per
     contact-step on the NumPy path over ``steps`` steps of its impact (one batch member);
-    on the compiled path (the contact-looped kernel), a whole run to its stop rule after a
-    first one (which generates the kernel, reads its parameters and, once per install,
-    compiles it: ``compiled_first_seconds``)."""
+    on the compiled path (the contact-looped kernel), ``compiled_steps`` steps (a run ended
+    at that time) after a first such run (which generates the kernel, reads its parameters
+    and, once per install, compiles it: ``compiled_first_seconds``)."""
     from granucoh.integrators import FixedStep
 
     out = {}
@@ -481,10 +482,12 @@ def coated(sizes=(10, 100, 1000), steps=40, v0=0.5):
         seconds = (time.perf_counter() - start) / steps
         contacts = len(model.system.contacts)
         fast = FixedStep(kernel="compiled")
+        span = attrs.evolve(model, stop=attrs.evolve(
+            model.stop, time=compiled_steps * fast.time_step(model)[0]))
         start = time.perf_counter()
-        fast.run(model)
+        fast.run(span)
         first = time.perf_counter() - start
-        run_seconds, run = best_of(lambda m=model: fast.run(m), 1)
+        run_seconds, run = best_of(lambda m=span: fast.run(m), 3)
         out[str(n)] = {"apis": n, "bodies": len(model.system.bodies), "contacts": contacts,
                        "build_seconds": built, "seconds_per_step": seconds,
                        "seconds_per_contact_step": seconds / contacts,
