@@ -131,7 +131,7 @@ def test_one_looped_kernel_serves_a_carrier_with_any_number_of_apis():
     one compiled kernel, whose alike contacts share a few generated functions."""
     small, large = _coated(20), _coated(40)
     assert compiled.kernel_for(small).module is compiled.kernel_for(large).module
-    functions, group = looped.groups(large.system)
+    functions, group, _ = looped.groups(large.system)
     assert len(functions) <= 4 < len(large.system.contacts) == len(group)
     assert compiled.kernel_for(small).generated.tables is not \
         compiled.kernel_for(large).generated.tables

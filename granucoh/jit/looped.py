@@ -48,32 +48,40 @@ def _key(system, n: int) -> tuple:
             tuple(m.history_fields()))
 
 
-def _passes(fn, system, n: int) -> bool:
-    """Contact ``n`` passes the guards of function ``fn`` (generated for another contact)."""
+def _rebased(fn, system, n: int) -> dict | None:
+    """The guards of function ``fn`` (generated for another contact) read for contact ``n``:
+    its guards' paths rebased onto the system, if the contact passes them (else None)."""
     prefixes = fn.prefixes(system, n)
+    guards = {path.rebase(prefixes): value for path, value in fn.guards.items()}
     try:
-        return all(fingerprint(path.rebase(prefixes).read([system])) == value
-                   for path, value in fn.guards.items())
+        ok = all(fingerprint(path.read([system])) == value for path, value in guards.items())
     except Exception:  # noqa: BLE001 - a path this contact does not have
-        return False
+        return None
+    return guards if ok else None
 
 
-def groups(system) -> tuple[list, list]:
-    """(the contact functions, the function of each contact): a contact takes the function of
-    the first contact of its structure whose guards it passes, else one of its own — so a
-    model of many alike contacts generates a few functions, not one per contact."""
-    functions, keys, group = [], [], []
+def groups(system) -> tuple[list, list, dict]:
+    """(the contact functions, the function of each contact, the kernel's guards from them):
+    a contact takes the function of the first contact of its structure whose guards it
+    passes, else one of its own — so a model of many alike contacts generates a few
+    functions, not one per contact (38 ms each)."""
+    functions, keys, group, guards = [], [], [], {}
     for n in range(len(system.contacts)):
         key = _key(system, n)
         for g, fn in enumerate(functions):
-            if keys[g] == key and _passes(fn, system, n):
+            own = _rebased(fn, system, n) if keys[g] == key else None
+            if own is not None:
                 group.append(g)
+                guards.update(own)
                 break
         else:
-            functions.append(contact_function(system, n))
+            fn = contact_function(system, n)
+            functions.append(fn)
             keys.append(key)
             group.append(len(functions) - 1)
-    return functions, group
+            guards.update({path.rebase(fn.prefixes(system, n)): value
+                           for path, value in fn.guards.items()})
+    return functions, group, guards
 
 
 class _Layout:
@@ -217,7 +225,7 @@ class _Source:
         self.dim, self.rdim = sp.dim, sp.rdim
         self.ev = Evaluator()
         self.space = self.ev.get(self.ev.root(0, self.system), "space")
-        self.functions, self.group = groups(self.system)
+        self.functions, self.group, self.guards = groups(self.system)
         self.layout = _Layout(model, self.functions, self.group)
         self.constraint = any(isinstance(c.model.rolling, ConstraintRolling)
                               for c in self.system.contacts)
@@ -434,11 +442,7 @@ def fixed_step(model) -> Generated:
             width = _width(model.system, kind)
             history[n].append((name, kind, column, width))
             column += width
-    guards = dict(t.ev.guards)
-    for n, g in enumerate(t.group):
-        fn = t.functions[g]
-        prefixes = fn.prefixes(model.system, n)
-        guards.update({path.rebase(prefixes): value for path, value in fn.guards.items()})
+    guards = {**t.ev.guards, **t.guards}
     generated = Generated("\n".join(lines), tuple(t.layout.params), guards,
                           (history, t.layout.columns), "fixed_step")
     generated.tables = t.layout.tables
