@@ -7,6 +7,7 @@ import json
 import math
 from pathlib import Path
 
+import attrs
 import numpy as np
 import pytest
 
@@ -14,7 +15,7 @@ from granucoh.cli import main
 from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
-from granucoh.scenes import bodies
+from granucoh.scenes import bodies, wall
 from granucoh.scenes.bodies import BodySpec, ContactSpec, Layout, StopSpec
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "scenes"
@@ -271,3 +272,37 @@ def test_a_bodies_file_sweeps_from_the_command_line(tmp_path, capsys):
         from granucoh.studies.sweep import BodiesSweep
 
         BodiesSweep.from_table(data, "x")
+
+
+def _same_scales(a, b):
+    for field in attrs.fields(type(a)):
+        x, y = getattr(a, field.name), getattr(b, field.name)
+        if isinstance(x, dict):
+            assert x.keys() == y.keys()
+            for k in x:
+                assert (x[k] is None and y[k] is None) or np.array_equal(x[k], y[k]), k
+        else:
+            assert np.array_equal(x, y), field.name
+
+
+def test_the_wall_scene_is_its_layout_batches_included():
+    """The wall preset is written as bodies, contacts and a stop rule (wall.layout), a batch
+    over theta, Bond number and speed held in it; at other speeds a model keeps its
+    layout, pairs and start geometry and gives a fresh build's numbers exactly."""
+    theta = np.radians([0.0, 30.0, 60.0])[:, None]
+    scene = Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]), theta=theta,
+                        v0=np.array([0.1, 0.4])[:, None, None], wall_cohesion=True)
+    layout = wall.layout(scene)
+    assert [b.name for b in layout.bodies] == ["api", "carrier"]
+    assert [c.name for c in layout.contacts] == ["bond", "carrier_wall", "api_wall"]
+    assert np.array_equal(layout.body("api").theta, theta)
+    assert layout.contact("api_wall").law is scene.cohesion  # wall_cohesion
+    assert not layout.contact("api_wall").starts_bonded
+    model = scene.model()
+    assert model.scene is scene and model.stop == layout.stop.rule()
+    speeds = np.array([0.2, 0.8])[:, None, None]
+    moved, fresh = model.at_speeds(speeds), attrs.evolve(scene, v0=speeds).model()
+    assert moved.system is model.system
+    assert np.array_equal(moved.initial.position, fresh.initial.position)
+    assert np.array_equal(moved.initial.velocity, fresh.initial.velocity)
+    _same_scales(moved.scales, fresh.scales)

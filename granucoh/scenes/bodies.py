@@ -54,6 +54,7 @@ import attrs
 import numpy as np
 
 from ..core import _validate as v
+from ..core._identity import ByIdentity
 from ..laws.base import CohesionLaw
 from ..core.materials import PAIR_COEFFICIENTS, RADIUS_RANGE, Material, Particle
 from ..model.system import Body, System
@@ -82,12 +83,18 @@ VELOCITY_LIMIT = 1e3
 REACH = 1.5
 
 
-def _vector(name: str, value, unit: str, limit: float) -> tuple[float, float, float]:
+def _float_or_array(x):
+    """A float, or an array of floats (a batch: a preset's sweep over a radius or an angle)."""
+    return float(x) if np.ndim(x) == 0 else np.asarray(x, dtype=float)
+
+
+def _vector(name: str, value, unit: str, limit: float) -> tuple:
     try:
-        parts = tuple(float(x) for x in value)
+        parts = tuple(_float_or_array(x) for x in value)
     except (TypeError, ValueError):
         parts = ()
-    if len(parts) != 3 or not all(math.isfinite(p) and abs(p) <= limit for p in parts):
+    if len(parts) != 3 or not all(np.all(np.isfinite(p)) and np.all(np.abs(p) <= limit)
+                                  for p in parts):
         raise ValueError(f"{name} must be three finite numbers (x, y, z) in [-{limit:g}, "
                          f"{limit:g}] {unit}, got {value!r}")
     return parts
@@ -127,8 +134,8 @@ class BodySpec:
     material: dict = attrs.field(factory=dict)
     position: tuple | None = attrs.field(default=None)
     on: str | None = None
-    theta: float = attrs.field(default=0.0, converter=float)
-    phi: float = attrs.field(default=0.0, converter=float)
+    theta: float = attrs.field(default=0.0, converter=_float_or_array)
+    phi: float = attrs.field(default=0.0, converter=_float_or_array)
     bond: str | None = None
     velocity: tuple | None = attrs.field(default=None)
     spin: tuple = attrs.field(default=(0.0, 0.0, 0.0))
@@ -142,12 +149,14 @@ class BodySpec:
         if self.velocity is not None:
             object.__setattr__(self, "velocity", _vector(f"{who}: velocity", self.velocity,
                                                          "units of v0", VELOCITY_LIMIT))
-        from ..scene import _spin
+        if not all(isinstance(x, float) and x == 0.0 for x in self.spin):  # (the default
+            # needs no check: a preset's bodies)
+            from ..scene import _spin
 
-        try:  # the scene's own spin check: three finite numbers within SPIN_LIMIT
-            object.__setattr__(self, "spin", _spin(self.spin))
-        except ValueError as exc:
-            raise ValueError(f"{who}: {exc}") from None
+            try:  # the scene's own spin check: three finite numbers within SPIN_LIMIT
+                object.__setattr__(self, "spin", _spin(self.spin))
+            except ValueError as exc:
+                raise ValueError(f"{who}: {exc}") from None
         unknown = sorted(set(self.material) - set(BODY_MATERIAL_KEYS))
         if unknown:
             raise ValueError(f"{who}: unknown material key {unknown[0]!r}; expected one of "
@@ -157,14 +166,15 @@ class BodySpec:
         if self.on is not None and self.bond is None:
             raise ValueError(f"{who}: on = {self.on!r} needs bond, the contact it is bonded "
                              "to its host by")
-        if self.on is None and (self.theta or self.phi or self.bond):
+        if self.on is None and (np.any(self.theta) or np.any(self.phi) or self.bond):
             raise ValueError(f"{who}: theta, phi and bond place a body on a host; give on")
-        if not -math.pi / 2 <= self.theta <= math.pi / 2 or abs(self.phi) > 2 * math.pi:
+        if not (np.all(np.abs(self.theta) <= math.pi / 2)
+                and np.all(np.abs(self.phi) <= 2 * math.pi)):
             raise ValueError(f"{who}: theta must be in [-90, 90] deg and phi in [-360, 360] "
-                             f"deg, got {math.degrees(self.theta):g} and "
-                             f"{math.degrees(self.phi):g}")
-        if self.fixed and (self.on is not None or any(self.position)
-                           or any(self.velocity or ()) or any(self.spin)):
+                             f"deg, got {v._show(np.degrees(self.theta))} and "
+                             f"{v._show(np.degrees(self.phi))}")
+        if self.fixed and (self.on is not None or np.any(self.position)
+                           or np.any(self.velocity or ()) or any(self.spin)):
             raise ValueError(f"{who}: a fixed body is held at the origin at rest: give "
                              "position = [0, 0, 0] and no velocity or spin")
 
@@ -407,8 +417,8 @@ def validate(scene) -> None:
 def _planar(scene) -> bool:
     """Planar (x, z, spin about y) when every start lies in that plane."""
     layout = scene.layout
-    flat = all((b.position is None or b.position[1] == 0.0) and b.phi == 0.0
-               and (b.velocity is None or b.velocity[1] == 0.0)
+    flat = all((b.position is None or np.all(b.position[1] == 0.0)) and np.all(b.phi == 0.0)
+               and (b.velocity is None or np.all(b.velocity[1] == 0.0))
                and b.spin[0] == 0.0 and b.spin[2] == 0.0 for b in layout.bodies)
     return bool(scene.planar and flat)
 
@@ -457,7 +467,49 @@ def cohesion_laws(scene, found: dict | None = None) -> dict:
     return out
 
 
+class Preset:
+    """A built-in scene seen as the layout it is written as (:func:`preset`): its layout,
+    and every other attribute the scene's own."""
+
+    def __init__(self, scene, layout: Layout):
+        self.scene, self.layout = scene, layout
+
+    def __getattr__(self, name):
+        return getattr(self.scene, name)
+
+
+_LAYOUTS = ByIdentity(256)  # a preset's system -> the layout it was built from
+
+
+def preset(scene, layout: Layout) -> Model:
+    """The model of a built-in scene written as ``layout`` (its bodies, contacts and stop
+    rule): built by the rules of this module, the model's scene the preset's own, and its
+    torque scale the scene's (the cohesion pair's)."""
+    view = Preset(scene, layout)
+    model, found, geometry = _build(view)
+    _LAYOUTS.put(model.system, (), (layout, found, geometry))
+    return model
+
+
+def preset_at_speeds(model, layout_of, v0) -> Model:
+    """A preset's ``model`` at other searched speeds: a new state and scales from what the
+    speeds do not change — its layout (``layout_of(scene)``), pairs and start geometry per
+    unit speed, kept from the build of its system."""
+    kept = _LAYOUTS.get(model.system)
+    if kept is None:
+        view = Preset(model.scene, layout_of(model.scene))
+        kept = _LAYOUTS.put(model.system, (), (view.layout, pairs(view),
+                                                 _geometry(view, model.system)))
+    layout, found, geometry = kept
+    return _start(Preset(model.scene, layout), model.system, v0, found, geometry)
+
+
 def build(scene) -> Model:
+    return _build(scene)[0]
+
+
+def _build(scene) -> tuple:
+    """(the model, its pairs, its start geometry: :func:`pairs`, :func:`_geometry`)."""
     layout = scene.layout
     found = pairs(scene)
     laws = cohesion_laws(scene, found)
@@ -473,8 +525,10 @@ def build(scene) -> Model:
                      for c in layout.contacts)
     system = System(space(_planar(scene)), bodies, contacts, scene.gravity_value,
                     scene.batch_shape())
-    _check_start(scene, system, _geometry(scene, system)[2])
-    return _start(scene, system, scene.v0)
+    geometry = _geometry(scene, system)
+    if not isinstance(scene, Preset):  # (a preset's own validation has checked its start)
+        _check_start(scene, system, geometry[2])
+    return _start(scene, system, scene.v0, found, geometry), found, geometry
 
 
 def _check_start(scene, system, geometry) -> None:
@@ -539,9 +593,24 @@ def _geometry(scene, system):
             d = [pa[k] - pb[k] for k in range(3)]
             dist = np.sqrt(d[0] ** 2 + d[1] ** 2 + d[2] ** 2)
             normal, gap = [d[k] / dist for k in range(3)], dist - ra - rb
+            placed = _placed_normal(scene.layout, c)
+            normal = normal if placed is None else placed
             vb = np.asarray(vel[b], dtype=float)
         out[c.name] = (gap, normal, va, va - vb)
     return pos, vel, out
+
+
+def _placed_normal(layout, contact):
+    """The normal of the bond a body was placed on its host by, as it was placed (theta
+    below the host's equator, azimuth phi): exact, where the one from the positions is
+    within round-off of it; None for another contact."""
+    first, second = contact.between
+    for body, host, sign in ((first, second, 1.0), (second, first, -1.0)):
+        spec = layout.body(body) if body != WALL else None
+        if spec is not None and spec.on == host and spec.bond == contact.name:
+            c, s = np.cos(spec.theta), np.sin(spec.theta)
+            return [sign * c * np.cos(spec.phi), sign * c * np.sin(spec.phi), sign * -s]
+    return None
 
 
 def _closing(entry):
@@ -595,11 +664,13 @@ def _velocities(scene, system, vel, v0) -> list:
             if not b.fixed]
 
 
-def _start(scene, system, v0) -> Model:
-    """The model of ``system`` at searched speeds ``v0``: the state and scales."""
+def _start(scene, system, v0, found=None, geometry=None) -> Model:
+    """The model of ``system`` at searched speeds ``v0``: the state and scales (a
+    :class:`Preset`'s model is its scene's); ``found`` and ``geometry``, :func:`pairs` and
+    :func:`_geometry`, where known (the speeds change neither)."""
     layout, sp = scene.layout, system.space
-    found = pairs(scene)
-    pos, vel, geometry = _geometry(scene, system)
+    found = found or pairs(scene)
+    pos, vel, geometry = geometry or _geometry(scene, system)
     free = [b for b in layout.bodies if not b.fixed]
     keep = (0, 2) if sp.dim == 2 else (0, 1, 2)
     positions = [tuple(pos[b.name][k] for k in keep) for b in free]
@@ -618,7 +689,7 @@ def _start(scene, system, v0) -> Model:
         if c.starts_bonded:  # and pressed further by an impact at t = 0, if it closes
             overlaps[c.name] = 2.0 * system.contact(c.name).model.equilibrium_overlap()
             closing = _closing(geometry[c.name])
-            if np.all(np.asarray(gap) <= 0) and closing > 0:
+            if np.all(np.asarray(gap) <= 0) and np.all(np.asarray(closing) > 0):
                 overlaps[c.name] = np.maximum(
                     hertz_max_overlap(found[c.name], v0 * closing), overlaps[c.name])
         elif np.all(np.asarray(gap) <= 0):
@@ -639,9 +710,11 @@ def _start(scene, system, v0) -> Model:
         time=np.broadcast_to(tau, system.batch_shape).astype(float),
         period=float(np.min(tau)) if not periods else _smallest(periods),
         length=np.where(d_e > 0, d_e, 1e-3 * radius), speed=v0, spin=v0 / radius,
-        torque=_torque_scale(scene, system, found), overlaps=overlaps,
+        torque=(scene.torque_scale() if isinstance(scene, Preset)
+                else _torque_scale(scene, system, found)), overlaps=overlaps,
         detach_travel=d_e - first.normal.break_overlap(), detach_speed=v0 * abs(along))
-    return Model(scene, system, state, layout.stop.rule(), scales)
+    owner = scene.scene if isinstance(scene, Preset) else scene
+    return Model(owner, system, state, layout.stop.rule(), scales)
 
 
 def _size(vector) -> float:
@@ -665,6 +738,7 @@ def _torque_scale(scene, system, found) -> float:
 def at_speeds(model, v0) -> Model:
     """``model`` at other searched speeds: the same system, a new state and scales."""
     return _start(model.scene, model.system, v0)
+
 
 
 def impact(model, v0) -> tuple:

@@ -7,6 +7,10 @@ rolling), ``carrier_wall`` and ``api_wall`` (contact + rolling; the cohesion
 law too with ``wall_cohesion``). The run ends at detachment, ``watch`` tau
 (default 1) after the carrier leaves the wall, or at 50 tau; tau is the Hertz
 duration of the carrier–wall impact.
+
+The scene is written as bodies, contacts and a stop rule (:func:`layout`), which the
+bodies scene's rules build (:func:`granucoh.scenes.bodies.preset`); :func:`impact` gives a
+prepared run's speeds without rebuilding anything.
 """
 
 from __future__ import annotations
@@ -79,47 +83,45 @@ def _api_wall_overlap(scene, gap, squeeze, v0):
     return np.where(reach, hertz_max_overlap(scene.api_wall_pair(), v0), 0.0)
 
 
+def layout(scene):
+    """The scene written as bodies, contacts and a stop rule (:mod:`granucoh.scenes.bodies`),
+    which builds it: the carrier touching the wall at v0, the API on it at theta through the
+    bond, the three contacts with the scene's laws and each pair's coefficients, the bond's
+    break ending the run."""
+    from . import bodies
+
+    wall_coh = scene.cohesion if scene.wall_cohesion else None
+
+    def given(pair):
+        return {k: x for k, x in scene.coefficients(pair).items() if x is not None}
+
+    return bodies.Layout(
+        bodies=[bodies.BodySpec("api", on="carrier", theta=scene.theta, bond="bond"),
+                bodies.BodySpec("carrier", like="carrier",
+                                position=(0.0, 0.0, scene.carrier.radius),
+                                velocity=(0.0, 0.0, -1.0))],
+        contacts=[bodies.ContactSpec("bond", ("api", "carrier"), law=scene.cohesion,
+                                     coefficients=given("api_carrier")),
+                  bodies.ContactSpec("carrier_wall", ("carrier", "wall"), law=wall_coh,
+                                     coefficients=given("carrier_wall"), bonded=False),
+                  bodies.ContactSpec("api_wall", ("api", "wall"), law=wall_coh,
+                                     coefficients=given("api_wall"), bonded=False)],
+        stop=bodies.StopSpec(("bond",), "carrier_wall", watch=scene.watch or WATCH,
+                             timeout=TIMEOUT))
+
+
 def build(scene) -> Model:
-    sp = space_of(scene)
-    bodies = standard_bodies(scene)
-    system = System(sp, bodies, contacts(scene, bodies), scene.gravity_value, scene.batch_shape())
-    return _start(scene, system, scene.v0)
+    from . import bodies
 
-
-def _start(scene, system, v0) -> Model:
-    """The model of ``system`` (built for ``scene``) at impact speeds ``v0``: the state and
-    scales, which alone depend on them."""
-    sp = system.space
-    bond = system.contact("bond").model
-    d_e = bond.equilibrium_overlap()
-    rc, ra = scene.carrier.radius, scene.api.radius
-    dist = rc + ra - d_e
-    x, z = dist * np.cos(scene.theta), rc - dist * np.sin(scene.theta)
-    if sp.dim == 2:
-        api, carrier, vel = (x, z), (0.0, rc), (0.0, -v0)
-    else:
-        api, carrier, vel = (x, 0.0, z), (0.0, 0.0, rc), (0.0, 0.0, -v0)
-    state = make_state(system, [api, carrier], [vel, vel], bonded=("bond",))
-    pair, wall_pair = scene.api_carrier_pair(), scene.carrier_wall_pair()
-    tau = hertz_impact_time(wall_pair, v0)
-    squeeze = hertz_max_overlap(wall_pair, v0)
-    scales = Scales(
-        time=np.broadcast_to(tau, system.batch_shape).astype(float),
-        period=normal_period(bond, d_e, pair.effective_mass, tau),
-        length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=v0, spin=v0 / ra,
-        torque=scene.torque_scale(),
-        overlaps={"bond": 2.0 * d_e, "carrier_wall": squeeze,
-                  "api_wall": _api_wall_overlap(scene, z - ra, squeeze, v0)},
-        detach_travel=d_e - bond.normal.break_overlap(),
-        detach_speed=v0 * np.sin(scene.theta))
-    stop = StopRule("bond", "carrier_wall", scene.watch or WATCH, TIMEOUT)
-    return Model(scene, system, state, stop, scales)
+    return bodies.preset(scene, layout(scene))
 
 
 def at_speeds(model, v0) -> Model:
     """``model`` at other impact speeds (an array of its batch shape): the same system, a
     new state and scales (a search changes nothing else between its rounds)."""
-    return _start(model.scene, model.system, v0)
+    from . import bodies
+
+    return bodies.preset_at_speeds(model, layout, v0)
 
 
 def impact(model, v0) -> tuple:
