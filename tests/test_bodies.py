@@ -15,7 +15,7 @@ from granucoh.cli import main
 from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
-from granucoh.scenes import bodies, wall
+from granucoh.scenes import bodies
 from granucoh.scenes.bodies import BodySpec, ContactSpec, Layout, StopSpec
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "scenes"
@@ -285,19 +285,25 @@ def _same_scales(a, b):
             assert np.array_equal(x, y), field.name
 
 
-def test_the_wall_scene_is_its_layout_batches_included():
-    """The wall preset is written as bodies, contacts and a stop rule (wall.layout), a batch
-    over theta, Bond number and speed held in it; at other speeds a model keeps its
-    layout, pairs and start geometry and gives a fresh build's numbers exactly."""
+@pytest.mark.parametrize("kind,contacts,extra", [
+    ("wall", ["bond", "carrier_wall", "api_wall"], {"wall_cohesion": True}),
+    ("impulsive", ["bond"], {})])
+def test_a_preset_is_its_layout_batches_included(kind, contacts, extra):
+    """The wall and impulsive presets are written as bodies, contacts and a stop rule
+    (their module's ``layout``), a batch over theta, Bond number and speed held in it; at
+    other speeds a model keeps its layout, pairs and start geometry and gives a fresh
+    build's numbers exactly."""
     theta = np.radians([0.0, 30.0, 60.0])[:, None]
-    scene = Scene.paper("wall", "sjkr", np.array([500.0, 5000.0]), theta=theta,
-                        v0=np.array([0.1, 0.4])[:, None, None], wall_cohesion=True)
-    layout = wall.layout(scene)
+    scene = Scene.paper(kind, "sjkr", np.array([500.0, 5000.0]), theta=theta,
+                        v0=np.array([0.1, 0.4])[:, None, None], **extra)
+    layout = scene.builder().layout(scene)
     assert [b.name for b in layout.bodies] == ["api", "carrier"]
-    assert [c.name for c in layout.contacts] == ["bond", "carrier_wall", "api_wall"]
+    assert [c.name for c in layout.contacts] == contacts
     assert np.array_equal(layout.body("api").theta, theta)
-    assert layout.contact("api_wall").law is scene.cohesion  # wall_cohesion
-    assert not layout.contact("api_wall").starts_bonded
+    assert layout.body("carrier").fixed == (kind == "impulsive")
+    if kind == "wall":
+        assert layout.contact("api_wall").law is scene.cohesion  # wall_cohesion
+        assert not layout.contact("api_wall").starts_bonded
     model = scene.model()
     assert model.scene is scene and model.stop == layout.stop.rule()
     speeds = np.array([0.2, 0.8])[:, None, None]

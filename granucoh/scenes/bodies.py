@@ -35,7 +35,10 @@ What the searched speed v0 sets: every body's ``velocity`` is a multiple of it (
 built-in scenes use, so that a layout of a built-in scene reproduces it to the last digit
 (``tests/test_bodies.py``: the wall and head-on scenes): tau is the longest Hertz
 duration of the contacts that touch and close at t = 0 (their normal closing speed; a
-bonded one also its normal period about its equilibrium); every contact has an overlap
+bonded one also its normal period about its equilibrium), else the shortest normal period
+of the bonds (of the free body's mass for a bond to a held body; where a bond has no
+stiffness at its equilibrium, the time its body takes to cross its radius at v0); every
+contact has an overlap
 for the stability limit — twice the equilibrium overlap of a bond (or the Hertz overlap at
 its closing speed where larger), the Hertz overlap at the bodies' relative speed of one
 that touches or is within 1.5 times the largest squeeze of the impact of it at t = 0, none
@@ -55,8 +58,8 @@ import numpy as np
 
 from ..core import _validate as v
 from ..core._identity import ByIdentity
-from ..laws.base import CohesionLaw
 from ..core.materials import PAIR_COEFFICIENTS, RADIUS_RANGE, Material, Particle
+from ..laws.base import CohesionLaw
 from ..model.system import Body, System
 from ..model.vectors import space
 from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
@@ -620,10 +623,17 @@ def _closing(entry):
 
 
 def _bond_period(system, found, name: str, fallback):
-    """The period of a contact's normal oscillation about its equilibrium (s)."""
-    model = system.contact(name).model
-    return normal_period(model, model.equilibrium_overlap(), found[name].effective_mass,
-                         fallback)
+    """The period of a contact's normal oscillation about its equilibrium (s): of the pair's
+    effective mass, or of the free body's mass where the other is held (``fixed``)."""
+    contact = system.contact(name)
+    model = contact.model
+    held = [b for b in (contact.first, contact.second) if system.bodies[b].fixed]
+    if held and system.bodies[held[0]].kind != "plane":  # (a wall's pair has it already)
+        free = contact.second if held[0] == contact.first else contact.first
+        mass = system.bodies[free].mass
+    else:
+        mass = found[name].effective_mass
+    return normal_period(model, model.equilibrium_overlap(), mass, fallback)
 
 
 def _largest(values):
@@ -648,7 +658,8 @@ def _tau(scene, system, geometry, found, v0):
             taus.append(hertz)
     if taus:
         return _largest(taus)
-    periods = [_bond_period(system, found, c.name, np.nan)
+    # (a bond without stiffness there: the time its body takes to cross its radius)
+    periods = [_bond_period(system, found, c.name, _radius(system, c.between[0]) / v0)
                for c in scene.layout.contacts if c.starts_bonded]
     periods = [p for p in periods if np.all(np.isfinite(p))]
     if not periods:

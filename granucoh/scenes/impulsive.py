@@ -5,15 +5,16 @@ carrier (centre at the origin) and moves at v0 towards where the wall would
 be, -z. One contact, ``bond``. The run ends at detachment or ``watch`` tau
 (default 3) after the start; tau is the period of the API's normal
 oscillation at rest.
+
+The scene is written as bodies, contacts and a stop rule (:func:`layout`), which the
+bodies scene's rules build (:func:`granucoh.scenes.bodies.preset`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..model.system import System
-from .base import (Model, Scales, StopRule, make_contact, make_state, normal_period,
-                   refuse_unused, space_of, standard_bodies)
+from .base import Model, normal_period, refuse_unused
 
 NAME = "impulsive"
 SUMMARY = "carrier held fixed, the API given v0 towards the absent wall (Figs. 6, 8)"
@@ -25,38 +26,34 @@ def validate(scene) -> None:
                   spin=True)
 
 
+def layout(scene):
+    """The scene written as bodies, contacts and a stop rule (:mod:`granucoh.scenes.bodies`),
+    which builds it: the carrier held at the origin, the API on it at theta through the bond
+    moving at v0 along -z, the bond's break ending the run."""
+    from . import bodies
+
+    return bodies.Layout(
+        bodies=[bodies.BodySpec("api", on="carrier", theta=scene.theta, bond="bond",
+                                velocity=(0.0, 0.0, -1.0)),
+                bodies.BodySpec("carrier", like="carrier", position=(0.0, 0.0, 0.0),
+                                fixed=True)],
+        contacts=[bodies.ContactSpec("bond", ("api", "carrier"), law=scene.cohesion,
+                                     coefficients={k: x for k, x in scene.coefficients(
+                                         "api_carrier").items() if x is not None})],
+        stop=bodies.StopSpec(("bond",), watch=scene.watch or WATCH, timeout=None))
+
+
 def build(scene) -> Model:
-    sp = space_of(scene)
-    bodies = standard_bodies(scene, carrier="fixed", wall=False)
-    bond = make_contact(scene, bodies, "api-carrier", "bond", "api", "carrier",
-                        scene.api_carrier_pair(), scene.cohesion, track_bond=True)
-    system = System(sp, bodies, (bond,), scene.gravity_value, scene.batch_shape())
-    return _start(scene, system, scene.v0)
+    from . import bodies
 
-
-def _start(scene, system, v0) -> Model:
-    """The model of ``system`` (built for ``scene``) at API speeds ``v0``."""
-    sp = system.space
-    bond = system.contact("bond")
-    d_e = bond.model.equilibrium_overlap()
-    dist = scene.carrier.radius + scene.api.radius - d_e
-    x, z = dist * np.cos(scene.theta), -dist * np.sin(scene.theta)
-    api, vel = ((x, z), (0.0, -v0)) if sp.dim == 2 else ((x, 0.0, z), (0.0, 0.0, -v0))
-    state = make_state(system, [api], [vel], bonded=("bond",))
-    ra = scene.api.radius
-    period = normal_period(bond.model, d_e, scene.api.mass, scene.api.radius / v0)
-    scales = Scales(time=np.broadcast_to(period, system.batch_shape).astype(float),
-                    period=period, length=np.where(d_e > 0, d_e, 1e-3 * ra), speed=v0,
-                    spin=v0 / scene.api.radius,
-                    torque=scene.torque_scale(), overlaps={"bond": 2.0 * d_e},
-                    detach_travel=d_e - bond.model.normal.break_overlap(),
-                    detach_speed=v0 * np.sin(scene.theta))
-    return Model(scene, system, state, StopRule("bond", None, scene.watch or WATCH), scales)
+    return bodies.preset(scene, layout(scene))
 
 
 def at_speeds(model, v0) -> Model:
     """``model`` at other API speeds (an array of its batch shape): the same system."""
-    return _start(model.scene, model.system, v0)
+    from . import bodies
+
+    return bodies.preset_at_speeds(model, layout, v0)
 
 
 def impact(model, v0) -> tuple:

@@ -20,9 +20,7 @@ import math
 import numpy as np
 
 from ..core import _validate as v
-from ..model.system import System
-from .base import (Model, Scales, StopRule, hertz_impact_time, hertz_max_overlap, make_contact,
-                   make_state, normal_period, refuse_unused, space_of, standard_bodies)
+from .base import Model, hertz_impact_time, hertz_max_overlap, make_contact, refuse_unused
 
 NAME = "wall"
 SUMMARY = "carrier and API move together at v0 onto a flat wall (Fig. 1, Table 3)"
