@@ -176,8 +176,8 @@ class BodySpec:
             raise ValueError(f"{who}: theta must be in [-90, 90] deg and phi in [-360, 360] "
                              f"deg, got {v._show(np.degrees(self.theta))} and "
                              f"{v._show(np.degrees(self.phi))}")
-        if self.fixed and (self.on is not None or np.any(self.position)
-                           or np.any(self.velocity or ()) or any(self.spin)):
+        if self.fixed and (self.on is not None or any(np.any(p) for p in self.position)
+                           or any(np.any(u) for u in self.velocity or ()) or any(self.spin)):
             raise ValueError(f"{who}: a fixed body is held at the origin at rest: give "
                              "position = [0, 0, 0] and no velocity or spin")
 
