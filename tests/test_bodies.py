@@ -15,7 +15,9 @@ from granucoh.cli import main
 from granucoh.studies.escape import find_escape_velocity
 from granucoh.integrators import EventDriven, FixedStep
 from granucoh.scene import Scene
-from granucoh.scenes import bodies
+from granucoh.core.materials import Particle
+from granucoh.scenes import bodies, wall
+from granucoh.scenes.base import hertz_impact_time
 from granucoh.scenes.bodies import BodySpec, ContactSpec, Layout, StopSpec
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "scenes"
@@ -312,3 +314,20 @@ def test_a_preset_is_its_layout_batches_included(kind, contacts, extra):
     assert np.array_equal(moved.initial.position, fresh.initial.position)
     assert np.array_equal(moved.initial.velocity, fresh.initial.velocity)
     _same_scales(moved.scales, fresh.scales)
+
+
+def test_the_watch_is_counted_in_impacts_of_its_own_contact():
+    """An API at the largest theta the wall scene allows starts touching the wall (its gap
+    rounds to zero or below); with an API soft enough that its own impact lasts longer
+    than the carrier's, tau is still the carrier–wall impact's, as the prepared runs'
+    wall.impact gives it."""
+    api = Particle.api()
+    soft = Particle(api.radius, attrs.evolve(api.material, youngs_modulus=1e3))
+    scene = Scene.paper("wall", "sjkr", 500.0, v0=0.3, api=soft)
+    d_e = scene.cohesion.equilibrium_overlap(scene.api_carrier_pair())
+    ratio = wall.highest_sin_theta(scene.carrier.radius, scene.api.radius, d_e)
+    scene = attrs.evolve(scene, theta=math.asin(ratio))
+    model = scene.model()
+    carrier = hertz_impact_time(scene.carrier_wall_pair(), 0.3)
+    assert hertz_impact_time(scene.api_wall_pair(), 0.3) > carrier
+    assert float(model.scales.time) == carrier == float(wall.impact(model, 0.3)[1])

@@ -157,16 +157,21 @@ _FAILED: dict = {}
 _LOCK = threading.RLock()
 
 
-def _stop_key(stop) -> tuple:
-    """What of a stop rule the fixed-step kernel is written for (its end time is a number
-    of the run, LIM's last column)."""
-    return stop.detach, stop.watch_after, stop.mode, stop.rebound
+def _stop_key(system, stop) -> tuple:
+    """What of a stop rule the fixed-step kernel is written for: its contacts and body by
+    index, as the kernel reads them (two layouts that name their contacts otherwise share a
+    kernel only where the indices agree), its mode (its end time is a number of the run,
+    LIM's last column)."""
+    return (tuple(system.index(role) for role in stop.detach_roles),
+            None if stop.watch_after is None else system.index(stop.watch_after), stop.mode,
+            None if stop.rebound is None else system.body_index(stop.rebound))
 
 
 def _structure(system, stop=None) -> tuple:
     """A cheap key of what a kernel depends on (its guards decide in the end): the system's
     structure and the stop rule's contacts (written into the fixed-step kernel)."""
-    parts = [system.space.name, None if stop is None else _stop_key(stop), looped(system)]
+    parts = [system.space.name, None if stop is None else _stop_key(system, stop),
+             looped(system)]
     for b in system.bodies:
         parts.append((b.kind, b.fixed))
     for c in system.contacts:
@@ -220,7 +225,8 @@ _BY_SYSTEM = ByIdentity(256)  # the kernel whose guards a system (and stop rule)
 def kernel_for(model) -> Kernel:
     """The compiled kernel of ``model``'s structure (generated and loaded once per process);
     raises :class:`~granucoh.jit.values.NotCompilable` where its code does not compile."""
-    system, stop = model.system, _stop_key(model.stop)
+    system = model.system
+    stop = _stop_key(system, model.stop)
     known = _BY_SYSTEM.get(system, stop)
     if known is not None:
         return known

@@ -33,8 +33,9 @@ tau). A scene file says the same in TOML (:func:`layout_from_table`)::
 What the searched speed v0 sets: every body's ``velocity`` is a multiple of it (a body
 ``on`` a host moves with it). The scales come from the layout's contacts by the rules the
 built-in scenes use, so that a layout of a built-in scene reproduces it to the last digit
-(``tests/test_bodies.py``: the wall and head-on scenes): tau is the longest Hertz
-duration of the contacts that touch and close at t = 0 (their normal closing speed; a
+(``tests/test_bodies.py``: the wall and head-on scenes): tau is the Hertz duration of
+the stop rule's ``after`` contact where it touches and closes at t = 0, else the longest
+Hertz duration of the contacts that do (their normal closing speed; a
 bonded one also its normal period about its equilibrium), else the shortest normal period
 of the bonds (of the free body's mass for a bond to a held body; where a bond has no
 stiffness at its equilibrium, the time its body takes to cross its radius at v0); every
@@ -87,8 +88,13 @@ REACH = 1.5
 
 
 def _float_or_array(x):
-    """A float, or an array of floats (a batch: a preset's sweep over a radius or an angle)."""
-    return float(x) if np.ndim(x) == 0 else np.asarray(x, dtype=float)
+    """A float, or a NumPy array of floats (a batch: a preset's sweep over a radius or an
+    angle); anything else — a list, as a scene file gives — is refused (TypeError)."""
+    if isinstance(x, np.ndarray) and x.ndim:
+        return x.astype(float)
+    if isinstance(x, (list, tuple)):
+        raise TypeError(f"a number, got {x!r}")
+    return float(x)
 
 
 def _vector(name: str, value, unit: str, limit: float) -> tuple:
@@ -152,8 +158,8 @@ class BodySpec:
         if self.velocity is not None:
             object.__setattr__(self, "velocity", _vector(f"{who}: velocity", self.velocity,
                                                          "units of v0", VELOCITY_LIMIT))
-        if not all(isinstance(x, float) and x == 0.0 for x in self.spin):  # (the default
-            # needs no check: a preset's bodies)
+        if self.spin != (0.0, 0.0, 0.0) or not all(type(x) is float for x in self.spin):
+            # (the default needs no check: a preset's bodies)
             from ..scene import _spin
 
             try:  # the scene's own spin check: three finite numbers within SPIN_LIMIT
@@ -645,19 +651,24 @@ def _smallest(values):
 
 
 def _tau(scene, system, geometry, found, v0):
-    """The longest Hertz duration of the contacts that touch and close at t = 0, at their
-    normal closing speed (a bonded one: at least its normal period about its
-    equilibrium); the bonds' normal period where none does."""
-    taus = []
+    """The Hertz duration of the impact the watch follows (the stop rule's ``after``
+    contact), where it touches and closes at t = 0; else the longest of the contacts that
+    do, at their normal closing speed (a bonded one: at least its normal period about its
+    equilibrium); the bonds' normal period where none does. (The watch is counted in
+    impacts of its own contact: an API that starts just touching the wall beside its
+    carrier does not lengthen the carrier's.)"""
+    taus = {}
     for c in scene.layout.contacts:
         closing = _closing(geometry[c.name])
         if np.all(np.asarray(geometry[c.name][0]) <= 0) and np.all(np.asarray(closing) > 0):
             hertz = hertz_impact_time(found[c.name], v0 * closing)
             if c.starts_bonded:
                 hertz = np.maximum(hertz, _bond_period(system, found, c.name, hertz))
-            taus.append(hertz)
+            taus[c.name] = hertz
+    if scene.layout.stop.after in taus:
+        return taus[scene.layout.stop.after]
     if taus:
-        return _largest(taus)
+        return _largest(list(taus.values()))
     # (a bond without stiffness there: the time its body takes to cross its radius)
     periods = [_bond_period(system, found, c.name, _radius(system, c.between[0]) / v0)
                for c in scene.layout.contacts if c.starts_bonded]
