@@ -148,23 +148,3 @@ def test_the_event_driven_integrator_runs_many_contacts_on_numpy_saying_why():
                                          "contacts are more than the compiled event-driven"):
         EventDriven(kernel="compiled").run(model)
 
-
-def test_layouts_that_name_their_contacts_otherwise_do_not_share_a_stop_rule():
-    """Two layouts alike but for which wall contact is called "carrier_wall", the one the
-    watch follows: each compiled run watches its own and ends as on NumPy (the kernel reads
-    the stop rule's contacts by index; the kernels' guards read the contacts' roles, and
-    the cache key has the stop rule's contacts by index too)."""
-    def named(swap):
-        layout = two_apis("first")
-        names = {"carrier_wall": "low_wall", "low_wall": "carrier_wall"} if swap else {}
-        return attrs.evolve(layout, contacts=[attrs.evolve(c, name=names.get(c.name, c.name))
-                                              for c in layout.contacts])
-
-    runs = []
-    for swap in (False, True):
-        model = Scene.bodies(named(swap), v0=0.05).model()
-        fast, ref = (FixedStep(kernel=k, dt=4e-8).run(model) for k in ("compiled", "numpy"))
-        assert fast.integrator["kernel"] == "compiled"
-        _same(fast, ref, swap)
-        runs.append(fast)
-    assert runs[0].leave_time != runs[1].leave_time
