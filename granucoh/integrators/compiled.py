@@ -167,6 +167,15 @@ def _stop_key(system, stop) -> tuple:
             None if stop.rebound is None else system.body_index(stop.rebound))
 
 
+def contact_key(model) -> tuple:
+    """What of a contact model a kernel's code depends on, cheaply (its guards decide in the
+    end): its laws' and slots' classes, damping, bond tracking and the laws' options."""
+    return (type(model.contact), type(model.cohesion), type(model.rolling_law),
+            type(model.tangential), type(model.rolling), model.damped, model.track_bond,
+            tuple(sorted(model.contact.options().items())),
+            tuple(sorted(model.cohesion.options().items())) if model.cohesion else ())
+
+
 def _structure(system, stop=None) -> tuple:
     """A cheap key of what a kernel depends on (its guards decide in the end): the system's
     structure and the stop rule's contacts (written into the fixed-step kernel)."""
@@ -175,11 +184,7 @@ def _structure(system, stop=None) -> tuple:
     for b in system.bodies:
         parts.append((b.kind, b.fixed))
     for c in system.contacts:
-        m = c.model
-        parts.append((c.first, c.second, type(m.contact), type(m.cohesion), type(m.rolling_law),
-                      type(m.tangential), type(m.rolling), m.damped, m.track_bond,
-                      tuple(sorted(m.contact.options().items())),
-                      tuple(sorted(m.cohesion.options().items())) if m.cohesion else ()))
+        parts.append((c.first, c.second, *contact_key(c.model)))
     return tuple(parts)
 
 

@@ -75,20 +75,8 @@ class _Template:
         self.nf, self.dim, self.rdim, self.tdim = len(self.system.free), sp.dim, sp.rdim, sp.tdim
         self.constraint = [isinstance(c.model.rolling, ConstraintRolling)
                            for c in self.system.contacts]
-        self.history = self._history_layout()
+        self.history = history_layout(self.system)
         self.functions: dict = {}  # the contact functions' modules, in call order
-
-    def _history_layout(self) -> list:
-        """Per contact: [(name, kind, first column, width)] of its history in HIST."""
-        sizes = {"flag": 1, "tangent": self.tdim, "angular": self.rdim}
-        out, column = [], 0
-        for c in self.system.contacts:
-            fields = []
-            for name, kind in c.model.history_fields():
-                fields.append((name, kind, column, sizes[kind]))
-                column += sizes[kind]
-            out.append(fields)
-        return out
 
     def param(self, path: Path) -> Dyn:
         return self.ev.param(path)
@@ -120,6 +108,25 @@ class _Template:
             fields[name] = var(f"h{n}_{name}") if kind == "flag" else Seq(
                 var(f"h{n}_{name}_{q}") for q in range(width))
         return Record(dict, fields)
+
+
+def history_widths(space) -> dict:
+    """The columns a history field of each kind takes."""
+    return {"flag": 1, "tangent": space.tdim, "angular": space.rdim}
+
+
+def history_layout(system) -> list:
+    """Per contact: [(name, kind, first column, width)] of its history in HIST, the
+    contacts' fields one after another."""
+    sizes = history_widths(system.space)
+    out, column = [], 0
+    for c in system.contacts:
+        fields = []
+        for name, kind in c.model.history_fields():
+            fields.append((name, kind, column, sizes[kind]))
+            column += sizes[kind]
+        out.append(fields)
+    return out
 
 
 class ContactFunction:
@@ -161,7 +168,7 @@ def _function_inputs(ev, system, n: int, space):
 
     first = body(c.first, ev.root(1, system.bodies[c.first]), ("x", "v", "w"))
     second = body(c.second, ev.root(2, system.bodies[c.second]), ("y", "u", "z"))
-    sizes = {"flag": 1, "tangent": sp.tdim, "angular": sp.rdim}
+    sizes = history_widths(sp)
     fields = {}
     for name, kind in c.model.history_fields():
         if kind == "flag":

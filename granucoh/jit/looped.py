@@ -29,7 +29,8 @@ from ..integrators import driver
 from ..laws.slots import ConstraintRolling
 from ..model import constraints
 from .evaluate import Evaluator, fingerprint
-from .kernels import HEADER, OUT_COLUMNS, Generated, _indent, contact_function, var
+from .kernels import (HEADER, OUT_COLUMNS, Generated, _indent, _inlined, contact_function,
+                      history_layout, var)
 from .values import Path, Seq
 
 __all__ = ["fixed_step", "groups", "scratch"]
@@ -41,11 +42,11 @@ TABLES = ("GRP", "FIRST", "SECOND", "OFF", "COL", "CONS", "IIS", "TRACK", "TBCOL
 
 def _key(system, n: int) -> tuple:
     """What two contacts must share to take one function (their guards decide in the end)."""
+    from ..integrators.compiled import contact_key
+
     c = system.contacts[n]
-    m, second = c.model, system.bodies[c.second]
-    return (second.fixed, second.kind, type(m.contact), type(m.cohesion), type(m.rolling_law),
-            type(m.tangential), type(m.rolling), m.damped, m.track_bond,
-            tuple(m.history_fields()))
+    second = system.bodies[c.second]
+    return (second.fixed, second.kind, *contact_key(c.model), tuple(c.model.history_fields()))
 
 
 def _rebased(fn, system, n: int) -> dict | None:
@@ -96,6 +97,7 @@ class _Layout:
             self.params += [root.attr("inv_mass").item((b, 0)),
                             root.attr("inv_inertia").item((b, 0))]
         tab = {name: [] for name in TABLES}
+        self.history = history_layout(system)  # the runner's layout of HIST
         column = 0
         for n, c in enumerate(system.contacts):
             fn = functions[group[n]]
@@ -106,7 +108,7 @@ class _Layout:
             tab["OFF"].append(len(self.params))
             self.params += [path.rebase(prefixes) for path in fn.params]
             tab["COL"].append(column)
-            column += sum(_width(system, kind) for _, kind in c.model.history_fields())
+            column += sum(width for *_, width in self.history[n])
             held = isinstance(c.model.rolling, ConstraintRolling)
             tab["CONS"].append(int(held))
             tab["IIS"].append(self._call(root, "inverse_inertia_sum",
@@ -131,7 +133,8 @@ class _Layout:
         for n in tracked:
             contact = Path.root(0).attr("contacts").item(n).attr("model").attr("normal")
             tab["TRACK"].append(n)
-            tab["TBCOL"].append(tab["COL"][n] + _offset(system, n, "bonded"))
+            tab["TBCOL"].append(next(col for name, _, col, _ in self.history[n]
+                                     if name == "bonded"))
             tab["TBRK"].append(self._call(contact, "break_overlap"))
         tab["DET"] += [tracked.index(system.index(role)) for role in stop.detach_roles]
         if stop.rebound is not None:
@@ -159,25 +162,11 @@ def scratch(system) -> tuple:
              np.zeros(nc)))
 
 
-def _width(system, kind: str) -> int:
-    sp = system.space
-    return {"flag": 1, "tangent": sp.tdim, "angular": sp.rdim}[kind]
-
-
-def _offset(system, n: int, field: str) -> int:
-    """The column of history field ``field`` of contact ``n`` from its first."""
-    column = 0
-    for name, kind in system.contacts[n].model.history_fields():
-        if name == field:
-            return column
-        column += _width(system, kind)
-    raise KeyError(field)
-
-
 # --- the generated source ------------------------------------------------------------------
-def _call_lines(system, fn, rep: int, alias: str) -> list[str]:
+def _call_lines(system, fn, rep: int, alias: str, history: list) -> list[str]:
     """The loop's call of one contact function (contact ``n``, bodies ``i``, ``j``, its
-    parameters from ``o``, its history from ``c``) and what it does to the arrays."""
+    parameters from ``o``, its history from ``c``) and what it does to the arrays;
+    ``history``: the HIST layout of contact ``rep``, one of the contacts it serves."""
     sp = system.space
     contact = system.contacts[rep]
     args = []
@@ -185,13 +174,11 @@ def _call_lines(system, fn, rep: int, alias: str) -> list[str]:
         if not fixed:
             args += [f"{a}[{row}, {k}]" for a, width in (("X", sp.dim), ("V", sp.dim),
                                                        ("W", sp.rdim)) for k in range(width)]
-    fields, column = [], 0
-    for name, kind in contact.model.history_fields():
-        width = _width(system, kind)
-        fields.append((name, kind, column, width))
+    first = history[0][2] if history else 0
+    fields = [(name, kind, column - first, width) for name, kind, column, width in history]
+    for _, kind, column, width in fields:
         args += [f"H[c + {column}] != 0.0"] if kind == "flag" else [
             f"H[c + {column + q}]" for q in range(width)]
-        column += width
     args += ["h", *(f"P[m, o + {q}]" for q in range(len(fn.params)))]
     names, has = fn.outputs
     lines = [f"{', '.join(names)}, = {alias}({', '.join(args)})",
@@ -230,12 +217,6 @@ class _Source:
         self.constraint = any(isinstance(c.model.rolling, ConstraintRolling)
                               for c in self.system.contacts)
 
-    def inlined(self, function, *args) -> tuple[list[str], str]:
-        code = []
-        self.ev.reset(code)
-        value = self.ev.assign(self.ev.invoke(function, *args))
-        return [ast.unparse(ast.fix_missing_locations(s)) for s in code], ast.unparse(value.expr)
-
     def torque_lines(self, law: str) -> list[str]:
         """A limiter or bare constraint torque of contact ``n`` onto the angular
         accelerations (System._add_torque_alpha), from its rolling rate and limit."""
@@ -263,7 +244,8 @@ class _Source:
         for g, fn in enumerate(self.functions):
             rep = self.group.index(g)
             lines += [f"    {'if' if g == 0 else 'elif'} g == {g}:",
-                      *_indent(_call_lines(self.system, fn, rep, f"c{g}"), 2)]
+                      *_indent(_call_lines(self.system, fn, rep, f"c{g}", self.layout.history[rep]),
+                              2)]
         lines += ["for b in range(nf):",
                   *(f"    A[b, {k}] = F[b, {k}] * IMV[b]" + (" - grav" if k == self.dim - 1
                                                               else "") for k in range(self.dim)),
@@ -294,7 +276,7 @@ class _Source:
         stop rule (``Outcome.update``) over the tables — every tracked bond's first break,
         a rebound, the detach bonds' event, the watch, the limits."""
         stop, system = self.model.stop, self.system
-        frac_lines, frac = self.inlined(driver.detach_fraction, var("PREV[k]"), var("D[n]"),
+        frac_lines, frac = _inlined(self, driver.detach_fraction, var("PREV[k]"), var("D[n]"),
                                         var("P[m, TBRK[k]]"))
         setup = ["for k in range(nt):", "    BROKEN[k] = False", "    BRK[k] = np.nan"]
         start = ["for k in range(nt):", "    PREV[k] = D[TRACK[k]]"]
@@ -308,7 +290,8 @@ class _Source:
             every = stop.mode == "all"
             pick, fill = ("max", "-np.inf") if every else ("min", "np.inf")
             each += [f"event = {fill}", f"ended = {every}", "for q in range(DET.shape[0]):",
-                     "    k = DET[q]", "    if BROKEN[k]:", f"        event = {pick}(event, BRK[k])",
+                     "    k = DET[q]", "    if BROKEN[k]:",
+                     f"        event = {pick}(event, BRK[k])",
                      *(["    else:", "        ended = False"] if every else
                        ["        ended = True"]),
                      "if ended:", "    detach_time = event", "    reason = 1", "    end = time",
@@ -316,7 +299,7 @@ class _Source:
         watched = system.index(stop.watch_after) if stop.watch_after else None
         if watched is not None:
             start += [f"prev_touch = D[{watched}]", f"was_on = ON[{watched}]"]
-            lines, leave = self.inlined(driver.leave_fraction, var("prev_touch"),
+            lines, leave = _inlined(self, driver.leave_fraction, var("prev_touch"),
                                         var(f"D[{watched}]"))
             each += [f"if was_on and not ON[{watched}] and math.isnan(leave):",
                      *_indent(lines), f"    leave = time0 + {leave} * (time - time0)",
@@ -336,9 +319,9 @@ class _Source:
     def rebound_rule(self) -> tuple[list[str], list[str], list[str]]:
         """The driver's ``Outcome._rebounded`` over the body's wall contacts (RWALL; RWB their
         places among the tracked bonds, -1 for a contact without a bond flag)."""
-        brk_lines, brk = self.inlined(driver.detach_fraction, var("PW[q]"), var("D[n]"),
+        brk_lines, brk = _inlined(self, driver.detach_fraction, var("PW[q]"), var("D[n]"),
                                       var("P[m, TBRK[k]]"))
-        leave_lines, leave = self.inlined(driver.leave_fraction, var("PW[q]"), var("D[n]"))
+        leave_lines, leave = _inlined(self, driver.leave_fraction, var("PW[q]"), var("D[n]"))
         flag = "H[TBCOL[RWB[q]]] != 0.0 if RWB[q] >= 0 else False"
         setup = ["touched = False", "for q in range(nw):", "    WEND[q] = np.nan"]
         start = ["for q in range(nw):", "    PW[q] = D[RWALL[q]]", f"    PB[q] = {flag}"]
@@ -435,15 +418,8 @@ def fixed_step(model) -> Generated:
              f"    {', '.join(TABLES)} = TAB", *_indent(arrays),
              "    for m in range(lo, hi):", *_indent(member, 2), "        while True:",
              *_indent(loop, 3), *_indent(out, 2), ""]
-    history = [[] for _ in model.system.contacts]  # the runner's layout of HIST
-    for n, c in enumerate(model.system.contacts):
-        column = int(t.layout.tables[TABLES.index("COL")][n])
-        for name, kind in c.model.history_fields():
-            width = _width(model.system, kind)
-            history[n].append((name, kind, column, width))
-            column += width
     guards = {**t.ev.guards, **t.guards}
     generated = Generated("\n".join(lines), tuple(t.layout.params), guards,
-                          (history, t.layout.columns), "fixed_step")
+                          (t.layout.history, t.layout.columns), "fixed_step")
     generated.tables = t.layout.tables
     return generated

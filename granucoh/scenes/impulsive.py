@@ -38,8 +38,7 @@ def layout(scene):
                 bodies.BodySpec("carrier", like="carrier", position=(0.0, 0.0, 0.0),
                                 fixed=True)],
         contacts=[bodies.ContactSpec("bond", ("api", "carrier"), law=scene.cohesion,
-                                     coefficients={k: x for k, x in scene.coefficients(
-                                         "api_carrier").items() if x is not None})],
+                                     coefficients=scene.coefficients("api_carrier"))],
         stop=bodies.StopSpec(("bond",), watch=scene.watch or WATCH, timeout=None))
 
 

@@ -89,21 +89,19 @@ def layout(scene):
     from . import bodies
 
     wall_coh = scene.cohesion if scene.wall_cohesion else None
-
-    def given(pair):
-        return {k: x for k, x in scene.coefficients(pair).items() if x is not None}
-
     return bodies.Layout(
         bodies=[bodies.BodySpec("api", on="carrier", theta=scene.theta, bond="bond"),
                 bodies.BodySpec("carrier", like="carrier",
                                 position=(0.0, 0.0, scene.carrier.radius),
                                 velocity=(0.0, 0.0, -1.0))],
         contacts=[bodies.ContactSpec("bond", ("api", "carrier"), law=scene.cohesion,
-                                     coefficients=given("api_carrier")),
+                                     coefficients=scene.coefficients("api_carrier")),
                   bodies.ContactSpec("carrier_wall", ("carrier", "wall"), law=wall_coh,
-                                     coefficients=given("carrier_wall"), bonded=False),
+                                     coefficients=scene.coefficients("carrier_wall"),
+                                     bonded=False),
                   bodies.ContactSpec("api_wall", ("api", "wall"), law=wall_coh,
-                                     coefficients=given("api_wall"), bonded=False)],
+                                     coefficients=scene.coefficients("api_wall"),
+                                     bonded=False)],
         stop=bodies.StopSpec(("bond",), "carrier_wall", watch=scene.watch or WATCH,
                              timeout=TIMEOUT))
 

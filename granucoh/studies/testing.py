@@ -61,7 +61,7 @@ def bond_numbers(min_value: float = 1.0, max_value: float = 1.0e6):
     ...     assert 1.0 <= bond <= 1e6
     >>> test_range()
     """
-    return st.floats(math.log10(min_value), math.log10(max_value)).map(lambda x: 10.0**x)
+    return _log_floats(min_value, max_value)
 
 
 def _log_floats(lo: float, hi: float):
